@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.25)
+project(bitemesh
+  VERSION 0.1.0
+  DESCRIPTION "Anisotropic triangle meshes by ellipse biting"
+  LANGUAGES CXX)
+
+# Options that only make sense when bitemesh is the top-level project default ON there and OFF
+# when it is embedded with add_subdirectory, so that consumers do not build our tests.
+option(BITEMESH_BUILD_TESTS "Build the GoogleTest suites" ${PROJECT_IS_TOP_LEVEL})
+option(BITEMESH_BUILD_BENCH "Build the Google Benchmark suites" ${PROJECT_IS_TOP_LEVEL})
+option(BITEMESH_BUILD_TOOLS "Build the bitemesh command line" ${PROJECT_IS_TOP_LEVEL})
+option(BITEMESH_WERROR "Treat warnings on bitemesh's own targets as errors (CI)" OFF)
+set(BITEMESH_SANITIZE "" CACHE STRING
+  "Comma-separated sanitizers for every target of this build, e.g. address,undefined")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(BitemeshWarnings)
+
+if(BITEMESH_SANITIZE)
+  # A whole-build choice made by whoever configures this tree; never exported to consumers.
+  add_compile_options(-fsanitize=${BITEMESH_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${BITEMESH_SANITIZE})
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(core)
+
+# The umbrella target that consumers link: bitemesh::bitemesh. index/ and parallel/ join it as
+# they gain sources (see their README.md for what belongs there).
+add_library(bitemesh INTERFACE)
+add_library(bitemesh::bitemesh ALIAS bitemesh)
+target_link_libraries(bitemesh INTERFACE bitemesh_core)
+
+if(BITEMESH_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(BITEMESH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BITEMESH_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(BitemeshPackage)

@@ -1,0 +1,21 @@
+# bench/: Google Benchmark suites. Run with --benchmark_format=json for a comparable record.
+find_package(benchmark REQUIRED)
+
+# The revision and build type go into the JSON context of every run (AddCustomContext).
+execute_process(COMMAND git describe --always --dirty --abbrev=12
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE BITEMESH_GIT_REVISION
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT BITEMESH_GIT_REVISION)
+  set(BITEMESH_GIT_REVISION unknown)
+endif()
+
+function(bitemesh_bench name)
+  add_executable(${name} ${ARGN} bench_main.cpp)
+  target_link_libraries(${name} PRIVATE bitemesh::bitemesh benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE
+    BITEMESH_GIT_REVISION="${BITEMESH_GIT_REVISION}"
+    BITEMESH_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  bitemesh_warnings(${name})
+endfunction()
+
+bitemesh_bench(bench_metric metric_bench.cpp)

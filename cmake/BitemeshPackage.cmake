@@ -1,0 +1,20 @@
+# Install rules and the exported CMake package: find_package(bitemesh) -> bitemesh::bitemesh.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+install(TARGETS bitemesh_core bitemesh
+  EXPORT bitemeshTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+set(BITEMESH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/bitemesh)
+install(EXPORT bitemeshTargets NAMESPACE bitemesh:: DESTINATION ${BITEMESH_CMAKE_DIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/bitemeshConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/bitemeshConfig.cmake INSTALL_DESTINATION ${BITEMESH_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/bitemeshConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/bitemeshConfig.cmake
+              ${PROJECT_BINARY_DIR}/bitemeshConfigVersion.cmake
+        DESTINATION ${BITEMESH_CMAKE_DIR})

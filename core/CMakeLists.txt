@@ -1,0 +1,17 @@
+# core/: the sequential mesher and its vocabulary. No TBB, no MPI, no global state.
+add_library(bitemesh_core STATIC
+  src/error.cpp
+  src/metric.cpp
+  src/metric_distance.cpp)
+add_library(bitemesh::core ALIAS bitemesh_core)
+set_target_properties(bitemesh_core PROPERTIES
+  EXPORT_NAME core
+  OUTPUT_NAME bitemesh_core
+  POSITION_INDEPENDENT_CODE ON)
+target_include_directories(bitemesh_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(bitemesh_core PUBLIC cxx_std_20)
+# Eigen's fixed-size types are part of the public API.
+target_link_libraries(bitemesh_core PUBLIC Eigen3::Eigen)
+bitemesh_warnings(bitemesh_core)

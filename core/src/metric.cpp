@@ -1,0 +1,367 @@
+#include "bitemesh/core/metric.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+namespace bitemesh {
+namespace {
+
+// Kahan's difference of products a*b - c*d with one rounding error more than exact.
+double diff_of_products(double a, double b, double c, double d) noexcept {
+  const double w = c * d;
+  const double e = std::fma(-c, d, w);
+  const double f = std::fma(a, b, -w);
+  return f + e;
+}
+
+Metric symmetric(double m11, double m12, double m22) noexcept {
+  Metric m;
+  m << m11, m12, m12, m22;
+  return m;
+}
+
+// a v v^T + b w w^T for a unit v and w = perp(v), as l_min I + (l_max - l_min) v v^T.
+Metric from_axes(double along_v, double across_v, const Vec2& v) noexcept {
+  const double k = along_v - across_v;
+  return symmetric(across_v + k * v.x() * v.x(), k * v.x() * v.y(), across_v + k * v.y() * v.y());
+}
+
+Vec2 perp(const Vec2& v) noexcept { return {-v.y(), v.x()}; }
+
+// Fixes the sign of a direction so that results do not depend on how it was computed.
+Vec2 canonical_direction(Vec2 v) noexcept {
+  if (v.x() < 0.0 || (v.x() == 0.0 && v.y() < 0.0)) v = -v;
+  return v;
+}
+
+std::string fmt(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", x);
+  return buf;
+}
+
+enum class MetricProblem { kNone, kNotFinite, kAsymmetric, kNotPositiveDefinite, kTooAnisotropic };
+
+MetricProblem classify(const Metric& m, SymEigen& eig) noexcept {
+  if (!m.allFinite()) return MetricProblem::kNotFinite;
+  const double scale = m.cwiseAbs().maxCoeff();
+  if (std::abs(m(0, 1) - m(1, 0)) > 1e-12 * scale) return MetricProblem::kAsymmetric;
+  eig = sym_eigen(m);
+  if (!(eig.l_min > 0.0) || !(m(0, 0) > 0.0)) return MetricProblem::kNotPositiveDefinite;
+  if (!std::isfinite(eig.l_max) || eig.l_max > kMaxMetricConditionNumber * eig.l_min)
+    return MetricProblem::kTooAnisotropic;
+  return MetricProblem::kNone;
+}
+
+// The reduced frame of a pair (M1, M2): M1 = H H, S = W M2 W = Q diag(d) Q^T with H = M1^{1/2},
+// W = M1^{-1/2}, Q = [q, perp(q)], d_q >= d_p. See the file comment of metric.hpp for why.
+struct ReducedFrame {
+  Metric h;       // M1^{1/2}
+  Metric w;       // M1^{-1/2}
+  SymEigen s;     // eigen-decomposition of S: d_q = s.l_max along q = s.v_max, d_p = s.l_min
+};
+
+ReducedFrame reduce(const Metric& m1, const Metric& m2) noexcept {
+  const SymEigen e = sym_eigen(m1);
+  const double sq_min = std::sqrt(e.l_min), sq_max = std::sqrt(e.l_max);
+  ReducedFrame f;
+  f.h = from_axes(sq_max, sq_min, e.v_max);
+  f.w = from_axes(1.0 / sq_max, 1.0 / sq_min, e.v_max);
+  const Metric s = f.w * m2 * f.w;
+  f.s = sym_eigen(s);
+  // M2 proportional to M1 (up to rounding): S is a multiple of I, every direction reduces both, and
+  // the computed eigenvector is noise. Take M1's own axes, so that e1, e2 are orthogonal and
+  // Phi_{M1}(M1) = I (Def 4.11).
+  const double rounding = 64.0 * std::numeric_limits<double>::epsilon() * (e.l_max / e.l_min);
+  if (f.s.l_max - f.s.l_min <= rounding * f.s.l_max) f.s.v_max = e.v_max;
+  return f;
+}
+
+// H (g_q q q^T + g_p p p^T) H: the metric whose reduced eigenvalues relative to M1 are g.
+Metric rebuild(const ReducedFrame& f, double g_q, double g_p) noexcept {
+  const Metric inner = from_axes(g_q, g_p, f.s.v_max);
+  const Metric out = f.h * inner * f.h;
+  return symmetric(out(0, 0), 0.5 * (out(0, 1) + out(1, 0)), out(1, 1));
+}
+
+double check_weights(std::span<const Metric> metrics, std::span<const double> weights,
+                     bool allow_negative) {
+  if (metrics.empty())
+    throw InvalidInput("interpolation needs at least one metric", {{}, 0, "Def 4.12"});
+  if (metrics.size() != weights.size())
+    throw InvalidInput("interpolation got " + std::to_string(metrics.size()) + " metrics but " +
+                           std::to_string(weights.size()) + " weights",
+                       {{}, 0, "Def 4.12"});
+  double total = 0.0;
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    if (!std::isfinite(weights[i]) || (!allow_negative && weights[i] < 0.0))
+      throw InvalidInput("weight " + std::to_string(i) + " is " + fmt(weights[i]) +
+                             (allow_negative ? "; weights must be finite" : "; weights must be >= 0"),
+                         {{}, 0, "Def 4.12"});
+    total += weights[i];
+  }
+  if (std::abs(total - 1.0) > 1e-9)
+    throw InvalidInput("interpolation weights sum to " + fmt(total) + ", not 1", {{}, 0, "Def 4.12"});
+  return total;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+double metric_det(const Metric& m) noexcept {
+  const double b = 0.5 * (m(0, 1) + m(1, 0));
+  return diff_of_products(m(0, 0), m(1, 1), b, b);
+}
+
+SymEigen sym_eigen(const Metric& m) noexcept {
+  const double a = m(0, 0), c = m(1, 1), b = 0.5 * (m(0, 1) + m(1, 0));
+  const double h = 0.5 * (a - c);
+  const double d = std::hypot(h, b);
+  const double mean = 0.5 * (a + c);
+  const double det = diff_of_products(a, c, b, b);
+  SymEigen out;
+  // The eigenvalue of larger magnitude comes without cancellation; the other one from the
+  // determinant, which keeps relative accuracy for very anisotropic metrics.
+  if (mean >= 0.0) {
+    out.l_max = mean + d;
+    out.l_min = out.l_max != 0.0 ? det / out.l_max : 0.0;
+  } else {
+    out.l_min = mean - d;
+    out.l_max = det / out.l_min;
+  }
+  // (M - l_max I) annihilates both (h + d, b) and (b, d - h); take the one without cancellation.
+  Vec2 v = h >= 0.0 ? Vec2(h + d, b) : Vec2(b, d - h);
+  const double n = v.norm();
+  out.v_max = n > 0.0 ? canonical_direction(v / n) : Vec2(1.0, 0.0);
+  return out;
+}
+
+Metric from_sym_eigen(const SymEigen& e) noexcept { return from_axes(e.l_max, e.l_min, e.v_max); }
+
+bool is_valid_metric(const Metric& m) noexcept {
+  SymEigen eig;
+  return classify(m, eig) == MetricProblem::kNone;
+}
+
+void validate_metric(const Metric& m, const InputLocation& where) {
+  SymEigen eig;
+  switch (classify(m, eig)) {
+    case MetricProblem::kNone:
+      return;
+    case MetricProblem::kNotFinite:
+      throw InvalidMetric("not a metric: entries [" + fmt(m(0, 0)) + ", " + fmt(m(0, 1)) + "; " +
+                              fmt(m(1, 0)) + ", " + fmt(m(1, 1)) + "] are not all finite",
+                          where);
+    case MetricProblem::kAsymmetric:
+      throw InvalidMetric("not a metric: not symmetric (m12 = " + fmt(m(0, 1)) +
+                              ", m21 = " + fmt(m(1, 0)) + ")",
+                          where);
+    case MetricProblem::kNotPositiveDefinite:
+      throw InvalidMetric("not a metric: not positive definite (eigenvalues " + fmt(eig.l_min) +
+                              " and " + fmt(eig.l_max) + ")",
+                          where);
+    case MetricProblem::kTooAnisotropic:
+      throw InvalidMetric("not a usable metric: eigenvalue ratio " + fmt(eig.l_max / eig.l_min) +
+                              " exceeds " + fmt(kMaxMetricConditionNumber) +
+                              " (radius ratio above " + fmt(std::sqrt(kMaxMetricConditionNumber)) +
+                              ")",
+                          where);
+  }
+}
+
+Metric metric_from_components(double m11, double m12, double m22, const InputLocation& where) {
+  const Metric m = symmetric(m11, m12, m22);
+  validate_metric(m, where);
+  return m;
+}
+
+Metric metric_from_radii(double r1, double r2, double phi) {
+  // The location string is built on the error path only: this runs once per point.
+  auto where = [&] {
+    return InputLocation{{}, 0, "M(r1 = " + fmt(r1) + ", r2 = " + fmt(r2) + ", phi = " + fmt(phi) + ")"};
+  };
+  if (!(std::isfinite(r1) && r1 > 0.0 && std::isfinite(r2) && r2 > 0.0))
+    throw InvalidMetric("radii must be finite and positive", where());
+  if (!std::isfinite(phi)) throw InvalidMetric("angle must be finite", where());
+  const Vec2 axis1(std::cos(phi), std::sin(phi));
+  const Metric m = from_axes(1.0 / (r1 * r1), 1.0 / (r2 * r2), axis1);
+  if (!is_valid_metric(m)) validate_metric(m, where());
+  return m;
+}
+
+Metric metric_isotropic(double h) {
+  if (!(std::isfinite(h) && h > 0.0))
+    throw InvalidMetric("edge length must be finite and positive", {{}, 0, "h = " + fmt(h)});
+  return Metric::Identity() / (h * h);
+}
+
+EllipseShape ellipse_shape(const Metric& m) noexcept {
+  const SymEigen e = sym_eigen(m);
+  const Vec2 major = perp(e.v_max);  // eigenvector of l_min
+  double phi = std::atan2(major.y(), major.x());
+  if (phi <= -M_PI / 2) phi += M_PI;
+  if (phi > M_PI / 2) phi -= M_PI;
+  return {1.0 / std::sqrt(e.l_min), 1.0 / std::sqrt(e.l_max), phi};
+}
+
+Metric metric_sqrt(const Metric& m) noexcept {
+  const SymEigen e = sym_eigen(m);
+  return from_axes(std::sqrt(e.l_max), std::sqrt(e.l_min), e.v_max);
+}
+
+Metric metric_inv_sqrt(const Metric& m) noexcept {
+  const SymEigen e = sym_eigen(m);
+  return from_axes(1.0 / std::sqrt(e.l_max), 1.0 / std::sqrt(e.l_min), e.v_max);
+}
+
+Metric metric_log(const Metric& m) noexcept {
+  const SymEigen e = sym_eigen(m);
+  return from_axes(std::log(e.l_max), std::log(e.l_min), e.v_max);
+}
+
+Metric metric_exp(const Metric& s) noexcept {
+  const SymEigen e = sym_eigen(s);
+  return from_axes(std::exp(e.l_max), std::exp(e.l_min), e.v_max);
+}
+
+// --- Section 4.1 ------------------------------------------------------------------------------
+
+Metric scale(const Metric& m, double beta) {
+  if (!(std::isfinite(beta) && beta > 0.0))
+    throw InvalidInput("scaling factor must be finite and positive", {{}, 0, "Def 4.4 beta = " + fmt(beta)});
+  return m / (beta * beta);
+}
+
+Metric expand(const Metric& m, double c) {
+  if (!std::isfinite(c))
+    throw InvalidInput("expansion must be finite", {{}, 0, "Def 4.5 c = " + fmt(c)});
+  const SymEigen e = sym_eigen(m);
+  const double r_major = 1.0 / std::sqrt(e.l_min) + c;
+  const double r_minor = 1.0 / std::sqrt(e.l_max) + c;
+  if (!(r_minor > 0.0))
+    throw UndefinedOperation("Def 4.5: expanding by " + fmt(c) + " makes the minor radius " +
+                             fmt(r_minor) + ", not positive");
+  return from_axes(1.0 / (r_minor * r_minor), 1.0 / (r_major * r_major), e.v_max);
+}
+
+Metric rotate(const Metric& m, double theta) noexcept {
+  const double c = std::cos(theta), s = std::sin(theta);
+  Eigen::Matrix2d r;
+  r << c, s, -s, c;
+  const Metric out = r.transpose() * m * r;
+  return symmetric(out(0, 0), 0.5 * (out(0, 1) + out(1, 0)), out(1, 1));
+}
+
+// --- Section 4.2 ------------------------------------------------------------------------------
+
+SimultaneousReduction simultaneous_reduction(const Metric& m1, const Metric& m2) noexcept {
+  const ReducedFrame f = reduce(m1, m2);
+  SimultaneousReduction r;
+  r.e1 = canonical_direction((f.w * f.s.v_max).normalized());
+  r.e2 = canonical_direction((f.w * perp(f.s.v_max)).normalized());
+  r.lambda1 = r.e1.dot(m1 * r.e1);
+  r.lambda2 = r.e2.dot(m1 * r.e2);
+  r.mu1 = r.e1.dot(m2 * r.e1);
+  r.mu2 = r.e2.dot(m2 * r.e2);
+  return r;
+}
+
+// In the reduced frame lambda_i = 1 and mu_i = d_i, so every gamma_i / lambda_i below is a
+// function of d_i alone (the ratio mu_i / lambda_i, invariant under rescaling e_i).
+
+Metric sum(const Metric& m1, const Metric& m2) noexcept {
+  // gamma / lambda = 1 / (1 + sqrt(lambda / mu))^2 = d / (1 + sqrt d)^2.
+  const ReducedFrame f = reduce(m1, m2);
+  auto g = [](double d) {
+    const double s = std::sqrt(d);
+    return d / ((1.0 + s) * (1.0 + s));
+  };
+  return rebuild(f, g(f.s.l_max), g(f.s.l_min));
+}
+
+Metric subtract(const Metric& m1, const Metric& m2) {
+  // gamma / lambda = 1 / (1 - sqrt(lambda / mu))^2 = d / (sqrt d - 1)^2, defined for d > 1 only.
+  const ReducedFrame f = reduce(m1, m2);
+  if (!(f.s.l_min > 1.0)) {
+    const Vec2 e = (f.w * perp(f.s.v_max)).normalized();
+    const double r1 = 1.0 / std::sqrt(e.dot(m1 * e)), r2 = 1.0 / std::sqrt(e.dot(m2 * e));
+    throw UndefinedOperation("Def 4.8: M1 (-) M2 is undefined: along the reduced direction (" +
+                             fmt(e.x()) + ", " + fmt(e.y()) + ") the radius of M1 (" + fmt(r1) +
+                             ") is not larger than that of M2 (" + fmt(r2) + ")");
+  }
+  auto g = [](double d) {
+    const double s = std::sqrt(d);
+    return d / ((s - 1.0) * (s - 1.0));
+  };
+  return rebuild(f, g(f.s.l_max), g(f.s.l_min));
+}
+
+Metric intersect(const Metric& m1, const Metric& m2) noexcept {
+  const ReducedFrame f = reduce(m1, m2);
+  return rebuild(f, std::max(1.0, f.s.l_max), std::max(1.0, f.s.l_min));
+}
+
+Metric unite(const Metric& m1, const Metric& m2) noexcept {
+  const ReducedFrame f = reduce(m1, m2);
+  return rebuild(f, std::min(1.0, f.s.l_max), std::min(1.0, f.s.l_min));
+}
+
+Metric transform(const Metric& m1, const Metric& mk) noexcept {
+  // gamma_i = mu_i / lambda_i with unit e_i = W q_i / n_i, n_i = |W q_i|: lambda_i = 1 / n_i^2,
+  // mu_i = d_i / n_i^2, so gamma_i / lambda_i = d_i n_i^2.
+  const ReducedFrame f = reduce(m1, mk);
+  const double nq2 = (f.w * f.s.v_max).squaredNorm();
+  const double np2 = (f.w * perp(f.s.v_max)).squaredNorm();
+  return rebuild(f, f.s.l_max * nq2, f.s.l_min * np2);
+}
+
+Metric to_unit_frame(const Metric& m1, const Metric& mk) noexcept {
+  const Metric w = metric_inv_sqrt(m1);
+  const Metric out = w * mk * w;
+  return symmetric(out(0, 0), 0.5 * (out(0, 1) + out(1, 0)), out(1, 1));
+}
+
+// --- Section 4.3 ------------------------------------------------------------------------------
+
+Metric interpolate(std::span<const Metric> metrics, std::span<const double> weights) {
+  check_weights(metrics, weights, /*allow_negative=*/false);
+  Metric acc;
+  bool have = false;
+  for (std::size_t i = 0; i < metrics.size(); ++i) {
+    if (weights[i] == 0.0) continue;
+    const Metric term = metrics[i] / (weights[i] * weights[i]);  // Def 4.4 with beta = alpha_i
+    acc = have ? sum(acc, term) : term;
+    have = true;
+  }
+  return acc;
+}
+
+Metric interpolate_log_euclidean(std::span<const Metric> metrics, std::span<const double> weights) {
+  check_weights(metrics, weights, /*allow_negative=*/true);
+  Metric acc = Metric::Zero();
+  for (std::size_t i = 0; i < metrics.size(); ++i) acc += weights[i] * metric_log(metrics[i]);
+  return metric_exp(acc);
+}
+
+// --- Section 4.1: angles and areas ------------------------------------------------------------
+
+double metric_angle(const Vec2& r, const Vec2& p, const Vec2& q, const Metric& m_r) noexcept {
+  const Vec2 u = p - r, v = q - r;
+  if (u.isZero(0.0) || v.isZero(0.0)) return 0.0;
+  const double dot = u.dot(m_r * v);
+  const double cross = diff_of_products(u.x(), v.y(), u.y(), v.x());
+  return std::atan2(std::sqrt(metric_det(m_r)) * std::abs(cross), dot);
+}
+
+double metric_triangle_area(const Vec2& p, const Vec2& q, const Vec2& r, const Metric& mp,
+                            const Metric& mq, const Metric& mr) noexcept {
+  const Metric avg = (mp + mq + mr) / 3.0;
+  const Vec2 a = p - r, b = q - r;
+  return 0.5 * std::sqrt(metric_det(avg)) * diff_of_products(a.x(), b.y(), a.y(), b.x());
+}
+
+}  // namespace bitemesh
