@@ -19,3 +19,4 @@ function(bitemesh_bench name)
 endfunction()
 
 bitemesh_bench(bench_metric metric_bench.cpp)
+bitemesh_bench(bench_predicates predicates_bench.cpp)

@@ -1,5 +1,6 @@
 # tests/: GoogleTest suites mirroring the source tree, plus a consumer of the installed package.
 find_package(GTest REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # Multiprecision: exact references for the predicates
 include(GoogleTest)
 
 # bitemesh_test(<name> <source>...): one test executable, its cases registered with CTest.
@@ -14,6 +15,8 @@ endfunction()
 bitemesh_test(core_metric_test core/metric_test.cpp)
 bitemesh_test(core_metric_distance_test core/metric_distance_test.cpp)
 bitemesh_test(core_error_test core/error_test.cpp)
+bitemesh_test(core_predicates_test core/predicates_test.cpp)
+target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 
 # The command line's main job and its errors, end to end.
 if(BITEMESH_BUILD_TOOLS)
