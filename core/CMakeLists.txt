@@ -3,7 +3,9 @@ add_library(bitemesh_core STATIC
   src/error.cpp
   src/metric.cpp
   src/metric_distance.cpp
-  src/predicates.cpp)
+  src/predicates.cpp
+  src/domain.cpp
+  src/poly_io.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core

@@ -16,6 +16,8 @@ bitemesh_test(core_metric_test core/metric_test.cpp)
 bitemesh_test(core_metric_distance_test core/metric_distance_test.cpp)
 bitemesh_test(core_error_test core/error_test.cpp)
 bitemesh_test(core_predicates_test core/predicates_test.cpp)
+bitemesh_test(core_domain_test core/domain_test.cpp)
+bitemesh_test(core_poly_io_test core/poly_io_test.cpp)
 target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 
 # The command line's main job and its errors, end to end.
