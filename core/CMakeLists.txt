@@ -5,7 +5,8 @@ add_library(bitemesh_core STATIC
   src/metric_distance.cpp
   src/predicates.cpp
   src/domain.cpp
-  src/poly_io.cpp)
+  src/poly_io.cpp
+  src/metric_field.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core
@@ -15,6 +16,7 @@ target_include_directories(bitemesh_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(bitemesh_core PUBLIC cxx_std_20)
-# Eigen's fixed-size types are part of the public API.
-target_link_libraries(bitemesh_core PUBLIC Eigen3::Eigen)
+# Eigen's fixed-size types are part of the public API; muparser is an implementation detail.
+find_package(muparser REQUIRED)
+target_link_libraries(bitemesh_core PUBLIC Eigen3::Eigen PRIVATE muparser::muparser)
 bitemesh_warnings(bitemesh_core)
