@@ -6,7 +6,8 @@ add_library(bitemesh_core STATIC
   src/predicates.cpp
   src/domain.cpp
   src/poly_io.cpp
-  src/metric_field.cpp)
+  src/metric_field.cpp
+  src/medit_io.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core

@@ -19,6 +19,7 @@ bitemesh_test(core_predicates_test core/predicates_test.cpp)
 bitemesh_test(core_domain_test core/domain_test.cpp)
 bitemesh_test(core_poly_io_test core/poly_io_test.cpp)
 bitemesh_test(core_metric_field_test core/metric_field_test.cpp)
+bitemesh_test(core_medit_io_test core/medit_io_test.cpp)
 target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 
 # The command line's main job and its errors, end to end.

@@ -32,6 +32,7 @@ struct Domain {
   std::vector<int> vertex_markers;                      ///< #V boundary markers (0 if none given)
   std::vector<std::array<std::uint32_t, 2>> segments;   ///< #S pairs of vertex indices
   std::vector<int> segment_markers;                     ///< #S boundary references, as given
+  std::vector<std::uint32_t> required_vertices;         ///< vertices the user marked as required
   std::vector<Vec2> holes;                              ///< hole seed points
   std::vector<Region> regions;                          ///< region tag points
 

@@ -1,0 +1,305 @@
+#include "bitemesh/core/medit_io.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include "bitemesh/core/predicates.hpp"
+
+namespace bitemesh {
+namespace {
+
+constexpr long long kMaxCount = 1LL << 31;
+constexpr std::size_t kMaxReserve = 1 << 16;
+
+// Whitespace-separated tokens with their line numbers; '#' starts a comment.
+class Tokens {
+ public:
+  Tokens(std::istream& in, std::string name) : name_(std::move(name)) {
+    std::string line;
+    std::size_t n = 0;
+    while (std::getline(in, line)) {
+      ++n;
+      if (const auto h = line.find('#'); h != std::string::npos) line.resize(h);
+      std::istringstream ls(line);
+      std::string t;
+      while (ls >> t) {
+        tok_.push_back(std::move(t));
+        line_.push_back(n);
+      }
+    }
+    last_line_ = n;
+  }
+
+  bool done() const { return i_ >= tok_.size(); }
+  std::size_t line() const { return i_ < line_.size() ? line_[i_] : last_line_; }
+  const std::string& name() const { return name_; }
+
+  [[noreturn]] void fail(const std::string& reason, const std::string& entity = "") const {
+    throw InvalidInput(reason, {name_, line(), entity});
+  }
+
+  std::string word(const std::string& what) {
+    if (done()) fail("unexpected end of file: expected " + what);
+    return tok_[i_++];
+  }
+
+  double real(const std::string& what) {
+    const std::size_t at = line();
+    const std::string t = word(what);
+    double v = 0.0;
+    const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec != std::errc() || p != t.data() + t.size())
+      throw InvalidInput(what + " '" + t + "' is not a number", {name_, at, ""});
+    if (!std::isfinite(v)) throw InvalidInput(what + " '" + t + "' is not finite", {name_, at, ""});
+    return v;
+  }
+
+  long long integer(const std::string& what) {
+    const std::size_t at = line();
+    const std::string t = word(what);
+    long long v = 0;
+    const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec != std::errc() || p != t.data() + t.size())
+      throw InvalidInput(what + " '" + t + "' is not an integer", {name_, at, ""});
+    return v;
+  }
+
+  long long count(const std::string& what) {
+    const std::size_t at = line();
+    const long long v = integer(what);
+    if (v < 0 || v > kMaxCount) throw InvalidInput(what + " " + std::to_string(v) + " is out of range", {name_, at, ""});
+    return v;
+  }
+
+ private:
+  std::string name_;
+  std::vector<std::string> tok_;
+  std::vector<std::size_t> line_;
+  std::size_t i_ = 0, last_line_ = 0;
+};
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// Reads a 1-based vertex index and checks it against nv (known once Vertices was read).
+std::uint32_t vertex_index(Tokens& t, long long nv, const std::string& what) {
+  const std::size_t at = t.line();
+  const long long v = t.integer(what);
+  if (v < 1 || v > nv)
+    throw InvalidInput(what + " " + std::to_string(v) + " is not a vertex (the mesh has " + std::to_string(nv) +
+                           " vertices, numbered from 1)",
+                       {t.name(), at, ""});
+  return static_cast<std::uint32_t>(v - 1);
+}
+
+void read_header(Tokens& t, const std::string& kw, int& dim) {
+  if (kw == "meshversionformatted") {
+    const long long v = t.integer("mesh version");
+    if (v < 1 || v > 4) t.fail("unsupported MeshVersionFormatted " + std::to_string(v));
+  } else if (kw == "dimension") {
+    const long long d = t.integer("dimension");
+    if (d != 2 && d != 3) t.fail("dimension must be 2 (or 3 with z = 0), not " + std::to_string(d));
+    dim = static_cast<int>(d);
+  }
+}
+
+}  // namespace
+
+Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
+  Tokens t(in, name);
+  Mesh m;
+  m.source = name;
+  int dim = 0;
+  long long nv = -1;
+  while (!t.done()) {
+    const std::size_t kw_line = t.line();
+    const std::string kw = lower(t.word("a keyword"));
+    if (kw == "end") break;
+    if (kw == "meshversionformatted" || kw == "dimension") {
+      read_header(t, kw, dim);
+      continue;
+    }
+    if (dim == 0) throw InvalidInput("'" + kw + "' before Dimension", {name, kw_line, ""});
+    const bool needs_vertices = kw != "vertices";
+    if (needs_vertices && nv < 0 && kw != "end")
+      throw InvalidInput("section '" + kw + "' before Vertices", {name, kw_line, ""});
+    const long long n = t.count(kw + " count");
+    if (kw == "vertices") {
+      nv = n;
+      m.vertices.reserve(std::min<std::size_t>(n, kMaxReserve));
+      for (long long k = 0; k < n; ++k) {
+        const std::string what = "vertex " + std::to_string(k + 1);
+        const double x = t.real(what + " x"), y = t.real(what + " y");
+        if (dim == 3 && t.real(what + " z") != 0.0) t.fail(what + " has z != 0: not a planar mesh");
+        m.vertices.emplace_back(x, y);
+        m.vertex_refs.push_back(static_cast<int>(t.integer(what + " reference")));
+      }
+    } else if (kw == "edges") {
+      for (long long k = 0; k < n; ++k) {
+        const std::string what = "edge " + std::to_string(k + 1);
+        const std::uint32_t a = vertex_index(t, nv, what + " vertex"), b = vertex_index(t, nv, what + " vertex");
+        m.e2v.push_back({a, b});
+        m.edge_refs.push_back(static_cast<int>(t.integer(what + " reference")));
+      }
+    } else if (kw == "triangles") {
+      for (long long k = 0; k < n; ++k) {
+        const std::string what = "triangle " + std::to_string(k + 1);
+        std::array<std::uint32_t, 3> tri{};
+        for (auto& v : tri) v = vertex_index(t, nv, what + " vertex");
+        m.t2v.push_back(tri);
+        m.triangle_refs.push_back(static_cast<int>(t.integer(what + " reference")));
+      }
+    } else if (kw == "corners" || kw == "requiredvertices" || kw == "ridges" || kw == "requirededges") {
+      for (long long k = 0; k < n; ++k) {
+        const std::uint32_t v = kw == "ridges" || kw == "requirededges"
+                                    ? static_cast<std::uint32_t>(t.count(kw + " entry"))
+                                    : vertex_index(t, nv, kw + " entry");
+        if (kw == "corners") m.corners.push_back(v);
+        if (kw == "requiredvertices") m.required_vertices.push_back(v);
+      }
+    } else if (kw == "quadrilaterals" || kw == "tetrahedra") {
+      for (long long k = 0; k < 5 * n; ++k) t.integer(kw + " entry");
+    } else {
+      throw InvalidInput("unknown or unsupported keyword '" + kw + "'", {name, kw_line, ""});
+    }
+  }
+  if (nv < 0) throw InvalidInput("no Vertices section", {name, 0, ""});
+  return m;
+}
+
+Mesh read_medit_mesh(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+  return parse_medit_mesh(f, path);
+}
+
+std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices) {
+  Tokens t(in, name);
+  int dim = 0;
+  std::vector<Metric> out;
+  bool have = false;
+  while (!t.done()) {
+    const std::size_t kw_line = t.line();
+    const std::string kw = lower(t.word("a keyword"));
+    if (kw == "end") break;
+    if (kw == "meshversionformatted" || kw == "dimension") {
+      read_header(t, kw, dim);
+      continue;
+    }
+    if (kw != "solatvertices") throw InvalidInput("unknown or unsupported keyword '" + kw + "'", {name, kw_line, ""});
+    if (dim != 2) throw InvalidInput("SolAtVertices needs 'Dimension 2' before it", {name, kw_line, ""});
+    const std::size_t count_line = t.line();
+    const long long n = t.count("SolAtVertices count");
+    if (static_cast<std::size_t>(n) != expected_vertices)
+      throw InvalidInput("has " + std::to_string(n) + " values but the mesh has " + std::to_string(expected_vertices) +
+                             " vertices",
+                         {name, count_line, ""});
+    const long long ntypes = t.count("number of solutions");
+    if (ntypes != 1) t.fail("only one solution per vertex is supported, not " + std::to_string(ntypes));
+    const std::size_t type_line = t.line();
+    const long long type = t.integer("solution type");
+    if (type == 2) throw InvalidInput("a vector solution (type 2) is not a metric: use type 1 (size) or 3 (tensor)", {name, type_line, ""});
+    if (type != 1 && type != 3) throw InvalidInput("unknown solution type " + std::to_string(type), {name, type_line, ""});
+    out.reserve(std::min<std::size_t>(n, kMaxReserve));
+    for (long long k = 0; k < n; ++k) {
+      const std::size_t at = t.line();
+      const InputLocation where{name, at, "vertex " + std::to_string(k + 1)};
+      if (type == 1) {
+        const double h = t.real("size");
+        if (!(h > 0.0)) throw InvalidMetric("size " + std::to_string(h) + " is not positive", where);
+        out.push_back(metric_isotropic(h));
+      } else {
+        const double m11 = t.real("m11"), m12 = t.real("m12"), m22 = t.real("m22");
+        out.push_back(metric_from_components(m11, m12, m22, where));
+      }
+    }
+    have = true;
+  }
+  if (!have) throw InvalidInput("no SolAtVertices section", {name, 0, ""});
+  return out;
+}
+
+std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices) {
+  std::ifstream f(path);
+  if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+  return parse_medit_sol(f, path, expected_vertices);
+}
+
+Domain domain_from_mesh_boundary(const Mesh& mesh) {
+  if (mesh.e2v.empty() && mesh.t2v.empty())
+    throw InvalidInput("the mesh has neither Edges nor Triangles, so it bounds no domain", {mesh.source, 0, ""});
+  // Boundary edges of the triangles, oriented with their triangle on the left.
+  std::vector<std::array<std::uint32_t, 2>> tri_boundary;
+  {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<int, std::array<std::uint32_t, 2>>> count;
+    for (const auto& t : mesh.t2v) {
+      const bool ccw = orient2d(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]) >= 0;
+      for (int i = 0; i < 3; ++i) {
+        std::uint32_t a = t[i], b = t[(i + 1) % 3];
+        if (!ccw) std::swap(a, b);
+        auto& c = count[{std::min(a, b), std::max(a, b)}];
+        ++c.first;
+        c.second = {a, b};
+      }
+    }
+    for (const auto& [key, c] : count)
+      if (c.first == 1) tri_boundary.push_back(c.second);
+  }
+  Domain d;
+  d.source = mesh.source;
+  std::vector<std::int64_t> renumber(mesh.vertices.size(), -1);
+  auto use = [&](std::uint32_t v) {
+    if (renumber[v] < 0) {
+      renumber[v] = static_cast<std::int64_t>(d.vertices.size());
+      d.vertices.push_back(mesh.vertices[v]);
+      d.vertex_markers.push_back(mesh.vertex_refs.size() > v ? mesh.vertex_refs[v] : 0);
+    }
+    return static_cast<std::uint32_t>(renumber[v]);
+  };
+  const bool from_edges = !mesh.e2v.empty();
+  const auto& edges = from_edges ? mesh.e2v : tri_boundary;
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    d.segments.push_back({use(edges[e][0]), use(edges[e][1])});
+    d.segment_markers.push_back(from_edges && e < mesh.edge_refs.size() ? mesh.edge_refs[e] : 0);
+  }
+  for (const auto* list : {&mesh.corners, &mesh.required_vertices})
+    for (std::uint32_t v : *list)
+      if (renumber[v] >= 0) d.required_vertices.push_back(static_cast<std::uint32_t>(renumber[v]));
+  std::sort(d.required_vertices.begin(), d.required_vertices.end());
+  d.required_vertices.erase(std::unique(d.required_vertices.begin(), d.required_vertices.end()), d.required_vertices.end());
+  // Hole seeds: just right of a triangle boundary edge lies outside the mesh; if that point is
+  // still enclosed by the segments, it is in a hole. One seed per hole loop.
+  std::vector<std::uint32_t> loop_of(d.vertices.size());
+  std::iota(loop_of.begin(), loop_of.end(), 0u);
+  auto find = [&](std::uint32_t v) {
+    while (loop_of[v] != v) v = loop_of[v] = loop_of[loop_of[v]];
+    return v;
+  };
+  // (Edges may list only part of the triangles' boundary: skip the edges that are not segments.)
+  auto in_domain = [&](const std::array<std::uint32_t, 2>& e) { return renumber[e[0]] >= 0 && renumber[e[1]] >= 0; };
+  for (const auto& e : tri_boundary)
+    if (in_domain(e))
+      loop_of[find(static_cast<std::uint32_t>(renumber[e[0]]))] = find(static_cast<std::uint32_t>(renumber[e[1]]));
+  std::vector<bool> seeded(d.vertices.size(), false);
+  for (const auto& e : tri_boundary) {
+    if (!in_domain(e)) continue;
+    const auto a = static_cast<std::uint32_t>(renumber[e[0]]);
+    if (seeded[find(a)]) continue;
+    const Vec2 p = mesh.vertices[e[0]], q = mesh.vertices[e[1]];
+    const Vec2 right(q.y() - p.y(), p.x() - q.x());
+    const Vec2 probe = 0.5 * (p + q) + 1e-6 * right;
+    seeded[find(a)] = true;
+    if (enclosed_by_segments(d, probe)) d.holes.push_back(probe);
+  }
+  return d;
+}
+
+}  // namespace bitemesh
