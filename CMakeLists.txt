@@ -30,13 +30,14 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+add_subdirectory(index)
 add_subdirectory(core)
 
-# The umbrella target that consumers link: bitemesh::bitemesh. index/ and parallel/ join it as
-# they gain sources (see their README.md for what belongs there).
+# The umbrella target that consumers link: bitemesh::bitemesh. parallel/ joins it when it gains
+# sources (see its README.md for what belongs there).
 add_library(bitemesh INTERFACE)
 add_library(bitemesh::bitemesh ALIAS bitemesh)
-target_link_libraries(bitemesh INTERFACE bitemesh_core)
+target_link_libraries(bitemesh INTERFACE bitemesh_core bitemesh_index)
 
 if(BITEMESH_BUILD_TOOLS)
   add_subdirectory(tools)

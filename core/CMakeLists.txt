@@ -7,7 +7,8 @@ add_library(bitemesh_core STATIC
   src/domain.cpp
   src/poly_io.cpp
   src/metric_field.cpp
-  src/medit_io.cpp)
+  src/medit_io.cpp
+  src/background_field.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core
@@ -19,5 +20,5 @@ target_include_directories(bitemesh_core PUBLIC
 target_compile_features(bitemesh_core PUBLIC cxx_std_20)
 # Eigen's fixed-size types are part of the public API; muparser is an implementation detail.
 find_package(muparser REQUIRED)
-target_link_libraries(bitemesh_core PUBLIC Eigen3::Eigen PRIVATE muparser::muparser)
+target_link_libraries(bitemesh_core PUBLIC Eigen3::Eigen PRIVATE muparser::muparser bitemesh_index)
 bitemesh_warnings(bitemesh_core)

@@ -20,6 +20,8 @@ bitemesh_test(core_domain_test core/domain_test.cpp)
 bitemesh_test(core_poly_io_test core/poly_io_test.cpp)
 bitemesh_test(core_metric_field_test core/metric_field_test.cpp)
 bitemesh_test(core_medit_io_test core/medit_io_test.cpp)
+bitemesh_test(core_background_field_test core/background_field_test.cpp)
+bitemesh_test(index_box_tree_test index/box_tree_test.cpp)
 target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 
 # The command line's main job and its errors, end to end.

@@ -1,0 +1,53 @@
+#pragma once
+/// \file
+/// A metric field stored at the vertices of a background mesh (Section 4.3): M(x) is interpolated
+/// in the triangle that contains x, by Def 4.12 or, as an option, log-Euclidean. Triangles are
+/// found through an R-tree of their bounding boxes (index/BoxTree). A point outside the background
+/// mesh snaps to the nearest point of the nearest triangle, so the field is defined everywhere and
+/// continuous (the domain may stick out of the background mesh by rounding, or more).
+
+#include <vector>
+
+#include "bitemesh/core/mesh.hpp"
+#include "bitemesh/core/metric_field.hpp"
+#include "bitemesh/index/box_tree.hpp"
+
+namespace bitemesh {
+
+/// How a background field interpolates inside a triangle.
+enum class MetricInterpolation {
+  kPaper,         ///< Def 4.12: summation of the scaled vertex metrics (exact for linear sizes)
+  kLogEuclidean,  ///< exp(sum alpha_i log M_i): symmetric in the vertices, for wild variations
+};
+
+class BackgroundMeshField final : public MetricField {
+ public:
+  /// \param mesh     the background mesh; needs triangles
+  /// \param metrics  one metric per mesh vertex (e.g. from read_medit_sol)
+  /// \throws InvalidInput if the mesh has no triangles or the counts differ; InvalidMetric naming
+  ///         the vertex if a metric is not valid.
+  BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics,
+                      MetricInterpolation interpolation = MetricInterpolation::kPaper);
+
+  Metric at(const Vec2& p) const override;
+  std::string describe() const override;
+
+  /// The triangle used for p and the barycentric weights of the point interpolated (p itself, or its
+  /// projection onto the nearest triangle). Exposed for tests and diagnostics.
+  struct Location {
+    std::uint32_t triangle = 0;
+    double weights[3] = {1.0, 0.0, 0.0};
+    bool inside = true;  ///< false if p was outside every triangle and was snapped
+  };
+  Location locate(const Vec2& p) const;
+
+  const Mesh& mesh() const { return mesh_; }
+
+ private:
+  Mesh mesh_;
+  std::vector<Metric> metrics_;
+  MetricInterpolation interpolation_;
+  index::BoxTree tree_;
+};
+
+}  // namespace bitemesh

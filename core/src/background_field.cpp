@@ -1,0 +1,127 @@
+#include "bitemesh/core/background_field.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace bitemesh {
+namespace {
+
+double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Barycentric weights of p in triangle abc (any orientation); false for a degenerate triangle.
+bool barycentric(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& p, double (&w)[3]) {
+  const double area = cross(b - a, c - a);
+  if (area == 0.0) return false;
+  w[0] = cross(b - p, c - p) / area;
+  w[1] = cross(c - p, a - p) / area;
+  w[2] = 1.0 - w[0] - w[1];
+  return true;
+}
+
+// Closest point to p on segment ab, as the parameter t in [0, 1].
+double closest_on_segment(const Vec2& a, const Vec2& b, const Vec2& p) {
+  const Vec2 d = b - a;
+  const double l2 = d.squaredNorm();
+  return l2 > 0.0 ? std::clamp((p - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+}
+
+}  // namespace
+
+BackgroundMeshField::BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics, MetricInterpolation interpolation)
+    : mesh_(std::move(mesh)), metrics_(std::move(metrics)), interpolation_(interpolation) {
+  if (mesh_.t2v.empty()) throw InvalidInput("the background mesh has no triangles", {mesh_.source, 0, ""});
+  if (metrics_.size() != mesh_.vertices.size())
+    throw InvalidInput("the background mesh has " + std::to_string(mesh_.vertices.size()) + " vertices but " +
+                           std::to_string(metrics_.size()) + " metrics were given",
+                       {mesh_.source, 0, ""});
+  for (std::size_t v = 0; v < metrics_.size(); ++v)
+    if (!is_valid_metric(metrics_[v])) validate_metric(metrics_[v], {mesh_.source, 0, "metric at vertex " + std::to_string(v + 1)});
+  std::vector<index::Box> boxes(mesh_.t2v.size());
+  for (std::size_t t = 0; t < mesh_.t2v.size(); ++t) {
+    index::Box& b = boxes[t];
+    b.lo[0] = b.lo[1] = std::numeric_limits<double>::infinity();
+    b.hi[0] = b.hi[1] = -std::numeric_limits<double>::infinity();
+    for (std::uint32_t v : mesh_.t2v[t])
+      for (int k = 0; k < 2; ++k) {
+        b.lo[k] = std::min(b.lo[k], mesh_.vertices[v][k]);
+        b.hi[k] = std::max(b.hi[k], mesh_.vertices[v][k]);
+      }
+  }
+  tree_ = index::BoxTree(boxes);
+}
+
+BackgroundMeshField::Location BackgroundMeshField::locate(const Vec2& p) const {
+  // Inside: the candidate with the largest smallest weight (ties: the lowest triangle index), so
+  // that points on shared edges choose deterministically.
+  // Candidates go to a stack buffer; a larger heap one only when more than 64 boxes cover p.
+  std::array<std::uint32_t, 64> stack;
+  std::vector<std::uint32_t> heap;
+  std::span<std::uint32_t> candidates(stack);
+  const std::size_t n = tree_.query_point(p.x(), p.y(), candidates);
+  if (n > stack.size()) {
+    heap.resize(n);
+    candidates = heap;
+    tree_.query_point(p.x(), p.y(), candidates);
+  }
+  candidates = candidates.first(n);
+  std::sort(candidates.begin(), candidates.end());
+  Location best;
+  double best_min = -std::numeric_limits<double>::infinity();
+  for (std::uint32_t t : candidates) {
+    const auto& tri = mesh_.t2v[t];
+    double w[3];
+    if (!barycentric(mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]], p, w)) continue;
+    const double m = std::min({w[0], w[1], w[2]});
+    if (m > best_min) {
+      best_min = m;
+      best.triangle = t;
+      std::copy(w, w + 3, best.weights);
+    }
+  }
+  if (best_min >= -1e-12) {
+    for (double& w : best.weights) w = std::max(w, 0.0);
+    const double s = best.weights[0] + best.weights[1] + best.weights[2];
+    for (double& w : best.weights) w /= s;
+    return best;
+  }
+  // Outside: project onto the nearest edge of the nearest triangles.
+  std::array<std::uint32_t, 8> near;
+  const std::size_t k = std::min(tree_.query_nearest(p.x(), p.y(), near), near.size());
+  std::sort(near.begin(), near.begin() + k);
+  candidates = std::span<std::uint32_t>(near).first(k);
+  double best_d = std::numeric_limits<double>::infinity();
+  best.inside = false;
+  for (std::uint32_t t : candidates) {
+    const auto& tri = mesh_.t2v[t];
+    for (int e = 0; e < 3; ++e) {
+      const Vec2 &a = mesh_.vertices[tri[e]], &b = mesh_.vertices[tri[(e + 1) % 3]];
+      const double s = closest_on_segment(a, b, p);
+      const double d = (a + s * (b - a) - p).squaredNorm();
+      if (d < best_d) {
+        best_d = d;
+        best.triangle = t;
+        best.weights[e] = 1.0 - s;
+        best.weights[(e + 1) % 3] = s;
+        best.weights[(e + 2) % 3] = 0.0;
+      }
+    }
+  }
+  return best;
+}
+
+Metric BackgroundMeshField::at(const Vec2& p) const {
+  const Location loc = locate(p);
+  const auto& tri = mesh_.t2v[loc.triangle];
+  const std::array<Metric, 3> m{metrics_[tri[0]], metrics_[tri[1]], metrics_[tri[2]]};
+  return interpolation_ == MetricInterpolation::kPaper ? interpolate(m, loc.weights)
+                                                        : interpolate_log_euclidean(m, loc.weights);
+}
+
+std::string BackgroundMeshField::describe() const {
+  return "background mesh " + mesh_.source + " (" + std::to_string(mesh_.vertices.size()) + " vertices, " +
+         (interpolation_ == MetricInterpolation::kPaper ? "Def 4.12" : "log-Euclidean") + " interpolation)";
+}
+
+}  // namespace bitemesh

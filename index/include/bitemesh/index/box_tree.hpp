@@ -1,0 +1,60 @@
+#pragma once
+/// \file
+/// An R-tree of axis-aligned boxes that stores integer ids, not copies: the boxes live in one flat
+/// array owned by the tree, and Boost.Geometry reaches them through an indexable getter.
+///
+/// index/ is a leaf of the dependency graph: it knows boxes and ids, nothing of metrics or meshes,
+/// so core/ (the background-mesh field), the biter and parallel/ can all use it.
+///
+/// Parameters: R*-tree with at most 16 entries per node, bulk-loaded by packing when built from an
+/// array. (To be settled by bench/ when the biting indexes land, as issue 4 asks.)
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace bitemesh::index {
+
+/// An axis-aligned box [lo, hi]; a point is a box with lo == hi.
+struct Box {
+  double lo[2] = {0.0, 0.0};
+  double hi[2] = {0.0, 0.0};
+  static Box around(double x, double y) { return {{x, y}, {x, y}}; }
+};
+
+/// A dynamic R-tree of boxes keyed by 32-bit ids. Not thread-safe for modification; concurrent
+/// const queries are safe.
+class BoxTree {
+ public:
+  BoxTree();
+  /// Bulk-loads boxes[i] under id i (packing algorithm: better trees than one-by-one insertion).
+  explicit BoxTree(std::span<const Box> boxes);
+  ~BoxTree();
+  BoxTree(BoxTree&&) noexcept;
+  BoxTree& operator=(BoxTree&&) noexcept;
+
+  /// Adds `box` under `id` (ids need not be dense; the box array grows to id + 1).
+  void insert(std::uint32_t id, const Box& box);
+  /// Removes id; returns false if it was not there.
+  bool remove(std::uint32_t id);
+  std::size_t size() const;
+
+  /// Appends to `out` the ids of the boxes that contain (x, y) (closed boxes).
+  void query_point(double x, double y, std::vector<std::uint32_t>& out) const;
+  /// Appends to `out` the ids of the boxes that intersect `box`.
+  void query_box(const Box& box, std::vector<std::uint32_t>& out) const;
+  /// Appends to `out` the ids of the k boxes nearest to (x, y) (distance 0 for boxes containing it).
+  void query_nearest(double x, double y, unsigned k, std::vector<std::uint32_t>& out) const;
+
+  /// Allocation-free forms for hot paths: store at most out.size() ids and return how many matched
+  /// (when that is more than out.size(), call again with a buffer that large).
+  std::size_t query_point(double x, double y, std::span<std::uint32_t> out) const;
+  std::size_t query_nearest(double x, double y, std::span<std::uint32_t> out) const;  ///< k = out.size()
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bitemesh::index

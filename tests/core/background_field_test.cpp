@@ -1,0 +1,86 @@
+// Tests of the background-mesh metric field (core/background_field.hpp).
+#include "bitemesh/core/background_field.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace bitemesh {
+namespace {
+
+// [0,1]^2 as an n x n grid of squares, each split into two triangles.
+Mesh grid(int n) {
+  Mesh m;
+  m.source = "grid";
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.vertices.emplace_back(double(i) / n, double(j) / n), m.vertex_refs.push_back(0);
+  auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.t2v.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.t2v.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      m.triangle_refs.push_back(0), m.triangle_refs.push_back(0);
+    }
+  return m;
+}
+
+double h_linear(const Vec2& p) { return 0.05 + 0.2 * p.x() + 0.1 * p.y(); }
+
+TEST(BackgroundField, ReproducesVertexMetrics) {
+  const Mesh m = grid(8);
+  std::vector<Metric> metrics;
+  for (const Vec2& p : m.vertices) metrics.push_back(metric_from_radii(0.1 + p.x(), 0.02 + 0.01 * p.y(), 3 * p.x()));
+  for (auto kind : {MetricInterpolation::kPaper, MetricInterpolation::kLogEuclidean}) {
+    const BackgroundMeshField f(m, metrics, kind);
+    for (std::size_t v = 0; v < m.vertices.size(); ++v)
+      ASSERT_LT((f.at(m.vertices[v]) - metrics[v]).norm(), 1e-9 * metrics[v].norm()) << v;
+  }
+}
+
+TEST(BackgroundField, ExactForLinearSizeFields) {
+  // Def 4.12 interpolates radii linearly, so a size field linear on each triangle is reproduced.
+  const Mesh m = grid(10);
+  std::vector<Metric> metrics;
+  for (const Vec2& p : m.vertices) metrics.push_back(metric_isotropic(h_linear(p)));
+  const BackgroundMeshField f(m, metrics);
+  std::mt19937_64 g(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int k = 0; k < 2000; ++k) {
+    const Vec2 p(u(g), u(g));
+    const EllipseShape e = ellipse_shape(f.at(p));
+    ASSERT_NEAR(e.r1, h_linear(p), 1e-12);
+    ASSERT_NEAR(e.r2, h_linear(p), 1e-12);
+    ASSERT_TRUE(f.locate(p).inside);
+  }
+}
+
+TEST(BackgroundField, OutsidePointsSnapToTheNearestTriangle) {
+  const Mesh m = grid(4);
+  std::vector<Metric> metrics;
+  for (const Vec2& p : m.vertices) metrics.push_back(metric_isotropic(h_linear(p)));
+  const BackgroundMeshField f(m, metrics);
+  const auto loc = f.locate(Vec2(1.5, 0.3));
+  EXPECT_FALSE(loc.inside);
+  EXPECT_NEAR(ellipse_shape(f.at(Vec2(1.5, 0.3))).r1, h_linear(Vec2(1.0, 0.3)), 1e-12);
+  EXPECT_NEAR(ellipse_shape(f.at(Vec2(-3, -3))).r1, h_linear(Vec2(0, 0)), 1e-12);
+}
+
+TEST(BackgroundField, BadInput) {
+  const Mesh m = grid(2);
+  EXPECT_THROW(BackgroundMeshField(m, std::vector<Metric>(3, Metric::Identity())), InvalidInput);
+  std::vector<Metric> metrics(m.vertices.size(), Metric::Identity());
+  metrics[4] = -Metric::Identity();
+  try {
+    BackgroundMeshField f(m, metrics);
+    ADD_FAILURE();
+  } catch (const InvalidMetric& e) {
+    EXPECT_NE(std::string(e.what()).find("vertex 5"), std::string::npos) << e.what();
+  }
+  Mesh empty = m;
+  empty.t2v.clear();
+  EXPECT_THROW(BackgroundMeshField(empty, std::vector<Metric>(m.vertices.size(), Metric::Identity())), InvalidInput);
+}
+
+}  // namespace
+}  // namespace bitemesh
