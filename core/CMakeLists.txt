@@ -8,7 +8,8 @@ add_library(bitemesh_core STATIC
   src/poly_io.cpp
   src/metric_field.cpp
   src/medit_io.cpp
-  src/background_field.cpp)
+  src/background_field.cpp
+  src/lfs.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core
