@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <string>
 
 #include "bitemesh/core/predicates.hpp"
+#include "bitemesh/index/box_tree.hpp"
 
 namespace bitemesh {
 namespace {
@@ -363,6 +365,100 @@ void validate_domain(const Domain& d) {
     if (!enclosed_by_segments(d, d.regions[r].point))
       throw InvalidDomain("region point " + fmt_point(d.regions[r].point) + " lies outside the domain",
                           {d.source, 0, "region " + std::to_string(r)});
+}
+
+// ---------------------------------------------------------------------------------------------
+// DomainInterior
+
+struct DomainInterior::Impl {
+  std::vector<Vec2> vertices;
+  std::vector<std::array<std::uint32_t, 2>> segments;
+  std::vector<std::int32_t> walk_of;   // per segment: the outer walk it lies on, or -1
+  std::vector<std::uint8_t> times;     // per segment: how often that walk traverses it (1 or 2)
+  std::vector<double> walk_area;       // |signed area| of each outer walk
+  std::vector<std::uint8_t> is_hole;   // per walk
+  index::BoxTree tree;                 // segment boxes
+
+  // Outer walks enclosing p (odd crossings), or -1 in `on_segment` if p is on a segment.
+  void enclosing(const Vec2& p, std::vector<std::int32_t>& out, bool& on_segment) const {
+    on_segment = false;
+    std::vector<std::uint32_t> cand;
+    const double big = std::numeric_limits<double>::max();
+    tree.query_box({{p.x(), p.y()}, {big, p.y()}}, cand);
+    std::vector<std::pair<std::int32_t, int>> count;  // (walk, crossings)
+    for (std::uint32_t s : cand) {
+      const Vec2 &a = vertices[segments[s][0]], &b = vertices[segments[s][1]];
+      if (on_closed_segment(p, a, b)) {
+        on_segment = true;
+        return;
+      }
+      if (walk_of[s] < 0 || (a.y() > p.y()) == (b.y() > p.y())) continue;
+      const int o = orient2d(a, b, p);
+      const bool upward = b.y() > a.y();
+      if (!((upward && o > 0) || (!upward && o < 0))) continue;
+      auto it = std::find_if(count.begin(), count.end(), [&](const auto& c) { return c.first == walk_of[s]; });
+      if (it == count.end()) count.emplace_back(walk_of[s], times[s]);
+      else it->second += times[s];
+    }
+    out.clear();
+    for (const auto& [w, c] : count)
+      if (c % 2 == 1) out.push_back(w);
+  }
+
+  std::int32_t innermost(const std::vector<std::int32_t>& walks) const {
+    std::int32_t best = -1;
+    for (std::int32_t w : walks)
+      if (best < 0 || walk_area[w] < walk_area[best] || (walk_area[w] == walk_area[best] && w < best)) best = w;
+    return best;
+  }
+};
+
+DomainInterior::DomainInterior(const Domain& d) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.vertices = d.vertices;
+  m.segments = d.segments;
+  m.walk_of.assign(d.segments.size(), -1);
+  m.times.assign(d.segments.size(), 0);
+  const Star star(d);
+  const auto walks = outer_walks(d, star);
+  for (std::size_t w = 0; w < walks.size(); ++w) {
+    double area = 0.0;
+    for (std::size_t i = 0; i + 1 < walks[w].size(); ++i) {
+      const std::uint32_t a = walks[w][i], b = walks[w][i + 1];
+      const std::uint32_t s = star.seg[star.offset[a] + star.position(a, b)];
+      m.walk_of[s] = static_cast<std::int32_t>(w);
+      ++m.times[s];
+      area += d.vertices[a].x() * d.vertices[b].y() - d.vertices[b].x() * d.vertices[a].y();
+    }
+    m.walk_area.push_back(std::abs(0.5 * area));
+  }
+  std::vector<index::Box> boxes;
+  for (const auto& s : d.segments) {
+    const Vec2 lo = d.vertices[s[0]].cwiseMin(d.vertices[s[1]]), hi = d.vertices[s[0]].cwiseMax(d.vertices[s[1]]);
+    boxes.push_back({{lo.x(), lo.y()}, {hi.x(), hi.y()}});
+  }
+  m.tree = index::BoxTree(boxes);
+  m.is_hole.assign(walks.size(), 0);
+  std::vector<std::int32_t> enc;
+  for (const Vec2& h : d.holes) {
+    bool on = false;
+    m.enclosing(h, enc, on);
+    const std::int32_t w = m.innermost(enc);
+    if (!on && w >= 0) m.is_hole[w] = 1;
+  }
+}
+
+DomainInterior::~DomainInterior() = default;
+DomainInterior::DomainInterior(DomainInterior&&) noexcept = default;
+DomainInterior& DomainInterior::operator=(DomainInterior&&) noexcept = default;
+
+int DomainInterior::classify(const Vec2& p) const {
+  std::vector<std::int32_t> enc;
+  bool on = false;
+  impl_->enclosing(p, enc, on);
+  if (on) return -1;
+  const std::int32_t w = impl_->innermost(enc);
+  return w >= 0 && !impl_->is_hole[w] ? 1 : 0;
 }
 
 // ---------------------------------------------------------------------------------------------

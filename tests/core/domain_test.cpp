@@ -79,6 +79,37 @@ TEST(Domain, EnclosureOfConcaveAndHoledDomains) {
   EXPECT_FALSE(enclosed_by_segments(a, Vec2(1.2, 0)));
 }
 
+TEST(DomainInterior, HolesIslandsAndNotches) {
+  // Square [0,4]^2 with a hole [1,3]^2 (seed at (1.5, 1.5)) holding an island [1.75,2.25]^2 with no
+  // seed: the island is domain again.
+  auto loop = [](double lo, double hi) {
+    return std::vector<Vec2>{{lo, lo}, {hi, lo}, {hi, hi}, {lo, hi}};
+  };
+  std::vector<Vec2> v;
+  std::vector<std::array<std::uint32_t, 2>> s;
+  for (const auto& l : {loop(0, 4), loop(1, 3), loop(1.75, 2.25)}) {
+    const auto base = static_cast<std::uint32_t>(v.size());
+    for (std::uint32_t i = 0; i < 4; ++i) v.push_back(l[i]), s.push_back({base + i, base + (i + 1) % 4});
+  }
+  const Domain d = make(v, s, {{1.5, 1.5}});
+  ASSERT_NO_THROW(validate_domain(d));
+  const DomainInterior in(d);
+  EXPECT_EQ(in.classify(Vec2(0.5, 0.5)), 1);
+  EXPECT_EQ(in.classify(Vec2(1.5, 2.0)), 0);   // in the hole
+  EXPECT_EQ(in.classify(Vec2(2.0, 2.0)), 1);   // on the island
+  EXPECT_EQ(in.classify(Vec2(5.0, 2.0)), 0);   // outside
+  EXPECT_EQ(in.classify(Vec2(1.0, 2.0)), -1);  // on the hole's boundary
+  const DomainInterior l(l_shape());
+  EXPECT_EQ(l.classify(Vec2(1.5, 1.5)), 0);  // the notch
+  EXPECT_EQ(l.classify(Vec2(1.5, 0.5)), 1);
+  const DomainInterior a(annulus(0.5, 1.0, 40));
+  EXPECT_EQ(a.classify(Vec2(0, 0)), 0);
+  EXPECT_EQ(a.classify(Vec2(0.75, 0.01)), 1);
+  const DomainInterior f(naca0012_in_box(40));
+  EXPECT_EQ(f.classify(Vec2(0.3, 0.0)), 0);  // inside the airfoil
+  EXPECT_EQ(f.classify(Vec2(0.3, 0.2)), 1);
+}
+
 TEST(DomainValidation, EmptyDomains) {
   expect_invalid(make({}, {}), {"empty domain", "test.poly"});
   expect_invalid(make({{0, 0}, {1, 0}}, {}), {"empty domain"});

@@ -10,6 +10,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -67,6 +68,29 @@ void validate_domain(const Domain& domain);
 /// True if p lies in the closed region enclosed by the segments (ignoring holes): inside some
 /// connected component's outer boundary. Exact. Used by validation and by tests.
 bool enclosed_by_segments(const Domain& domain, const Vec2& p);
+
+/// Which points are in the domain (holes removed): fast repeated queries for a validated domain.
+///
+/// Each connected component of the segments has an outer boundary (its outer face walk). A point is
+/// inside the domain when at least one outer boundary encloses it and the innermost one that does
+/// (the one of least area) is not a hole boundary; a hole boundary is the innermost enclosing outer
+/// boundary of some hole seed. So islands inside holes, and inner loops without a seed (material
+/// interfaces), are part of the domain. Exact (orient2d); O(log n + k) per query with an R-tree of
+/// the segments, k the segments to the right of the point at its height.
+class DomainInterior {
+ public:
+  /// \pre domain passed validate_domain.
+  explicit DomainInterior(const Domain& domain);
+  ~DomainInterior();
+  DomainInterior(DomainInterior&&) noexcept;
+  DomainInterior& operator=(DomainInterior&&) noexcept;
+  /// +1 inside the domain, 0 outside (or in a hole), -1 on a segment.
+  int classify(const Vec2& p) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // ---------------------------------------------------------------------------------------------
 // Built-in domains. Markers: 1 for the outer boundary, 2 for an inner one (hole or body).
