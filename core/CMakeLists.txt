@@ -9,7 +9,8 @@ add_library(bitemesh_core STATIC
   src/metric_field.cpp
   src/medit_io.cpp
   src/background_field.cpp
-  src/lfs.cpp)
+  src/lfs.cpp
+  src/control_spacing.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core

@@ -1,0 +1,87 @@
+#pragma once
+/// \file
+/// The control spacing of step 1 of Algorithm Biting Ellipse: the numerical metric intersected
+/// (Def 4.9) with the geometry metric lfs(x)/k (Section 3.1), clamped to [hmin, hmax] and a maximum
+/// anisotropy, then smoothed to be alpha-Lipschitz by Def 4.19.
+///
+/// It is stored at the nodes of a background quadtree: cells are split until they are no larger
+/// than the smallest radius the metric asks for in them, the tree is 2:1 balanced, and each leaf is
+/// triangulated conformingly (two triangles, or a fan from its centre when a side has a hanging
+/// node). Values between nodes come from Def 4.12 (BackgroundMeshField), and Def 4.19 runs over the
+/// edges of that triangulation.
+///
+/// What alpha means for a user: along any background edge of length d, no radius may exceed the
+/// neighbour's by more than alpha d. For an isotropic field, two neighbouring mesh edges of length h
+/// then differ by a factor of at most 1 + alpha, so alpha plays the role of mmg's hgrad - 1
+/// (hgrad 1.3 ~ alpha 0.3). Theorem 5.1 asks alpha c_b <= 0.5.
+
+#include <cstddef>
+#include <limits>
+#include <memory>
+
+#include "bitemesh/core/background_field.hpp"
+#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/metric_field.hpp"
+
+namespace bitemesh {
+
+/// Options of the control spacing. Every field has a usable default.
+struct SpacingOptions {
+  /// k: the geometry metric is the circle of radius lfs(x) / k (more than 1 puts k edges across the
+  /// narrowest feature). <= 0 disables the geometry metric.
+  double lfs_divisor = 1.0;
+  double hmin = 0.0;                                         ///< smallest radius allowed (0: none)
+  double hmax = std::numeric_limits<double>::infinity();     ///< largest radius allowed
+  /// Largest r1 / r2. A thinner ellipse keeps its small radius and has its large one reduced, so
+  /// that the accuracy asked for is kept (at the cost of more points).
+  double max_anisotropy = 1e4;
+  /// Lipschitz coefficient of Def 4.18/4.19 (see the file comment). <= 0 disables smoothing.
+  double alpha = 0.3;
+  /// Background cells are at most this times the smallest radius demanded inside them.
+  double cell_factor = 1.0;
+  /// Refuse (before meshing) a request whose estimated vertex count exceeds this.
+  double max_vertices = 1e8;
+  /// Refuse a background quadtree with more leaves than this (memory guard).
+  std::size_t max_cells = 4'000'000;
+  /// Passes of Def 4.19 smoothing at most (each pass sweeps all nodes forward then backward).
+  int max_smoothing_passes = 200;
+};
+
+/// What building the spacing measured.
+struct SpacingReport {
+  std::size_t cells = 0;                ///< quadtree leaves
+  std::size_t nodes = 0;                ///< background nodes (metric samples)
+  std::size_t triangles = 0;            ///< background triangles
+  int smoothing_passes = 0;             ///< passes until no metric changed (or the cap)
+  std::size_t smoothed_nodes = 0;       ///< nodes whose metric smoothing reduced
+  double metric_area = 0.0;             ///< integral of sqrt(det M) over the domain
+  double estimated_vertices = 0.0;      ///< metric_area * 2 / sqrt(3): the unit-mesh vertex count
+};
+
+class ControlSpacing final : public MetricField {
+ public:
+  /// Builds the spacing. `numerical` may be null (geometry only).
+  /// \pre domain passed validate_domain.
+  /// \throws InvalidInput if the options are out of range, the background would exceed max_cells, or
+  ///         the estimate exceeds max_vertices; InvalidMetric (naming the point) if the numerical
+  ///         field is invalid anywhere it is sampled.
+  ControlSpacing(const Domain& domain, const MetricField* numerical, const SpacingOptions& options = {});
+
+  Metric at(const Vec2& p) const override { return field_->at(p); }
+  std::string describe() const override;
+
+  const SpacingReport& report() const { return report_; }
+  /// The background triangulation and its node metrics (for tests, pictures and diagnostics).
+  const BackgroundMeshField& background() const { return *field_; }
+
+  /// The clamps of SpacingOptions applied to one metric: radii into [hmin, hmax], then r1 reduced
+  /// to at most max_anisotropy * r2.
+  static Metric clamp(const Metric& m, const SpacingOptions& options);
+
+ private:
+  std::unique_ptr<BackgroundMeshField> field_;
+  SpacingReport report_;
+  std::string numerical_name_;
+};
+
+}  // namespace bitemesh

@@ -1,0 +1,281 @@
+#include "bitemesh/core/control_spacing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "bitemesh/core/lfs.hpp"
+
+namespace bitemesh {
+namespace {
+
+// Quadtree cells stay above 2^-28 of the root: node keys then fit 32 bits per axis.
+constexpr int kMaxLevel = 28;
+
+struct Cell {
+  std::int64_t i = 0, j = 0;  // position in cells of this level
+  int level = 0;
+  std::int32_t child = -1;    // first of four children, or -1 for a leaf
+};
+
+struct Quadtree {
+  Vec2 origin{0, 0};
+  double size = 1.0;
+  std::vector<Cell> cells{Cell{}};
+
+  double cell_size(int level) const { return std::ldexp(size, -level); }
+  Vec2 corner(const Cell& c) const {
+    const double s = cell_size(c.level);
+    return origin + Vec2(static_cast<double>(c.i) * s, static_cast<double>(c.j) * s);
+  }
+  bool contains(const Vec2& p) const {
+    return p.x() >= origin.x() && p.y() >= origin.y() && p.x() < origin.x() + size && p.y() < origin.y() + size;
+  }
+  // The leaf containing p (p inside the root).
+  std::int32_t locate(const Vec2& p) const {
+    std::int32_t idx = 0;
+    while (cells[idx].child >= 0) {
+      const Cell& c = cells[idx];
+      const double half = cell_size(c.level + 1);
+      const Vec2 mid = corner(c) + Vec2(half, half);
+      idx = c.child + (p.x() >= mid.x() ? 1 : 0) + (p.y() >= mid.y() ? 2 : 0);
+    }
+    return idx;
+  }
+  void split(std::int32_t idx) {
+    const Cell c = cells[idx];  // copy: push_back may reallocate
+    cells[idx].child = static_cast<std::int32_t>(cells.size());
+    for (int k = 0; k < 4; ++k) cells.push_back(Cell{2 * c.i + (k & 1), 2 * c.j + (k >> 1), c.level + 1, -1});
+  }
+};
+
+void check_options(const SpacingOptions& o) {
+  auto bad = [](const std::string& what) { throw InvalidInput(what, {{}, 0, "spacing options"}); };
+  if (!(std::isfinite(o.hmin) && o.hmin >= 0)) bad("hmin must be finite and >= 0");
+  if (!(o.hmax > 0) || std::isnan(o.hmax)) bad("hmax must be positive");
+  if (o.hmin > o.hmax) bad("hmin (" + std::to_string(o.hmin) + ") exceeds hmax (" + std::to_string(o.hmax) + ")");
+  if (!(o.max_anisotropy >= 1) || !std::isfinite(o.max_anisotropy)) bad("the maximum anisotropy must be finite and >= 1");
+  if (!std::isfinite(o.alpha)) bad("alpha must be finite");
+  if (!(o.cell_factor > 0) || !std::isfinite(o.cell_factor)) bad("the background cell factor must be positive");
+  if (!(o.max_vertices > 0)) bad("the vertex budget must be positive");
+  if (!std::isfinite(o.lfs_divisor)) bad("the lfs divisor must be finite");
+}
+
+}  // namespace
+
+Metric ControlSpacing::clamp(const Metric& m, const SpacingOptions& o) {
+  SymEigen e = sym_eigen(m);
+  double r_major = 1.0 / std::sqrt(e.l_min), r_minor = 1.0 / std::sqrt(e.l_max);
+  r_major = std::clamp(r_major, o.hmin, o.hmax);
+  r_minor = std::clamp(r_minor, o.hmin, o.hmax);
+  r_major = std::min(r_major, o.max_anisotropy * r_minor);
+  e.l_min = 1.0 / (r_major * r_major);
+  e.l_max = 1.0 / (r_minor * r_minor);
+  return from_sym_eigen(e);
+}
+
+ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerical, const SpacingOptions& o) {
+  check_options(o);
+  numerical_name_ = numerical ? numerical->describe() : "geometry only";
+  const bool use_lfs = o.lfs_divisor > 0;
+  if (!numerical && !use_lfs) throw InvalidInput("no numerical metric and no geometry metric", {{}, 0, "spacing options"});
+  std::unique_ptr<LocalFeatureSize> lfs;
+  if (use_lfs) lfs = std::make_unique<LocalFeatureSize>(domain);
+
+  // The metric demanded at p: numerical n geometry, clamped.
+  auto demand = [&](const Vec2& p) {
+    Metric m;
+    if (use_lfs) {
+      const Metric g = metric_isotropic(lfs->at(p) / o.lfs_divisor);
+      m = numerical ? intersect(numerical->at(p), g) : g;
+    } else {
+      m = numerical->at(p);
+    }
+    return clamp(m, o);
+  };
+  auto smallest_radius = [&](const Vec2& p) { return 1.0 / std::sqrt(sym_eigen(demand(p)).l_max); };
+
+  // Root: the bounding box of the domain, made square.
+  Vec2 lo = domain.vertices[0], hi = lo;
+  for (const Vec2& v : domain.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  Quadtree qt;
+  qt.size = std::max(hi.x() - lo.x(), hi.y() - lo.y()) * (1 + 1e-9);
+  qt.origin = lo - Vec2::Constant(qt.size * 1e-10);
+  auto touches_box = [&](const Cell& c) {
+    const Vec2 a = qt.corner(c);
+    const double s = qt.cell_size(c.level);
+    return a.x() <= hi.x() && a.y() <= hi.y() && a.x() + s >= lo.x() && a.y() + s >= lo.y();
+  };
+
+  // Refinement: split while the cell is larger than cell_factor times the smallest radius demanded
+  // at its 3 x 3 sample points.
+  std::size_t leaves = 1;
+  std::vector<std::int32_t> stack{0};
+  while (!stack.empty()) {
+    const std::int32_t idx = stack.back();
+    stack.pop_back();
+    const Cell c = qt.cells[idx];
+    if (c.level >= kMaxLevel || !touches_box(c)) continue;
+    const double s = qt.cell_size(c.level);
+    double h = std::numeric_limits<double>::infinity();
+    const Vec2 a = qt.corner(c);
+    for (int sj = 0; sj <= 2; ++sj)
+      for (int si = 0; si <= 2; ++si) h = std::min(h, smallest_radius(a + Vec2(0.5 * si * s, 0.5 * sj * s)));
+    if (s <= o.cell_factor * h) continue;
+    qt.split(idx);
+    leaves += 3;
+    if (leaves > o.max_cells)
+      throw InvalidInput("the background quadtree needs more than " + std::to_string(o.max_cells) +
+                             " cells to resolve the metric: the sizes asked for are too small for this domain "
+                             "(raise hmin or the cell limit)",
+                         {domain.source, 0, ""});
+    for (int k = 0; k < 4; ++k) stack.push_back(qt.cells[idx].child + k);
+  }
+
+  // 2:1 balance: a leaf's edge-neighbours are at most one level coarser.
+  std::vector<std::int32_t> queue;
+  for (std::int32_t k = 0; k < static_cast<std::int32_t>(qt.cells.size()); ++k)
+    if (qt.cells[k].child < 0) queue.push_back(k);
+  while (!queue.empty()) {
+    const std::int32_t idx = queue.back();
+    queue.pop_back();
+    const Cell c = qt.cells[idx];
+    if (c.child >= 0) continue;
+    const double s = qt.cell_size(c.level);
+    const Vec2 a = qt.corner(c);
+    const Vec2 probes[4] = {a + Vec2(0.25 * s, -0.25 * s), a + Vec2(1.25 * s, 0.25 * s), a + Vec2(0.25 * s, 1.25 * s),
+                            a + Vec2(-0.25 * s, 0.25 * s)};
+    for (const Vec2& p : probes) {
+      if (!qt.contains(p)) continue;
+      const std::int32_t n = qt.locate(p);
+      if (qt.cells[n].level < c.level - 1) {
+        qt.split(n);
+        leaves += 3;
+        for (int k = 0; k < 4; ++k) queue.push_back(qt.cells[n].child + k);
+        queue.push_back(idx);
+      }
+    }
+    if (leaves > o.max_cells)
+      throw InvalidInput("the balanced background quadtree needs more than " + std::to_string(o.max_cells) + " cells",
+                         {domain.source, 0, ""});
+  }
+
+  // Conforming triangulation of the leaves that touch the domain's box.
+  int deepest = 0;
+  std::vector<std::int32_t> used;
+  for (std::int32_t k = 0; k < static_cast<std::int32_t>(qt.cells.size()); ++k)
+    if (qt.cells[k].child < 0 && touches_box(qt.cells[k])) {
+      used.push_back(k);
+      deepest = std::max(deepest, qt.cells[k].level);
+    }
+  const double unit = std::ldexp(qt.size, -(deepest + 1));
+  Mesh mesh;
+  mesh.source = "control spacing background of " + domain.source;
+  std::unordered_map<std::uint64_t, std::uint32_t> node_of;
+  auto node = [&](std::int64_t ix, std::int64_t iy) {
+    const std::uint64_t key = (static_cast<std::uint64_t>(ix) << 32) | static_cast<std::uint64_t>(iy);
+    const auto [it, fresh] = node_of.try_emplace(key, static_cast<std::uint32_t>(mesh.vertices.size()));
+    if (fresh) {
+      mesh.vertices.push_back(qt.origin + Vec2(static_cast<double>(ix) * unit, static_cast<double>(iy) * unit));
+      mesh.vertex_refs.push_back(0);
+    }
+    return it->second;
+  };
+  for (std::int32_t k : used) {
+    const Cell& c = qt.cells[k];
+    const std::int64_t n = std::int64_t{1} << (deepest + 1 - c.level), h = n / 2;
+    const std::int64_t i0 = c.i * n, j0 = c.j * n;
+    const double s = qt.cell_size(c.level);
+    const Vec2 a = qt.corner(c);
+    auto finer_across = [&](const Vec2& p) { return qt.contains(p) && qt.cells[qt.locate(p)].level > c.level; };
+    const bool mid[4] = {finer_across(a + Vec2(0.25 * s, -0.25 * s)), finer_across(a + Vec2(1.25 * s, 0.25 * s)),
+                         finer_across(a + Vec2(0.25 * s, 1.25 * s)), finer_across(a + Vec2(-0.25 * s, 0.25 * s))};
+    // Boundary nodes counter-clockwise from the lower-left corner.
+    std::uint32_t ring[8];
+    int m = 0;
+    ring[m++] = node(i0, j0);
+    if (mid[0]) ring[m++] = node(i0 + h, j0);
+    ring[m++] = node(i0 + n, j0);
+    if (mid[1]) ring[m++] = node(i0 + n, j0 + h);
+    ring[m++] = node(i0 + n, j0 + n);
+    if (mid[2]) ring[m++] = node(i0 + h, j0 + n);
+    ring[m++] = node(i0, j0 + n);
+    if (mid[3]) ring[m++] = node(i0, j0 + h);
+    if (m == 4) {
+      mesh.t2v.push_back({ring[0], ring[1], ring[2]});
+      mesh.t2v.push_back({ring[0], ring[2], ring[3]});
+    } else {
+      const std::uint32_t centre = node(i0 + h, j0 + h);
+      for (int q = 0; q < m; ++q) mesh.t2v.push_back({centre, ring[q], ring[(q + 1) % m]});
+    }
+  }
+  mesh.triangle_refs.assign(mesh.t2v.size(), 0);
+
+  // Metrics at the nodes, then Def 4.19 over the edges of the background triangulation.
+  std::vector<Metric> metrics(mesh.vertices.size());
+  for (std::size_t v = 0; v < metrics.size(); ++v) metrics[v] = demand(mesh.vertices[v]);
+  if (o.alpha > 0) {
+    std::vector<std::vector<std::uint32_t>> nbr(mesh.vertices.size());
+    for (const auto& t : mesh.t2v)
+      for (int e = 0; e < 3; ++e) {
+        nbr[t[e]].push_back(t[(e + 1) % 3]);
+        nbr[t[(e + 1) % 3]].push_back(t[e]);
+      }
+    for (auto& l : nbr) {
+      std::sort(l.begin(), l.end());
+      l.erase(std::unique(l.begin(), l.end()), l.end());
+    }
+    std::vector<std::uint8_t> reduced(metrics.size(), 0);
+    auto relax = [&](std::size_t v) {
+      Metric m = metrics[v];
+      for (std::uint32_t u : nbr[v]) m = intersect(m, expand(metrics[u], o.alpha * (mesh.vertices[v] - mesh.vertices[u]).norm()));
+      // Changes at the rounding level of the intersection are not changes: it keeps passes finite.
+      if ((m - metrics[v]).norm() > 1e-10 * metrics[v].norm()) {
+        metrics[v] = m;
+        reduced[v] = 1;
+        return true;
+      }
+      return false;
+    };
+    for (report_.smoothing_passes = 0; report_.smoothing_passes < o.max_smoothing_passes;) {
+      ++report_.smoothing_passes;
+      std::size_t changed = 0;
+      for (std::size_t v = 0; v < metrics.size(); ++v) changed += relax(v);
+      for (std::size_t v = metrics.size(); v-- > 0;) changed += relax(v);
+      if (changed == 0) break;
+    }
+    report_.smoothed_nodes = static_cast<std::size_t>(std::count(reduced.begin(), reduced.end(), 1));
+  }
+
+  // The size budget: integral of sqrt(det M) over the background triangles whose centroid is in
+  // the domain (midpoint rule on the Def 4.12 value there).
+  const DomainInterior interior(domain);
+  const std::array<double, 3> third{1.0 / 3, 1.0 / 3, 1.0 / 3};
+  double area = 0.0;
+  for (const auto& t : mesh.t2v) {
+    const Vec2 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    if (interior.classify((a + b + c) / 3.0) != 1) continue;
+    const std::array<Metric, 3> m{metrics[t[0]], metrics[t[1]], metrics[t[2]]};
+    const double euclid = 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
+    area += euclid * std::sqrt(metric_det(interpolate(m, third)));
+  }
+  report_.cells = used.size();
+  report_.nodes = mesh.vertices.size();
+  report_.triangles = mesh.t2v.size();
+  report_.metric_area = area;
+  report_.estimated_vertices = area * 2.0 / std::sqrt(3.0);
+  if (report_.estimated_vertices > o.max_vertices)
+    throw InvalidInput("the size request needs about " + std::to_string(static_cast<long long>(report_.estimated_vertices)) +
+                           " vertices, over the limit of " + std::to_string(static_cast<long long>(o.max_vertices)) +
+                           " (raise the vertex limit, or coarsen the metric or hmin)",
+                       {domain.source, 0, ""});
+  field_ = std::make_unique<BackgroundMeshField>(std::move(mesh), std::move(metrics));
+}
+
+std::string ControlSpacing::describe() const {
+  return "control spacing (" + numerical_name_ + ", " + std::to_string(report_.nodes) + " background nodes)";
+}
+
+}  // namespace bitemesh
