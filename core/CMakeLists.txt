@@ -10,7 +10,8 @@ add_library(bitemesh_core STATIC
   src/medit_io.cpp
   src/background_field.cpp
   src/lfs.cpp
-  src/control_spacing.cpp)
+  src/control_spacing.cpp
+  src/hessian_field.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core

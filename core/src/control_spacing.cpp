@@ -66,14 +66,7 @@ void check_options(const SpacingOptions& o) {
 }  // namespace
 
 Metric ControlSpacing::clamp(const Metric& m, const SpacingOptions& o) {
-  SymEigen e = sym_eigen(m);
-  double r_major = 1.0 / std::sqrt(e.l_min), r_minor = 1.0 / std::sqrt(e.l_max);
-  r_major = std::clamp(r_major, o.hmin, o.hmax);
-  r_minor = std::clamp(r_minor, o.hmin, o.hmax);
-  r_major = std::min(r_major, o.max_anisotropy * r_minor);
-  e.l_min = 1.0 / (r_major * r_major);
-  e.l_max = 1.0 / (r_minor * r_minor);
-  return from_sym_eigen(e);
+  return clamp_radii(m, o.hmin, o.hmax, o.max_anisotropy);
 }
 
 ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerical, const SpacingOptions& o) {

@@ -181,10 +181,10 @@ Mesh read_medit_mesh(const std::string& path) {
   return parse_medit_mesh(f, path);
 }
 
-std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices) {
+SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std::size_t expected_vertices) {
   Tokens t(in, name);
   int dim = 0;
-  std::vector<Metric> out;
+  SolValues out;
   bool have = false;
   while (!t.done()) {
     const std::size_t kw_line = t.line();
@@ -195,6 +195,7 @@ std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, s
       continue;
     }
     if (kw != "solatvertices") throw InvalidInput("unknown or unsupported keyword '" + kw + "'", {name, kw_line, ""});
+    if (have) throw InvalidInput("a second SolAtVertices section", {name, kw_line, ""});
     if (dim != 2) throw InvalidInput("SolAtVertices needs 'Dimension 2' before it", {name, kw_line, ""});
     const std::size_t count_line = t.line();
     const long long n = t.count("SolAtVertices count");
@@ -208,22 +209,38 @@ std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, s
     const long long type = t.integer("solution type");
     if (type == 2) throw InvalidInput("a vector solution (type 2) is not a metric: use type 1 (size) or 3 (tensor)", {name, type_line, ""});
     if (type != 1 && type != 3) throw InvalidInput("unknown solution type " + std::to_string(type), {name, type_line, ""});
-    out.reserve(std::min<std::size_t>(n, kMaxReserve));
+    out.type = static_cast<int>(type);
+    out.values.reserve(std::min<std::size_t>(n * type, kMaxReserve));
     for (long long k = 0; k < n; ++k) {
-      const std::size_t at = t.line();
-      const InputLocation where{name, at, "vertex " + std::to_string(k + 1)};
-      if (type == 1) {
-        const double h = t.real("size");
-        if (!(h > 0.0)) throw InvalidMetric("size " + std::to_string(h) + " is not positive", where);
-        out.push_back(metric_isotropic(h));
-      } else {
-        const double m11 = t.real("m11"), m12 = t.real("m12"), m22 = t.real("m22");
-        out.push_back(metric_from_components(m11, m12, m22, where));
-      }
+      out.lines.push_back(t.line());
+      for (long long c = 0; c < type; ++c) out.values.push_back(t.real("value " + std::to_string(c + 1) + " of vertex " + std::to_string(k + 1)));
     }
     have = true;
   }
   if (!have) throw InvalidInput("no SolAtVertices section", {name, 0, ""});
+  return out;
+}
+
+SolValues read_medit_sol_values(const std::string& path, std::size_t expected_vertices) {
+  std::ifstream f(path);
+  if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+  return parse_medit_sol_values(f, path, expected_vertices);
+}
+
+std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices) {
+  const SolValues sol = parse_medit_sol_values(in, name, expected_vertices);
+  std::vector<Metric> out;
+  out.reserve(sol.lines.size());
+  for (std::size_t k = 0; k < sol.lines.size(); ++k) {
+    const InputLocation where{name, sol.lines[k], "vertex " + std::to_string(k + 1)};
+    if (sol.type == 1) {
+      const double h = sol.values[k];
+      if (!(h > 0.0)) throw InvalidMetric("size " + std::to_string(h) + " is not positive", where);
+      out.push_back(metric_isotropic(h));
+    } else {
+      out.push_back(metric_from_components(sol.values[3 * k], sol.values[3 * k + 1], sol.values[3 * k + 2], where));
+    }
+  }
   return out;
 }
 

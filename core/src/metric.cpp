@@ -228,6 +228,15 @@ Metric metric_exp(const Metric& s) noexcept {
   return from_axes(std::exp(e.l_max), std::exp(e.l_min), e.v_max);
 }
 
+Metric clamp_radii(const Metric& m, double hmin, double hmax, double max_anisotropy) noexcept {
+  SymEigen e = sym_eigen(m);
+  const double r_minor = std::clamp(1.0 / std::sqrt(e.l_max), hmin, hmax);
+  const double r_major = std::min(std::clamp(1.0 / std::sqrt(e.l_min), hmin, hmax), max_anisotropy * r_minor);
+  e.l_min = 1.0 / (r_major * r_major);
+  e.l_max = 1.0 / (r_minor * r_minor);
+  return from_sym_eigen(e);
+}
+
 // --- Section 4.1 ------------------------------------------------------------------------------
 
 Metric scale(const Metric& m, double beta) {

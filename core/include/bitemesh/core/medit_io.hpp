@@ -24,6 +24,19 @@ namespace bitemesh {
 Mesh read_medit_mesh(const std::string& path);
 Mesh parse_medit_mesh(std::istream& in, const std::string& name);
 
+/// The raw values of a .sol: `type` 1 (one scalar per vertex) or 3 (m11 m12 m22 per vertex), with
+/// the file line of each vertex's values for messages.
+struct SolValues {
+  int type = 1;
+  std::vector<double> values;      ///< #V * (1 or 3) values
+  std::vector<std::size_t> lines;  ///< #V lines
+};
+
+/// Reads the values of a .sol without interpreting them (e.g. a scalar solution for the Hessian).
+/// \throws InvalidInput naming the file and line (wrong count, type, non-number, truncation).
+SolValues read_medit_sol_values(const std::string& path, std::size_t expected_vertices);
+SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std::size_t expected_vertices);
+
 /// Reads the metric at each vertex from a .sol. A scalar h becomes I / h^2.
 /// \param expected_vertices  the vertex count of the mesh the .sol belongs to; a different count in
 ///                           the file is an error

@@ -107,6 +107,12 @@ Metric metric_inv_sqrt(const Metric& m) noexcept;
 Metric metric_log(const Metric& m) noexcept;
 Metric metric_exp(const Metric& s) noexcept;
 
+/// Clamps the radii of a metric into [hmin, hmax], then reduces the major radius to at most
+/// max_anisotropy times the minor one. Reducing (not enlarging) keeps the accuracy that the small
+/// radius asks for, at the cost of more points. Keeps the axes.
+/// \pre 0 <= hmin <= hmax (hmax may be +inf), max_anisotropy >= 1.
+Metric clamp_radii(const Metric& m, double hmin, double hmax, double max_anisotropy) noexcept;
+
 // ---------------------------------------------------------------------------------------------
 // Section 4.1: basic operations
 
