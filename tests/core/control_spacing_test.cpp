@@ -88,6 +88,10 @@ TEST(ControlSpacing, SmoothingSatisfiesAlphaAndNeverGrows) {
     ASSERT_LE(max_on_boundary(m[a], expand(m[b], o.alpha * d)), 1.0 + 1e-8);
     ASSERT_LE(max_on_boundary(m[b], expand(m[a], o.alpha * d)), 1.0 + 1e-8);
   }
+  // And the Def 4.18 estimate meets alpha here too (measured: 0.3000 with all three distances).
+  const auto e = edges(bg);
+  for (MetricDistance dist : {MetricDistance::kFrobenius, MetricDistance::kShimada, MetricDistance::kEllipse})
+    EXPECT_LE(lipschitz_coefficient(bg.vertices, m, e, dist).alpha, o.alpha * (1 + 1e-6));
 }
 
 TEST(ControlSpacing, IsotropicSmoothingMeetsTheLipschitzEstimate) {
