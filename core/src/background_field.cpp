@@ -89,7 +89,10 @@ BackgroundMeshField::Location BackgroundMeshField::locate(const Vec2& p) const {
   // Outside: project onto the nearest edge of the nearest triangles.
   std::array<std::uint32_t, 8> near;
   const std::size_t k = std::min(tree_.query_nearest(p.x(), p.y(), near), near.size());
-  std::sort(near.begin(), near.begin() + k);
+  // Insertion sort of at most 8 ids (std::sort here trips a false -Warray-bounds in GCC 12's
+  // sanitizer builds, which look at its 16-element threshold).
+  for (std::size_t i = 1; i < k; ++i)
+    for (std::size_t j = i; j > 0 && near[j - 1] > near[j]; --j) std::swap(near[j - 1], near[j]);
   candidates = std::span<std::uint32_t>(near).first(k);
   double best_d = std::numeric_limits<double>::infinity();
   best.inside = false;
