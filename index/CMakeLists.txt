@@ -9,4 +9,6 @@ target_include_directories(bitemesh_index PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(bitemesh_index PUBLIC cxx_std_20)
 target_link_libraries(bitemesh_index PRIVATE Boost::headers)
+# Boost 1.74's R-tree includes headers that Boost itself deprecated; nothing to fix on our side.
+target_compile_definitions(bitemesh_index PRIVATE BOOST_ALLOW_DEPRECATED_HEADERS)
 bitemesh_warnings(bitemesh_index)

@@ -39,6 +39,29 @@ if(BITEMESH_BUILD_TOOLS)
     PASS_REGULAR_EXPRESSION "radii must be finite and positive")
   add_test(NAME cli_unknown_command COMMAND bitemesh_cli frobnicate)
   set_tests_properties(cli_unknown_command PROPERTIES WILL_FAIL TRUE)
+
+  # bitemesh spacing: a good file, then bad input that must fail with a message naming file and line.
+  set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  add_test(NAME cli_spacing_default COMMAND bitemesh_cli spacing)
+  set_tests_properties(cli_spacing_default PROPERTIES PASS_REGULAR_EXPRESSION "about [0-9]+ vertices")
+  add_test(NAME cli_spacing_poly COMMAND bitemesh_cli spacing --domain ${data}/good/square_hole.poly --size 0.05)
+  set_tests_properties(cli_spacing_poly PROPERTIES PASS_REGULAR_EXPRESSION "8 segments, 1 holes \\(valid\\)")
+  # cli_error(<name> <message regex> <args>...): the command fails, and says what and where.
+  function(cli_error name message)
+    add_test(NAME cli_error_${name} COMMAND bitemesh_cli ${ARGN})
+    set_tests_properties(cli_error_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${message}")
+    add_test(NAME cli_error_${name}_exit COMMAND bitemesh_cli ${ARGN})
+    set_tests_properties(cli_error_${name}_exit PROPERTIES WILL_FAIL TRUE)
+  endfunction()
+  cli_error(crossing "crossing.poly:[0-9]+: segment [0-9]+: segments [0-9]+ and [0-9]+ \\(line [0-9]+\\) cross"
+            spacing --domain ${data}/bad/crossing.poly)
+  cli_error(truncated "truncated.poly:3: unexpected end of file: expected vertex 3 of 4"
+            spacing --domain ${data}/bad/truncated.poly)
+  cli_error(missing "none.poly: cannot open the file" spacing --domain ${data}/none.poly)
+  cli_error(bad_expression "h1 = '0.1 \\+\\* x'" spacing --size "0.1 +* x")
+  cli_error(negative_size "sizes must be finite and positive" spacing --domain square --size "x - 0.5")
+  cli_error(budget "over the limit of 1000" spacing --domain square --size 0.001 --max-vertices 1000)
+  cli_error(two_metrics "give one metric" spacing --size 0.1 --h1 0.1 --h2 0.1)
 endif()
 
 # find_package(bitemesh) from a separate project against an install tree. Sanitized builds skip it:

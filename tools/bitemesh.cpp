@@ -5,16 +5,23 @@
 #include <boost/program_options.hpp>
 #include <boost/version.hpp>
 
+#include <chrono>
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "bitemesh/core/background_field.hpp"
+#include "bitemesh/core/control_spacing.hpp"
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/core/medit_io.hpp"
 #include "bitemesh/core/metric.hpp"
 #include "bitemesh/core/metric_distance.hpp"
+#include "bitemesh/core/metric_field.hpp"
+#include "bitemesh/core/poly_io.hpp"
 
 namespace po = boost::program_options;
 using namespace bitemesh;
@@ -122,6 +129,82 @@ int run_demo(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// A domain from a built-in name, a .poly file or the boundary of a .mesh file.
+Domain load_domain(const std::string& spec) {
+  if (ends_with(spec, ".poly")) return read_poly(spec);
+  if (ends_with(spec, ".mesh")) return domain_from_mesh_boundary(read_medit_mesh(spec));
+  return builtin_domain(spec);
+}
+
+int run_spacing(const std::vector<std::string>& args) {
+  po::options_description opts(
+      "bitemesh spacing: read and validate a domain and a metric, build the control spacing\n"
+      "(numerical metric n lfs, clamped, smoothed by Def 4.19) and print its report");
+  std::string domain_spec, size_expr, h1, h2, theta, background, sol;
+  SpacingOptions so;
+  opts.add_options()("help,h", "show this help")(
+      "domain", po::value(&domain_spec)->default_value("naca0012"),
+      "built-in name (square, rectangle, lshape, annulus, naca0012), a .poly, or a .mesh (its boundary)")(
+      "size", po::value(&size_expr), "isotropic size h(x, y), e.g. '0.01 + 0.1*abs(y)'")(
+      "h1", po::value(&h1), "anisotropic sizes: radius h1(x, y) along theta ...")(
+      "h2", po::value(&h2), "... radius h2(x, y) across it ...")(
+      "theta", po::value(&theta)->default_value("0"), "... and theta(x, y) in radians")(
+      "background", po::value(&background), "a background .mesh carrying the metric of --sol")(
+      "sol", po::value(&sol), "a .sol at the background vertices: type 1 (sizes) or 3 (m11 m12 m22)")(
+      "hmin", po::value(&so.hmin)->default_value(so.hmin), "smallest radius")(
+      "hmax", po::value(&so.hmax), "largest radius (default: none)")(
+      "alpha", po::value(&so.alpha)->default_value(so.alpha), "Lipschitz coefficient (about hgrad - 1); 0: no smoothing")(
+      "max-anisotropy", po::value(&so.max_anisotropy)->default_value(so.max_anisotropy), "largest r1/r2")(
+      "lfs-divisor", po::value(&so.lfs_divisor)->default_value(so.lfs_divisor), "geometry metric lfs/k; 0: off")(
+      "max-vertices", po::value(&so.max_vertices)->default_value(so.max_vertices), "refuse larger requests");
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(opts).run(), vm);
+  if (vm.count("help")) {
+    std::cout << opts << "\nExamples:\n"
+              << "  bitemesh spacing                                   # lfs of the NACA 0012 far field\n"
+              << "  bitemesh spacing --domain lshape --size '0.02 + 0.2*sqrt((x-1)^2+(y-1)^2)'\n"
+              << "  bitemesh spacing --domain square --h1 0.1 --h2 '0.001 + 0.05*y'\n"
+              << "  bitemesh spacing --domain bg.mesh --background bg.mesh --sol bg.sol\n";
+    return kExitOk;
+  }
+  po::notify(vm);
+  if (vm.count("h1") != vm.count("h2")) throw InvalidInput("--h1 and --h2 go together", {{}, 0, "options"});
+  if (vm.count("background") != vm.count("sol")) throw InvalidInput("--background and --sol go together", {{}, 0, "options"});
+  if (int(vm.count("size")) + int(vm.count("h1")) + int(vm.count("sol")) > 1)
+    throw InvalidInput("give one metric: --size, --h1/--h2/--theta, or --background/--sol", {{}, 0, "options"});
+
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const Domain domain = load_domain(domain_spec);
+  validate_domain(domain);
+  std::unique_ptr<MetricField> field;
+  if (vm.count("size")) field = std::make_unique<ExpressionField>(ExpressionField::isotropic(size_expr));
+  if (vm.count("h1")) field = std::make_unique<ExpressionField>(ExpressionField::Form::kSizes, h1, h2, theta);
+  if (vm.count("sol")) {
+    Mesh bg = read_medit_mesh(background);
+    std::vector<Metric> metrics = read_medit_sol(sol, bg.vertices.size());
+    field = std::make_unique<BackgroundMeshField>(std::move(bg), std::move(metrics));
+  }
+  const auto t1 = Clock::now();
+  const ControlSpacing spacing(domain, field.get(), so);
+  const auto t2 = Clock::now();
+  const SpacingReport& r = spacing.report();
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  std::printf("domain      %s: %zu vertices, %zu segments, %zu holes (valid)\n", domain.source.c_str(),
+              domain.vertices.size(), domain.segments.size(), domain.holes.size());
+  std::printf("metric      %s\n", field ? field->describe().c_str() : "geometry only (lfs)");
+  std::printf("background  %zu quadtree cells, %zu nodes, %zu triangles\n", r.cells, r.nodes, r.triangles);
+  std::printf("smoothing   alpha %.3g: %zu nodes reduced in %d passes\n", so.alpha, r.smoothed_nodes, r.smoothing_passes);
+  std::printf("budget      metric area %.6g, about %.0f vertices (%.0f triangles) in a unit mesh\n", r.metric_area,
+              r.estimated_vertices, 2 * r.estimated_vertices);
+  std::printf("time        read and validate %.1f ms, spacing %.1f ms\n", ms(t0, t1), ms(t1, t2));
+  return kExitOk;
+}
+
 int run_info() {
   std::printf("bitemesh %s\n", BITEMESH_VERSION);
   std::printf("  build type   %s\n", BITEMESH_BUILD_TYPE);
@@ -139,6 +222,7 @@ void usage(std::ostream& out) {
          "Commands:\n"
          "  demo    the metric algebra of Section 4 on two metrics (sum, intersection, union,\n"
          "          with radii and angles)\n"
+         "  spacing read a domain and a metric, build the control spacing, print its budget\n"
          "  info    version, build options and dependency versions\n\n"
          "Run 'bitemesh <command> --help' for the options of a command.\n";
 }
@@ -155,6 +239,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "demo") return run_demo(args);
     if (command == "info") return run_info();
+    if (command == "spacing") return run_spacing(args);
     if (command == "--help" || command == "-h" || command == "help") {
       usage(std::cout);
       return kExitOk;
