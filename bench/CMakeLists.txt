@@ -20,3 +20,4 @@ endfunction()
 
 bitemesh_bench(bench_metric metric_bench.cpp)
 bitemesh_bench(bench_predicates predicates_bench.cpp)
+bitemesh_bench(bench_inputs inputs_bench.cpp)
