@@ -11,7 +11,9 @@ add_library(bitemesh_core STATIC
   src/background_field.cpp
   src/lfs.cpp
   src/control_spacing.cpp
-  src/hessian_field.cpp)
+  src/hessian_field.cpp
+  src/triangulation.cpp
+  src/mesh_validator.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core

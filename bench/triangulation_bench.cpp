@@ -1,0 +1,34 @@
+// Delaunay triangulation of N uniform random points: points per second, and the predicates'
+// exact-stage rate. (A CGAL side-by-side runs when libcgal-dev is installed: not yet written.)
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "bitemesh/core/triangulation.hpp"
+
+namespace {
+
+using namespace bitemesh;
+
+void BM_DelaunayUniform(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  std::mt19937_64 g(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Vec2> p(n);
+  for (Vec2& q : p) q = Vec2(u(g), u(g));
+  DelaunayStats st;
+  for (auto _ : state) {
+    st = DelaunayStats{};
+    const Triangulation t = delaunay(p, &st);
+    benchmark::DoNotOptimize(t.t2v.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(n));
+  state.counters["points_per_second"] = benchmark::Counter(double(n) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["walk_steps_per_point"] = double(st.walk_steps) / double(n);
+  state.counters["incircle_exact_rate"] = double(st.predicates.incircle_exact) / double(std::max<std::uint64_t>(1, st.predicates.incircle_calls));
+  state.SetComplexityN(static_cast<benchmark::IterationCount>(n));
+}
+BENCHMARK(BM_DelaunayUniform)->Arg(100000)->Arg(400000)->Arg(1600000)->Arg(4000000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oNLogN);
+
+}  // namespace

@@ -1,0 +1,42 @@
+#pragma once
+/// \file
+/// The one mesh validator that every meshing test uses (and that a debug build may run on its own
+/// output): exact positive orientation, neighbour symmetry, conformity to the PSLG segments, the
+/// area sum, and no duplicate vertices.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "bitemesh/core/metric.hpp"
+
+namespace bitemesh {
+
+struct MeshCheckOptions {
+  /// Segments (pairs of end points) that must be unions of mesh edges.
+  std::vector<std::array<Vec2, 2>> segments;
+  /// The area the triangles must add up to; NaN to skip the check.
+  double expected_area = std::numeric_limits<double>::quiet_NaN();
+  /// Relative tolerance of the area check.
+  double area_tolerance = 1e-12;
+};
+
+/// The result: ok, or the first problem found in words (naming the triangle, edge or vertex).
+struct MeshCheck {
+  bool ok = true;
+  std::string problem;
+  double area = 0.0;  ///< the area sum that was computed
+};
+
+/// Checks a triangulation given as flat arrays.
+/// \param vertices  #V positions
+/// \param t2v       #T triangles, expected counter-clockwise
+/// \param t2t       #T neighbours (kNone = 0xffffffff on the boundary), or empty to skip symmetry
+MeshCheck check_mesh(std::span<const Vec2> vertices, std::span<const std::array<std::uint32_t, 3>> t2v,
+                     std::span<const std::array<std::uint32_t, 3>> t2t, const MeshCheckOptions& options = {});
+
+}  // namespace bitemesh

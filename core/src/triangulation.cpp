@@ -1,0 +1,282 @@
+#include "bitemesh/core/triangulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "bitemesh/core/error.hpp"
+
+namespace bitemesh {
+namespace {
+
+constexpr std::uint32_t kNone = Triangulation::kNone;
+constexpr std::uint32_t kInf = 0xfffffffeu;  // the vertex at infinity of the ghost triangles
+
+std::uint64_t hilbert_key(std::uint32_t n, std::uint32_t x, std::uint32_t y) {
+  std::uint64_t d = 0;
+  for (std::uint32_t s = n / 2; s > 0; s /= 2) {
+    const std::uint32_t rx = (x & s) ? 1u : 0u, ry = (y & s) ? 1u : 0u;
+    d += static_cast<std::uint64_t>(s) * s * ((3u * rx) ^ ry);
+    if (ry == 0) {
+      if (rx == 1) {
+        x = n - 1 - x;
+        y = n - 1 - y;
+      }
+      std::swap(x, y);
+    }
+  }
+  return d;
+}
+
+// Incremental Bowyer-Watson with ghost triangles. Triangles are stored as vertex triples in
+// "positive" order: finite ones counter-clockwise; a ghost (b, a, inf) lies beyond the hull edge
+// a -> b of the finite triangle on the other side.
+class Builder {
+ public:
+  Builder(std::span<const Vec2> points, DelaunayStats& stats) : p_(points), stats_(stats) {
+    pred_.counters = &stats_.predicates;
+  }
+
+  // Returns false if no three points are affinely independent.
+  bool start(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    if (pred_.orient(p_[a], p_[b], p_[c]) < 0) std::swap(a, b);
+    const std::uint32_t t = make(a, b, c);
+    const std::uint32_t g[3] = {make(c, b, kInf), make(a, c, kInf), make(b, a, kInf)};
+    tt_[t] = {g[0], g[1], g[2]};
+    // Link the ghosts around infinity: brute force over the four triangles.
+    const std::uint32_t all[4] = {t, g[0], g[1], g[2]};
+    for (std::uint32_t x : all)
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t u = tv_[x][(i + 1) % 3], v = tv_[x][(i + 2) % 3];
+        for (std::uint32_t y : all)
+          for (int j = 0; j < 3; ++j)
+            if (tv_[y][(j + 1) % 3] == v && tv_[y][(j + 2) % 3] == u) tt_[x][i] = y;
+      }
+    last_ = t;
+    return true;
+  }
+
+  // Inserts point q; returns the existing vertex it duplicates, or q itself.
+  std::uint32_t insert(std::uint32_t q) {
+    const Vec2& pq = p_[q];
+    const std::uint32_t start = locate(pq);
+    if (!ghost(start))
+      for (std::uint32_t v : tv_[start])
+        if (p_[v] == pq) return v;
+    // The cavity: every triangle whose circumcircle (or half-plane, for a ghost) contains q,
+    // connected to the one that holds q.
+    cavity_.assign(1, start);
+    mark(start, true);
+    boundary_.clear();
+    for (std::size_t k = 0; k < cavity_.size(); ++k) {
+      const std::uint32_t t = cavity_[k];
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t n = tt_[t][i];
+        if (in_cavity_[n]) continue;
+        if (conflict(n, pq)) {
+          mark(n, true);
+          cavity_.push_back(n);
+        } else {
+          int j = 0;
+          while (tt_[n][j] != t) ++j;  // n's side that faces the cavity
+          boundary_.push_back({tv_[t][(i + 1) % 3], tv_[t][(i + 2) % 3], n, j});
+        }
+      }
+    }
+    stats_.cavity_triangles += cavity_.size();
+    for (std::uint32_t t : cavity_) {
+      mark(t, false);
+      free_.push_back(t);
+    }
+    // Star the cavity boundary from q; link each new triangle to the outside and to its two
+    // neighbours around q (matched through the boundary vertices).
+    fresh_.clear();
+    for (const Edge& e : boundary_) {
+      const std::uint32_t t = make(q, e.v1, e.v2);
+      tt_[t][0] = e.outside;
+      // By side index, not by the old triangle's id: new triangles reuse the cavity's slots.
+      tt_[e.outside][e.side] = t;
+      fresh_.push_back({e.v1, t});
+      if (e.v1 != kInf && e.v2 != kInf) last_ = t;
+    }
+    std::sort(fresh_.begin(), fresh_.end());
+    for (const auto& [v1, t] : fresh_) {
+      // Edge (q, v1) is opposite v2 (index 2): its neighbour is the new triangle whose v2 is v1.
+      // Edge (v2, q) is opposite v1 (index 1): its neighbour is the new triangle whose v1 is v2.
+      const std::uint32_t v2 = tv_[t][2];
+      const auto it = std::lower_bound(fresh_.begin(), fresh_.end(), std::pair{v2, 0u});
+      tt_[t][1] = it->second;
+      tt_[it->second][2] = t;
+    }
+    return q;
+  }
+
+  Triangulation finish(std::span<const Vec2> points) const {
+    Triangulation out;
+    out.vertices.assign(points.begin(), points.end());
+    std::vector<std::uint32_t> index(tv_.size(), kNone);
+    std::vector<std::uint8_t> dead(tv_.size(), 0);
+    for (std::uint32_t t : free_) dead[t] = 1;
+    for (std::uint32_t t = 0; t < tv_.size(); ++t)
+      if (!dead[t] && !ghost(t)) {
+        index[t] = static_cast<std::uint32_t>(out.t2v.size());
+        out.t2v.push_back(tv_[t]);
+      }
+    out.t2t.resize(out.t2v.size());
+    for (std::uint32_t t = 0; t < tv_.size(); ++t)
+      if (index[t] != kNone)
+        for (int i = 0; i < 3; ++i) out.t2t[index[t]][i] = index[tt_[t][i]];  // ghosts map to kNone
+    return out;
+  }
+
+ private:
+  struct Edge {
+    std::uint32_t v1, v2, outside;
+    int side;  // which side of `outside` faces the cavity
+  };
+
+  bool ghost(std::uint32_t t) const { return tv_[t][0] == kInf || tv_[t][1] == kInf || tv_[t][2] == kInf; }
+
+  std::uint32_t make(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    std::uint32_t t;
+    if (!free_.empty()) {
+      t = free_.back();
+      free_.pop_back();
+      tv_[t] = {a, b, c};
+      tt_[t] = {kNone, kNone, kNone};
+    } else {
+      t = static_cast<std::uint32_t>(tv_.size());
+      tv_.push_back({a, b, c});
+      tt_.push_back({kNone, kNone, kNone});
+      in_cavity_.push_back(0);
+    }
+    return t;
+  }
+
+  void mark(std::uint32_t t, bool on) { in_cavity_[t] = on ? 1 : 0; }
+
+  // Is q strictly inside the circumcircle of t? A ghost (x, y, inf) stands for the open half-plane
+  // left of x -> y (beyond the hull edge y -> x of its finite neighbour) plus the open segment xy.
+  bool conflict(std::uint32_t t, const Vec2& q) {
+    const auto& v = tv_[t];
+    int k = -1;
+    for (int i = 0; i < 3; ++i)
+      if (v[i] == kInf) k = i;
+    if (k < 0) return pred_.in_circle(p_[v[0]], p_[v[1]], p_[v[2]], q) > 0;
+    const Vec2& x = p_[v[(k + 1) % 3]];
+    const Vec2& y = p_[v[(k + 2) % 3]];
+    const int o = pred_.orient(x, y, q);
+    if (o != 0) return o > 0;
+    // Collinear with the hull edge: in conflict only strictly inside the segment.
+    const bool along_x = x.x() != y.x();
+    const double lo = along_x ? std::min(x.x(), y.x()) : std::min(x.y(), y.y());
+    const double hi = along_x ? std::max(x.x(), y.x()) : std::max(x.y(), y.y());
+    const double c = along_x ? q.x() : q.y();
+    return lo < c && c < hi;
+  }
+
+  // Visibility walk from the last finite triangle; returns a finite triangle that contains q
+  // (closed) or a ghost triangle beyond whose hull edge q lies.
+  std::uint32_t locate(const Vec2& q) {
+    std::uint32_t t = last_;
+    const std::size_t cap = 4 * tv_.size() + 16;
+    for (std::size_t steps = 0; steps < cap; ++steps) {
+      ++stats_.walk_steps;
+      bool moved = false;
+      for (int i = 0; i < 3 && !moved; ++i) {
+        const std::uint32_t a = tv_[t][(i + 1) % 3], b = tv_[t][(i + 2) % 3];
+        if (pred_.orient(p_[a], p_[b], q) < 0) {
+          t = tt_[t][i];
+          moved = true;
+        }
+      }
+      if (!moved) return t;
+      if (ghost(t)) return t;
+    }
+    // Never reached on a Delaunay triangulation (the visibility walk terminates there); kept so
+    // that a broken invariant costs time, not a hang.
+    for (std::uint32_t s = 0; s < tv_.size(); ++s) {
+      if (in_free(s) || ghost(s)) continue;
+      bool inside = true;
+      for (int i = 0; i < 3; ++i) inside = inside && pred_.orient(p_[tv_[s][(i + 1) % 3]], p_[tv_[s][(i + 2) % 3]], q) >= 0;
+      if (inside) return s;
+    }
+    for (std::uint32_t s = 0; s < tv_.size(); ++s)
+      if (!in_free(s) && ghost(s) && conflict(s, q)) return s;
+    return last_;
+  }
+
+  bool in_free(std::uint32_t t) const { return std::find(free_.begin(), free_.end(), t) != free_.end(); }
+
+  std::span<const Vec2> p_;
+  DelaunayStats& stats_;
+  ExactPredicates pred_;
+  std::vector<std::array<std::uint32_t, 3>> tv_, tt_;
+  std::vector<std::uint8_t> in_cavity_;
+  std::vector<std::uint32_t> free_, cavity_;
+  std::vector<Edge> boundary_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> fresh_;
+  std::uint32_t last_ = 0;
+};
+
+}  // namespace
+
+std::vector<std::uint32_t> hilbert_order(std::span<const Vec2> points) {
+  std::vector<std::uint32_t> order(points.size());
+  std::iota(order.begin(), order.end(), 0u);
+  if (points.empty()) return order;
+  Vec2 lo = points[0], hi = lo;
+  for (const Vec2& q : points) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  const double span = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  const double scale = span > 0 ? 65535.0 / span : 0.0;
+  std::vector<std::uint64_t> key(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto x = static_cast<std::uint32_t>((points[i].x() - lo.x()) * scale);
+    const auto y = static_cast<std::uint32_t>((points[i].y() - lo.y()) * scale);
+    key[i] = hilbert_key(65536, std::min(x, 65535u), std::min(y, 65535u));
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return key[a] < key[b] || (key[a] == key[b] && a < b);
+  });
+  return order;
+}
+
+Triangulation delaunay(std::span<const Vec2> points, DelaunayStats* stats) {
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!points[i].allFinite()) throw InvalidInput("coordinates are not finite", {{}, 0, "point " + std::to_string(i)});
+  DelaunayStats local;
+  DelaunayStats& st = stats ? *stats : local;
+  const std::vector<std::uint32_t> order = hilbert_order(points);
+  Triangulation out;
+  out.merged_into.resize(points.size());
+  std::iota(out.merged_into.begin(), out.merged_into.end(), 0u);
+
+  // The first three affinely independent points in insertion order start the triangulation.
+  Builder b(points, st);
+  std::size_t i1 = 1, i2 = 0;
+  const std::size_t n = order.size();
+  while (i1 < n && points[order[i1]] == points[order[0]]) ++i1;
+  ExactPredicates pred;
+  for (i2 = i1 + 1; i2 < n; ++i2)
+    if (pred.orient(points[order[0]], points[order[i1]], points[order[i2]]) != 0) break;
+  if (n < 3 || i1 >= n || i2 >= n) {
+    out.vertices.assign(points.begin(), points.end());
+    return out;  // collinear or too few distinct points: no triangle
+  }
+  b.start(order[0], order[i1], order[i2]);
+  for (std::size_t k = 1; k < n; ++k) {
+    if (k == i1 || k == i2) continue;
+    const std::uint32_t q = order[k];
+    const std::uint32_t v = b.insert(q);
+    if (v != q) {
+      out.merged_into[q] = v;
+      ++st.duplicates;
+    }
+  }
+  Triangulation t = b.finish(points);
+  t.merged_into = std::move(out.merged_into);
+  return t;
+}
+
+}  // namespace bitemesh
