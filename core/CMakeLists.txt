@@ -13,6 +13,7 @@ add_library(bitemesh_core STATIC
   src/control_spacing.cpp
   src/hessian_field.cpp
   src/triangulation.cpp
+  src/cdt.cpp
   src/mesh_validator.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
