@@ -14,7 +14,8 @@ add_library(bitemesh_core STATIC
   src/hessian_field.cpp
   src/triangulation.cpp
   src/cdt.cpp
-  src/mesh_validator.cpp)
+  src/mesh_validator.cpp
+  src/quality.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core

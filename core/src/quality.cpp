@@ -1,0 +1,194 @@
+#include "bitemesh/core/quality.hpp"
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "bitemesh/core/metric_distance.hpp"
+
+namespace bitemesh {
+namespace {
+
+double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
+}  // namespace
+
+double triangle_quality(const Vec2& a, const Vec2& b, const Vec2& c, const Metric& m) noexcept {
+  const Vec2 e1 = b - a, e2 = c - b, e3 = a - c;
+  const double area = 0.5 * cross(e1, c - a) * std::sqrt(metric_det(m));
+  const double l2 = e1.dot(m * e1) + e2.dot(m * e2) + e3.dot(m * e3);
+  return l2 > 0.0 ? 4.0 * std::sqrt(3.0) * area / l2 : 0.0;
+}
+
+Metric unit_metric_of_triangle(const Vec2& a, const Vec2& b, const Vec2& c) noexcept {
+  // e^T M e = m11 ex^2 + 2 m12 ex ey + m22 ey^2 = 1 for the three edges.
+  Eigen::Matrix3d sys;
+  const Vec2 e[3] = {b - a, c - b, a - c};
+  for (int i = 0; i < 3; ++i) sys.row(i) << e[i].x() * e[i].x(), 2.0 * e[i].x() * e[i].y(), e[i].y() * e[i].y();
+  const Eigen::Vector3d m = sys.fullPivLu().solve(Eigen::Vector3d::Ones());
+  Metric out;
+  out << m(0), m(1), m(1), m(2);
+  return out;
+}
+
+double nonconformity(const Vec2& a, const Vec2& b, const Vec2& c, const Metric& m_centre) noexcept {
+  return f_distance(unit_metric_of_triangle(a, b, c), m_centre) / f_norm(m_centre);
+}
+
+QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::array<std::uint32_t, 3>> t2v,
+                              const MetricField& field) {
+  QualityReport r;
+  r.vertices = v.size();
+  r.triangles = t2v.size();
+  std::vector<Metric> vm(v.size());
+  field.at_many(v, vm);
+  for (const auto& t : t2v)
+    for (int i = 0; i < 3; ++i) r.edges.push_back({std::min(t[i], t[(i + 1) % 3]), std::max(t[i], t[(i + 1) % 3])});
+  std::sort(r.edges.begin(), r.edges.end());
+  r.edges.erase(std::unique(r.edges.begin(), r.edges.end()), r.edges.end());
+
+  double lsum = 0, esum = 0;
+  std::size_t in_range = 0;
+  r.length_min = std::numeric_limits<double>::infinity();
+  r.length_max = 0;
+  for (const auto& [a, b] : r.edges) {
+    const double l = edge_length(v[a], vm[a], v[b], vm[b]);
+    r.edge_length.push_back(l);
+    lsum += l;
+    esum += l < 1.0 ? l - 1.0 : 1.0 / l - 1.0;
+    in_range += (l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0));
+    r.length_min = std::min(r.length_min, l);
+    r.length_max = std::max(r.length_max, l);
+    for (std::size_t k = 0; k + 1 < QualityReport::kLengthBins.size(); ++k)
+      if (l < QualityReport::kLengthBins[k + 1]) {
+        ++r.length_histogram[k];
+        break;
+      }
+  }
+  if (!r.edges.empty()) {
+    r.length_mean = lsum / static_cast<double>(r.edges.size());
+    r.edges_in_range = static_cast<double>(in_range) / static_cast<double>(r.edges.size());
+    r.efficiency_index = std::exp(esum / static_cast<double>(r.edges.size()));
+  } else {
+    r.length_min = 0;
+  }
+
+  double qsum = 0, nsum = 0;
+  std::size_t bad = 0;
+  r.q_min = std::numeric_limits<double>::infinity();
+  r.q_max = -std::numeric_limits<double>::infinity();
+  r.min_angle_deg = 180.0;
+  for (const auto& t : t2v) {
+    const Vec2 &a = v[t[0]], &b = v[t[1]], &c = v[t[2]];
+    const Metric avg = (vm[t[0]] + vm[t[1]] + vm[t[2]]) / 3.0;
+    const double q = triangle_quality(a, b, c, avg);
+    r.quality.push_back(q);
+    qsum += q;
+    bad += q < 0.5;
+    r.q_min = std::min(r.q_min, q);
+    r.q_max = std::max(r.q_max, q);
+    ++r.q_histogram[std::clamp(static_cast<int>(std::floor(q * 10.0)), 0, 9)];
+    const double ang = std::min({metric_angle(a, b, c, vm[t[0]]), metric_angle(b, c, a, vm[t[1]]), metric_angle(c, a, b, vm[t[2]])});
+    r.min_angle.push_back(ang);
+    r.min_angle_deg = std::min(r.min_angle_deg, ang * 180.0 / M_PI);
+    const Vec2 centre = (a + b + c) / 3.0;
+    const Metric mc = field.at(centre);
+    const double nc = std::abs(cross(b - a, c - a)) > 0 ? nonconformity(a, b, c, mc) : std::numeric_limits<double>::infinity();
+    r.nonconformity.push_back(nc);
+    nsum += nc;
+    r.nonconformity_max = std::max(r.nonconformity_max, nc);
+    r.ideal_triangles += 0.5 * std::abs(cross(b - a, c - a)) * std::sqrt(metric_det(mc)) / (std::sqrt(3.0) / 4.0);
+  }
+  if (!t2v.empty()) {
+    const double n = static_cast<double>(t2v.size());
+    r.q_mean = qsum / n;
+    r.bad_triangles = static_cast<double>(bad) / n;
+    r.nonconformity_mean = nsum / n;
+  } else {
+    r.q_min = r.q_max = 0;
+  }
+  return r;
+}
+
+std::string QualityReport::text() const {
+  char buf[512];
+  std::string s;
+  std::snprintf(buf, sizeof buf, "mesh         %zu vertices, %zu triangles (ideal %.0f: ratio %.3f)\n", vertices, triangles,
+                ideal_triangles, ideal_triangles > 0 ? static_cast<double>(triangles) / ideal_triangles : 0.0);
+  s += buf;
+  std::snprintf(buf, sizeof buf, "edges        %zu, metric length min %.3f mean %.3f max %.3f; in [1/sqrt2, sqrt2]: %.1f%%\n",
+                edges.size(), length_min, length_mean, length_max, 100.0 * edges_in_range);
+  s += buf;
+  std::snprintf(buf, sizeof buf, "quality Q    min %.3f mean %.3f max %.3f; Q < 0.5: %.2f%%; smallest metric angle %.1f deg\n",
+                q_min, q_mean, q_max, 100.0 * bad_triangles, min_angle_deg);
+  s += buf;
+  std::snprintf(buf, sizeof buf, "conformity   nonconformity mean %.3f max %.3f; efficiency index %.3f\n", nonconformity_mean,
+                nonconformity_max, efficiency_index);
+  s += buf;
+  s += "Q histogram ";
+  for (int k = 9; k >= 0; --k) {
+    std::snprintf(buf, sizeof buf, " [%.1f,%.1f):%zu", k / 10.0, (k + 1) / 10.0, q_histogram[static_cast<std::size_t>(k)]);
+    s += buf;
+  }
+  s += "\nL histogram ";
+  for (std::size_t k = 0; k + 1 < kLengthBins.size(); ++k) {
+    if (k + 2 == kLengthBins.size())
+      std::snprintf(buf, sizeof buf, " [%.2f,inf):%zu", kLengthBins[k], length_histogram[k]);
+    else
+      std::snprintf(buf, sizeof buf, " [%.2f,%.2f):%zu", kLengthBins[k], kLengthBins[k + 1], length_histogram[k]);
+    s += buf;
+  }
+  s += "\n";
+  return s;
+}
+
+std::string QualityReport::json() const {
+  std::string s = "{";
+  auto field = [&](const char* k, const std::string& v) {
+    if (s.size() > 1) s += ", ";
+    s += "\"";
+    s += k;
+    s += "\": ";
+    s += v;
+  };
+  field("vertices", std::to_string(vertices));
+  field("triangles", std::to_string(triangles));
+  field("ideal_triangles", num(ideal_triangles));
+  field("edges", std::to_string(edges.size()));
+  field("length_min", num(length_min));
+  field("length_mean", num(length_mean));
+  field("length_max", num(length_max));
+  field("edges_in_range", num(edges_in_range));
+  field("q_min", num(q_min));
+  field("q_mean", num(q_mean));
+  field("q_max", num(q_max));
+  field("bad_triangles", num(bad_triangles));
+  field("min_angle_deg", num(min_angle_deg));
+  field("nonconformity_mean", num(nonconformity_mean));
+  field("nonconformity_max", num(nonconformity_max));
+  field("efficiency_index", num(efficiency_index));
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string.
+  auto list = [](const auto& counts) {
+    std::string h = "[";
+    for (std::size_t k = 0; k < counts.size(); ++k) {
+      if (k) h += ", ";
+      h += std::to_string(counts[k]);
+    }
+    h += "]";
+    return h;
+  };
+  field("q_histogram", list(q_histogram));
+  field("length_histogram", list(length_histogram));
+  return s + "}";
+}
+
+}  // namespace bitemesh

@@ -1,0 +1,82 @@
+// Tests of the mesh quality measures (core/quality.hpp) on hand-computed triangles.
+#include "bitemesh/core/quality.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bitemesh/core/cdt.hpp"
+
+namespace bitemesh {
+namespace {
+
+// The unit equilateral triangle of metric m, mapped from the plane where m is the unit circle.
+std::array<Vec2, 3> unit_triangle(const Metric& m, const Vec2& at, double scale = 1.0) {
+  const Metric w = metric_inv_sqrt(m);
+  return {at, at + scale * (w * Vec2(1, 0)), at + scale * (w * Vec2(0.5, std::sqrt(3.0) / 2))};
+}
+
+TEST(Quality, UnitEquilateralTriangleIsPerfect) {
+  const Metric m = metric_from_radii(0.3, 0.01, 0.6);
+  const auto [a, b, c] = unit_triangle(m, Vec2(2, -1));
+  EXPECT_NEAR(triangle_quality(a, b, c, m), 1.0, 1e-10);
+  EXPECT_NEAR(triangle_quality(b, a, c, m), -1.0, 1e-10);  // clockwise
+  EXPECT_LT((unit_metric_of_triangle(a, b, c) - m).norm(), 1e-8 * m.norm());
+  EXPECT_NEAR(nonconformity(a, b, c, m), 0.0, 1e-8);
+  // Twice too large: still equilateral (Q = 1), but M_K = M / 4, so M_K-tilde = 2 M-tilde and the
+  // nonconformity ||2 Mt - Mt|| / ||Mt|| is exactly 1.
+  const auto [d, e, f] = unit_triangle(m, Vec2(0, 0), 2.0);
+  EXPECT_NEAR(triangle_quality(d, e, f, m), 1.0, 1e-10);
+  EXPECT_NEAR(nonconformity(d, e, f, m), 1.0, 1e-8);
+}
+
+TEST(Quality, SliversAndRightTriangles) {
+  const Metric id = Metric::Identity();
+  // Right isosceles triangle with legs 1: area 1/2, sum of squares 1 + 1 + 2 = 4: Q = sqrt3 / 2.
+  EXPECT_NEAR(triangle_quality(Vec2(0, 0), Vec2(1, 0), Vec2(0, 1), id), std::sqrt(3.0) / 2, 1e-15);
+  EXPECT_LT(triangle_quality(Vec2(0, 0), Vec2(1, 0), Vec2(0.5, 1e-6), id), 1e-5);
+  // The same sliver is perfect in the metric that stretches y by 1e6 / (sqrt3 / 2).
+  const double s = std::sqrt(3.0) / 2 / 1e-6;
+  Metric m;
+  m << 1, 0, 0, s * s;
+  EXPECT_NEAR(triangle_quality(Vec2(0, 0), Vec2(1, 0), Vec2(0.5, 1e-6), m), 1.0, 1e-9);
+}
+
+TEST(Quality, ReportOnAStructuredMesh) {
+  // A parallelogram of the equilateral lattice, triangulated by hand (a Delaunay triangulation of
+  // these rounded coordinates would add flat slivers along the slightly bulging sides): unit
+  // edges in the identity metric, all lengths 1, Q = 1.
+  Triangulation t;
+  const int n = 12;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) t.vertices.emplace_back(i + 0.5 * j, j * std::sqrt(3.0) / 2);
+  auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * n + i); };
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      t.t2v.push_back({id(i, j), id(i + 1, j), id(i, j + 1)});
+      t.t2v.push_back({id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  const FunctionField unit([](const Vec2&) { return Metric(Metric::Identity()); });
+  const QualityReport r = measure_quality(t.vertices, t.t2v, unit);
+  EXPECT_NEAR(r.q_min, 1.0, 1e-9);
+  EXPECT_NEAR(r.length_min, 1.0, 1e-9);
+  EXPECT_NEAR(r.length_max, 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(r.edges_in_range, 1.0);
+  EXPECT_NEAR(r.efficiency_index, 1.0, 1e-9);
+  EXPECT_NEAR(r.nonconformity_max, 0.0, 1e-7);
+  EXPECT_NEAR(r.min_angle_deg, 60.0, 1e-6);
+  EXPECT_NEAR(r.ideal_triangles, static_cast<double>(r.triangles), 1e-6 * static_cast<double>(r.triangles));
+  EXPECT_EQ(r.q_histogram[9], r.triangles);
+  EXPECT_EQ(r.length_histogram[4], r.edges.size());  // [0.9, 1.3)
+  // Half the size asked for: lengths 2, efficiency exp(1/2 - 1).
+  const FunctionField half([](const Vec2&) { return metric_isotropic(0.5); });
+  const QualityReport h = measure_quality(t.vertices, t.t2v, half);
+  EXPECT_NEAR(h.length_mean, 2.0, 1e-9);
+  EXPECT_DOUBLE_EQ(h.edges_in_range, 0.0);
+  EXPECT_NEAR(h.efficiency_index, std::exp(-0.5), 1e-9);
+  EXPECT_NE(h.text().find("in [1/sqrt2, sqrt2]: 0.0%"), std::string::npos) << h.text();
+  EXPECT_NE(h.json().find("\"length_mean\": 2"), std::string::npos) << h.json();
+}
+
+}  // namespace
+}  // namespace bitemesh
