@@ -15,7 +15,9 @@ add_library(bitemesh_core STATIC
   src/triangulation.cpp
   src/cdt.cpp
   src/mesh_validator.cpp
-  src/quality.cpp)
+  src/quality.cpp
+  src/atomic_file.cpp
+  src/svg.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core

@@ -27,6 +27,7 @@ bitemesh_test(core_hessian_field_test core/hessian_field_test.cpp)
 bitemesh_test(core_triangulation_test core/triangulation_test.cpp)
 bitemesh_test(core_cdt_test core/cdt_test.cpp)
 bitemesh_test(core_quality_test core/quality_test.cpp)
+bitemesh_test(core_writers_test core/writers_test.cpp)
 bitemesh_test(index_box_tree_test index/box_tree_test.cpp)
 target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 

@@ -4,11 +4,13 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <numeric>
 #include <sstream>
 
+#include "bitemesh/core/atomic_file.hpp"
 #include "bitemesh/core/predicates.hpp"
 
 namespace bitemesh {
@@ -248,6 +250,45 @@ std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected
   std::ifstream f(path);
   if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
   return parse_medit_sol(f, path, expected_vertices);
+}
+
+void write_medit_mesh(const Mesh& m, const std::string& path, bool overwrite) {
+  write_file_atomically(path, [&](std::ostream& f) {
+    char buf[96];
+    f << "MeshVersionFormatted 2\nDimension 2\n\nVertices\n" << m.vertices.size() << "\n";
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+      std::snprintf(buf, sizeof buf, "%.17g %.17g %d\n", m.vertices[v].x(), m.vertices[v].y(),
+                    v < m.vertex_refs.size() ? m.vertex_refs[v] : 0);
+      f << buf;
+    }
+    if (!m.e2v.empty()) {
+      f << "\nEdges\n" << m.e2v.size() << "\n";
+      for (std::size_t e = 0; e < m.e2v.size(); ++e)
+        f << m.e2v[e][0] + 1 << ' ' << m.e2v[e][1] + 1 << ' ' << (e < m.edge_refs.size() ? m.edge_refs[e] : 0) << '\n';
+    }
+    f << "\nTriangles\n" << m.t2v.size() << "\n";
+    for (std::size_t t = 0; t < m.t2v.size(); ++t)
+      f << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' ' << m.t2v[t][2] + 1 << ' '
+        << (t < m.triangle_refs.size() ? m.triangle_refs[t] : 0) << '\n';
+    for (const auto& [name, list] : {std::pair{"Corners", &m.corners}, std::pair{"RequiredVertices", &m.required_vertices}}) {
+      if (list->empty()) continue;
+      f << "\n" << name << "\n" << list->size() << "\n";
+      for (std::uint32_t v : *list) f << v + 1 << '\n';
+    }
+    f << "\nEnd\n";
+  }, overwrite);
+}
+
+void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite) {
+  write_file_atomically(path, [&](std::ostream& f) {
+    char buf[96];
+    f << "MeshVersionFormatted 2\nDimension 2\n\nSolAtVertices\n" << metrics.size() << "\n1 3\n";
+    for (const Metric& m : metrics) {
+      std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", m(0, 0), m(0, 1), m(1, 1));
+      f << buf;
+    }
+    f << "\nEnd\n";
+  }, overwrite);
 }
 
 Domain domain_from_mesh_boundary(const Mesh& mesh) {

@@ -1,5 +1,7 @@
 #include "bitemesh/core/poly_io.hpp"
 
+#include "bitemesh/core/atomic_file.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -198,42 +200,30 @@ Domain read_poly(const std::string& path) {
 }
 
 void write_poly(const Domain& d, const std::string& path) {
-  // Written next to the target and renamed over it at the end: an interrupted write never leaves
-  // a partial file under the final name.
-  const std::string tmp = path + ".bitemesh-tmp";
-  std::ofstream f(tmp);
-  if (!f) throw Error(path + ": cannot open for writing");
-  char buf[96];
-  f << "# written by bitemesh from " << d.source << "\n" << d.vertices.size() << " 2 0 1\n";
-  for (std::size_t v = 0; v < d.vertices.size(); ++v) {
-    std::snprintf(buf, sizeof buf, "%zu %.17g %.17g %d\n", v + 1, d.vertices[v].x(), d.vertices[v].y(),
-                  v < d.vertex_markers.size() ? d.vertex_markers[v] : 0);
-    f << buf;
-  }
-  f << d.segments.size() << " 1\n";
-  for (std::size_t s = 0; s < d.segments.size(); ++s)
-    f << s + 1 << ' ' << d.segments[s][0] + 1 << ' ' << d.segments[s][1] + 1 << ' '
-      << (s < d.segment_markers.size() ? d.segment_markers[s] : 0) << '\n';
-  f << d.holes.size() << '\n';
-  for (std::size_t h = 0; h < d.holes.size(); ++h) {
-    std::snprintf(buf, sizeof buf, "%zu %.17g %.17g\n", h + 1, d.holes[h].x(), d.holes[h].y());
-    f << buf;
-  }
-  f << d.regions.size() << '\n';
-  for (std::size_t r = 0; r < d.regions.size(); ++r) {
-    std::snprintf(buf, sizeof buf, "%zu %.17g %.17g %d %.17g\n", r + 1, d.regions[r].point.x(), d.regions[r].point.y(),
-                  d.regions[r].tag, d.regions[r].max_area);
-    f << buf;
-  }
-  f.close();
-  if (!f) {
-    std::remove(tmp.c_str());
-    throw Error(path + ": write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error(path + ": cannot replace the file");
-  }
+  write_file_atomically(path, [&](std::ostream& f) {
+    char buf[96];
+    f << "# written by bitemesh from " << d.source << "\n" << d.vertices.size() << " 2 0 1\n";
+    for (std::size_t v = 0; v < d.vertices.size(); ++v) {
+      std::snprintf(buf, sizeof buf, "%zu %.17g %.17g %d\n", v + 1, d.vertices[v].x(), d.vertices[v].y(),
+                    v < d.vertex_markers.size() ? d.vertex_markers[v] : 0);
+      f << buf;
+    }
+    f << d.segments.size() << " 1\n";
+    for (std::size_t s = 0; s < d.segments.size(); ++s)
+      f << s + 1 << ' ' << d.segments[s][0] + 1 << ' ' << d.segments[s][1] + 1 << ' '
+        << (s < d.segment_markers.size() ? d.segment_markers[s] : 0) << '\n';
+    f << d.holes.size() << '\n';
+    for (std::size_t h = 0; h < d.holes.size(); ++h) {
+      std::snprintf(buf, sizeof buf, "%zu %.17g %.17g\n", h + 1, d.holes[h].x(), d.holes[h].y());
+      f << buf;
+    }
+    f << d.regions.size() << '\n';
+    for (std::size_t r = 0; r < d.regions.size(); ++r) {
+      std::snprintf(buf, sizeof buf, "%zu %.17g %.17g %d %.17g\n", r + 1, d.regions[r].point.x(), d.regions[r].point.y(),
+                    d.regions[r].tag, d.regions[r].max_area);
+      f << buf;
+    }
+  });
 }
 
 }  // namespace bitemesh

@@ -139,7 +139,8 @@ TEST(PolyWriter, RoundTrip) {
   EXPECT_EQ(a.segments, b.segments);
   EXPECT_EQ(a.segment_markers, b.segment_markers);
   EXPECT_EQ(a.holes, b.holes);
-  EXPECT_FALSE(std::filesystem::exists(path + ".bitemesh-tmp"));
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::temp_directory_path()))
+    EXPECT_EQ(entry.path().string().find("bitemesh_roundtrip.poly.tmp"), std::string::npos) << entry.path();
 }
 
 }  // namespace

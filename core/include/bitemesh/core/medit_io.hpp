@@ -11,6 +11,7 @@
 /// Every error names the file and line. Header counts are not trusted for allocation.
 
 #include <istream>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,14 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
 /// \throws InvalidInput / InvalidMetric naming the file, line and vertex.
 std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices);
 std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices);
+
+/// Writes a 2D Medit mesh (MeshVersionFormatted 2): Vertices, Edges, Triangles with their
+/// references, Corners and RequiredVertices. Atomic (see atomic_file.hpp).
+/// \throws Error if the file cannot be written, or exists and overwrite is false.
+void write_medit_mesh(const Mesh& mesh, const std::string& path, bool overwrite = true);
+
+/// Writes the metrics at the vertices as a .sol of type 3 (m11 m12 m22), as MMG reads it. Atomic.
+void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite = true);
 
 /// The domain bounded by a mesh, as mmg2d takes it: its Edges with their references if it has any,
 /// otherwise the triangle edges that belong to one triangle only (reference 0). Corners and
