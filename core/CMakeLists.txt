@@ -14,6 +14,7 @@ add_library(bitemesh_core STATIC
   src/hessian_field.cpp
   src/triangulation.cpp
   src/cdt.cpp
+  src/metric_flips.cpp
   src/mesh_validator.cpp
   src/quality.cpp
   src/atomic_file.cpp

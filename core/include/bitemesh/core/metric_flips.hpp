@@ -1,0 +1,50 @@
+#pragma once
+/// \file
+/// Metric edge flips (Section 4.6, Defs 4.20-4.22): make a constrained triangulation rho-Delaunay
+/// in the metric of its vertices.
+///
+/// For an unconstrained interior edge pq between triangles pqr and pqs, take M_avg, the mean of the
+/// four vertex metrics (Def 4.20's first choice), and map the four points by M_avg^{1/2}: there the
+/// metric is Euclidean and the metric circumcentre of Section 4.6 is the ordinary one. With
+/// alpha_K(x) = |x - c_K| / r_K, the edge is rho-locally-Delaunay (Def 4.21) when
+/// alpha_pqs(r) >= rho and alpha_pqr(s) >= rho; otherwise it is flipped to rs.
+///
+/// Default rho = 0.95: below 1 it flips only edges clearly violating the criterion, leaving a band
+/// of hysteresis for nearly cocircular quadrilaterals (rho = 1 is the plain metric Delaunay test).
+///
+/// Guarantees: a flip is made only when the quadrilateral is strictly convex by the exact orient2d,
+/// so no triangle is ever inverted; constrained edges are never flipped. Termination: the flipped
+/// edge rs has the same four vertices, hence the same M_avg, and there alpha >= 1 > rho, so it never
+/// flips straight back; longer cycles are possible in principle because M_avg changes from one
+/// quadrilateral to the next (the inconsistency the paper notes after Def 4.20), so the passes are
+/// bounded (max_passes) and the report says whether the last pass was clean.
+
+#include <cstddef>
+#include <span>
+
+#include "bitemesh/core/cdt.hpp"
+
+namespace bitemesh {
+
+struct FlipOptions {
+  double rho = 0.95;    ///< Def 4.21's rho, in (0, 1]
+  int max_passes = 50;  ///< sweeps over all edges at most
+};
+
+struct FlipReport {
+  std::size_t flips = 0;
+  int passes = 0;
+  bool converged = false;             ///< the last pass flipped nothing
+  std::size_t interior_edges = 0;     ///< unconstrained interior edges at the end
+  std::size_t rho_delaunay_edges = 0; ///< of those, how many are rho-locally-Delaunay
+};
+
+/// Is the edge opposite vertex i of triangle t rho-locally-Delaunay in the mean metric of its
+/// quadrilateral? (A free function for tests and reports.)
+bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec2& s, const Metric& m_avg, double rho);
+
+/// Flips ct in place. \param metrics  #V metrics at ct.tri.vertices
+/// \throws InvalidInput if the sizes differ or rho is not in (0, 1].
+FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& options = {});
+
+}  // namespace bitemesh

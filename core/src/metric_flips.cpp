@@ -1,0 +1,80 @@
+#include "bitemesh/core/metric_flips.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "triangulation_editor.hpp"
+
+namespace bitemesh {
+namespace {
+
+// alpha_K(x) = |x - c| / r for the circumcircle (c, r) of triangle abc; +inf if abc is flat.
+double alpha(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& x) {
+  const Vec2 ab = b - a, ac = c - a;
+  const double d = 2.0 * (ab.x() * ac.y() - ab.y() * ac.x());
+  if (d == 0.0) return std::numeric_limits<double>::infinity();
+  const double ab2 = ab.squaredNorm(), ac2 = ac.squaredNorm();
+  const Vec2 centre = a + Vec2(ac.y() * ab2 - ab.y() * ac2, ab.x() * ac2 - ac.x() * ab2) / d;
+  return (x - centre).norm() / (a - centre).norm();
+}
+
+}  // namespace
+
+bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec2& s, const Metric& m_avg, double rho) {
+  const Metric h = metric_sqrt(m_avg);
+  const Vec2 P = h * p, Q = h * q, R = h * r, S = h * s;
+  return alpha(P, Q, S, R) >= rho && alpha(P, Q, R, S) >= rho;
+}
+
+FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& o) {
+  if (metrics.size() != ct.tri.vertices.size())
+    throw InvalidInput("metric flips got " + std::to_string(metrics.size()) + " metrics for " +
+                           std::to_string(ct.tri.vertices.size()) + " vertices",
+                       {{}, 0, "metric flips"});
+  if (!(o.rho > 0.0 && o.rho <= 1.0)) throw InvalidInput("rho must be in (0, 1]", {{}, 0, "metric flips"});
+  detail::Editor ed(ct);
+  FlipReport rep;
+  auto check = [&](std::uint32_t t, int i, std::uint32_t& u_out, int& j_out) {
+    const std::uint32_t u = ed.neighbour(t, i);
+    u_out = u;
+    if (u == detail::kNone || ed.constrained(t, i)) return true;
+    int j = 0;
+    while (ed.neighbour(u, j) != t) ++j;
+    j_out = j;
+    const std::uint32_t r = ed.vertex(t, i), p = ed.vertex(t, detail::next(i)), q = ed.vertex(t, detail::prev(i)),
+                        s = ed.vertex(u, j);
+    const Metric avg = 0.25 * (metrics[p] + metrics[q] + metrics[r] + metrics[s]);
+    return rho_locally_delaunay(ed.point(p), ed.point(q), ed.point(r), ed.point(s), avg, o.rho);
+  };
+  for (rep.passes = 1; rep.passes <= o.max_passes; ++rep.passes) {
+    std::size_t flipped = 0;
+    for (std::uint32_t t = 0; t < ed.triangle_count(); ++t)
+      for (int i = 0; i < 3; ++i) {
+        std::uint32_t u = 0;
+        int j = 0;
+        if (check(t, i, u, j)) continue;
+        if (!ed.flippable(t, i)) continue;  // non-convex: flipping would invert a triangle
+        ed.flip(t, i);
+        ++flipped;
+      }
+    rep.flips += flipped;
+    if (flipped == 0) {
+      rep.converged = true;
+      break;
+    }
+  }
+  rep.passes = std::min(rep.passes, o.max_passes);
+  for (std::uint32_t t = 0; t < ed.triangle_count(); ++t)
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t u = ed.neighbour(t, i);
+      if (u == detail::kNone || ed.constrained(t, i) || u < t) continue;
+      ++rep.interior_edges;
+      std::uint32_t uu = 0;
+      int j = 0;
+      rep.rho_delaunay_edges += check(t, i, uu, j);
+    }
+  return rep;
+}
+
+}  // namespace bitemesh
