@@ -6,24 +6,12 @@
 #include <cmath>
 #include <random>
 
+#include "core/test_util.hpp"
+
 namespace bitemesh {
 namespace {
 
-// [0,1]^2 as an n x n grid of squares, each split into two triangles.
-Mesh grid(int n) {
-  Mesh m;
-  m.source = "grid";
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) m.vertices.emplace_back(double(i) / n, double(j) / n), m.vertex_refs.push_back(0);
-  auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      m.t2v.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      m.t2v.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-      m.triangle_refs.push_back(0), m.triangle_refs.push_back(0);
-    }
-  return m;
-}
+Mesh grid(int n) { return test::grid_mesh(n); }
 
 double h_linear(const Vec2& p) { return 0.05 + 0.2 * p.x() + 0.1 * p.y(); }
 

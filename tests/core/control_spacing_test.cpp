@@ -6,20 +6,12 @@
 #include <cmath>
 
 #include "bitemesh/core/metric_distance.hpp"
+#include "core/test_util.hpp"
 
 namespace bitemesh {
 namespace {
 
-// Largest x^T M x over the boundary of the ellipse of `inner`: <= 1 means inner is inside M.
-double max_on_boundary(const Metric& inner, const Metric& m) {
-  const Metric w = metric_inv_sqrt(inner);
-  double worst = 0.0;
-  for (int k = 0; k < 64; ++k) {
-    const Vec2 x = w * Vec2(std::cos(2 * M_PI * k / 64), std::sin(2 * M_PI * k / 64));
-    worst = std::max(worst, x.dot(m * x));
-  }
-  return worst;
-}
+using test::max_on_boundary;
 
 // Unique edges of the background triangulation.
 std::vector<std::array<std::size_t, 2>> edges(const Mesh& m) {

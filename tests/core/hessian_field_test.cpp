@@ -6,31 +6,12 @@
 #include <cmath>
 #include <random>
 
+#include "core/test_util.hpp"
+
 namespace bitemesh {
 namespace {
 
-// [0,1]^2 as an n x n grid, interior vertices jittered by up to `jitter` of a cell.
-Mesh grid(int n, double jitter = 0.0, unsigned seed = 1) {
-  std::mt19937_64 g(seed);
-  std::uniform_real_distribution<double> u(-jitter, jitter);
-  Mesh m;
-  m.source = "grid";
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      Vec2 p(double(i) / n, double(j) / n);
-      if (i > 0 && i < n && j > 0 && j < n) p += Vec2(u(g), u(g)) / n;
-      m.vertices.push_back(p);
-      m.vertex_refs.push_back(0);
-    }
-  auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      m.t2v.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      m.t2v.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  m.triangle_refs.assign(m.t2v.size(), 0);
-  return m;
-}
+Mesh grid(int n, double jitter = 0.0, unsigned seed = 1) { return test::grid_mesh(n, jitter, seed); }
 
 template <class F>
 std::vector<double> sample(const Mesh& m, F f) {

@@ -5,18 +5,12 @@
 
 #include <sstream>
 
+#include "core/test_util.hpp"
+
 namespace bitemesh {
 namespace {
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 Mesh mesh_of(const std::string& text) {
   std::istringstream in(text);

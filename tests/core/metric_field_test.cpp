@@ -7,18 +7,12 @@
 #include <thread>
 #include <vector>
 
+#include "core/test_util.hpp"
+
 namespace bitemesh {
 namespace {
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 TEST(FunctionField, ReturnsAndValidates) {
   const FunctionField f([](const Vec2& p) { return metric_from_radii(1.0 + p.x(), 0.5, 0.3); }, "my field");

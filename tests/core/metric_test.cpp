@@ -10,11 +10,13 @@
 #include <random>
 
 #include "core/random_metrics.hpp"
+#include "core/test_util.hpp"
 
 namespace bitemesh {
 namespace {
 
 using test::cond;
+using test::max_on_boundary;
 using test::MetricSampler;
 using test::tol;
 
@@ -314,17 +316,6 @@ TEST(SimultaneousReduction, ProportionalMetricsUseTheAxesOfTheFirst) {
   EXPECT_NEAR(std::abs(r.e1.dot(r.e2)), 0.0, 1e-14);
   EXPECT_NEAR(r.mu1 / r.lambda1, 4.0, 1e-12);
   EXPECT_NEAR(r.mu2 / r.lambda2, 4.0, 1e-12);
-}
-
-// Largest x^T M x over the boundary of the ellipse of `inner`.
-double max_on_boundary(const Metric& inner, const Metric& m) {
-  const Metric w = metric_inv_sqrt(inner);
-  double worst = 0.0;
-  for (int k = 0; k < 256; ++k) {
-    const Vec2 x = w * Vec2(std::cos(2 * M_PI * k / 256), std::sin(2 * M_PI * k / 256));
-    worst = std::max(worst, x.dot(m * x));
-  }
-  return worst;
 }
 
 TEST(MetricOperations, LemmaFourTwoContainment) {

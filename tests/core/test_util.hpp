@@ -1,0 +1,61 @@
+#pragma once
+// Helpers shared by the core tests: a structured background mesh, error capture, containment.
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "bitemesh/core/error.hpp"
+#include "bitemesh/core/mesh.hpp"
+#include "bitemesh/core/metric.hpp"
+
+namespace bitemesh::test {
+
+/// [0,1]^2 as an n x n grid of squares split into two triangles each (counter-clockwise), with the
+/// interior vertices jittered by up to `jitter` of a cell.
+inline Mesh grid_mesh(int n, double jitter = 0.0, unsigned seed = 1) {
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(-jitter, jitter);
+  Mesh m;
+  m.source = "grid";
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      Vec2 p(double(i) / n, double(j) / n);
+      if (jitter > 0 && i > 0 && i < n && j > 0 && j < n) p += Vec2(u(g), u(g)) / n;
+      m.vertices.push_back(p);
+      m.vertex_refs.push_back(0);
+    }
+  auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.t2v.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.t2v.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  m.triangle_refs.assign(m.t2v.size(), 0);
+  return m;
+}
+
+/// The message of the InvalidInput that f throws, or "" if it throws none.
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// Largest x^T M x over `samples` points of the boundary of the ellipse of `inner`: at most 1 when
+/// that ellipse lies inside the ellipse of M.
+inline double max_on_boundary(const Metric& inner, const Metric& m, int samples = 256) {
+  const Metric w = metric_inv_sqrt(inner);
+  double worst = 0.0;
+  for (int k = 0; k < samples; ++k) {
+    const double t = 2 * M_PI * k / samples;
+    const Vec2 x = w * Vec2(std::cos(t), std::sin(t));
+    worst = std::max(worst, x.dot(m * x));
+  }
+  return worst;
+}
+
+}  // namespace bitemesh::test
