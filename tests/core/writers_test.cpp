@@ -10,6 +10,7 @@
 #include "bitemesh/core/cdt.hpp"
 #include "bitemesh/core/domain.hpp"
 #include "bitemesh/core/medit_io.hpp"
+#include "bitemesh/core/mesh_formats.hpp"
 #include "bitemesh/core/svg.hpp"
 
 namespace bitemesh {
@@ -116,6 +117,90 @@ TEST(SvgWriter, DrawsEveryTriangleAndTheBoundary) {
   EXPECT_EQ(polygons, m.t2v.size());
   EXPECT_EQ(lines, m.e2v.size());
   EXPECT_NE(svg.find("</svg>"), std::string::npos);
+}
+
+std::string slurp(const std::string& path) {
+  std::stringstream s;
+  s << std::ifstream(path).rdbuf();
+  return s.str();
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(GmshFormat, RoundTripsInBothVersions) {
+  const TempDir dir;
+  Mesh a = annulus_mesh();
+  for (std::size_t t = 0; t < a.t2v.size(); ++t) a.triangle_refs[t] = t % 3 == 0 ? 7 : 3;  // two regions
+  for (GmshVersion v : {GmshVersion::k41, GmshVersion::k22}) {
+    const std::string path = dir.file(v == GmshVersion::k41 ? "a41.msh" : "a22.msh");
+    write_gmsh(a, path, v);
+    const Mesh b = read_gmsh(path);
+    EXPECT_EQ(a.vertices, b.vertices);
+    ASSERT_EQ(a.e2v.size(), b.e2v.size());
+    ASSERT_EQ(a.t2v.size(), b.t2v.size());
+    // 4.1 groups elements by reference, so compare as multisets of (triangle, ref).
+    auto tris = [](const Mesh& m) {
+      std::vector<std::pair<std::array<std::uint32_t, 3>, int>> x;
+      for (std::size_t t = 0; t < m.t2v.size(); ++t) x.emplace_back(m.t2v[t], m.triangle_refs[t]);
+      std::sort(x.begin(), x.end());
+      return x;
+    };
+    EXPECT_EQ(tris(a), tris(b));
+    auto edges = [](const Mesh& m) {
+      std::vector<std::pair<std::array<std::uint32_t, 2>, int>> x;
+      for (std::size_t e = 0; e < m.e2v.size(); ++e) x.emplace_back(m.e2v[e], m.edge_refs[e]);
+      std::sort(x.begin(), x.end());
+      return x;
+    };
+    EXPECT_EQ(edges(a), edges(b));
+  }
+  EXPECT_NE(slurp(dir.file("a41.msh")).find("$Entities"), std::string::npos);
+}
+
+TEST(GmshFormat, BadFiles) {
+  const TempDir dir;
+  auto error_of_file = [&](const std::string& text) {
+    std::ofstream(dir.file("bad.msh")) << text;
+    try {
+      read_gmsh(dir.file("bad.msh"));
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of_file("$MeshFormat\n4.1 1 8\n$EndMeshFormat\n").find("binary"), std::string::npos);
+  EXPECT_NE(error_of_file("$MeshFormat\n3.0 0 8\n$EndMeshFormat\n").find("unsupported .msh version"), std::string::npos);
+  EXPECT_NE(error_of_file("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 2 2 0 0 1 2 3\n$EndElements\n")
+                .find("node 2, which is not defined"),
+            std::string::npos);
+  EXPECT_NE(error_of_file("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0 0 0\n").find("unexpected end of file"),
+            std::string::npos);
+  EXPECT_NE(error_of_file("hello").find("expected a $Section"), std::string::npos);
+}
+
+TEST(OtherFormats, VtuNodeEleAndDispatch) {
+  const TempDir dir;
+  const Mesh m = annulus_mesh();
+  std::vector<double> q(m.t2v.size(), 0.75);
+  write_mesh(m, dir.file("a.vtu"), {{"quality", q}, {"nonconformity", q}});
+  const std::string vtu = slurp(dir.file("a.vtu"));
+  EXPECT_NE(vtu.find("NumberOfCells=\"" + std::to_string(m.t2v.size()) + "\""), std::string::npos);
+  EXPECT_EQ(count(vtu, "Name=\"quality\""), 1u);
+  EXPECT_EQ(count(vtu, "<DataArray"), 7u);  // points, 3 cell arrays, ref, 2 fields
+  EXPECT_THROW(write_vtu(m, {{"short", {1.0}}}, dir.file("b.vtu")), InvalidInput);
+  write_mesh(m, dir.file("a.node"));
+  EXPECT_EQ(slurp(dir.file("a.node")).rfind(std::to_string(m.vertices.size()) + " 2 0 1\n", 0), 0u);
+  EXPECT_EQ(slurp(dir.file("a.ele")).rfind(std::to_string(m.t2v.size()) + " 3 1\n", 0), 0u);
+  write_mesh(m, dir.file("a.mesh"));
+  EXPECT_EQ(read_medit_mesh(dir.file("a.mesh")).t2v.size(), m.t2v.size());
+  write_mesh(m, dir.file("a.svg"), {{"quality", q}});
+  EXPECT_EQ(count(slurp(dir.file("a.svg")), "<polygon"), m.t2v.size());
+  EXPECT_THROW(write_mesh(m, dir.file("a.stl")), InvalidInput);
+  EXPECT_THROW(write_mesh(m, dir.file("a.mesh"), {}, /*overwrite=*/false), Error);
 }
 
 }  // namespace
