@@ -22,3 +22,14 @@ bitemesh_bench(bench_metric metric_bench.cpp)
 bitemesh_bench(bench_predicates predicates_bench.cpp)
 bitemesh_bench(bench_inputs inputs_bench.cpp)
 bitemesh_bench(bench_triangulation triangulation_bench.cpp)
+
+# Optional: CGAL's Delaunay on the same points, when libcgal-dev is installed. Not one of our
+# targets for warnings: CGAL's templates are not held to our flags.
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  add_executable(bench_cgal_delaunay cgal_delaunay_bench.cpp bench_main.cpp)
+  target_link_libraries(bench_cgal_delaunay PRIVATE CGAL::CGAL benchmark::benchmark)
+  target_compile_definitions(bench_cgal_delaunay PRIVATE
+    BITEMESH_GIT_REVISION="${BITEMESH_GIT_REVISION}" BITEMESH_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  message(STATUS "CGAL ${CGAL_VERSION} found: building bench_cgal_delaunay")
+endif()

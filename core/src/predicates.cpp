@@ -142,7 +142,7 @@ Expansion<16> cross(const Expansion<2>& p, const Expansion<2>& q, const Expansio
 
 // --- exact stages -------------------------------------------------------------------------------
 
-int orient2d_exact(const Vec2& a, const Vec2& b, const Vec2& c) noexcept {
+int orient2d_exact_impl(const Vec2& a, const Vec2& b, const Vec2& c) noexcept {
   // det = (ax by - ay bx) + (bx cy - by cx) + (cx ay - cy ax), from exact products of the inputs.
   auto minor = [](const Vec2& p, const Vec2& q) {
     Expansion<4> m;
@@ -156,7 +156,7 @@ int orient2d_exact(const Vec2& a, const Vec2& b, const Vec2& c) noexcept {
   return sign_of(det.sign_component());
 }
 
-int incircle_exact(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) noexcept {
+int incircle_exact_impl(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) noexcept {
   const Expansion<2> adx = exact_diff(a.x(), d.x()), ady = exact_diff(a.y(), d.y());
   const Expansion<2> bdx = exact_diff(b.x(), d.x()), bdy = exact_diff(b.y(), d.y());
   const Expansion<2> cdx = exact_diff(c.x(), d.x()), cdy = exact_diff(c.y(), d.y());
@@ -183,44 +183,12 @@ int incircle_exact(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) n
   return sign_of(det.sign_component());
 }
 
-// Shewchuk's error bounds for the floating-point evaluation (epsilon = 2^-53).
-constexpr double kEps = 0x1p-53;
-constexpr double kOrientBound = (3.0 + 16.0 * kEps) * kEps;
-constexpr double kInCircleBound = (10.0 + 96.0 * kEps) * kEps;
-
 }  // namespace
 
-int orient2d(const Vec2& a, const Vec2& b, const Vec2& c, PredicateCounters* counters) noexcept {
-  if (counters) ++counters->orient_calls;
-  const double left = (a.x() - c.x()) * (b.y() - c.y());
-  const double right = (a.y() - c.y()) * (b.x() - c.x());
-  const double det = left - right;
-  const double bound = kOrientBound * (std::abs(left) + std::abs(right));
-  if (det > bound || -det > bound) return sign_of(det);
-  if (counters) ++counters->orient_exact;
-  return orient2d_exact(a, b, c);
-}
+int orient2d_exact(const Vec2& a, const Vec2& b, const Vec2& c) noexcept { return orient2d_exact_impl(a, b, c); }
 
-int incircle(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d,
-             PredicateCounters* counters) noexcept {
-  if (counters) ++counters->incircle_calls;
-  const double adx = a.x() - d.x(), ady = a.y() - d.y();
-  const double bdx = b.x() - d.x(), bdy = b.y() - d.y();
-  const double cdx = c.x() - d.x(), cdy = c.y() - d.y();
-  const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
-  const double cdxady = cdx * ady, adxcdy = adx * cdy;
-  const double adxbdy = adx * bdy, bdxady = bdx * ady;
-  const double alift = adx * adx + ady * ady;
-  const double blift = bdx * bdx + bdy * bdy;
-  const double clift = cdx * cdx + cdy * cdy;
-  const double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
-  const double permanent = (std::abs(bdxcdy) + std::abs(cdxbdy)) * alift +
-                           (std::abs(cdxady) + std::abs(adxcdy)) * blift +
-                           (std::abs(adxbdy) + std::abs(bdxady)) * clift;
-  const double bound = kInCircleBound * permanent;
-  if (det > bound || -det > bound) return sign_of(det);
-  if (counters) ++counters->incircle_exact;
-  return incircle_exact(a, b, c, d);
+int incircle_exact(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) noexcept {
+  return incircle_exact_impl(a, b, c, d);
 }
 
 }  // namespace bitemesh

@@ -230,15 +230,16 @@ std::vector<std::uint32_t> hilbert_order(std::span<const Vec2> points) {
   for (const Vec2& q : points) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
   const double span = std::max(hi.x() - lo.x(), hi.y() - lo.y());
   const double scale = span > 0 ? 65535.0 / span : 0.0;
-  std::vector<std::uint64_t> key(points.size());
+  // Sort (key, index) pairs in one contiguous array: an index sort that looks keys up elsewhere
+  // spent half of its time in cache misses (perf, 4e5 points).
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto x = static_cast<std::uint32_t>((points[i].x() - lo.x()) * scale);
     const auto y = static_cast<std::uint32_t>((points[i].y() - lo.y()) * scale);
-    key[i] = hilbert_key(65536, std::min(x, 65535u), std::min(y, 65535u));
+    keyed[i] = {hilbert_key(65536, std::min(x, 65535u), std::min(y, 65535u)), static_cast<std::uint32_t>(i)};
   }
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return key[a] < key[b] || (key[a] == key[b] && a < b);
-  });
+  std::sort(keyed.begin(), keyed.end());
+  for (std::size_t i = 0; i < keyed.size(); ++i) order[i] = keyed[i].second;
   return order;
 }
 
