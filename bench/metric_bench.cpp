@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bitemesh/core/metric.hpp"
+#include "bitemesh/core/ellipse.hpp"
 #include "bitemesh/core/metric_distance.hpp"
 
 namespace {
@@ -150,8 +151,23 @@ void BM_EllipseDistance(benchmark::State& s) {
   run_binary(s, [](const Metric& m, const Metric& n) { return ellipse_distance(m, n); });
 }
 
+// Two biting ellipses of random shapes whose centres are a typical biting distance apart.
+void BM_EllipseIntersection(benchmark::State& state) {
+  const Table& t = table();
+  std::size_t i = 0, points = 0;
+  for (auto _ : state) {
+    const Ellipse a{Vec2(0, 0), t.a[i]};
+    const Ellipse b{ellipse_point(a, 6.0 * t.p[i].x()) * (0.5 + t.q[i].x()), t.b[i]};
+    points += intersect_ellipses(a, b).count;
+    i = (i + 1) & (Table::kSize - 1);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["points_per_call"] = double(points) / double(state.iterations());
+}
+
 }  // namespace
 
+BENCHMARK(BM_EllipseIntersection);
 BENCHMARK(BM_SymEigen);
 BENCHMARK(BM_EllipseShape);
 BENCHMARK(BM_Validate);

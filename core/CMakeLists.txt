@@ -19,7 +19,8 @@ add_library(bitemesh_core STATIC
   src/quality.cpp
   src/atomic_file.cpp
   src/svg.cpp
-  src/mesh_formats.cpp)
+  src/mesh_formats.cpp
+  src/ellipse.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core

@@ -1,0 +1,72 @@
+#pragma once
+/// \file
+/// Geometry of one biting ellipse c_b (x) M(x) (Section 5.2) and of pairs of them: containment, the
+/// boundary parametrised by angle, and the intersections of two ellipses and of an ellipse with a
+/// segment (the first pieces of issue 4).
+///
+/// An ellipse is { p : (p - c)^T A (p - c) <= 1 } for an SPD matrix A. For the biting ellipse of a
+/// point x, A = M(x) / c_b^2 (Def 4.4: scaling the radii by c_b).
+///
+/// The boundary is parametrised by the angle t of the unit circle it comes from:
+/// p(t) = c + A^{-1/2} (cos t, sin t). Arcs of the front are intervals of t.
+///
+/// Intersections of ellipses E1 and E2 are found in the frame where E1 is the unit circle. There
+/// the condition on the angle t of E1 is g(t) = (u(t) - c')^T N (u(t) - c') - 1 = 0, a trigonometric
+/// polynomial of degree 2 with at most 4 roots and at most 4 extrema. We locate the extrema (roots
+/// of g', bracketed on a fine grid and refined by bisection), so that g is monotone between
+/// consecutive ones and each piece holds at most one root, found by bisection: no quartic solver,
+/// no missed root unless two extrema of g are closer than the grid (a near-triple root). A tangency
+/// is an extremum where |g| is below the rounding level; it is reported once, flagged tangent.
+
+#include <array>
+#include <cstddef>
+
+#include "bitemesh/core/metric.hpp"
+
+namespace bitemesh {
+
+struct Ellipse {
+  Vec2 centre{0.0, 0.0};
+  Metric a = Metric::Identity();  ///< SPD: the ellipse is (p - c)^T a (p - c) <= 1
+};
+
+/// The biting ellipse c_b (x) M at centre x: a = M / c_b^2. \pre c_b > 0.
+inline Ellipse biting_ellipse(const Vec2& x, const Metric& m, double c_b) { return {x, m / (c_b * c_b)}; }
+
+/// (p - c)^T a (p - c): < 1 inside, 1 on the boundary, > 1 outside.
+inline double ellipse_level(const Ellipse& e, const Vec2& p) noexcept {
+  const Vec2 d = p - e.centre;
+  return d.dot(e.a * d);
+}
+
+/// Is p in the closed ellipse? (Floating point; the biter treats the boundary with a tolerance.)
+inline bool ellipse_contains(const Ellipse& e, const Vec2& p) noexcept { return ellipse_level(e, p) <= 1.0; }
+
+/// The boundary point of angle t: c + a^{-1/2} (cos t, sin t).
+Vec2 ellipse_point(const Ellipse& e, double t) noexcept;
+
+/// The angle of the boundary point nearest to p in the unit-circle frame: atan2 of a^{1/2} (p - c),
+/// in (-pi, pi]. Inverse of ellipse_point on the boundary.
+double ellipse_angle(const Ellipse& e, const Vec2& p) noexcept;
+
+/// Intersections of two ellipse boundaries.
+struct EllipseIntersection {
+  std::size_t count = 0;                 ///< 0 to 4 distinct points
+  std::array<Vec2, 4> points{};          ///< the points, by increasing angle on the first ellipse
+  std::array<double, 4> angle_first{};   ///< their angles on the first ellipse
+  std::array<bool, 4> tangent{};         ///< a double root: the boundaries touch there
+  bool coincident = false;               ///< the two ellipses are the same (to rounding): no finite answer
+};
+
+/// All intersection points of the boundaries of e1 and e2.
+EllipseIntersection intersect_ellipses(const Ellipse& e1, const Ellipse& e2) noexcept;
+
+/// Intersections of the boundary of e with the closed segment pq: 0, 1 or 2 points, as parameters
+/// s in [0, 1] along p + s (q - p), increasing. A tangent segment gives one point.
+struct SegmentIntersection {
+  std::size_t count = 0;
+  std::array<double, 2> s{};
+};
+SegmentIntersection intersect_ellipse_segment(const Ellipse& e, const Vec2& p, const Vec2& q) noexcept;
+
+}  // namespace bitemesh
