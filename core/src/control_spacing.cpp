@@ -103,7 +103,16 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   };
 
   // Refinement: split while the cell is larger than cell_factor times the smallest radius demanded
-  // at its 3 x 3 sample points.
+  // at its 3 x 3 sample points. A child's corners are its parent's samples, so the values are kept
+  // by integer position (at the finest level's half-cell resolution) and computed once.
+  const double fine = std::ldexp(qt.size, -(kMaxLevel + 1));
+  std::unordered_map<std::uint64_t, double> sampled;
+  auto sample = [&](std::int64_t ix, std::int64_t iy) {
+    const std::uint64_t key = (static_cast<std::uint64_t>(ix) << 32) | static_cast<std::uint64_t>(iy);
+    const auto [it, fresh] = sampled.try_emplace(key, 0.0);
+    if (fresh) it->second = smallest_radius(qt.origin + Vec2(static_cast<double>(ix) * fine, static_cast<double>(iy) * fine));
+    return it->second;
+  };
   std::size_t leaves = 1;
   std::vector<std::int32_t> stack{0};
   while (!stack.empty()) {
@@ -113,9 +122,9 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     if (c.level >= kMaxLevel || !touches_box(c)) continue;
     const double s = qt.cell_size(c.level);
     double h = std::numeric_limits<double>::infinity();
-    const Vec2 a = qt.corner(c);
-    for (int sj = 0; sj <= 2; ++sj)
-      for (int si = 0; si <= 2; ++si) h = std::min(h, smallest_radius(a + Vec2(0.5 * si * s, 0.5 * sj * s)));
+    const std::int64_t step = std::int64_t{1} << (kMaxLevel - c.level);  // half a cell, in fine units
+    for (std::int64_t sj = 0; sj <= 2; ++sj)
+      for (std::int64_t si = 0; si <= 2; ++si) h = std::min(h, sample((2 * c.i + si) * step, (2 * c.j + sj) * step));
     if (s <= o.cell_factor * h) continue;
     qt.split(idx);
     leaves += 3;

@@ -87,8 +87,7 @@ Metric rebuild(const ReducedFrame& f, double g_q, double g_p) noexcept {
   return symmetric(out(0, 0), 0.5 * (out(0, 1) + out(1, 0)), out(1, 1));
 }
 
-double check_weights(std::span<const Metric> metrics, std::span<const double> weights,
-                     bool allow_negative) {
+void check_weights(std::span<const Metric> metrics, std::span<const double> weights, bool allow_negative) {
   if (metrics.empty())
     throw InvalidInput("interpolation needs at least one metric", {{}, 0, "Def 4.12"});
   if (metrics.size() != weights.size())
@@ -105,7 +104,6 @@ double check_weights(std::span<const Metric> metrics, std::span<const double> we
   }
   if (std::abs(total - 1.0) > 1e-9)
     throw InvalidInput("interpolation weights sum to " + fmt(total) + ", not 1", {{}, 0, "Def 4.12"});
-  return total;
 }
 
 }  // namespace
