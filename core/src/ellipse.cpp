@@ -1,6 +1,8 @@
 #include "bitemesh/core/ellipse.hpp"
 
 #include <algorithm>
+#include <array>
+#include <utility>
 #include <cmath>
 #include <limits>
 
@@ -10,33 +12,53 @@ namespace {
 constexpr double kTwoPi = 2.0 * M_PI;
 constexpr int kGrid = 64;  // samples of g' per turn: g' has at most 4 roots
 
-// g(t) = a0 + a1 cos t + b1 sin t + a2 cos 2t + b2 sin 2t.
+// g(t) = a0 + a1 cos t + b1 sin t + a2 cos 2t + b2 sin 2t, with its first two derivatives from one
+// sin/cos pair (cos 2t and sin 2t by the double-angle formulas).
 struct TrigPoly {
   double a0, a1, b1, a2, b2;
-  double value(double t) const {
-    return a0 + a1 * std::cos(t) + b1 * std::sin(t) + a2 * std::cos(2 * t) + b2 * std::sin(2 * t);
+  struct Eval {
+    double g, d1, d2;
+  };
+  Eval eval(double c, double s) const {
+    const double c2 = c * c - s * s, s2 = 2.0 * c * s;
+    return {a0 + a1 * c + b1 * s + a2 * c2 + b2 * s2, -a1 * s + b1 * c - 2 * a2 * s2 + 2 * b2 * c2,
+            -a1 * c - b1 * s - 4 * a2 * c2 - 4 * b2 * s2};
   }
-  double slope(double t) const {
-    return -a1 * std::sin(t) + b1 * std::cos(t) - 2 * a2 * std::sin(2 * t) + 2 * b2 * std::cos(2 * t);
-  }
+  Eval at(double t) const { return eval(std::cos(t), std::sin(t)); }
+  double value(double t) const { return at(t).g; }
 };
 
-// Root of f on [lo, hi] where f(lo) and f(hi) have opposite signs, by bisection to the last bit.
-template <class F>
-double bisect(const F& f, double lo, double hi, double flo) {
-  for (int i = 0; i < 100 && hi - lo > 0; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (mid <= lo || mid >= hi) break;
-    const double fm = f(mid);
-    if (fm == 0.0) return mid;
-    if ((fm < 0) == (flo < 0)) {
-      lo = mid;
-      flo = fm;
+// The sample angles of the grid, computed once (immutable data, not state).
+const std::array<std::array<double, 2>, 64 + 1>& grid() {
+  static const auto table = [] {
+    std::array<std::array<double, 2>, 64 + 1> t{};
+    for (int i = 0; i < 64; ++i) t[i] = {std::cos(2.0 * M_PI * i / 64), std::sin(2.0 * M_PI * i / 64)};
+    t[64] = t[0];  // exactly: an extremum at angle 0 must be seen at the end of the turn
+    return t;
+  }();
+  return table;
+}
+
+// Root of f on [lo, hi] where f(lo) and f(hi) have opposite signs: Newton steps kept inside the
+// bracket, bisection when a step would leave it or stalls (a safeguarded Newton). `fd` returns
+// {f, f'} at t.
+template <class FD>
+double solve_bracketed(const FD& fd, double lo, double hi, double flo) {
+  double t = 0.5 * (lo + hi);
+  for (int i = 0; i < 80; ++i) {
+    const auto [f, d] = fd(t);
+    if (f == 0.0) return t;
+    if ((f < 0) == (flo < 0)) {
+      lo = t;
+      flo = f;
     } else {
-      hi = mid;
+      hi = t;
     }
+    if (!(hi - lo > 4 * std::numeric_limits<double>::epsilon() * (std::abs(lo) + std::abs(hi) + 1.0))) break;
+    const double newton = d != 0.0 ? t - f / d : lo - 1.0;
+    t = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
   }
-  return 0.5 * (lo + hi);
+  return t;
 }
 
 double wrap(double t) {
@@ -73,17 +95,22 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Ellipse& e2) noe
     out.coincident = std::abs(g.a0) <= tol;  // concentric circles in this frame: equal, or apart
     return out;
   }
-  // Extrema of g: sign changes of g' on the grid, refined by bisection.
+  // Extrema of g: sign changes of g' on the grid, refined by safeguarded Newton on g'.
   std::array<double, 8> ext{};
   int m = 0;
-  double t_prev = 0.0, s_prev = g.slope(0.0);
+  const auto& table = grid();
+  auto slope_fd = [&](double t) {
+    const auto e = g.at(t);
+    return std::pair{e.d1, e.d2};
+  };
+  double t_prev = 0.0, s_prev = g.eval(table[0][0], table[0][1]).d1;
   for (int i = 1; i <= kGrid && m < 8; ++i) {
     const double t = kTwoPi * i / kGrid;
-    const double s = i == kGrid ? g.slope(0.0) : g.slope(t);
+    const double s = g.eval(table[i][0], table[i][1]).d1;
     if (s == 0.0) {
       ext[m++] = t;
     } else if ((s < 0) != (s_prev < 0) && s_prev != 0.0) {
-      ext[m++] = bisect([&](double x) { return g.slope(x); }, t_prev, t, s_prev);
+      ext[m++] = solve_bracketed(slope_fd, t_prev, t, s_prev);
     }
     t_prev = t;
     s_prev = s;
@@ -108,7 +135,11 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Ellipse& e2) noe
     const double lo = ext[i], hi = j == 0 ? ext[0] + kTwoPi : ext[j];
     if (std::abs(gext[j]) <= tol) continue;  // the next extremum is itself the (tangent) root
     if ((gext[i] < 0) != (gext[j] < 0)) {
-      roots[r] = wrap(bisect([&](double x) { return g.value(x); }, lo, hi, gext[i]));
+      auto value_fd = [&](double t) {
+        const auto e = g.at(t);
+        return std::pair{e.g, e.d1};
+      };
+      roots[r] = wrap(solve_bracketed(value_fd, lo, hi, gext[i]));
       touch[r++] = false;
     }
   }
