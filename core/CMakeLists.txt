@@ -20,7 +20,10 @@ add_library(bitemesh_core STATIC
   src/atomic_file.cpp
   src/svg.cpp
   src/mesh_formats.cpp
-  src/ellipse.cpp)
+  src/ellipse.cpp
+  src/biter.cpp
+  src/generate.cpp
+  src/gap_filling.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core

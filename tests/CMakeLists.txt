@@ -30,6 +30,7 @@ bitemesh_test(core_metric_flips_test core/metric_flips_test.cpp)
 bitemesh_test(core_quality_test core/quality_test.cpp)
 bitemesh_test(core_ellipse_test core/ellipse_test.cpp)
 bitemesh_test(core_writers_test core/writers_test.cpp)
+bitemesh_test(core_biter_test core/biter_test.cpp)
 bitemesh_test(index_box_tree_test index/box_tree_test.cpp)
 target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 

@@ -129,7 +129,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     qt.split(idx);
     leaves += 3;
     if (leaves > o.max_cells)
-      throw InvalidInput("the background quadtree needs more than " + std::to_string(o.max_cells) +
+      throw BudgetExceeded("the background quadtree needs more than " + std::to_string(o.max_cells) +
                              " cells to resolve the metric: the sizes asked for are too small for this domain "
                              "(raise hmin or the cell limit)",
                          {domain.source, 0, ""});
@@ -160,7 +160,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       }
     }
     if (leaves > o.max_cells)
-      throw InvalidInput("the balanced background quadtree needs more than " + std::to_string(o.max_cells) + " cells",
+      throw BudgetExceeded("the balanced background quadtree needs more than " + std::to_string(o.max_cells) + " cells",
                          {domain.source, 0, ""});
   }
 
@@ -269,7 +269,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   report_.metric_area = area;
   report_.estimated_vertices = area * 2.0 / std::sqrt(3.0);
   if (report_.estimated_vertices > o.max_vertices)
-    throw InvalidInput("the size request needs about " + std::to_string(static_cast<long long>(report_.estimated_vertices)) +
+    throw BudgetExceeded("the size request needs about " + std::to_string(static_cast<long long>(report_.estimated_vertices)) +
                            " vertices, over the limit of " + std::to_string(static_cast<long long>(o.max_vertices)) +
                            " (raise the vertex limit, or coarsen the metric or hmin)",
                        {domain.source, 0, ""});

@@ -78,9 +78,12 @@ double ellipse_angle(const Ellipse& e, const Vec2& p) noexcept {
 }
 
 EllipseIntersection intersect_ellipses(const Ellipse& e1, const Ellipse& e2) noexcept {
+  return intersect_ellipses(e1, metric_inv_sqrt(e1.a), e2);
+}
+
+EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const Ellipse& e2) noexcept {
   EllipseIntersection out;
   // Frame where e1 is the unit circle: p = c1 + W u, W = a1^{-1/2}.
-  const Metric w = metric_inv_sqrt(e1.a);
   const Metric n = w * e2.a * w;
   const Vec2 d = e2.centre - e1.centre;
   const Vec2 b = w * (e2.a * d);
@@ -93,6 +96,27 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Ellipse& e2) noe
   const double variation = std::abs(g.a1) + std::abs(g.b1) + std::abs(g.a2) + std::abs(g.b2);
   if (variation <= tol) {
     out.coincident = std::abs(g.a0) <= tol;  // concentric circles in this frame: equal, or apart
+    return out;
+  }
+  if (std::abs(g.a2) + std::abs(g.b2) <= tol) {
+    // Proportional matrices (a constant metric, or an isotropic one): two circles in this frame and
+    // g = a0 + R cos(t - phi), solved in closed form.
+    const double r = std::hypot(g.a1, g.b1), phi = std::atan2(g.b1, g.a1);
+    const double c = -g.a0 / r;
+    if (std::abs(std::abs(g.a0) - r) <= tol) {  // touching circles
+      out.count = 1;
+      out.angle_first[0] = wrap(c > 0 ? phi : phi + M_PI);
+      out.tangent[0] = true;
+    } else if (std::abs(c) < 1.0) {
+      const double h = std::acos(c);
+      double t0 = wrap(phi - h), t1 = wrap(phi + h);
+      if (t1 < t0) std::swap(t0, t1);
+      out.count = 2;
+      out.angle_first[0] = t0;
+      out.angle_first[1] = t1;
+    }
+    for (std::size_t i = 0; i < out.count; ++i)
+      out.points[i] = e1.centre + w * Vec2(std::cos(out.angle_first[i]), std::sin(out.angle_first[i]));
     return out;
   }
   // Extrema of g: sign changes of g' on the grid, refined by safeguarded Newton on g'.

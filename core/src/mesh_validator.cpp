@@ -75,7 +75,12 @@ MeshCheck check_mesh(std::span<const Vec2> v, std::span<const std::array<std::ui
     std::vector<std::pair<double, std::uint32_t>> on;
     for (std::uint32_t w : used) {
       const Vec2& p = v[w];
-      if (orient2d(a, b, p) != 0) continue;
+      // On the segment: exactly, or within the rounding of a point computed on it (p + u (q - p)).
+      if (orient2d(a, b, p) != 0) {
+        const Vec2 d = b - a;
+        const double cross = d.x() * (p - a).y() - d.y() * (p - a).x();
+        if (std::abs(cross) > o.on_segment_tolerance * d.squaredNorm()) continue;
+      }
       if (p.x() < std::min(a.x(), b.x()) || p.x() > std::max(a.x(), b.x()) || p.y() < std::min(a.y(), b.y()) ||
           p.y() > std::max(a.y(), b.y()))
         continue;

@@ -103,6 +103,40 @@ TEST(EllipseIntersection, RandomPairsMatchBruteForce) {
   EXPECT_GT(seen[4], 5);
 }
 
+// The closed-form path: pairs with the same matrix (a constant metric) or proportional matrices.
+TEST(EllipseIntersection, ProportionalPairsMatchBruteForce) {
+  std::mt19937_64 g(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::array<int, 5> seen{};
+  for (int k = 0; k < 600; ++k) {
+    Ellipse a = random_ellipse(g), b = random_ellipse(g);
+    b.a = a.a * (k % 2 == 0 ? 1.0 : 0.25 + 3 * u(g));
+    const auto r = intersect_ellipses(a, b);
+    ASSERT_FALSE(r.coincident);
+    ASSERT_EQ(static_cast<int>(r.count), brute_force_crossings(a, b, 20000)) << "pair " << k;
+    ++seen[r.count];
+    for (std::size_t i = 0; i < r.count; ++i) {
+      ASSERT_NEAR(ellipse_level(a, r.points[i]), 1.0, 1e-12);
+      ASSERT_NEAR(ellipse_level(b, r.points[i]), 1.0, 1e-11);
+      if (i > 0) {
+        ASSERT_LT(r.angle_first[i - 1], r.angle_first[i]);
+      }
+    }
+  }
+  EXPECT_GT(seen[0], 30);
+  EXPECT_GT(seen[2], 30);
+}
+
+// Two equal circles touching from outside: one tangent point, midway.
+TEST(EllipseIntersection, TouchingCirclesClosedForm) {
+  const Ellipse a{Vec2(0, 0), Metric::Identity()}, b{Vec2(2, 0), Metric::Identity()};
+  const auto r = intersect_ellipses(a, b);
+  ASSERT_EQ(r.count, 1u);
+  EXPECT_TRUE(r.tangent[0]);
+  EXPECT_NEAR(r.points[0].x(), 1.0, 1e-12);
+  EXPECT_NEAR(r.points[0].y(), 0.0, 1e-12);
+}
+
 TEST(EllipseIntersection, NearlyIdenticalEllipses) {
   // A thin ellipse and itself rotated by 1e-6 about its centre: four crossings, close to the
   // axes, and brute force agrees.

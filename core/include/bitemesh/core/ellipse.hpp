@@ -60,6 +60,9 @@ struct EllipseIntersection {
 
 /// All intersection points of the boundaries of e1 and e2.
 EllipseIntersection intersect_ellipses(const Ellipse& e1, const Ellipse& e2) noexcept;
+/// The same with w1 = e1.a^{-1/2} already known (the biter keeps it per ellipse). When the two
+/// matrices are proportional (a constant or isotropic metric) the answer is in closed form.
+EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w1, const Ellipse& e2) noexcept;
 
 /// Intersections of the boundary of e with the closed segment pq: 0, 1 or 2 points, as parameters
 /// s in [0, 1] along p + s (q - p), increasing. A tangent segment gives one point.

@@ -47,6 +47,13 @@ class InvalidMetric : public InvalidInput {
   using InvalidInput::InvalidInput;
 };
 
+/// A request that is valid but larger than the size budget allows (too many vertices, cells or
+/// points). Refused before the memory is allocated.
+class BudgetExceeded : public InvalidInput {
+ public:
+  using InvalidInput::InvalidInput;
+};
+
 /// An operation asked for outside the set where it is defined, e.g. the subtraction of Def 4.8
 /// when the first ellipse is not larger than the second in both reduced directions.
 class UndefinedOperation : public Error {

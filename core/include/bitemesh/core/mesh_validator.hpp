@@ -19,6 +19,10 @@ namespace bitemesh {
 struct MeshCheckOptions {
   /// Segments (pairs of end points) that must be unions of mesh edges.
   std::vector<std::array<Vec2, 2>> segments;
+  /// A vertex counts as on a segment when its distance to the segment's line is at most this times
+  /// the segment's length (0: exactly, by orient2d). Points that the mesher computes on a slanted
+  /// segment, p + u (q - p), are off its line by rounding.
+  double on_segment_tolerance = 1e-13;
   /// The area the triangles must add up to; NaN to skip the check.
   double expected_area = std::numeric_limits<double>::quiet_NaN();
   /// Relative tolerance of the area check.

@@ -1,0 +1,140 @@
+#pragma once
+/// \file
+/// The ellipse biter: steps 2 to 5 of Algorithm Biting Ellipse (Section 5.2). It turns a domain and
+/// its control spacing into an ellipse packing (Theorem 5.1), whose centres the triangulator joins.
+///
+/// Every bitten point x owns the biting ellipse c (x) M(x) (Def 4.4), where c is c_b, or less for a
+/// boundary point whose boundary neighbour is closer than c_b (see below). The front is kept
+/// exactly: for each ellipse, the angle intervals of its boundary that are inside the domain and
+/// outside every other ellipse (its live arcs). Arcs are cut where they cross a segment of the
+/// domain, so that every front vertex is where two arcs meet or where an arc meets a segment.
+///
+/// 1. Fixed points (pre-bitten, e.g. along a seam of the parallel layer) are inserted as given.
+/// 2. Vertex protection: every input vertex in the closed domain is bitten.
+/// 3. Edge protection: each segment is walked by metric arc length and cut into n pieces of equal
+///    metric length, n chosen so that L / n is as close to `boundary_length` as possible in ratio:
+///    L / n is within [1/sqrt2, sqrt2] * boundary_length whenever L >= boundary_length / sqrt2, so
+///    there is never a sliver gap at a segment's end. A point that would fall inside the biting
+///    ellipse of a point other than its walk neighbours (near a sharp corner, or near a fixed
+///    point), or whose ellipse would hold one, is not placed: the interior biting reaches that piece
+///    of the segment later and places points on it at the front, so points never crowd.
+///    Then each boundary point's scale is c = min(c_b, metric distance to every other boundary
+///    point in its own metric), so that no boundary point lies inside another's ellipse: the packing
+///    property holds for the boundary too, even where a balanced spacing is shorter than c_b.
+/// 4. Interior biting: a front vertex is taken by the candidate rule, its ellipse is bitten, and
+///    the arcs it covers are clipped, until no front vertex is left. A front vertex on a segment
+///    becomes a point of that segment.
+///
+/// Every point is outside (to rounding) every ellipse bitten before it: the packing property.
+/// Points are stored in bite order.
+///
+/// Indexes (index/BoxTree): one R-tree of the bounding boxes of all biting ellipses answers both
+/// "which ellipses may contain this point" (coverage) and "which live arcs does this new ellipse
+/// touch" (clipping: the same query, filtered by whether the ellipse still has live arcs, since an
+/// arc lies on its ellipse's boundary). A second, static R-tree holds the segments. See
+/// docs/biting.md for why one tree, and for the measurements behind the defaults.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/ellipse.hpp"
+#include "bitemesh/core/metric_field.hpp"
+
+namespace bitemesh {
+
+/// Which front vertex to bite next. All rules break ties by the order in which candidates appeared,
+/// so the result is deterministic.
+enum class CandidateRule : std::uint8_t {
+  kLayer,        ///< oldest pair first: the front vertex whose newer ellipse was bitten earliest
+  kClosestPair,  ///< the front vertex whose two ellipses' centres are closest in the metric
+};
+
+/// Options of the biter. Every field has a usable default.
+struct BiteOptions {
+  /// c_b: biting ellipses are c_b (x) M. Each new point lies c_b (in the metric) from the two
+  /// points whose arcs meet there, so c_b is the length of the shortest interior edge. Theorem 5.1
+  /// asks alpha * c_b <= 0.5 for the spacing's Lipschitz coefficient alpha. The default is chosen by
+  /// measurement (docs/biting.md).
+  double c_b = 0.9;
+  /// Target metric length of boundary edges (edge protection).
+  double boundary_length = 1.0;
+  CandidateRule rule = CandidateRule::kLayer;
+  /// Refuse to place more points than this: biting stops with InvalidInput (the size budget).
+  std::size_t max_points = 100'000'000;
+};
+
+/// Where a point came from. kGap points are not bitten: fill_gaps() adds them after triangulation.
+enum class PointKind : std::uint8_t { kFixed, kVertex, kSegment, kInterior, kGap };
+
+/// A pre-bitten point: its ellipse is scale (x) m. `segment` is the input segment it lies on, or -1.
+struct FixedPoint {
+  Vec2 x{0.0, 0.0};
+  Metric m = Metric::Identity();
+  double scale = 1.0;
+  std::int32_t segment = -1;
+};
+
+/// What biting counted.
+struct BiteStats {
+  std::size_t fixed = 0, vertices = 0, segment_points = 0, interior = 0;
+  std::size_t rejected_boundary = 0;  ///< edge-protection points not placed (crowding)
+  std::size_t shrunk_boundary = 0;    ///< boundary points whose scale is below c_b
+  std::size_t candidates = 0;         ///< front vertices pushed
+  std::size_t stale = 0;              ///< popped after their arc had changed
+  std::size_t covered = 0;            ///< popped with an unchanged arc, but found covered (rounding)
+  std::size_t tree_queries = 0;       ///< R-tree queries (ellipses and segments)
+  std::size_t neighbours = 0;         ///< ellipses returned by those queries
+  std::size_t intersections = 0;      ///< ellipse/ellipse intersections computed
+  std::size_t metric_evaluations = 0; ///< spacing evaluations
+};
+
+/// The ellipse packing: the points in bite order, with their metrics and provenance.
+struct Packing {
+  std::vector<Vec2> points;
+  std::vector<Metric> metrics;        ///< M(x) of the spacing at each point
+  std::vector<double> scale;          ///< c: the biting ellipse is scale (x) M
+  std::vector<PointKind> kind;
+  /// The input vertex (kVertex), the input segment (kSegment, or kFixed / kGap on a segment), else -1.
+  std::vector<std::int32_t> entity;
+  /// The points on input segment s, in order from its first vertex to its second, are
+  /// chain_points[chain_offsets[s] .. chain_offsets[s + 1]).
+  std::vector<std::uint32_t> chain_offsets, chain_points;
+  BiteStats stats;
+
+  std::size_t size() const { return points.size(); }
+  Ellipse ellipse(std::size_t i) const { return biting_ellipse(points[i], metrics[i], scale[i]); }
+  /// The sub-segments of every input segment between consecutive points on it (the triangulator's
+  /// constraints).
+  std::vector<std::array<std::uint32_t, 2>> constraints() const;
+};
+
+/// Gap filling, after triangulation. Where fronts meet head-on, two ellipses can just overlap, so
+/// nothing is left to bite between them, and the edge joining their centres is up to 2 c_b long;
+/// in a steeply graded layer this leaves a row of flat triangles. Each edge longer than
+/// `max_length` (Def 4.1) gets a point at its midpoint, unless that point would be closer than
+/// `min_distance` (in its own metric and in each neighbour's) to a point of the packing, so that no
+/// edge shorter than min_distance appears. A midpoint of a boundary edge joins that segment's chain.
+struct GapOptions {
+  double max_length = 1.4142135623730951;
+  double min_distance = 0.7;
+  int max_passes = 3;  ///< triangulate-and-fill rounds at most (generate())
+};
+
+/// Adds kGap points at the midpoints of the long edges of `t2v` (a triangulation of the packing's
+/// points), longest first. Returns how many it added; 0 means no long edge can be split.
+/// Deterministic: the order depends on the lengths and the vertex ids only.
+std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField& spacing,
+                      std::span<const std::array<std::uint32_t, 3>> t2v, const GapOptions& options = {});
+
+/// Bites the domain. `spacing` is usually a ControlSpacing.
+/// \pre domain passed validate_domain.
+/// \throws InvalidInput if options are out of range or the packing would exceed max_points;
+///         InvalidMetric if the spacing is invalid at a point where it is needed.
+Packing bite(const Domain& domain, const MetricField& spacing, const BiteOptions& options = {},
+             std::span<const FixedPoint> fixed = {});
+
+}  // namespace bitemesh

@@ -1,0 +1,65 @@
+#pragma once
+/// \file
+/// The sequential pipeline: control spacing (step 1), biting (steps 2-5), constrained Delaunay
+/// triangulation of the packing and metric flips (step 6, Section 4.6), gap filling (fill_gaps:
+/// long edges split, then triangulated again), and the quality report (Section 5.3). `bitemesh mesh` and the C API call this.
+///
+/// No global state: two calls on two threads with different inputs do not interfere. The progress
+/// callback, if any, is called from the calling thread.
+
+#include <functional>
+#include <string_view>
+#include <vector>
+
+#include "bitemesh/core/biter.hpp"
+#include "bitemesh/core/control_spacing.hpp"
+#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/mesh.hpp"
+#include "bitemesh/core/metric_field.hpp"
+#include "bitemesh/core/metric_flips.hpp"
+#include "bitemesh/core/quality.hpp"
+
+namespace bitemesh {
+
+/// Everything generate() can be told. Every field has a documented default.
+struct Options {
+  SpacingOptions spacing;  ///< alpha (gradation), hmin, hmax, max anisotropy, lfs divisor, budget
+  BiteOptions bite;        ///< c_b, the candidate rule, the point budget
+  FlipOptions flips;       ///< rho and the pass bound
+  GapOptions gaps;         ///< filling of long edges after triangulation (max_passes 0: off)
+  /// Threads for the parallel layer (parallel/); the sequential pipeline ignores it. The mesh never
+  /// depends on it.
+  int threads = 1;
+  /// Measure quality at the end (a pass over all elements; off for pure throughput runs).
+  bool measure = true;
+  /// Called with the stage name and the fraction done in [0, 1]; may be empty.
+  std::function<void(std::string_view stage, double fraction)> progress;
+};
+
+/// Wall time of each stage, seconds (triangulation is the constrained Delaunay step without the flips).
+struct Timings {
+  double spacing = 0, biting = 0, triangulation = 0, flips = 0, gaps = 0, quality = 0, total = 0;
+};
+
+struct Result {
+  Mesh mesh;
+  QualityReport quality;   ///< empty unless Options::measure
+  SpacingReport spacing;
+  BiteStats biting;
+  std::size_t gap_points = 0;  ///< points added by gap filling
+  int gap_passes = 0;          ///< gap-filling rounds that added points
+  FlipReport flips;
+  Timings timings;
+};
+
+/// Meshes `domain` for `metric` (the numerical metric; null for geometry only).
+/// \throws InvalidDomain, InvalidMetric, InvalidInput for bad input; BudgetExceeded when the size
+///         budget refuses the request.
+Result generate(const Domain& domain, const MetricField* metric, const Options& options = {});
+
+/// The triangulation of a packing (step 6): constrained Delaunay with the domain's holes removed,
+/// then metric flips. Exposed for tests and benchmarks.
+Mesh triangulate_packing(const Domain& domain, const Packing& packing, const FlipOptions& flips,
+                         FlipReport* report = nullptr, double* flip_seconds = nullptr);
+
+}  // namespace bitemesh

@@ -1,0 +1,113 @@
+#include "bitemesh/core/generate.hpp"
+
+#include <chrono>
+
+#include "bitemesh/core/cdt.hpp"
+
+namespace bitemesh {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Mesh triangulate_packing(const Domain& domain, const Packing& packing, const FlipOptions& flips, FlipReport* report, double* flip_seconds) {
+  Mesh mesh;
+  mesh.source = domain.source;
+  // Constraints: every input segment as the chain of its protection points, tagged by its marker.
+  std::vector<std::array<std::uint32_t, 2>> constraints;
+  for (std::size_t s = 0; s + 1 < packing.chain_offsets.size(); ++s)
+    for (std::uint32_t i = packing.chain_offsets[s]; i + 1 < packing.chain_offsets[s + 1]; ++i) {
+      constraints.push_back({packing.chain_points[i], packing.chain_points[i + 1]});
+      mesh.edge_refs.push_back(s < domain.segment_markers.size() ? domain.segment_markers[s] : 0);
+    }
+  ConstrainedTriangulation ct = constrained_delaunay(packing.points, constraints, domain.holes, true);
+  const auto t0 = std::chrono::steady_clock::now();
+  const FlipReport fr = metric_flips(ct, packing.metrics, flips);
+  if (flip_seconds) *flip_seconds = seconds_since(t0);
+  if (report) *report = fr;
+  mesh.vertices = std::move(ct.tri.vertices);
+  mesh.t2v = std::move(ct.tri.t2v);
+  mesh.triangle_refs.assign(mesh.t2v.size(), 0);
+  mesh.e2v = std::move(constraints);
+  mesh.vertex_refs.assign(mesh.vertices.size(), 0);
+  for (std::size_t i = 0; i < packing.size(); ++i) {
+    const std::int32_t e = packing.entity[i];
+    if (e < 0) continue;
+    const auto u = static_cast<std::size_t>(e);
+    if (packing.kind[i] == PointKind::kVertex) {
+      if (u < domain.vertex_markers.size()) mesh.vertex_refs[i] = domain.vertex_markers[u];
+      mesh.corners.push_back(static_cast<std::uint32_t>(i));
+    } else if (u < domain.segment_markers.size()) {
+      mesh.vertex_refs[i] = domain.segment_markers[u];
+    }
+  }
+  for (const std::uint32_t v : domain.required_vertices)
+    if (v < domain.vertices.size()) {
+      // Input vertices are bitten in order after the fixed points; find v's point.
+      for (std::size_t i = 0; i < packing.size(); ++i)
+        if (packing.kind[i] == PointKind::kVertex && packing.entity[i] == static_cast<std::int32_t>(v)) {
+          mesh.required_vertices.push_back(static_cast<std::uint32_t>(i));
+          break;
+        }
+    }
+  return mesh;
+}
+
+Result generate(const Domain& domain, const MetricField* metric, const Options& options) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  auto progress = [&](std::string_view stage, double f) {
+    if (options.progress) options.progress(stage, f);
+  };
+  Result r;
+  validate_domain(domain);
+  progress("spacing", 0.0);
+  auto t0 = clock::now();
+  const ControlSpacing spacing(domain, metric, options.spacing);
+  r.spacing = spacing.report();
+  r.timings.spacing = seconds_since(t0);
+
+  progress("biting", 0.0);
+  t0 = clock::now();
+  BiteOptions bite_options = options.bite;
+  // The spacing's estimate bounds the packing: refuse a runaway long before memory runs out.
+  bite_options.max_points = std::min<std::size_t>(
+      bite_options.max_points, static_cast<std::size_t>(4.0 * options.spacing.max_vertices) + 1000);
+  Packing packing = bite(domain, spacing, bite_options);
+  r.biting = packing.stats;
+  r.timings.biting = seconds_since(t0);
+
+  progress("triangulation", 0.0);
+  t0 = clock::now();
+  double flip_seconds = 0.0, gap_seconds = 0.0;
+  for (int pass = 0;; ++pass) {
+    double f = 0.0;
+    r.mesh = triangulate_packing(domain, packing, options.flips, &r.flips, &f);
+    flip_seconds += f;
+    if (pass >= options.gaps.max_passes) break;
+    const auto tg = clock::now();
+    const std::size_t added = fill_gaps(packing, domain, spacing, r.mesh.t2v, options.gaps);
+    gap_seconds += seconds_since(tg);
+    if (added == 0) break;
+    r.gap_points += added;
+    ++r.gap_passes;
+  }
+  r.timings.flips = flip_seconds;
+  r.timings.gaps = gap_seconds;
+  r.timings.triangulation = seconds_since(t0) - flip_seconds - gap_seconds;
+
+  if (options.measure) {
+    progress("quality", 0.0);
+    t0 = clock::now();
+    r.quality = measure_quality(r.mesh.vertices, r.mesh.t2v, spacing);
+    r.timings.quality = seconds_since(t0);
+  }
+  progress("done", 1.0);
+  r.timings.total = seconds_since(start);
+  return r;
+}
+
+}  // namespace bitemesh
