@@ -1,5 +1,8 @@
-// The bitemesh command line. Until the mesher lands, its main job is `bitemesh demo`: the metric
-// algebra of Section 4 on two metrics, printed with radii and angles.
+// The bitemesh command line: `bitemesh mesh` runs the pipeline (control spacing, biting,
+// triangulation, quality); `spacing`, `quality`, `demo` and `info` expose its parts.
+//
+// Exit codes: 0 ok; 1 bad usage; 2 bad input (the message names the file, line or entity); 3 the
+// size budget refused the request; 4 internal error.
 
 #include <Eigen/Core>
 #include <boost/program_options.hpp>
@@ -22,6 +25,16 @@
 #include "bitemesh/core/metric_distance.hpp"
 #include "bitemesh/core/metric_field.hpp"
 #include "bitemesh/core/poly_io.hpp"
+#include "bitemesh/core/atomic_file.hpp"
+#include "bitemesh/core/generate.hpp"
+#include "bitemesh/core/hessian_field.hpp"
+#include "bitemesh/core/mesh_formats.hpp"
+#include "bitemesh/core/metric_presets.hpp"
+
+#include <unistd.h>
+#include <sys/stat.h>
+#include <fstream>
+#include <limits>
 
 namespace po = boost::program_options;
 using namespace bitemesh;
@@ -29,8 +42,10 @@ using namespace bitemesh;
 namespace {
 
 constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;  // the input was read but the work failed (bad metric, ...)
-constexpr int kExitUsage = 2;    // the command line itself is wrong
+constexpr int kExitUsage = 1;     // the command line itself is wrong
+constexpr int kExitInput = 2;     // a file, metric or option value that cannot be used
+constexpr int kExitBudget = 3;    // the size budget refused the request
+constexpr int kExitInternal = 4;  // a bug: an invariant broke
 
 double deg(double rad) { return rad * 180.0 / M_PI; }
 double rad(double deg) { return deg * M_PI / 180.0; }
@@ -205,6 +220,271 @@ int run_spacing(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+/// Fails early, before any meshing, if `path` cannot be an output: an unknown extension, a
+/// directory, a missing or unwritable parent directory, or one of the input files.
+void check_output(const std::string& path, const std::vector<std::string>& inputs) {
+  static const char* kExtensions[] = {".mesh", ".msh", ".vtu", ".node", ".svg"};
+  bool known = false;
+  for (const char* e : kExtensions) known = known || ends_with(path, e);
+  if (!known) throw InvalidInput("unknown output format (use .mesh, .msh, .vtu, .node or .svg)", {path, 0, "output"});
+  struct stat st {};
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw InvalidInput("is a directory", {path, 0, "output"});
+  for (const std::string& in : inputs) {
+    struct stat si {};
+    if (!in.empty() && stat(in.c_str(), &si) == 0 && stat(path.c_str(), &st) == 0 && si.st_ino == st.st_ino &&
+        si.st_dev == st.st_dev)
+      throw InvalidInput("is also an input file: bitemesh never overwrites its input", {path, 0, "output"});
+  }
+  const std::size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  if (access(dir.c_str(), W_OK) != 0) throw InvalidInput("the directory '" + dir + "' does not exist or is not writable", {path, 0, "output"});
+}
+
+/// Where the metric comes from, as parsed from the command line.
+struct MetricChoice {
+  std::string preset, size, h1, h2, theta = "0", background, sol, hessian;
+  double hessian_error = 0.01;
+};
+
+std::unique_ptr<MetricField> load_metric(const MetricChoice& c, const Domain& domain, const std::string& domain_spec) {
+  const int given = int(!c.preset.empty()) + int(!c.size.empty()) + int(!c.h1.empty()) + int(!c.sol.empty()) +
+                    int(!c.hessian.empty());
+  if (given > 1)
+    throw InvalidInput("give one metric: --metric, --size, --h1/--h2/--theta, --sol or --hessian", {{}, 0, "options"});
+  if (c.h1.empty() != c.h2.empty()) throw InvalidInput("--h1 and --h2 go together", {{}, 0, "options"});
+  if (!c.preset.empty()) return builtin_metric(c.preset, domain);
+  if (!c.size.empty()) return std::make_unique<ExpressionField>(ExpressionField::isotropic(c.size));
+  if (!c.h1.empty()) return std::make_unique<ExpressionField>(ExpressionField::Form::kSizes, c.h1, c.h2, c.theta);
+  if (!c.sol.empty() || !c.hessian.empty()) {
+    const std::string bg_path = !c.background.empty() ? c.background : (ends_with(domain_spec, ".mesh") ? domain_spec : "");
+    if (bg_path.empty())
+      throw InvalidInput("a .sol needs the mesh it lives on: give --background, or a .mesh domain", {{}, 0, "options"});
+    Mesh bg = read_medit_mesh(bg_path);
+    if (!c.sol.empty()) {
+      std::vector<Metric> metrics = read_medit_sol(c.sol, bg.vertices.size());
+      return std::make_unique<BackgroundMeshField>(std::move(bg), std::move(metrics));
+    }
+    const SolValues u = read_medit_sol_values(c.hessian, bg.vertices.size());
+    if (u.type != 1) throw InvalidInput("the Hessian needs a scalar .sol (type 1)", {c.hessian, 0, "solution"});
+    HessianOptions ho;
+    ho.error = c.hessian_error;
+    return std::make_unique<HessianField>(std::move(bg), u.values, ho);
+  }
+  return nullptr;  // geometry only
+}
+
+/// A progress bar on stderr, shown only on a terminal and only once a run has taken a second.
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)), start_(std::chrono::steady_clock::now()) {}
+  ~ProgressBar() { finish(); }
+  void update(std::string_view stage, double fraction) {
+    if (!enabled_) return;
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (t < 1.0) return;
+    const int pct = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * 100.0 + 0.5);
+    const int bar = pct / 5;
+    std::fprintf(stderr, "\r  %-13.*s [%.*s%*s] %3d%%", static_cast<int>(stage.size()), stage.data(), bar,
+                 "####################", 20 - bar, "", pct);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void finish() {
+    if (shown_) std::fprintf(stderr, "\r%60s\r", "");
+    shown_ = false;
+  }
+
+ private:
+  bool enabled_, shown_ = false;
+  std::chrono::steady_clock::time_point start_;
+};
+
+std::string report_json(const std::string& domain, const std::string& metric, const Result& r, int threads) {
+  char buf[1024];
+  std::string out = "{\n  \"bitemesh\": \"" BITEMESH_VERSION "\",\n";
+  auto quoted = [](const std::string& s) {
+    std::string q = "\"";
+    for (const char ch : s) {
+      if (ch == '"' || ch == '\\') q += '\\';
+      q += ch;
+    }
+    return q + "\"";
+  };
+  out += "  \"domain\": " + quoted(domain) + ",\n  \"metric\": " + quoted(metric) + ",\n";
+  const Timings& t = r.timings;
+  std::snprintf(buf, sizeof buf,
+                "  \"threads\": %d,\n  \"vertices\": %zu,\n  \"triangles\": %zu,\n  \"boundary_edges\": %zu,\n"
+                "  \"gap_points\": %zu,\n  \"estimated_vertices\": %.1f,\n"
+                "  \"timings\": {\"spacing\": %.6f, \"biting\": %.6f, \"triangulation\": %.6f, \"flips\": %.6f, "
+                "\"gaps\": %.6f, \"quality\": %.6f, \"total\": %.6f},\n"
+                "  \"biting\": {\"vertices\": %zu, \"segment_points\": %zu, \"interior\": %zu, \"rejected_boundary\": %zu, "
+                "\"candidates\": %zu, \"stale\": %zu, \"tree_queries\": %zu, \"intersections\": %zu},\n"
+                "  \"flips\": {\"flips\": %zu, \"passes\": %d, \"converged\": %s, \"rho_delaunay_edges\": %zu, \"interior_edges\": %zu},\n",
+                threads, r.mesh.vertices.size(), r.mesh.t2v.size(), r.mesh.e2v.size(), r.gap_points,
+                r.spacing.estimated_vertices, t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.quality, t.total,
+                r.biting.vertices, r.biting.segment_points, r.biting.interior, r.biting.rejected_boundary,
+                r.biting.candidates, r.biting.stale, r.biting.tree_queries, r.biting.intersections, r.flips.flips,
+                r.flips.passes, r.flips.converged ? "true" : "false", r.flips.rho_delaunay_edges, r.flips.interior_edges);
+  out += buf;
+  out += "  \"quality\": " + r.quality.json() + "\n}\n";
+  return out;
+}
+
+int run_mesh(const std::vector<std::string>& args) {
+  po::options_description opts(
+      "bitemesh mesh [DOMAIN] [options]: an anisotropic mesh of DOMAIN for a metric, by ellipse biting\n\n"
+      "DOMAIN is a built-in name (square, rectangle, lshape, annulus, naca0012; default naca0012), a\n"
+      "Triangle .poly, or a Medit .mesh whose boundary is the domain. Options also take mmg2d's\n"
+      "single-dash spelling (-sol, -out, -hmin, -hmax, -hgrad)");
+  std::string domain_spec = "naca0012", report, hgrad = "1.3", rule = "layer";
+  MetricChoice mc;
+  std::vector<std::string> outputs;
+  Options o;
+  bool quiet = false;
+  opts.add_options()("help,h", "show this help")(
+      "domain", po::value(&domain_spec), "the domain (also the first positional argument)")(
+      "metric,m", po::value(&mc.preset), "a preset: iso, aniso, rotated, layer, front, wall (see docs)")(
+      "size", po::value(&mc.size), "isotropic size h(x, y), e.g. '0.01 + 0.1*abs(y)'")(
+      "h1", po::value(&mc.h1), "anisotropic: radius h1(x, y) along theta ...")(
+      "h2", po::value(&mc.h2), "... radius h2(x, y) across it ...")(
+      "theta", po::value(&mc.theta), "... and the direction theta(x, y) of h1, radians")(
+      "sol", po::value(&mc.sol), "a .sol at the background vertices: sizes (type 1) or tensors (type 3)")(
+      "hessian", po::value(&mc.hessian), "a scalar .sol at the background vertices: mesh for its Hessian")(
+      "hessian-error", po::value(&mc.hessian_error)->default_value(mc.hessian_error), "target interpolation error")(
+      "background", po::value(&mc.background), "the .mesh that --sol or --hessian lives on (default: DOMAIN)")(
+      "output,o", po::value(&outputs)->composing(), "output file, repeatable; format by extension: .mesh .msh .vtu .node .svg")(
+      "out", po::value(&outputs)->composing(), "the same as -o (mmg2d)")(
+      "report", po::value(&report), "write the quality report and the timings as JSON")(
+      "threads", po::value(&o.threads)->default_value(o.threads), "threads (the mesh does not depend on it)")(
+      "hmin", po::value(&o.spacing.hmin)->default_value(o.spacing.hmin), "smallest edge length")(
+      "hmax", po::value(&o.spacing.hmax), "largest edge length (default: none)")(
+      "hgrad", po::value(&hgrad)->default_value(hgrad), "gradation g >= 1 (alpha = g - 1); 'off' or -1: none")(
+      "max-vertices", po::value(&o.spacing.max_vertices)->default_value(o.spacing.max_vertices), "refuse larger requests (exit 3)")(
+      "max-anisotropy", po::value(&o.spacing.max_anisotropy)->default_value(o.spacing.max_anisotropy), "largest r1/r2")(
+      "c-b", po::value(&o.bite.c_b)->default_value(o.bite.c_b), "biting radius c_b (Section 5.2)")(
+      "rule", po::value(&rule)->default_value(rule), "candidate rule: layer or closest")(
+      "rho", po::value(&o.flips.rho)->default_value(o.flips.rho), "rho of the rho-Delaunay flips (Def 4.21)")(
+      "quiet,q", po::bool_switch(&quiet), "print nothing but errors");
+  po::positional_options_description pos;
+  pos.add("domain", 1);
+  po::variables_map vm;
+  const int style = (po::command_line_style::default_style & ~po::command_line_style::allow_guessing) |
+                    po::command_line_style::allow_long_disguise;
+  po::store(po::command_line_parser(args).options(opts).positional(pos).style(style).run(), vm);
+  if (vm.count("help")) {
+    std::cout << opts << "\nExamples:\n"
+              << "  bitemesh mesh naca0012 --metric wall -o naca.msh -o naca.svg\n"
+              << "  bitemesh mesh lshape --h1 0.05 --h2 '0.002 + 0.1*abs(y-1)' -o l.vtu --report l.json\n"
+              << "  bitemesh mesh domain.poly --size '0.01 + 0.2*sqrt(x^2+y^2)' -o out.mesh\n"
+              << "  bitemesh mesh bg.mesh --hessian u.sol --hessian-error 0.001 -o adapted.mesh\n"
+              << "  bitemesh mesh in.mesh -sol in.sol -out out.mesh -hmin 0.001 -hmax 0.1 -hgrad 1.3   # as mmg2d\n";
+    return kExitOk;
+  }
+  po::notify(vm);
+  if (vm.count("hmax") == 0) o.spacing.hmax = std::numeric_limits<double>::infinity();
+  if (hgrad == "off" || hgrad == "-1") {
+    o.spacing.alpha = 0.0;
+  } else {
+    std::size_t used = 0;
+    double g = 0.0;
+    try {
+      g = std::stod(hgrad, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != hgrad.size() || !(g >= 1.0) || !std::isfinite(g))
+      throw InvalidInput("'" + hgrad + "' is not a gradation: give a number >= 1, or off", {{}, 0, "--hgrad"});
+    o.spacing.alpha = g - 1.0;
+  }
+  if (rule == "layer") {
+    o.bite.rule = CandidateRule::kLayer;
+  } else if (rule == "closest") {
+    o.bite.rule = CandidateRule::kClosestPair;
+  } else {
+    throw InvalidInput("unknown rule '" + rule + "' (layer or closest)", {{}, 0, "--rule"});
+  }
+  if (o.threads < 1) throw InvalidInput("the thread count must be at least 1", {{}, 0, "--threads"});
+  const std::vector<std::string> inputs{domain_spec, mc.sol, mc.hessian, mc.background};
+  for (const std::string& out : outputs) check_output(out, inputs);
+  if (!report.empty()) {
+    if (!ends_with(report, ".json")) throw InvalidInput("the report is JSON: name it .json", {report, 0, "--report"});
+    check_output(report.substr(0, report.size() - 5) + ".svg", inputs);  // the same directory checks
+  }
+
+  const Domain domain = load_domain(domain_spec);
+  const std::unique_ptr<MetricField> metric = load_metric(mc, domain, domain_spec);
+  ProgressBar bar(!quiet);
+  o.progress = [&](std::string_view stage, double f) { bar.update(stage, f); };
+  const Result r = generate(domain, metric.get(), o);
+  bar.finish();
+
+  CellFields fields;
+  fields["quality"] = r.quality.quality;
+  fields["nonconformity"] = r.quality.nonconformity;
+  for (const std::string& out : outputs) write_mesh(r.mesh, out, fields);
+  const std::string metric_name = metric ? metric->describe() : "geometry only (lfs)";
+  if (!report.empty())
+    write_file_atomically(report, [&](std::ostream& f) { f << report_json(domain.source, metric_name, r, o.threads); });
+  if (quiet) return kExitOk;
+  const QualityReport& q = r.quality;
+  const Timings& t = r.timings;
+  std::printf("bitemesh mesh: %s (%zu vertices, %zu segments, %zu holes), metric %s\n", domain.source.c_str(),
+              domain.vertices.size(), domain.segments.size(), domain.holes.size(), metric_name.c_str());
+  std::printf("  mesh       %zu vertices, %zu triangles (ideal %.0f), %zu boundary edges\n", r.mesh.vertices.size(),
+              r.mesh.t2v.size(), q.ideal_triangles, r.mesh.e2v.size());
+  std::printf("  edges      %.2f %% in [1/sqrt2, sqrt2], lengths %.3f to %.3f (mean %.3f)\n", 100.0 * q.edges_in_range,
+              q.length_min, q.length_max, q.length_mean);
+  std::printf("  quality    Q mean %.3f, min %.3f; %.2f %% below 0.5; smallest metric angle %.1f deg\n", q.q_mean,
+              q.q_min, 100.0 * q.bad_triangles, q.min_angle_deg);
+  std::printf("  time       spacing %.3f s, biting %.3f s, triangulation %.3f s, flips %.3f s, gaps %.3f s, quality %.3f s\n",
+              t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.quality);
+  std::printf("  total      %.3f s, %.0f triangles/s\n", t.total, static_cast<double>(r.mesh.t2v.size()) / t.total);
+  for (const std::string& out : outputs) std::printf("  wrote      %s\n", out.c_str());
+  if (!report.empty()) std::printf("  wrote      %s\n", report.c_str());
+  return kExitOk;
+}
+
+int run_quality(const std::vector<std::string>& args) {
+  po::options_description opts(
+      "bitemesh quality MESH [options]: judge any triangle mesh (.mesh or .msh, from any tool) against a\n"
+      "metric, with the same report as bitemesh mesh");
+  std::string mesh_path, report;
+  MetricChoice mc;
+  opts.add_options()("help,h", "show this help")("mesh", po::value(&mesh_path), "the mesh to judge (positional)")(
+      "metric,m", po::value(&mc.preset), "a preset (scaled to the mesh's bounding box)")(
+      "size", po::value(&mc.size), "isotropic size h(x, y)")("h1", po::value(&mc.h1), "anisotropic radius h1(x, y) ...")(
+      "h2", po::value(&mc.h2), "... h2(x, y) ...")("theta", po::value(&mc.theta), "... and direction theta(x, y)")(
+      "sol", po::value(&mc.sol), "a .sol at the vertices of --background (default: MESH itself)")(
+      "background", po::value(&mc.background), "the .mesh that --sol lives on")(
+      "report", po::value(&report), "write the report as JSON");
+  po::positional_options_description pos;
+  pos.add("mesh", 1);
+  po::variables_map vm;
+  const int style = (po::command_line_style::default_style & ~po::command_line_style::allow_guessing) |
+                    po::command_line_style::allow_long_disguise;
+  po::store(po::command_line_parser(args).options(opts).positional(pos).style(style).run(), vm);
+  if (vm.count("help")) {
+    std::cout << opts << "\nExamples:\n"
+              << "  bitemesh quality other.msh --metric wall\n"
+              << "  bitemesh quality adapted.mesh -sol adapted.sol --report q.json\n";
+    return kExitOk;
+  }
+  po::notify(vm);
+  if (mesh_path.empty()) throw po::error("give the mesh to judge");
+  Mesh mesh = ends_with(mesh_path, ".msh") ? read_gmsh(mesh_path) : read_medit_mesh(mesh_path);
+  if (mesh.t2v.empty()) throw InvalidInput("the mesh has no triangles", {mesh_path, 0, ""});
+  Domain frame;  // for the presets' scale: the mesh's vertices
+  frame.vertices = mesh.vertices;
+  frame.source = mesh_path;
+  if (mc.background.empty() && !mc.sol.empty()) mc.background = mesh_path;
+  const std::unique_ptr<MetricField> metric = load_metric(mc, frame, mesh_path);
+  if (!metric) throw InvalidInput("give the metric to judge against", {{}, 0, "options"});
+  const QualityReport q = measure_quality(mesh.vertices, mesh.t2v, *metric);
+  if (!report.empty()) write_file_atomically(report, [&](std::ostream& f) { f << q.json() << "\n"; });
+  std::printf("bitemesh quality: %s against %s\n%s", mesh_path.c_str(), metric->describe().c_str(), q.text().c_str());
+  return kExitOk;
+}
+
 int run_info() {
   std::printf("bitemesh %s\n", BITEMESH_VERSION);
   std::printf("  build type   %s\n", BITEMESH_BUILD_TYPE);
@@ -220,6 +500,9 @@ void usage(std::ostream& out) {
   out << "usage: bitemesh <command> [options]\n\n"
          "Anisotropic triangle meshes by ellipse biting.\n\n"
          "Commands:\n"
+         "  mesh    mesh a domain for a metric: the main job (try: bitemesh mesh naca0012 --metric wall\n"
+         "          -o naca.msh -o naca.svg)\n"
+         "  quality judge any mesh against a metric\n"
          "  demo    the metric algebra of Section 4 on two metrics (sum, intersection, union,\n"
          "          with radii and angles)\n"
          "  spacing read a domain and a metric, build the control spacing, print its budget\n"
@@ -240,6 +523,8 @@ int main(int argc, char** argv) {
     if (command == "demo") return run_demo(args);
     if (command == "info") return run_info();
     if (command == "spacing") return run_spacing(args);
+    if (command == "mesh") return run_mesh(args);
+    if (command == "quality") return run_quality(args);
     if (command == "--help" || command == "-h" || command == "help") {
       usage(std::cout);
       return kExitOk;
@@ -250,11 +535,21 @@ int main(int argc, char** argv) {
   } catch (const po::error& e) {
     std::cerr << "bitemesh " << command << ": " << e.what() << "\n";
     return kExitUsage;
+  } catch (const BudgetExceeded& e) {
+    std::cerr << "bitemesh " << command << ": " << e.what() << "\n";
+    return kExitBudget;
   } catch (const InvalidInput& e) {
     std::cerr << "bitemesh " << command << ": " << e.what() << "\n";
-    return kExitUsage;
+    return kExitInput;
   } catch (const Error& e) {
+    // Deliberate errors that are not about the input: a file that cannot be written, ...
     std::cerr << "bitemesh " << command << ": " << e.what() << "\n";
-    return kExitFailure;
+    return kExitInput;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "bitemesh " << command << ": out of memory (lower --max-vertices, or coarsen the metric)\n";
+    return kExitBudget;
+  } catch (const std::exception& e) {
+    std::cerr << "bitemesh " << command << ": internal error: " << e.what() << "\n";
+    return kExitInternal;
   }
 }

@@ -59,6 +59,7 @@ void check_options(const SpacingOptions& o) {
   if (!(o.max_anisotropy >= 1) || !std::isfinite(o.max_anisotropy)) bad("the maximum anisotropy must be finite and >= 1");
   if (!std::isfinite(o.alpha)) bad("alpha must be finite");
   if (!(o.cell_factor > 0) || !std::isfinite(o.cell_factor)) bad("the background cell factor must be positive");
+  if (!(o.cell_tolerance > 0) || !std::isfinite(o.cell_tolerance)) bad("the background cell tolerance must be positive");
   if (!(o.max_vertices > 0)) bad("the vertex budget must be positive");
   if (!std::isfinite(o.lfs_divisor)) bad("the lfs divisor must be finite");
 }
@@ -88,7 +89,6 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     }
     return clamp(m, o);
   };
-  auto smallest_radius = [&](const Vec2& p) { return 1.0 / std::sqrt(sym_eigen(demand(p)).l_max); };
 
   // Root: the bounding box of the domain, made square.
   Vec2 lo = domain.vertices[0], hi = lo;
@@ -102,16 +102,34 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     return a.x() <= hi.x() && a.y() <= hi.y() && a.x() + s >= lo.x() && a.y() + s >= lo.y();
   };
 
-  // Refinement: split while the cell is larger than cell_factor times the smallest radius demanded
-  // at its 3 x 3 sample points. A child's corners are its parent's samples, so the values are kept
-  // by integer position (at the finest level's half-cell resolution) and computed once.
+  // Refinement (see the header): a cell is split while it is larger than cell_factor times the
+  // largest radius demanded at its 3 x 3 sample points, or while the metric at its edge midpoints
+  // and centre differs from the average of the corner metrics by more than cell_tolerance in some
+  // radius, unless it is already no larger than the smallest radius demanded (a floor, so that a
+  // discontinuity does not refine for ever). A child's corners are its parent's samples, so the
+  // values are kept by integer position (at the finest level's half-cell resolution) and computed
+  // once.
   const double fine = std::ldexp(qt.size, -(kMaxLevel + 1));
-  std::unordered_map<std::uint64_t, double> sampled;
-  auto sample = [&](std::int64_t ix, std::int64_t iy) {
+  struct Sample {
+    Metric m;
+    double r_min, r_max;
+  };
+  std::unordered_map<std::uint64_t, Sample> sampled;
+  auto sample = [&](std::int64_t ix, std::int64_t iy) -> const Sample& {
     const std::uint64_t key = (static_cast<std::uint64_t>(ix) << 32) | static_cast<std::uint64_t>(iy);
-    const auto [it, fresh] = sampled.try_emplace(key, 0.0);
-    if (fresh) it->second = smallest_radius(qt.origin + Vec2(static_cast<double>(ix) * fine, static_cast<double>(iy) * fine));
+    const auto [it, fresh] = sampled.try_emplace(key);
+    if (fresh) {
+      const Metric m = demand(qt.origin + Vec2(static_cast<double>(ix) * fine, static_cast<double>(iy) * fine));
+      const SymEigen e = sym_eigen(m);
+      it->second = {m, 1.0 / std::sqrt(e.l_max), 1.0 / std::sqrt(e.l_min)};
+    }
     return it->second;
+  };
+  const double ratio_hi = (1.0 + o.cell_tolerance) * (1.0 + o.cell_tolerance), ratio_lo = 1.0 / ratio_hi;
+  auto close = [&](const Metric& m, const Metric& approx) {  // radii within the tolerance in every direction
+    const Metric w = metric_inv_sqrt(approx);
+    const SymEigen e = sym_eigen(w * m * w);
+    return e.l_min >= ratio_lo && e.l_max <= ratio_hi;
   };
   std::size_t leaves = 1;
   std::vector<std::int32_t> stack{0};
@@ -121,11 +139,25 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     const Cell c = qt.cells[idx];
     if (c.level >= kMaxLevel || !touches_box(c)) continue;
     const double s = qt.cell_size(c.level);
-    double h = std::numeric_limits<double>::infinity();
     const std::int64_t step = std::int64_t{1} << (kMaxLevel - c.level);  // half a cell, in fine units
+    std::array<const Sample*, 9> at{};
+    double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0;
     for (std::int64_t sj = 0; sj <= 2; ++sj)
-      for (std::int64_t si = 0; si <= 2; ++si) h = std::min(h, sample((2 * c.i + si) * step, (2 * c.j + sj) * step));
-    if (s <= o.cell_factor * h) continue;
+      for (std::int64_t si = 0; si <= 2; ++si) {
+        const Sample& x = sample((2 * c.i + si) * step, (2 * c.j + sj) * step);
+        at[static_cast<std::size_t>(3 * sj + si)] = &x;
+        r_min = std::min(r_min, x.r_min);
+        r_max = std::max(r_max, x.r_max);
+      }
+    if (s <= r_min) continue;  // the floor
+    bool split = s > o.cell_factor * r_max;
+    if (!split) {
+      const Metric &m00 = at[0]->m, &m20 = at[2]->m, &m02 = at[6]->m, &m22 = at[8]->m;
+      split = !close(at[1]->m, 0.5 * (m00 + m20)) || !close(at[3]->m, 0.5 * (m00 + m02)) ||
+              !close(at[5]->m, 0.5 * (m20 + m22)) || !close(at[7]->m, 0.5 * (m02 + m22)) ||
+              !close(at[4]->m, 0.25 * (m00 + m20 + m02 + m22));
+    }
+    if (!split) continue;
     qt.split(idx);
     leaves += 3;
     if (leaves > o.max_cells)

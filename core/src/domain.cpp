@@ -536,3 +536,77 @@ Domain builtin_domain(std::string_view name) {
 }
 
 }  // namespace bitemesh
+
+namespace bitemesh {
+
+std::size_t merge_collinear_segments(Domain& d) {
+  const std::size_t nv = d.vertices.size(), ns = d.segments.size();
+  std::vector<std::vector<std::uint32_t>> at(nv);  // segments at each vertex
+  for (std::uint32_t s = 0; s < ns; ++s) {
+    at[d.segments[s][0]].push_back(s);
+    at[d.segments[s][1]].push_back(s);
+  }
+  std::vector<bool> required(nv, false);
+  for (const std::uint32_t v : d.required_vertices)
+    if (v < nv) required[v] = true;
+  auto marker = [&](std::uint32_t s) { return s < d.segment_markers.size() ? d.segment_markers[s] : 0; };
+  auto other = [&](std::uint32_t s, std::uint32_t v) { return d.segments[s][0] == v ? d.segments[s][1] : d.segments[s][0]; };
+  std::vector<bool> removable(nv, false);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (at[v].size() != 2 || required[v] || marker(at[v][0]) != marker(at[v][1])) continue;
+    const Vec2 &a = d.vertices[other(at[v][0], v)], &p = d.vertices[v], &b = d.vertices[other(at[v][1], v)];
+    removable[v] = orient2d(a, p, b) == 0 && (a - p).dot(b - p) < 0.0;
+  }
+  // Walk each chain from a kept vertex through removable ones.
+  std::vector<bool> used(ns, false);
+  std::vector<std::array<std::uint32_t, 2>> segments;
+  std::vector<int> markers;
+  std::vector<std::size_t> lines;
+  for (std::uint32_t s0 = 0; s0 < ns; ++s0) {
+    if (used[s0]) continue;
+    std::uint32_t start = d.segments[s0][0];
+    if (removable[start] && removable[d.segments[s0][1]]) continue;  // visit from a chain's kept end
+    if (removable[start]) start = d.segments[s0][1];
+    std::uint32_t s = s0, v = other(s0, start);
+    used[s] = true;
+    while (removable[v]) {
+      s = at[v][0] == s ? at[v][1] : at[v][0];
+      used[s] = true;
+      v = other(s, v);
+    }
+    segments.push_back({start, v});
+    markers.push_back(marker(s0));
+    if (s0 < d.segment_lines.size()) lines.push_back(d.segment_lines[s0]);
+  }
+  for (std::uint32_t s = 0; s < ns; ++s)  // a closed straight loop cannot exist; keep anything left
+    if (!used[s]) {
+      segments.push_back(d.segments[s]);
+      markers.push_back(marker(s));
+      if (s < d.segment_lines.size()) lines.push_back(d.segment_lines[s]);
+    }
+  // Renumber the vertices that are left.
+  std::vector<std::uint32_t> map(nv, 0xffffffffu);
+  Domain out;
+  out.source = d.source;
+  out.holes = d.holes;
+  out.hole_lines = d.hole_lines;
+  out.regions = d.regions;
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (removable[v]) continue;
+    map[v] = static_cast<std::uint32_t>(out.vertices.size());
+    out.vertices.push_back(d.vertices[v]);
+    out.vertex_markers.push_back(v < d.vertex_markers.size() ? d.vertex_markers[v] : 0);
+    if (v < d.vertex_lines.size()) out.vertex_lines.push_back(d.vertex_lines[v]);
+  }
+  for (auto& seg : segments) seg = {map[seg[0]], map[seg[1]]};
+  out.segments = std::move(segments);
+  out.segment_markers = std::move(markers);
+  if (lines.size() == out.segments.size()) out.segment_lines = std::move(lines);
+  for (const std::uint32_t v : d.required_vertices)
+    if (v < nv && map[v] != 0xffffffffu) out.required_vertices.push_back(map[v]);
+  const std::size_t removed = nv - out.vertices.size();
+  d = std::move(out);
+  return removed;
+}
+
+}  // namespace bitemesh

@@ -56,14 +56,20 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
   return mesh;
 }
 
-Result generate(const Domain& domain, const MetricField* metric, const Options& options) {
+Result generate(const Domain& input, const MetricField* metric, const Options& options) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto progress = [&](std::string_view stage, double f) {
     if (options.progress) options.progress(stage, f);
   };
   Result r;
-  validate_domain(domain);
+  validate_domain(input);
+  Domain merged;
+  if (options.merge_collinear) {
+    merged = input;
+    r.merged_vertices = merge_collinear_segments(merged);
+  }
+  const Domain& domain = options.merge_collinear ? merged : input;
   progress("spacing", 0.0);
   auto t0 = clock::now();
   const ControlSpacing spacing(domain, metric, options.spacing);

@@ -5,7 +5,8 @@
 /// anisotropy, then smoothed to be alpha-Lipschitz by Def 4.19.
 ///
 /// It is stored at the nodes of a background quadtree: cells are split until they are no larger
-/// than the smallest radius the metric asks for in them, the tree is 2:1 balanced, and each leaf is
+/// than cell_factor times the largest radius the metric asks for in them and the metric is close to
+/// linear across them (cell_tolerance), the tree is 2:1 balanced, and each leaf is
 /// triangulated conformingly (two triangles, or a fan from its centre when a side has a hanging
 /// node). Values between nodes come from Def 4.12 (BackgroundMeshField), and Def 4.19 runs over the
 /// edges of that triangulation.
@@ -37,8 +38,11 @@ struct SpacingOptions {
   double max_anisotropy = 1e4;
   /// Lipschitz coefficient of Def 4.18/4.19 (see the file comment). <= 0 disables smoothing.
   double alpha = 0.3;
-  /// Background cells are at most this times the smallest radius demanded inside them.
-  double cell_factor = 1.0;
+  /// Background cells are at most this times the largest radius demanded inside them ...
+  double cell_factor = 2.0;
+  /// ... and are split further while the metric inside differs from the average of the cell's
+  /// corners by more than this fraction in some radius (down to the smallest radius demanded).
+  double cell_tolerance = 0.15;
   /// Refuse (before meshing) a request whose estimated vertex count exceeds this.
   double max_vertices = 1e8;
   /// Refuse a background quadtree with more leaves than this (memory guard).

@@ -92,6 +92,14 @@ class DomainInterior {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Merges consecutive boundary segments into one where the boundary is straight (issue 10): the
+/// shared vertex joins exactly two segments, the three points are exactly collinear (orient2d) with
+/// the vertex between the others, both segments carry the same marker, and the vertex is not
+/// required. Such vertices are dropped (they were only the resolution of the input, e.g. the 200
+/// edges of a side of a structured background), so edge protection can space the boundary by the
+/// metric. Vertices on no segment are kept. Returns the number of vertices removed.
+std::size_t merge_collinear_segments(Domain& domain);
+
 // ---------------------------------------------------------------------------------------------
 // Built-in domains. Markers: 1 for the outer boundary, 2 for an inner one (hole or body).
 

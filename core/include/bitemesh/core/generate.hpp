@@ -27,6 +27,9 @@ struct Options {
   BiteOptions bite;        ///< c_b, the candidate rule, the point budget
   FlipOptions flips;       ///< rho and the pass bound
   GapOptions gaps;         ///< filling of long edges after triangulation (max_passes 0: off)
+  /// Merge exactly collinear boundary segments first (merge_collinear_segments), so that a boundary
+  /// given finer than the metric does not force its vertices into the mesh.
+  bool merge_collinear = true;
   /// Threads for the parallel layer (parallel/); the sequential pipeline ignores it. The mesh never
   /// depends on it.
   int threads = 1;
@@ -46,6 +49,7 @@ struct Result {
   QualityReport quality;   ///< empty unless Options::measure
   SpacingReport spacing;
   BiteStats biting;
+  std::size_t merged_vertices = 0;  ///< boundary vertices dropped by collinear merging
   std::size_t gap_points = 0;  ///< points added by gap filling
   int gap_passes = 0;          ///< gap-filling rounds that added points
   FlipReport flips;
