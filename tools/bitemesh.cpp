@@ -432,6 +432,8 @@ int run_mesh(const std::vector<std::string>& args) {
               domain.vertices.size(), domain.segments.size(), domain.holes.size(), metric_name.c_str());
   std::printf("  mesh       %zu vertices, %zu triangles (ideal %.0f), %zu boundary edges\n", r.mesh.vertices.size(),
               r.mesh.t2v.size(), q.ideal_triangles, r.mesh.e2v.size());
+  std::printf("  repair     %zu gap points, %zu smoothing moves in %d passes, %zu flips\n", r.gap_points,
+              r.smoothing.moves, r.smoothing.passes, r.flips.flips);
   std::printf("  edges      %.2f %% in [1/sqrt2, sqrt2], lengths %.3f to %.3f (mean %.3f)\n", 100.0 * q.edges_in_range,
               q.length_min, q.length_max, q.length_mean);
   std::printf("  quality    Q mean %.3f, min %.3f; %.2f %% below 0.5; smallest metric angle %.1f deg\n", q.q_mean,

@@ -13,7 +13,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-Mesh triangulate_packing(const Domain& domain, const Packing& packing, const FlipOptions& flips, FlipReport* report, double* flip_seconds) {
+Mesh triangulate_packing(const Domain& domain, const Packing& packing, const FlipOptions& flips, FlipReport* report,
+                         double* flip_seconds, const MetricField* smooth_spacing, const SmoothOptions& smooth,
+                         SmoothReport* smooth_report) {
   Mesh mesh;
   mesh.source = domain.source;
   // Constraints: every input segment as the chain of its protection points, tagged by its marker.
@@ -25,7 +27,25 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
     }
   ConstrainedTriangulation ct = constrained_delaunay(packing.points, constraints, domain.holes, true);
   const auto t0 = std::chrono::steady_clock::now();
-  const FlipReport fr = metric_flips(ct, packing.metrics, flips);
+  FlipReport fr = metric_flips(ct, packing.metrics, flips);
+  if (smooth_spacing && smooth.passes > 0) {
+    // Smoothing and flips in turn: a move can make a neighbouring edge flippable.
+    std::vector<Metric> metrics = packing.metrics;
+    std::vector<std::uint8_t> movable(packing.size(), 0);
+    for (std::size_t i = 0; i < packing.size(); ++i)
+      movable[i] = packing.kind[i] == PointKind::kInterior || (packing.kind[i] == PointKind::kGap && packing.entity[i] < 0);
+    SmoothOptions one = smooth;
+    one.passes = 1;
+    SmoothReport total;
+    for (int pass = 0; pass < smooth.passes; ++pass) {
+      const SmoothReport sr = smooth_vertices(ct.tri.vertices, metrics, ct.tri.t2v, movable, *smooth_spacing, one);
+      total.moves += sr.moves;
+      ++total.passes;
+      fr = metric_flips(ct, metrics, flips);
+      if (sr.moves == 0) break;
+    }
+    if (smooth_report) *smooth_report = total;
+  }
   if (flip_seconds) *flip_seconds = seconds_since(t0);
   if (report) *report = fr;
   mesh.vertices = std::move(ct.tri.vertices);
@@ -89,18 +109,22 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   progress("triangulation", 0.0);
   t0 = clock::now();
   double flip_seconds = 0.0, gap_seconds = 0.0;
-  for (int pass = 0;; ++pass) {
+  // Gap filling needs a triangulation to find the long edges: triangulate, fill, and again, until
+  // nothing is added; the last triangulation also smooths.
+  for (int pass = 0; pass < options.gaps.max_passes; ++pass) {
     double f = 0.0;
-    r.mesh = triangulate_packing(domain, packing, options.flips, &r.flips, &f);
+    const Mesh trial = triangulate_packing(domain, packing, options.flips, nullptr, &f);
     flip_seconds += f;
-    if (pass >= options.gaps.max_passes) break;
     const auto tg = clock::now();
-    const std::size_t added = fill_gaps(packing, domain, spacing, r.mesh.t2v, options.gaps);
+    const std::size_t added = fill_gaps(packing, domain, spacing, trial.t2v, options.gaps);
     gap_seconds += seconds_since(tg);
     if (added == 0) break;
     r.gap_points += added;
     ++r.gap_passes;
   }
+  double f = 0.0;
+  r.mesh = triangulate_packing(domain, packing, options.flips, &r.flips, &f, &spacing, options.smooth, &r.smoothing);
+  flip_seconds += f;
   r.timings.flips = flip_seconds;
   r.timings.gaps = gap_seconds;
   r.timings.triangulation = seconds_since(t0) - flip_seconds - gap_seconds;

@@ -18,6 +18,7 @@
 #include "bitemesh/core/metric_field.hpp"
 #include "bitemesh/core/metric_flips.hpp"
 #include "bitemesh/core/quality.hpp"
+#include "bitemesh/core/smoothing.hpp"
 
 namespace bitemesh {
 
@@ -27,6 +28,7 @@ struct Options {
   BiteOptions bite;        ///< c_b, the candidate rule, the point budget
   FlipOptions flips;       ///< rho and the pass bound
   GapOptions gaps;         ///< filling of long edges after triangulation (max_passes 0: off)
+  SmoothOptions smooth;    ///< vertex smoothing on the final triangulation (passes 0: off)
   /// Merge exactly collinear boundary segments first (merge_collinear_segments), so that a boundary
   /// given finer than the metric does not force its vertices into the mesh.
   bool merge_collinear = true;
@@ -39,7 +41,8 @@ struct Options {
   std::function<void(std::string_view stage, double fraction)> progress;
 };
 
-/// Wall time of each stage, seconds (triangulation is the constrained Delaunay step without the flips).
+/// Wall time of each stage, seconds (triangulation is the constrained Delaunay step; flips include
+/// the smoothing passes between them).
 struct Timings {
   double spacing = 0, biting = 0, triangulation = 0, flips = 0, gaps = 0, quality = 0, total = 0;
 };
@@ -52,6 +55,7 @@ struct Result {
   std::size_t merged_vertices = 0;  ///< boundary vertices dropped by collinear merging
   std::size_t gap_points = 0;  ///< points added by gap filling
   int gap_passes = 0;          ///< gap-filling rounds that added points
+  SmoothReport smoothing;
   FlipReport flips;
   Timings timings;
 };
@@ -63,7 +67,11 @@ Result generate(const Domain& domain, const MetricField* metric, const Options& 
 
 /// The triangulation of a packing (step 6): constrained Delaunay with the domain's holes removed,
 /// then metric flips. Exposed for tests and benchmarks.
+/// With `smooth_spacing`, smoothing passes (smooth_vertices) alternate with flips after the first
+/// flips; the packing's interior points move, its boundary points do not.
 Mesh triangulate_packing(const Domain& domain, const Packing& packing, const FlipOptions& flips,
-                         FlipReport* report = nullptr, double* flip_seconds = nullptr);
+                         FlipReport* report = nullptr, double* flip_seconds = nullptr,
+                         const MetricField* smooth_spacing = nullptr, const SmoothOptions& smooth = {},
+                         SmoothReport* smooth_report = nullptr);
 
 }  // namespace bitemesh
