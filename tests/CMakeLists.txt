@@ -31,6 +31,7 @@ bitemesh_test(core_quality_test core/quality_test.cpp)
 bitemesh_test(core_ellipse_test core/ellipse_test.cpp)
 bitemesh_test(core_writers_test core/writers_test.cpp)
 bitemesh_test(core_biter_test core/biter_test.cpp)
+bitemesh_test(core_generate_test core/generate_test.cpp)
 bitemesh_test(index_box_tree_test index/box_tree_test.cpp)
 target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 
@@ -69,6 +70,46 @@ if(BITEMESH_BUILD_TOOLS)
   cli_error(negative_size "sizes must be finite and positive" spacing --domain square --size "x - 0.5")
   cli_error(budget "over the limit of 1000" spacing --domain square --size 0.001 --max-vertices 1000)
   cli_error(two_metrics "give one metric" spacing --size 0.1 --h1 0.1 --h2 0.1)
+
+  # cli_expect(<name> <exit code> <regex> <args>...): the exact exit code of issue 6, and the output.
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
+  file(MAKE_DIRECTORY ${out} ${out}/dir.msh)
+  function(cli_expect name code regex)
+    string(REPLACE ";" "|" cmd "$<TARGET_FILE:bitemesh_cli>;${ARGN}")
+    add_test(NAME cli_${name}
+      COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" -DCODE=${code} "-DREGEX=${regex}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+  endfunction()
+  foreach(d square rectangle lshape annulus naca0012)
+    cli_expect(mesh_${d}_aniso 0 "edges +(100\\.00|99\\.[0-9]+|98\\.[0-9]+) % in.*wrote +.*${d}.msh.*wrote +.*${d}.svg.*wrote +.*${d}.json"
+               mesh ${d} --metric aniso -o ${out}/${d}.msh -o ${out}/${d}.svg --report ${out}/${d}.json)
+  endforeach()
+  cli_expect(mesh_main_job 0 "Q mean 0\\.9[0-9]+, min 0\\.[3-9]" mesh naca0012 --metric wall -o ${out}/naca.msh -o ${out}/naca.svg)
+  cli_expect(mesh_expression 0 "wrote +.*expr.vtu"
+             mesh lshape --h1 0.05 --h2 "0.005 + 0.1*abs(y-1)" --theta 0 -o ${out}/expr.vtu -o ${out}/expr.node)
+  cli_expect(mesh_poly 0 "8 segments, 1 holes" mesh ${data}/good/square_hole.poly --size 0.05 -o ${out}/hole.mesh)
+  # The mmg2d form on a structured square background with a tensor .sol.
+  cli_expect(mesh_mmg2d_form 0 "edges +(100\\.00|99\\.[0-9]+|98\\.[0-9]+) % in.*wrote +.*grid20_out.mesh"
+             mesh ${data}/good/grid20.mesh -sol ${data}/good/grid20.sol -out ${out}/grid20_out.mesh -hmin 0.001 -hmax 0.2 -hgrad 1.3)
+  cli_expect(mesh_hgrad_off 0 "wrote" mesh square --metric front -hgrad -1 -o ${out}/front.msh)
+  cli_expect(quality_other_mesh 0 "in \\[1/sqrt2, sqrt2\\]: [0-9.]+%"
+             quality ${data}/good/grid20.mesh -sol ${data}/good/grid20.sol)
+  cli_expect(info 0 "Boost +1\\.[0-9]+" info)
+  # Bad input: exit 2 with the file, line or entity; budget: 3; usage: 1.
+  cli_expect(mesh_missing_file 2 "none.poly: cannot open the file" mesh ${data}/none.poly)
+  cli_expect(mesh_malformed_poly 2 "truncated.poly:3: unexpected end of file" mesh ${data}/bad/truncated.poly)
+  cli_expect(mesh_sol_count 2 "grid20_short.sol:446: .*vertex 441"
+             mesh ${data}/good/grid20.mesh -sol ${data}/bad/grid20_short.sol -out ${out}/x.mesh)
+  cli_expect(mesh_nan_metric 2 "grid20_nan.sol:13: value 1 of vertex 8 'nan' is not finite"
+             mesh ${data}/good/grid20.mesh -sol ${data}/bad/grid20_nan.sol -out ${out}/x.mesh)
+  cli_expect(mesh_budget 3 "over the limit of 1000" mesh square --size 0.001 --max-vertices 1000)
+  cli_expect(mesh_unwritable_output 2 "/nonexistent/x.msh: output: the directory '/nonexistent' does not exist"
+             mesh square --metric iso -o /nonexistent/x.msh)
+  cli_expect(mesh_output_is_directory 2 "output: is a directory" mesh square --metric iso -o ${out}/dir.msh)
+  cli_expect(mesh_never_overwrites_input 2 "never overwrites its input"
+             mesh ${data}/good/grid20.mesh -sol ${data}/good/grid20.sol -out ${data}/good/grid20.mesh)
+  cli_expect(mesh_bad_hgrad 2 "'0.5' is not a gradation" mesh square --hgrad 0.5)
+  cli_expect(mesh_bad_usage 1 "unrecognised option '--bogus'" mesh square --bogus)
+  cli_expect(mesh_help 0 "Examples:.*-sol in.sol -out out.mesh" mesh --help)
 endif()
 
 # find_package(bitemesh) from a separate project against an install tree. Sanitized builds skip it:

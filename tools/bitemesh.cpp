@@ -336,7 +336,7 @@ int run_mesh(const std::vector<std::string>& args) {
       "DOMAIN is a built-in name (square, rectangle, lshape, annulus, naca0012; default naca0012), a\n"
       "Triangle .poly, or a Medit .mesh whose boundary is the domain. Options also take mmg2d's\n"
       "single-dash spelling (-sol, -out, -hmin, -hmax, -hgrad)");
-  std::string domain_spec = "naca0012", report, hgrad = "1.3", rule = "layer";
+  std::string domain_spec = "naca0012", report, hgrad = "1.3", rule = "layer", svg_window;
   MetricChoice mc;
   std::vector<std::string> outputs;
   Options o;
@@ -364,6 +364,7 @@ int run_mesh(const std::vector<std::string>& args) {
       "c-b", po::value(&o.bite.c_b)->default_value(o.bite.c_b), "biting radius c_b (Section 5.2)")(
       "rule", po::value(&rule)->default_value(rule), "candidate rule: layer or closest")(
       "rho", po::value(&o.flips.rho)->default_value(o.flips.rho), "rho of the rho-Delaunay flips (Def 4.21)")(
+      "svg-window", po::value(&svg_window), "draw only x0,x1,y0,y1 in .svg outputs (zoom on a layer)")(
       "quiet,q", po::bool_switch(&quiet), "print nothing but errors");
   po::positional_options_description pos;
   pos.add("domain", 1);
@@ -404,6 +405,25 @@ int run_mesh(const std::vector<std::string>& args) {
     throw InvalidInput("unknown rule '" + rule + "' (layer or closest)", {{}, 0, "--rule"});
   }
   if (o.threads < 1) throw InvalidInput("the thread count must be at least 1", {{}, 0, "--threads"});
+  std::vector<double> window;
+  if (!svg_window.empty()) {
+    std::stringstream in(svg_window);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+      std::size_t used = 0;
+      double x = 0.0;
+      try {
+        x = std::stod(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != item.size() || !std::isfinite(x))
+        throw InvalidInput("'" + item + "' is not a number", {{}, 0, "--svg-window"});
+      window.push_back(x);
+    }
+    if (window.size() != 4 || !(window[0] < window[1]) || !(window[2] < window[3]))
+      throw InvalidInput("give x0,x1,y0,y1 with x0 < x1 and y0 < y1", {{}, 0, "--svg-window"});
+  }
   const std::vector<std::string> inputs{domain_spec, mc.sol, mc.hessian, mc.background};
   for (const std::string& out : outputs) check_output(out, inputs);
   if (!report.empty()) {
@@ -421,7 +441,7 @@ int run_mesh(const std::vector<std::string>& args) {
   CellFields fields;
   fields["quality"] = r.quality.quality;
   fields["nonconformity"] = r.quality.nonconformity;
-  for (const std::string& out : outputs) write_mesh(r.mesh, out, fields);
+  for (const std::string& out : outputs) write_mesh(r.mesh, out, fields, true, window);
   const std::string metric_name = metric ? metric->describe() : "geometry only (lfs)";
   if (!report.empty())
     write_file_atomically(report, [&](std::ostream& f) { f << report_json(domain.source, metric_name, r, o.threads); });

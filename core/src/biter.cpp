@@ -531,6 +531,7 @@ Packing Biter::run(std::span<const FixedPoint> fixed) {
     w_[n] = metric_inv_sqrt(a_[n]);
     insert(n);
     ++(kind == PointKind::kSegment ? pack_.stats.segment_points : pack_.stats.interior);
+    if (o_.progress && (n & 4095u) == 0) o_.progress(n);
   }
   finish_chains();
   return std::move(pack_);

@@ -41,7 +41,9 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
       const SmoothReport sr = smooth_vertices(ct.tri.vertices, metrics, ct.tri.t2v, movable, *smooth_spacing, one);
       total.moves += sr.moves;
       ++total.passes;
+      const std::size_t before = fr.flips;
       fr = metric_flips(ct, metrics, flips);
+      fr.flips += before;  // the report counts the flips of every round
       if (sr.moves == 0) break;
     }
     if (smooth_report) *smooth_report = total;

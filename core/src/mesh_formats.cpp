@@ -285,7 +285,8 @@ void write_triangle_files(const Mesh& m, const std::string& base, bool overwrite
   }, overwrite);
 }
 
-void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields, bool overwrite) {
+void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields, bool overwrite,
+                const std::vector<double>& svg_window) {
   if (ends_with(path, ".mesh")) return write_medit_mesh(m, path, overwrite);
   if (ends_with(path, ".msh")) return write_gmsh(m, path, GmshVersion::k41, overwrite);
   if (ends_with(path, ".vtu")) return write_vtu(m, fields, path, overwrite);
@@ -294,6 +295,7 @@ void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields
     SvgOptions o;
     o.overwrite = overwrite;
     o.title = m.source;
+    o.window = svg_window;
     const auto q = fields.find("quality");
     const std::vector<double> none;
     return write_svg(m.vertices, m.t2v, q != fields.end() ? q->second : none, m.e2v, path, o);

@@ -37,6 +37,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -65,6 +66,8 @@ struct BiteOptions {
   CandidateRule rule = CandidateRule::kLayer;
   /// Refuse to place more points than this: biting stops with InvalidInput (the size budget).
   std::size_t max_points = 100'000'000;
+  /// Called every 4096 points with the number of points so far; may be empty.
+  std::function<void(std::size_t)> progress;
 };
 
 /// Where a point came from. kGap points are not bitten: fill_gaps() adds them after triangulation.

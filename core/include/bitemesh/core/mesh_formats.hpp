@@ -38,6 +38,7 @@ void write_triangle_files(const Mesh& mesh, const std::string& base, bool overwr
 /// Writes `mesh` in the format named by the extension of `path`: .mesh (Medit), .msh (Gmsh 4.1),
 /// .vtu, .node (with .ele beside it), .svg (coloured by the "quality" field if given).
 /// \throws InvalidInput for an unknown extension.
-void write_mesh(const Mesh& mesh, const std::string& path, const CellFields& fields = {}, bool overwrite = true);
+void write_mesh(const Mesh& mesh, const std::string& path, const CellFields& fields = {}, bool overwrite = true,
+                const std::vector<double>& svg_window = {});
 
 }  // namespace bitemesh

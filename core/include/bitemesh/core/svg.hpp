@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "bitemesh/core/metric.hpp"
 
@@ -18,6 +19,8 @@ struct SvgOptions {
   std::string title = "bitemesh";    ///< written at the top left
   std::string value_name = "Q";      ///< the legend's label
   bool overwrite = true;             ///< see write_file_atomically
+  /// Draw only this window (x0, x1, y0, y1) of the plane, e.g. a boundary layer; empty: everything.
+  std::vector<double> window;
 };
 
 /// Writes the picture atomically.

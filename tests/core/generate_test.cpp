@@ -1,0 +1,158 @@
+// End-to-end tests of the pipeline (core/generate.hpp): every built-in domain with an anisotropic
+// metric gives a valid mesh that meets the quality floors; two calls on two threads do not
+// interfere; the same input gives the same mesh; budgets and bad metrics fail cleanly.
+#include "bitemesh/core/generate.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <thread>
+
+#include "bitemesh/core/error.hpp"
+#include "bitemesh/core/mesh_validator.hpp"
+#include "bitemesh/core/metric_presets.hpp"
+
+namespace bitemesh {
+namespace {
+
+// The area of the domain: the CDT of its own vertices and segments, holes removed.
+double domain_area(const Domain& d) {
+  const Mesh m = [&] {
+    Packing p;
+    p.points = d.vertices;
+    p.metrics.assign(d.vertices.size(), Metric::Identity());
+    p.scale.assign(d.vertices.size(), 1.0);
+    p.kind.assign(d.vertices.size(), PointKind::kVertex);
+    p.entity.assign(d.vertices.size(), -1);
+    p.chain_offsets.push_back(0);
+    for (const auto& s : d.segments) {
+      p.chain_points.push_back(s[0]);
+      p.chain_points.push_back(s[1]);
+      p.chain_offsets.push_back(static_cast<std::uint32_t>(p.chain_points.size()));
+    }
+    FlipOptions no_flips;
+    no_flips.max_passes = 0;
+    return triangulate_packing(d, p, no_flips);
+  }();
+  double area = 0.0;
+  for (const auto& t : m.t2v) {
+    const Vec2 u = m.vertices[t[1]] - m.vertices[t[0]], v = m.vertices[t[2]] - m.vertices[t[0]];
+    area += 0.5 * (u.x() * v.y() - u.y() * v.x());
+  }
+  return area;
+}
+
+void expect_valid(const Domain& d, const Result& r) {
+  MeshCheckOptions co;
+  for (const auto& s : d.segments) co.segments.push_back({d.vertices[s[0]], d.vertices[s[1]]});
+  co.expected_area = domain_area(d);
+  co.area_tolerance = 1e-11;
+  const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, co);
+  EXPECT_TRUE(check.ok) << check.problem;
+}
+
+// The floors of issue 6, set from measurement (docs/biting.md): on these cases the worst measured
+// values were 98.97 % of edges in range and min Q 0.503.
+TEST(Generate, BuiltInDomainsMeetTheQualityFloors) {
+  struct Case {
+    const char* domain;
+    const char* metric;
+  };
+  const Case cases[] = {{"square", "aniso"},  {"rectangle", "aniso"}, {"lshape", "aniso"},  {"annulus", "aniso"},
+                        {"naca0012", "aniso"}, {"annulus", "wall"},    {"naca0012", "wall"}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
+    const Domain d = builtin_domain(c.domain);
+    const auto metric = builtin_metric(c.metric, d);
+    const Result r = generate(d, metric.get());
+    expect_valid(d, r);
+    EXPECT_GE(r.quality.edges_in_range, 0.98);
+    EXPECT_GE(r.quality.q_min, 0.3);
+    EXPECT_GT(r.mesh.t2v.size(), 1000u);
+    EXPECT_GT(r.timings.total, 0.0);
+  }
+}
+
+// A rotating anisotropy is harder (the lattice must turn): measured 97.3 % in range, min Q 0.67.
+TEST(Generate, RotatedAnisotropy) {
+  const Domain d = l_shape();
+  const auto metric = builtin_metric("rotated", d);
+  const Result r = generate(d, metric.get());
+  expect_valid(d, r);
+  EXPECT_GE(r.quality.edges_in_range, 0.96);
+  EXPECT_GE(r.quality.q_min, 0.3);
+}
+
+TEST(Generate, TwoThreadsDoNotInterfere) {
+  const Domain a = builtin_domain("naca0012"), b = builtin_domain("lshape");
+  const auto ma = builtin_metric("wall", a), mb = builtin_metric("rotated", b);
+  const Result ra = generate(a, ma.get()), rb = generate(b, mb.get());
+  Result ta, tb;
+  std::thread t1([&] { ta = generate(a, ma.get()); });
+  std::thread t2([&] { tb = generate(b, mb.get()); });
+  t1.join();
+  t2.join();
+  ASSERT_EQ(ta.mesh.vertices.size(), ra.mesh.vertices.size());
+  ASSERT_EQ(tb.mesh.vertices.size(), rb.mesh.vertices.size());
+  EXPECT_EQ(ta.mesh.vertices, ra.mesh.vertices);
+  EXPECT_EQ(ta.mesh.t2v, ra.mesh.t2v);
+  EXPECT_EQ(tb.mesh.vertices, rb.mesh.vertices);
+  EXPECT_EQ(tb.mesh.t2v, rb.mesh.t2v);
+}
+
+TEST(Generate, ProgressIsReportedInOrder) {
+  const Domain d = unit_square();
+  const auto m = builtin_metric("iso", d);
+  Options o;
+  std::vector<std::string> stages;
+  o.progress = [&](std::string_view stage, double) {
+    if (stages.empty() || stages.back() != stage) stages.emplace_back(stage);
+  };
+  generate(d, m.get(), o);
+  const std::vector<std::string> expected{"spacing", "biting", "triangulation", "quality", "done"};
+  EXPECT_EQ(stages, expected);
+}
+
+TEST(Generate, RefusalsAreTyped) {
+  const Domain d = unit_square();
+  const FunctionField fine([](const Vec2&) { return metric_isotropic(1e-3); });
+  Options o;
+  o.spacing.max_vertices = 1000;
+  EXPECT_THROW(generate(d, &fine, o), BudgetExceeded);
+  const FunctionField nan_field([](const Vec2&) { return Metric::Constant(std::nan("")); });
+  EXPECT_THROW(generate(d, &nan_field), InvalidMetric);
+  Domain open = d;
+  open.segments.pop_back();
+  open.segment_markers.pop_back();
+  EXPECT_THROW(generate(open, &fine), InvalidDomain);
+}
+
+// A boundary given finer than the metric (a 40 x 40 grid's sides) is merged to four segments, so
+// that its vertices do not force short edges.
+TEST(Generate, FineStraightBoundariesAreMerged) {
+  Domain d;
+  d.source = "fine square";
+  const int n = 40;
+  for (int i = 0; i < 4 * n; ++i) {
+    const int side = i / n, k = i % n;
+    const double t = double(k) / n;
+    const Vec2 p = side == 0 ? Vec2(t, 0) : side == 1 ? Vec2(1, t) : side == 2 ? Vec2(1 - t, 1) : Vec2(0, 1 - t);
+    d.vertices.push_back(p);
+    d.segments.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>((i + 1) % (4 * n))});
+  }
+  d.vertex_markers.assign(d.vertices.size(), 1);
+  d.segment_markers.assign(d.segments.size(), 1);
+  const FunctionField coarse([](const Vec2&) { return metric_isotropic(0.1); });
+  const Result r = generate(d, &coarse);
+  EXPECT_EQ(r.merged_vertices, static_cast<std::size_t>(4 * n - 4));
+  EXPECT_GE(r.quality.length_min, 0.7);
+  EXPECT_GE(r.quality.q_min, 0.5);
+  Domain merged = d;
+  merge_collinear_segments(merged);
+  EXPECT_EQ(merged.segments.size(), 4u);
+  expect_valid(merged, r);
+}
+
+}  // namespace
+}  // namespace bitemesh
