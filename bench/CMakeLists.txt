@@ -22,6 +22,10 @@ bitemesh_bench(bench_metric metric_bench.cpp)
 bitemesh_bench(bench_predicates predicates_bench.cpp)
 bitemesh_bench(bench_inputs inputs_bench.cpp)
 bitemesh_bench(bench_triangulation triangulation_bench.cpp)
+bitemesh_bench(bench_biting biting_bench.cpp)
+# The R-tree replay compares Boost.Geometry parameters directly (index/ hides them from core).
+target_link_libraries(bench_biting PRIVATE Boost::headers)
+target_compile_definitions(bench_biting PRIVATE BOOST_ALLOW_DEPRECATED_HEADERS)
 
 # Optional: CGAL's Delaunay on the same points, when libcgal-dev is installed. Not one of our
 # targets for warnings: CGAL's templates are not held to our flags.

@@ -42,13 +42,13 @@ struct BoxTree::Impl {
     const std::vector<GBox>* boxes;
     result_type operator()(std::uint32_t id) const { return (*boxes)[id]; }
   };
-  using Tree = bgi::rtree<std::uint32_t, bgi::rstar<16>, Getter>;
+  using Tree = bgi::rtree<std::uint32_t, bgi::linear<16>, Getter>;
 
   std::vector<GBox> boxes;
   std::vector<bool> present;
   Tree tree;
 
-  Impl() : tree(bgi::rstar<16>(), Getter{&boxes}) {}
+  Impl() : tree(bgi::linear<16>(), Getter{&boxes}) {}
 };
 
 BoxTree::BoxTree() : impl_(std::make_unique<Impl>()) {}
@@ -60,7 +60,7 @@ BoxTree::BoxTree(std::span<const Box> boxes) : impl_(std::make_unique<Impl>()) {
   std::vector<std::uint32_t> ids(boxes.size());
   for (std::uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
   // The range constructor uses the packing (STR-like) algorithm.
-  impl_->tree = Impl::Tree(ids.begin(), ids.end(), bgi::rstar<16>(), Impl::Getter{&impl_->boxes});
+  impl_->tree = Impl::Tree(ids.begin(), ids.end(), bgi::linear<16>(), Impl::Getter{&impl_->boxes});
 }
 
 BoxTree::~BoxTree() = default;

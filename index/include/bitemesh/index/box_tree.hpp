@@ -6,8 +6,15 @@
 /// index/ is a leaf of the dependency graph: it knows boxes and ids, nothing of metrics or meshes,
 /// so core/ (the background-mesh field), the biter and parallel/ can all use it.
 ///
-/// Parameters: R*-tree with at most 16 entries per node, bulk-loaded by packing when built from an
-/// array. (To be settled by bench/ when the biting indexes land, as issue 4 asks.)
+/// Parameters: Boost's linear split with at most 16 entries per node, bulk-loaded by packing when
+/// built from an array. Chosen by bench_biting's BM_RTreeReplay, which replays the biter's pattern
+/// (query the new ellipse's box, then insert it; 1.9e5 points, median of 3):
+///   linear<16> 0.76 us/point, linear<8> 0.76, quadratic<16> 1.77, quadratic<8> 1.35,
+///   rstar<8> 3.95, rstar<16> 6.08, rstar<32> 11.0.
+/// R*'s overlap-minimising insertion costs more than its better nodes save. With linear<16> the
+/// whole biter ran 2.3x faster (BM_BiteConstantAniso/1e5: 148k -> 315k points/s). The price is on
+/// large static trees: BM_BoxTreeCoverage/524288 went from 1.07 to 1.60 us (262144: 0.94 -> 1.13);
+/// background point location (BM_BackgroundFieldAt/256) stayed at 0.85 us.
 
 #include <cstdint>
 #include <memory>
