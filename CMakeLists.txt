@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(bitemesh
   VERSION 0.1.0
   DESCRIPTION "Anisotropic triangle meshes by ellipse biting"
-  LANGUAGES CXX)
+  LANGUAGES CXX C)
 
 # Options that only make sense when bitemesh is the top-level project default ON there and OFF
 # when it is embedded with add_subdirectory, so that consumers do not build our tests.

@@ -25,7 +25,8 @@ add_library(bitemesh_core STATIC
   src/generate.cpp
   src/gap_filling.cpp
   src/metric_presets.cpp
-  src/smoothing.cpp)
+  src/smoothing.cpp
+  src/c_api.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core

@@ -125,3 +125,10 @@ if(BITEMESH_TEST_PACKAGE AND NOT BITEMESH_SANITIZE)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
   set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
 endif()
+
+# The C API from a C program.
+add_executable(capi_test capi/capi_test.c)
+target_link_libraries(capi_test PRIVATE bitemesh::bitemesh m)
+set_target_properties(capi_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON LINKER_LANGUAGE CXX)
+bitemesh_warnings(capi_test)
+add_test(NAME capi_test COMMAND capi_test)

@@ -1,0 +1,126 @@
+/* The C API used from C (C11): a built-in domain with a preset, a domain from arrays with a
+ * callback metric, and the failures (bad domain, bad metric, budget, NULL arguments) as status
+ * codes with messages. Exits non-zero on the first failed check. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bitemesh/bitemesh.h"
+
+static int failures = 0;
+#define CHECK(cond)                                                   \
+  do {                                                                \
+    if (!(cond)) {                                                    \
+      fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
+      ++failures;                                                     \
+    }                                                                 \
+  } while (0)
+
+static void anisotropic(void* user, double x, double y, double m[3]) {
+  const double h1 = *(const double*)user, h2 = 0.01 + 0.2 * fabs(y - 0.5);
+  (void)x;
+  m[0] = 1.0 / (h1 * h1);
+  m[1] = 0.0;
+  m[2] = 1.0 / (h2 < h1 ? h2 * h2 : h1 * h1);
+}
+
+static void not_a_metric(void* user, double x, double y, double m[3]) {
+  (void)user, (void)x, (void)y;
+  m[0] = -1.0, m[1] = 0.0, m[2] = 1.0;
+}
+
+int main(void) {
+  bitemesh_context* ctx = bitemesh_context_new();
+  CHECK(ctx != NULL);
+  CHECK(strlen(bitemesh_version()) > 0);
+
+  /* A built-in domain with a preset metric. */
+  bitemesh_domain* naca = NULL;
+  bitemesh_metric* wall = NULL;
+  bitemesh_mesh* mesh = NULL;
+  CHECK(bitemesh_domain_builtin(ctx, "naca0012", &naca) == BITEMESH_OK);
+  CHECK(bitemesh_metric_preset(ctx, "wall", naca, &wall) == BITEMESH_OK);
+  CHECK(bitemesh_generate(ctx, naca, wall, NULL, &mesh) == BITEMESH_OK);
+  const size_t nv = bitemesh_mesh_vertex_count(mesh), nt = bitemesh_mesh_triangle_count(mesh);
+  CHECK(nv > 1000 && nt > 2 * nv - 1000);
+  bitemesh_quality q;
+  bitemesh_mesh_quality(mesh, &q);
+  CHECK(q.edges_in_range > 0.98 && q.q_min > 0.3 && q.seconds > 0.0);
+  /* Arrays out: every index in range, every triangle counter-clockwise. */
+  double* xy = malloc(2 * nv * sizeof *xy);
+  uint32_t* tri = malloc(3 * nt * sizeof *tri);
+  bitemesh_mesh_vertices(mesh, xy);
+  bitemesh_mesh_triangles(mesh, tri);
+  size_t bad = 0;
+  for (size_t t = 0; t < nt; ++t) {
+    const uint32_t a = tri[3 * t], b = tri[3 * t + 1], c = tri[3 * t + 2];
+    if (a >= nv || b >= nv || c >= nv) {
+      ++bad;
+      continue;
+    }
+    const double area = (xy[2 * b] - xy[2 * a]) * (xy[2 * c + 1] - xy[2 * a + 1]) -
+                        (xy[2 * b + 1] - xy[2 * a + 1]) * (xy[2 * c] - xy[2 * a]);
+    if (!(area > 0.0)) ++bad;
+  }
+  CHECK(bad == 0);
+  free(xy);
+  free(tri);
+  const size_t ne = bitemesh_mesh_edge_count(mesh);
+  CHECK(ne > 0);
+  int* refs = malloc(ne * sizeof *refs);
+  bitemesh_mesh_edges(mesh, NULL, refs);
+  size_t airfoil = 0;
+  for (size_t e = 0; e < ne; ++e) airfoil += refs[e] == 2;
+  CHECK(airfoil > 50); /* the airfoil keeps its marker */
+  free(refs);
+  CHECK(bitemesh_mesh_write(ctx, mesh, "/nonexistent-dir/x.msh") == BITEMESH_BAD_INPUT);
+  CHECK(strstr(bitemesh_context_error(ctx), "/nonexistent-dir/x.msh") != NULL);
+  bitemesh_mesh_free(mesh);
+  bitemesh_metric_free(wall);
+  bitemesh_domain_free(naca);
+
+  /* A domain from arrays with a callback metric and options. */
+  const double square[] = {0, 0, 1, 0, 1, 1, 0, 1};
+  const uint32_t sides[] = {0, 1, 1, 2, 2, 3, 3, 0};
+  bitemesh_domain* sq = NULL;
+  bitemesh_metric* cb = NULL;
+  double h1 = 0.05;
+  CHECK(bitemesh_domain_new(ctx, square, 4, sides, 4, NULL, NULL, 0, &sq) == BITEMESH_OK);
+  CHECK(bitemesh_metric_callback(ctx, anisotropic, &h1, &cb) == BITEMESH_OK);
+  bitemesh_options o;
+  bitemesh_options_default(&o);
+  CHECK(o.c_b > 0.0 && o.hgrad >= 1.0 && o.threads == 1);
+  o.hmin = 0.005;
+  CHECK(bitemesh_generate(ctx, sq, cb, &o, &mesh) == BITEMESH_OK);
+  bitemesh_mesh_quality(mesh, &q);
+  CHECK(q.edges_in_range > 0.95 && q.length_min > 0.6);
+  bitemesh_mesh_free(mesh);
+
+  /* Failures: status codes and messages, never a crash. */
+  const uint32_t crossing[] = {0, 2, 1, 3, 0, 1, 2, 3};
+  bitemesh_domain* bowtie = NULL;
+  CHECK(bitemesh_domain_new(ctx, square, 4, crossing, 4, NULL, NULL, 0, &bowtie) == BITEMESH_BAD_INPUT);
+  CHECK(bowtie == NULL && strstr(bitemesh_context_error(ctx), "cross") != NULL);
+  bitemesh_metric* negative = NULL;
+  CHECK(bitemesh_metric_callback(ctx, not_a_metric, NULL, &negative) == BITEMESH_OK);
+  CHECK(bitemesh_generate(ctx, sq, negative, NULL, &mesh) == BITEMESH_BAD_INPUT);
+  CHECK(strstr(bitemesh_context_error(ctx), "metric callback") != NULL);
+  bitemesh_metric_free(negative);
+  o.max_vertices = 100;
+  o.hmin = 0.0;
+  CHECK(bitemesh_generate(ctx, sq, cb, &o, &mesh) == BITEMESH_BUDGET);
+  CHECK(bitemesh_domain_builtin(ctx, "nonsense", &bowtie) == BITEMESH_BAD_INPUT);
+  CHECK(bitemesh_generate(ctx, NULL, cb, NULL, &mesh) == BITEMESH_BAD_ARGUMENT);
+  CHECK(bitemesh_generate(NULL, sq, cb, NULL, &mesh) == BITEMESH_BAD_ARGUMENT);
+  bitemesh_metric* expr = NULL;
+  CHECK(bitemesh_metric_expression(ctx, "0.1 +* x", "0.1", NULL, &expr) == BITEMESH_BAD_INPUT);
+  CHECK(bitemesh_metric_expression(ctx, "0.1", "0.02 + 0.1*y", "0", &expr) == BITEMESH_OK);
+  bitemesh_metric_free(expr);
+  bitemesh_metric_free(cb);
+  bitemesh_domain_free(sq);
+  bitemesh_context_free(ctx);
+  if (failures) fprintf(stderr, "%d checks failed\n", failures);
+  else printf("C API: all checks passed\n");
+  return failures ? 1 : 0;
+}
