@@ -132,3 +132,9 @@ target_link_libraries(capi_test PRIVATE bitemesh::bitemesh m)
 set_target_properties(capi_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON LINKER_LANGUAGE CXX)
 bitemesh_warnings(capi_test)
 add_test(NAME capi_test COMMAND capi_test)
+
+# The benchmark comparison tool's own tests (python3, standard library).
+find_program(BITEMESH_PYTHON3 python3)
+if(BITEMESH_PYTHON3)
+  add_test(NAME bench_compare_selftest COMMAND ${BITEMESH_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/test_bench_compare.py)
+endif()

@@ -507,7 +507,13 @@ int run_quality(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-int run_info() {
+int run_info(const std::vector<std::string>& args) {
+  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+    std::cout << "bitemesh info: the version, the build options and the versions of the libraries bitemesh was\n"
+                 "built with (for bug reports and for checking an installation).\n\nExample:\n  bitemesh info\n";
+    return kExitOk;
+  }
+  if (!args.empty()) throw po::error("bitemesh info takes no arguments");
   std::printf("bitemesh %s\n", BITEMESH_VERSION);
   std::printf("  build type   %s\n", BITEMESH_BUILD_TYPE);
   std::printf("  compiler     %s\n", BITEMESH_COMPILER);
@@ -543,7 +549,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 2, argv + argc);
   try {
     if (command == "demo") return run_demo(args);
-    if (command == "info") return run_info();
+    if (command == "info") return run_info(args);
     if (command == "spacing") return run_spacing(args);
     if (command == "mesh") return run_mesh(args);
     if (command == "quality") return run_quality(args);
