@@ -38,7 +38,9 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
     one.passes = 1;
     SmoothReport total;
     for (int pass = 0; pass < smooth.passes; ++pass) {
+      const auto ts = std::chrono::steady_clock::now();
       const SmoothReport sr = smooth_vertices(ct.tri.vertices, metrics, ct.tri.t2v, movable, *smooth_spacing, one);
+      total.seconds += seconds_since(ts);
       total.moves += sr.moves;
       ++total.passes;
       const std::size_t before = fr.flips;
@@ -48,7 +50,7 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
     }
     if (smooth_report) *smooth_report = total;
   }
-  if (flip_seconds) *flip_seconds = seconds_since(t0);
+  if (flip_seconds) *flip_seconds = seconds_since(t0) - (smooth_report ? smooth_report->seconds : 0.0);
   if (report) *report = fr;
   mesh.vertices = std::move(ct.tri.vertices);
   mesh.t2v = std::move(ct.tri.t2v);
@@ -128,6 +130,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   r.mesh = triangulate_packing(domain, packing, options.flips, &r.flips, &f, &spacing, options.smooth, &r.smoothing);
   flip_seconds += f;
   r.timings.flips = flip_seconds;
+  r.timings.smoothing = r.smoothing.seconds;
   r.timings.gaps = gap_seconds;
   r.timings.triangulation = seconds_since(t0) - flip_seconds - gap_seconds;
 

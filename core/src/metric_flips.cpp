@@ -1,6 +1,8 @@
 #include "bitemesh/core/metric_flips.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <limits>
 #include <string>
 
@@ -47,22 +49,42 @@ FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> me
     const Metric avg = 0.25 * (metrics[p] + metrics[q] + metrics[r] + metrics[s]);
     return rho_locally_delaunay(ed.point(p), ed.point(q), ed.point(r), ed.point(s), avg, o.rho);
   };
+  // Pass 1 checks every edge once (from the triangle of lower index). A later pass checks only the
+  // edges of the triangles that the previous pass flipped (a flip changes the quadrilaterals of
+  // exactly those six edges), so the work after the first pass is proportional to the flips.
+  const auto nt = static_cast<std::uint32_t>(ed.triangle_count());
+  std::vector<std::uint32_t> current, next;
+  std::vector<std::uint8_t> queued(nt, 0);
+  current.reserve(nt);
+  for (std::uint32_t t = 0; t < nt; ++t) current.push_back(t);
+  bool first = true;
   for (rep.passes = 1; rep.passes <= o.max_passes; ++rep.passes) {
     std::size_t flipped = 0;
-    for (std::uint32_t t = 0; t < ed.triangle_count(); ++t)
+    next.clear();
+    for (const std::uint32_t t : current) queued[t] = 0;
+    for (const std::uint32_t t : current)
       for (int i = 0; i < 3; ++i) {
+        if (first && ed.neighbour(t, i) != detail::kNone && ed.neighbour(t, i) < t) continue;
         std::uint32_t u = 0;
         int j = 0;
         if (check(t, i, u, j)) continue;
         if (!ed.flippable(t, i)) continue;  // non-convex: flipping would invert a triangle
         ed.flip(t, i);
         ++flipped;
+        for (const std::uint32_t w : {t, u})
+          if (!queued[w]) {
+            queued[w] = 1;
+            next.push_back(w);
+          }
       }
+    first = false;
     rep.flips += flipped;
     if (flipped == 0) {
       rep.converged = true;
       break;
     }
+    std::sort(next.begin(), next.end());  // a deterministic order, independent of the flip order
+    std::swap(current, next);
   }
   rep.passes = std::min(rep.passes, o.max_passes);
   for (std::uint32_t t = 0; t < ed.triangle_count(); ++t)

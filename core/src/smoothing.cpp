@@ -39,9 +39,20 @@ SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
   };
   for (int pass = 0; pass < options.passes; ++pass) {
     ++report.passes;
+    // The vertices to try: those of every triangle worse than `below`, so that a bad triangle's
+    // neighbours can make room for it.
+    std::vector<std::uint8_t> active(nv, 0);
+    for (const auto& t : t2v) {
+      const Metric avg = (m[t[0]] + m[t[1]] + m[t[2]]) / 3.0;
+      if (triangle_quality(x[t[0]], x[t[1]], x[t[2]], avg) < options.below)
+        for (const std::uint32_t u : t)
+          for (std::uint32_t k = offset[u]; k < offset[u + 1]; ++k)
+            for (const std::uint32_t w : t2v[star[k]]) active[w] = 1;
+    }
     std::size_t moved = 0;
     for (std::uint32_t v = 0; v < nv; ++v) {
-      if (!movable[v] || offset[v] == offset[v + 1]) continue;
+      if (!movable[v] || !active[v] || offset[v] == offset[v + 1]) continue;
+      const double now = star_quality(v, x[v], m[v]);
       // Two targets, averaged over the opposite edges (j, k) of the star (v, j, k counter-clockwise):
       // the apex whose edges to j and k are one unit long (sizes), and the apex of the equilateral
       // triangle on jk (shape), both in the frame of the edge's metric me^{1/2}.
@@ -63,7 +74,7 @@ SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
       unit /= n;
       equilateral /= n;
       // Keep the best of a few steps towards either target, if it beats the current star.
-      double best = star_quality(v, x[v], m[v]) + 1e-9;
+      double best = now + 1e-9;
       Vec2 best_p = x[v];
       Metric best_m = m[v];
       for (const Vec2& target : {unit, equilateral})

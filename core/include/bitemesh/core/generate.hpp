@@ -41,10 +41,9 @@ struct Options {
   std::function<void(std::string_view stage, double fraction)> progress;
 };
 
-/// Wall time of each stage, seconds (triangulation is the constrained Delaunay step; flips include
-/// the smoothing passes between them).
+/// Wall time of each stage, seconds (triangulation is the constrained Delaunay step).
 struct Timings {
-  double spacing = 0, biting = 0, triangulation = 0, flips = 0, gaps = 0, quality = 0, total = 0;
+  double spacing = 0, biting = 0, triangulation = 0, flips = 0, gaps = 0, smoothing = 0, quality = 0, total = 0;
 };
 
 struct Result {

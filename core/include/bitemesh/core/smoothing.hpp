@@ -10,6 +10,9 @@
 /// position and every triangle of the star stays positively oriented (exact orient2d). The moved
 /// vertex takes the spacing's metric at its new position.
 ///
+/// Only the vertices near a triangle worse than SmoothOptions::below move (the vertices of the
+/// stars of its vertices), so that a large mesh of good triangles costs one quality sweep.
+///
 /// Bounded: `passes` sweeps over the vertices in index order (deterministic), six trial positions
 /// per vertex.
 
@@ -25,11 +28,16 @@ namespace bitemesh {
 
 struct SmoothOptions {
   int passes = 3;  ///< sweeps at most (0: off)
+  /// Only vertices within two rings of a triangle with Q below this move: good regions are left
+  /// alone, which keeps smoothing cheap on large meshes (most triangles of a biting mesh are near
+  /// equilateral).
+  double below = 0.9;
 };
 
 struct SmoothReport {
   std::size_t moves = 0;  ///< vertex moves kept, over all passes
   int passes = 0;         ///< sweeps run
+  double seconds = 0.0;   ///< wall time (filled in by generate())
 };
 
 /// \param vertices, metrics  #V positions and their metrics; updated for the vertices that move
