@@ -32,6 +32,7 @@ bitemesh_test(core_ellipse_test core/ellipse_test.cpp)
 bitemesh_test(core_writers_test core/writers_test.cpp)
 bitemesh_test(core_biter_test core/biter_test.cpp)
 bitemesh_test(core_generate_test core/generate_test.cpp)
+bitemesh_test(core_boundary_curves_test core/boundary_curves_test.cpp)
 bitemesh_test(index_box_tree_test index/box_tree_test.cpp)
 target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 

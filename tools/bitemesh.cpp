@@ -337,6 +337,7 @@ int run_mesh(const std::vector<std::string>& args) {
       "Triangle .poly, or a Medit .mesh whose boundary is the domain. Options also take mmg2d's\n"
       "single-dash spelling (-sol, -out, -hmin, -hmax, -hgrad)");
   std::string domain_spec = "naca0012", report, hgrad = "1.3", rule = "layer", svg_window;
+  double feature_deg = 45.0;
   MetricChoice mc;
   std::vector<std::string> outputs;
   Options o;
@@ -364,6 +365,9 @@ int run_mesh(const std::vector<std::string>& args) {
       "c-b", po::value(&o.bite.c_b)->default_value(o.bite.c_b), "biting radius c_b (Section 5.2)")(
       "rule", po::value(&rule)->default_value(rule), "candidate rule: layer or closest")(
       "rho", po::value(&o.flips.rho)->default_value(o.flips.rho), "rho of the rho-Delaunay flips (Def 4.21)")(
+      "resample", po::bool_switch(&o.resample_curves), "follow fine boundary polylines as curves (issue 10)")(
+      "ar", po::value(&feature_deg)->default_value(45.0), "with --resample: corner angle in degrees (mmg2d)")(
+      "hausd", po::value(&o.curves.hausdorff), "with --resample: Hausdorff tolerance (default 1e-3 x diagonal)")(
       "svg-window", po::value(&svg_window), "draw only x0,x1,y0,y1 in .svg outputs (zoom on a layer)")(
       "quiet,q", po::bool_switch(&quiet), "print nothing but errors");
   po::positional_options_description pos;
@@ -405,6 +409,8 @@ int run_mesh(const std::vector<std::string>& args) {
     throw InvalidInput("unknown rule '" + rule + "' (layer or closest)", {{}, 0, "--rule"});
   }
   if (o.threads < 1) throw InvalidInput("the thread count must be at least 1", {{}, 0, "--threads"});
+  if (!(feature_deg >= 0.0 && feature_deg <= 180.0)) throw InvalidInput("give an angle in [0, 180] degrees", {{}, 0, "-ar"});
+  o.curves.feature_angle = rad(feature_deg);
   std::vector<double> window;
   if (!svg_window.empty()) {
     std::stringstream in(svg_window);

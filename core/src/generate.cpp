@@ -88,12 +88,27 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   };
   Result r;
   validate_domain(input);
-  Domain merged;
-  if (options.merge_collinear) {
-    merged = input;
-    r.merged_vertices = merge_collinear_segments(merged);
+  r.domain = input;
+  if (options.merge_collinear) r.merged_vertices = merge_collinear_segments(r.domain);
+  if (options.resample_curves && metric) {
+    // The curves are resampled in the numerical metric, clamped as the spacing will clamp it: the
+    // lfs of a fine polyline is the polyline's own resolution, which is what resampling removes.
+    const SpacingOptions& so = options.spacing;
+    const FunctionField clamped([&](const Vec2& p) { return ControlSpacing::clamp(metric->at(p), so); }, "clamped metric");
+    CurveOptions co = options.curves;
+    co.boundary_length = options.bite.boundary_length;
+    Domain first = r.domain;
+    const CurveReport first_report = resample_curves(first, clamped, co);
+    if (first_report.applied) {
+      // Again in the control spacing of that domain (numerical metric n its lfs, graded), which is
+      // the spacing the mesh will follow.
+      const ControlSpacing provisional(first, metric, options.spacing);
+      r.curves = resample_curves(r.domain, provisional, co);
+    } else {
+      r.curves = first_report;
+    }
   }
-  const Domain& domain = options.merge_collinear ? merged : input;
+  const Domain& domain = r.domain;
   progress("spacing", 0.0);
   auto t0 = clock::now();
   const ControlSpacing spacing(domain, metric, options.spacing);

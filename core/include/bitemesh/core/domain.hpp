@@ -100,6 +100,39 @@ class DomainInterior {
 /// metric. Vertices on no segment are kept. Returns the number of vertices removed.
 std::size_t merge_collinear_segments(Domain& domain);
 
+/// Options of resample_curves.
+struct CurveOptions {
+  /// A vertex where the boundary turns by more than this (radians) is a corner (mmg2d's -ar, 45 deg).
+  double feature_angle = 0.7853981633974483;
+  /// Largest distance allowed between a new boundary edge and the polyline it replaces (mmg2d's
+  /// -hausd). <= 0: 1e-3 times the diagonal of the domain's bounding box.
+  double hausdorff = 0.0;
+  /// Target metric length of a boundary edge.
+  double boundary_length = 1.0;
+};
+
+/// What resample_curves did.
+struct CurveReport {
+  std::size_t corners = 0, curves = 0;   ///< kept corners; curves between them
+  std::size_t input_vertices = 0, output_vertices = 0;
+  std::size_t hausdorff_splits = 0;      ///< edges split because they strayed too far
+  double hausdorff = 0.0;                ///< the tolerance used
+  bool applied = false;                  ///< false if resampling would have made the domain invalid
+};
+
+class MetricField;
+
+/// Boundaries given as fine polylines (issue 10): the boundary is cut into curves at its corners
+/// (a turn by more than the feature angle, a change of marker, a required vertex, the end of an open
+/// chain, a vertex on more than two segments), and each curve is resampled by metric arc length in
+/// `metric` into pieces of about `boundary_length` (the count nearest in ratio, as edge protection
+/// does), with the new vertices on the input polyline, so that the new segments are its chords. A
+/// chord further than the Hausdorff tolerance from the input vertices it replaces is split at its
+/// middle in arc length, until it is close enough. Closed curves without a corner keep their
+/// lowest-numbered vertex. If the resampled domain fails validate_domain (chords of two close
+/// curves crossing), the domain is left as it was and report.applied is false.
+CurveReport resample_curves(Domain& domain, const MetricField& metric, const CurveOptions& options = {});
+
 // ---------------------------------------------------------------------------------------------
 // Built-in domains. Markers: 1 for the outer boundary, 2 for an inner one (hole or body).
 

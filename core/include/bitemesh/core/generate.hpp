@@ -32,6 +32,12 @@ struct Options {
   /// Merge exactly collinear boundary segments first (merge_collinear_segments), so that a boundary
   /// given finer than the metric does not force its vertices into the mesh.
   bool merge_collinear = true;
+  /// Then resample the curves between corners by metric arc length (resample_curves), so that a
+  /// boundary given as a fine polyline (a CAD curve, an airfoil's surface points, a background
+  /// mesh's boundary) is followed as geometry. Needs a numerical metric. Off by default: on the
+  /// built-in curved domains it measured worse than keeping the input vertices (docs/biting.md).
+  bool resample_curves = false;
+  CurveOptions curves;  ///< feature angle (-ar) and Hausdorff tolerance (-hausd)
   /// Threads for the parallel layer (parallel/); the sequential pipeline ignores it. The mesh never
   /// depends on it.
   int threads = 1;
@@ -52,6 +58,8 @@ struct Result {
   SpacingReport spacing;
   BiteStats biting;
   std::size_t merged_vertices = 0;  ///< boundary vertices dropped by collinear merging
+  CurveReport curves;               ///< what curve resampling did
+  Domain domain;                    ///< the domain that was meshed (merged and resampled)
   std::size_t gap_points = 0;  ///< points added by gap filling
   int gap_passes = 0;          ///< gap-filling rounds that added points
   SmoothReport smoothing;

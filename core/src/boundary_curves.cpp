@@ -1,0 +1,187 @@
+// Curves between corners, resampled by metric arc length (issue 10); see domain.hpp.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/error.hpp"
+#include "bitemesh/core/metric_field.hpp"
+
+namespace bitemesh {
+namespace {
+
+constexpr std::uint32_t kNone = 0xffffffffu;
+
+// Metric length of segment p q, by Simpson's rule on sqrt(v^T M v), halving where it is long or
+// varies: accurate to a few percent of a unit, which is all the piece count needs.
+double metric_length(const MetricField& f, const Vec2& p, const Vec2& q, int depth = 0) {
+  const Vec2 v = q - p;
+  auto rho = [&](const Vec2& x) {
+    const Metric m = f.at(x);
+    if (!is_valid_metric(m)) validate_metric(m, {{}, 0, "metric on the boundary"});
+    return std::sqrt(v.dot(m * v));
+  };
+  const double a = rho(p), b = rho(0.5 * (p + q)), c = rho(q);
+  const double l = (a + 4 * b + c) / 6.0;
+  if (depth < 12 && (l > 0.5 || std::max({a, b, c}) > 1.5 * std::min({a, b, c})))
+    return metric_length(f, p, 0.5 * (p + q), depth + 1) + metric_length(f, 0.5 * (p + q), q, depth + 1);
+  return l;
+}
+
+double distance_to_segment(const Vec2& x, const Vec2& a, const Vec2& b) {
+  const Vec2 v = b - a;
+  const double u = v.squaredNorm() > 0 ? std::clamp((x - a).dot(v) / v.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (x - a - u * v).norm();
+}
+
+}  // namespace
+
+CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOptions& o) {
+  if (!(o.feature_angle >= 0.0) || !(o.boundary_length > 0.0) || !std::isfinite(o.hausdorff))
+    throw InvalidInput("curve options: the feature angle must be >= 0 and the boundary length > 0", {{}, 0, "curve options"});
+  CurveReport rep;
+  const std::size_t nv = d.vertices.size(), ns = d.segments.size();
+  rep.input_vertices = nv;
+  if (nv == 0 || ns == 0) return rep;
+  Vec2 lo = d.vertices[0], hi = lo;
+  for (const Vec2& v : d.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  rep.hausdorff = o.hausdorff > 0 ? o.hausdorff : 1e-3 * (hi - lo).norm();
+
+  std::vector<std::vector<std::uint32_t>> at(nv);
+  for (std::uint32_t s = 0; s < ns; ++s) at[d.segments[s][0]].push_back(s), at[d.segments[s][1]].push_back(s);
+  auto other = [&](std::uint32_t s, std::uint32_t v) { return d.segments[s][0] == v ? d.segments[s][1] : d.segments[s][0]; };
+  auto marker = [&](std::uint32_t s) { return s < d.segment_markers.size() ? d.segment_markers[s] : 0; };
+  std::vector<bool> corner(nv, false);
+  for (const std::uint32_t v : d.required_vertices)
+    if (v < nv) corner[v] = true;
+  const double cos_feature = std::cos(o.feature_angle);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (at[v].size() != 2) {
+      corner[v] = true;  // a chain end, a junction, or a loose vertex
+      continue;
+    }
+    if (marker(at[v][0]) != marker(at[v][1])) corner[v] = true;
+    const Vec2 a = d.vertices[v] - d.vertices[other(at[v][0], v)], b = d.vertices[other(at[v][1], v)] - d.vertices[v];
+    // The turn between the incoming and the outgoing direction.
+    if (a.dot(b) < cos_feature * a.norm() * b.norm()) corner[v] = true;
+  }
+  // Chains from corner to corner; closed loops without a corner start at their lowest vertex.
+  std::vector<bool> used(ns, false);
+  struct Chain {
+    std::vector<std::uint32_t> vertices;  // first and last are corners (equal for a closed loop)
+    int marker;
+  };
+  std::vector<Chain> chains;
+  auto walk = [&](std::uint32_t start, std::uint32_t s0) {
+    Chain c{{start}, marker(s0)};
+    std::uint32_t s = s0, v = start;
+    while (true) {
+      used[s] = true;
+      v = other(s, v);
+      c.vertices.push_back(v);
+      if (corner[v] || v == start) break;
+      s = at[v][0] == s ? at[v][1] : at[v][0];
+      if (used[s]) break;
+    }
+    chains.push_back(std::move(c));
+  };
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (corner[v])
+      for (const std::uint32_t s : at[v])
+        if (!used[s]) walk(v, s);
+  for (std::uint32_t s = 0; s < ns; ++s)
+    if (!used[s]) {
+      const std::uint32_t start = std::min(d.segments[s][0], d.segments[s][1]);
+      corner[start] = true;
+      walk(start, s);
+    }
+  rep.curves = chains.size();
+
+  // New vertices: the corners, then the resampled points of each chain.
+  Domain out;
+  out.source = d.source;
+  out.holes = d.holes;
+  out.hole_lines = d.hole_lines;
+  out.regions = d.regions;
+  std::vector<std::uint32_t> map(nv, kNone);
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (corner[v]) {
+      map[v] = static_cast<std::uint32_t>(out.vertices.size());
+      out.vertices.push_back(d.vertices[v]);
+      out.vertex_markers.push_back(v < d.vertex_markers.size() ? d.vertex_markers[v] : 0);
+      ++rep.corners;
+    }
+  for (const std::uint32_t v : d.required_vertices)
+    if (v < nv) out.required_vertices.push_back(map[v]);
+  for (const Chain& c : chains) {
+    const std::size_t k = c.vertices.size() - 1;  // input segments on the chain
+    std::vector<double> lam(k + 1, 0.0);          // metric arc length at each input vertex
+    for (std::size_t i = 0; i < k; ++i)
+      lam[i + 1] = lam[i] + metric_length(metric, d.vertices[c.vertices[i]], d.vertices[c.vertices[i + 1]]);
+    const double x = lam[k] / o.boundary_length;
+    auto n = static_cast<std::size_t>(std::floor(x));
+    if (n == 0 || x * x > static_cast<double>(n) * static_cast<double>(n + 1)) ++n;
+    if (c.vertices.front() == c.vertices.back()) n = std::max<std::size_t>(n, 3);  // a closed curve stays a polygon
+    if (static_cast<double>(n) > 1e8) throw BudgetExceeded("a boundary curve needs more than 1e8 edges", {d.source, 0, ""});
+    // Arc-length parameters of the new points (0 and lam[k] are the chain's corners).
+    std::vector<double> params;
+    for (std::size_t i = 0; i <= n; ++i) params.push_back(lam[k] * static_cast<double>(i) / static_cast<double>(n));
+    auto point_at = [&](double l) {
+      const std::size_t j = std::min<std::size_t>(
+          k - 1, static_cast<std::size_t>(std::upper_bound(lam.begin(), lam.end(), l) - lam.begin()) - 1);
+      const double f = lam[j + 1] > lam[j] ? std::clamp((l - lam[j]) / (lam[j + 1] - lam[j]), 0.0, 1.0) : 0.0;
+      const Vec2 &a = d.vertices[c.vertices[j]], &b = d.vertices[c.vertices[j + 1]];
+      return f >= 1.0 ? b : a + f * (b - a);
+    };
+    // Hausdorff: split a chord at its middle while an input vertex between its ends strays too far.
+    std::vector<double> done{params.front()};
+    for (std::size_t i = 1; i < params.size(); ++i) {
+      std::vector<std::pair<double, int>> stack{{params[i], 0}};
+      while (!stack.empty()) {
+        const auto [l1, depth] = stack.back();
+        const double l0 = done.back();
+        const Vec2 a = point_at(l0), b = point_at(l1);
+        double worst = 0.0;
+        for (std::size_t j = 0; j <= k; ++j)
+          if (lam[j] > l0 && lam[j] < l1) worst = std::max(worst, distance_to_segment(d.vertices[c.vertices[j]], a, b));
+        if (worst > rep.hausdorff && depth < 30) {
+          stack.push_back({0.5 * (l0 + l1), depth + 1});
+          ++rep.hausdorff_splits;
+        } else {
+          done.push_back(l1);
+          stack.pop_back();
+        }
+      }
+    }
+    // Vertices and chords; input vertices that coincide with a new point are reused exactly.
+    std::uint32_t prev = map[c.vertices.front()];
+    for (std::size_t i = 1; i < done.size(); ++i) {
+      std::uint32_t id;
+      if (i + 1 == done.size()) {
+        id = map[c.vertices.back()];
+      } else {
+        id = static_cast<std::uint32_t>(out.vertices.size());
+        out.vertices.push_back(point_at(done[i]));
+        out.vertex_markers.push_back(c.marker);
+      }
+      if (id != prev) {
+        out.segments.push_back({prev, id});
+        out.segment_markers.push_back(c.marker);
+      }
+      prev = id;
+    }
+  }
+  rep.output_vertices = out.vertices.size();
+  try {
+    validate_domain(out);
+  } catch (const InvalidDomain&) {
+    rep.output_vertices = nv;
+    return rep;  // chords of close curves cross: keep the input
+  }
+  d = std::move(out);
+  rep.applied = true;
+  return rep;
+}
+
+}  // namespace bitemesh
