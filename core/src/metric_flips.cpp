@@ -24,7 +24,13 @@ double alpha(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& x) {
 }  // namespace
 
 bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec2& s, const Metric& m_avg, double rho) {
-  const Metric h = metric_sqrt(m_avg);
+  // Any map h with h^T h = M gives the same metric circumcircles up to a rotation, and alpha is a
+  // ratio of distances: the Cholesky factor costs two square roots where M^{1/2} costs an
+  // eigendecomposition. (M is SPD, so both pivots are positive.)
+  const double l11 = std::sqrt(m_avg(0, 0)), l12 = m_avg(0, 1) / l11;
+  const double l22 = std::sqrt(std::max(m_avg(1, 1) - l12 * l12, 0.0));
+  Metric h;
+  h << l11, l12, 0.0, l22;
   const Vec2 P = h * p, Q = h * q, R = h * r, S = h * s;
   return alpha(P, Q, S, R) >= rho && alpha(P, Q, R, S) >= rho;
 }

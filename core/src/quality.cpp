@@ -30,13 +30,26 @@ double triangle_quality(const Vec2& a, const Vec2& b, const Vec2& c, const Metri
 }
 
 Metric unit_metric_of_triangle(const Vec2& a, const Vec2& b, const Vec2& c) noexcept {
-  // e^T M e = m11 ex^2 + 2 m12 ex ey + m22 ey^2 = 1 for the three edges.
-  Eigen::Matrix3d sys;
+  // e^T M e = m11 ex^2 + 2 m12 ex ey + m22 ey^2 = 1 for the three edges: a 3 x 3 system, solved
+  // by Cramer's rule (its determinant is a multiple of the squared area cubed, so it vanishes only
+  // for a flat triangle).
   const Vec2 e[3] = {b - a, c - b, a - c};
-  for (int i = 0; i < 3; ++i) sys.row(i) << e[i].x() * e[i].x(), 2.0 * e[i].x() * e[i].y(), e[i].y() * e[i].y();
-  const Eigen::Vector3d m = sys.fullPivLu().solve(Eigen::Vector3d::Ones());
+  double r[3][3];
+  for (int i = 0; i < 3; ++i) r[i][0] = e[i].x() * e[i].x(), r[i][1] = 2.0 * e[i].x() * e[i].y(), r[i][2] = e[i].y() * e[i].y();
+  auto det3 = [](const double (&m)[3][3]) {
+    return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  };
+  const double d = det3(r);
+  double x[3];
+  for (int k = 0; k < 3; ++k) {
+    double rk[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) rk[i][j] = j == k ? 1.0 : r[i][j];
+    x[k] = det3(rk) / d;
+  }
   Metric out;
-  out << m(0), m(1), m(1), m(2);
+  out << x[0], x[1], x[1], x[2];
   return out;
 }
 
@@ -51,6 +64,7 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
   r.triangles = t2v.size();
   std::vector<Metric> vm(v.size());
   field.at_many(v, vm);
+  r.edges.reserve(3 * t2v.size());
   for (const auto& t : t2v)
     for (int i = 0; i < 3; ++i) r.edges.push_back({std::min(t[i], t[(i + 1) % 3]), std::max(t[i], t[(i + 1) % 3])});
   std::sort(r.edges.begin(), r.edges.end());
