@@ -8,12 +8,15 @@
 // with different parameters: the measurement behind index/BoxTree's choice.
 // BM_Pipeline/<case>: generate() end to end on the built-in cases, with per-stage seconds, triangles
 // per second and the quality summary as counters.
+// BM_PipelineSize/N: generate() on about N triangles, with a complexity fit and the peak resident
+// memory per triangle.
 #include <benchmark/benchmark.h>
 
 #include <boost/geometry.hpp>
 #include <boost/geometry/index/rtree.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -154,5 +157,62 @@ void BM_Pipeline(benchmark::State& state) {
   state.counters["q_mean"] = r.quality.q_mean;
 }
 BENCHMARK(BM_Pipeline)->DenseRange(0, static_cast<int>(std::size(kCases)) - 1)->Unit(benchmark::kMillisecond);
+
+// Peak resident memory of this process since the last reset, bytes (Linux: VmHWM; writing 5 to
+// clear_refs resets it). 0 where /proc is not available.
+double peak_rss() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return 0.0;
+  char line[256];
+  double kb = 0.0;
+  while (std::fgets(line, sizeof line, f))
+    if (std::sscanf(line, "VmHWM: %lf kB", &kb) == 1) break;
+  std::fclose(f);
+  return kb * 1024.0;
+}
+double current_rss() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return 0.0;
+  char line[256];
+  double kb = 0.0;
+  while (std::fgets(line, sizeof line, f))
+    if (std::sscanf(line, "VmRSS: %lf kB", &kb) == 1) break;
+  std::fclose(f);
+  return kb * 1024.0;
+}
+void reset_peak_rss() {
+  if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
+    std::fputs("5", f);
+    std::fclose(f);
+  }
+}
+
+// The pipeline over sizes: the unit square, isotropic, about N triangles. Counters: triangles per
+// second and the peak resident memory the run added, per triangle (issue 8's memory measure).
+void BM_PipelineSize(benchmark::State& state) {
+  const double n = static_cast<double>(state.range(0));
+  // About 2 triangles per vertex and 1.23 vertices per unit-mesh vertex at c_b 0.9 (docs/biting.md).
+  const double h = std::sqrt(2.0 / std::sqrt(3.0) * 1.23 * 2.0 / n);
+  const FunctionField f([h](const Vec2&) { return metric_isotropic(h); });
+  const Domain d = unit_square();
+  Options o;
+  o.spacing.max_vertices = 4.0 * n;
+  Result r;
+  double peak = 0.0;
+  for (auto _ : state) {
+    r = Result{};
+    const double before = current_rss();
+    reset_peak_rss();
+    r = generate(d, &f, o);
+    peak = std::max(peak, peak_rss() - before);
+    benchmark::DoNotOptimize(r.mesh.t2v.data());
+  }
+  const double t = static_cast<double>(r.mesh.t2v.size());
+  state.SetComplexityN(static_cast<benchmark::IterationCount>(t));
+  state.counters["triangles"] = t;
+  state.counters["triangles_per_s"] = benchmark::Counter(t, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["peak_bytes_per_triangle"] = peak / t;
+}
+BENCHMARK(BM_PipelineSize)->RangeMultiplier(10)->Range(10'000, 1'000'000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oNLogN);
 
 }  // namespace

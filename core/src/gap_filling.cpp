@@ -37,44 +37,65 @@ std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField&
     std::uint32_t a, b;
   };
   std::vector<Long> longs;
-  std::vector<std::array<std::uint32_t, 2>> edges;
-  edges.reserve(3 * t2v.size());
-  for (const auto& t : t2v)
-    for (int i = 0; i < 3; ++i) {
-      const std::uint32_t a = t[i], b = t[(i + 1) % 3];
-      edges.push_back({std::min(a, b), std::max(a, b)});
-    }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  for (const auto& [a, b] : edges) {
-    if (a >= n0 || b >= n0) continue;
+  auto consider = [&](std::uint32_t a, std::uint32_t b) {
+    if (a >= n0 || b >= n0) return;
     const double l = edge_length(packing.points[a], packing.metrics[a], packing.points[b], packing.metrics[b]);
-    if (l > options.max_length) longs.push_back({l, a, b});
-  }
+    if (l > options.max_length) longs.push_back({l, std::min(a, b), std::max(a, b)});
+  };
+  // Interior edges once each (as a < b in one of their two triangles), boundary edges from the
+  // chains; no edge list of the whole mesh is built.
+  for (const auto& t : t2v)
+    for (int i = 0; i < 3; ++i)
+      if (t[i] < t[(i + 1) % 3]) consider(t[i], t[(i + 1) % 3]);
+  for (const auto& [edge, seg] : chain_edge) consider(edge.first, edge.second);
   if (longs.empty()) return 0;
   std::sort(longs.begin(), longs.end(), [](const Long& x, const Long& y) {
     return x.length != y.length ? x.length > y.length : (x.a != y.a ? x.a < y.a : x.b < y.b);
   });
-  // Every point, in an R-tree of its min_distance ellipse's box.
+  longs.erase(std::unique(longs.begin(), longs.end(), [](const Long& x, const Long& y) { return x.a == y.a && x.b == y.b; }),
+              longs.end());
+  // The points near a midpoint are those of the stars of its edge's ends (the triangulation is
+  // Delaunay-like), and the gap points added so far (a small R-tree of their own).
+  std::vector<std::uint32_t> offset(n0 + 1, 0), star;
+  for (const auto& t : t2v)
+    for (const std::uint32_t v : t)
+      if (v < n0) ++offset[v + 1];
+  for (std::size_t v = 0; v < n0; ++v) offset[v + 1] += offset[v];
+  star.resize(offset[n0]);
+  {
+    std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
+    for (std::uint32_t t = 0; t < t2v.size(); ++t)
+      for (const std::uint32_t v : t2v[t])
+        if (v < n0) star[fill[v]++] = t;
+  }
   const double r = options.min_distance;
-  std::vector<index::Box> boxes(n0);
-  for (std::size_t i = 0; i < n0; ++i) boxes[i] = box_of(packing.points[i], packing.metrics[i], r);
-  index::BoxTree tree(boxes);
+  index::BoxTree added;
   std::vector<std::uint32_t> near;
   std::vector<std::pair<std::int32_t, std::uint32_t>> added_on_segment;
+  auto too_close = [&](std::uint32_t k, const Vec2& m, const Metric& mm) {
+    const Vec2 d = packing.points[k] - m;
+    return metric_length(mm, d) < r || metric_length(packing.metrics[k], d) < r;
+  };
   for (const Long& e : longs) {
     const Vec2 m = 0.5 * (packing.points[e.a] + packing.points[e.b]);
     const Metric mm = spacing.at(m);
     if (!is_valid_metric(mm)) validate_metric(mm, {domain.source, 0, "spacing at a gap point"});
-    near.clear();
-    tree.query_box(box_of(m, mm, r), near);
     bool ok = true;
-    for (const std::uint32_t k : near) {
-      const Vec2 d = packing.points[k] - m;
-      if (metric_length(mm, d) < r || metric_length(packing.metrics[k], d) < r) {
-        ok = false;
-        break;
-      }
+    for (const std::uint32_t end : {e.a, e.b})
+      for (std::uint32_t k = offset[end]; k < offset[end + 1] && ok; ++k)
+        for (const std::uint32_t v : t2v[star[k]])
+          if (v < n0 && too_close(v, m, mm)) {
+            ok = false;
+            break;
+          }
+    if (ok) {
+      near.clear();
+      added.query_box(box_of(m, mm, r), near);
+      for (const std::uint32_t k : near)
+        if (too_close(k, m, mm)) {
+          ok = false;
+          break;
+        }
     }
     if (!ok) continue;
     const auto it = chain_edge.find({e.a, e.b});
@@ -85,7 +106,7 @@ std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField&
     packing.scale.push_back(r);
     packing.kind.push_back(PointKind::kGap);
     packing.entity.push_back(seg);
-    tree.insert(id, box_of(m, mm, r));
+    added.insert(id, box_of(m, mm, r));
     if (seg >= 0) added_on_segment.push_back({seg, id});
   }
   // Rebuild the chains with the new boundary points in place (a midpoint sits between its edge's

@@ -144,6 +144,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   double f = 0.0;
   r.mesh = triangulate_packing(domain, packing, options.flips, &r.flips, &f, &spacing, options.smooth, &r.smoothing);
   flip_seconds += f;
+  packing = Packing{};  // its points are in the mesh now: free them before the quality pass
   r.timings.flips = flip_seconds;
   r.timings.smoothing = r.smoothing.seconds;
   r.timings.gaps = gap_seconds;

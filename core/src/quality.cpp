@@ -69,6 +69,11 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
     for (int i = 0; i < 3; ++i) r.edges.push_back({std::min(t[i], t[(i + 1) % 3]), std::max(t[i], t[(i + 1) % 3])});
   std::sort(r.edges.begin(), r.edges.end());
   r.edges.erase(std::unique(r.edges.begin(), r.edges.end()), r.edges.end());
+  r.edges.shrink_to_fit();  // about 1.5 T edges are left of the 3 T reserved
+  r.edge_length.reserve(r.edges.size());
+  r.quality.reserve(t2v.size());
+  r.min_angle.reserve(t2v.size());
+  r.nonconformity.reserve(t2v.size());
 
   double lsum = 0, esum = 0;
   std::size_t in_range = 0;
