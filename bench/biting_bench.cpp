@@ -65,11 +65,8 @@ const std::vector<std::array<double, 4>>& recorded_boxes() {
     const Packing p = bite(unit_square(), f, o);
     std::vector<std::array<double, 4>> out;
     for (std::size_t i = 0; i < p.size(); ++i) {
-      // Half extents of the ellipse c (x) M: c sqrt of the diagonal of M^{-1}.
-      const Metric& mm = p.metrics[i];
-      const double det = mm(0, 0) * mm(1, 1) - mm(0, 1) * mm(1, 0);
-      const double hx = p.scale[i] * std::sqrt(mm(1, 1) / det), hy = p.scale[i] * std::sqrt(mm(0, 0) / det);
-      out.push_back({p.points[i].x() - hx, p.points[i].y() - hy, p.points[i].x() + hx, p.points[i].y() + hy});
+      const Vec2 h = ellipse_half_extents(p.metrics[i], p.scale[i]);
+      out.push_back({p.points[i].x() - h.x(), p.points[i].y() - h.y(), p.points[i].x() + h.x(), p.points[i].y() + h.y()});
     }
     return out;
   }();
@@ -158,28 +155,20 @@ void BM_Pipeline(benchmark::State& state) {
 }
 BENCHMARK(BM_Pipeline)->DenseRange(0, static_cast<int>(std::size(kCases)) - 1)->Unit(benchmark::kMillisecond);
 
-// Peak resident memory of this process since the last reset, bytes (Linux: VmHWM; writing 5 to
-// clear_refs resets it). 0 where /proc is not available.
-double peak_rss() {
+// A field of /proc/self/status in bytes ("VmHWM": peak resident memory since the last reset,
+// "VmRSS": current); 0 where /proc is not available.
+double status_bytes(const char* key) {
   std::FILE* f = std::fopen("/proc/self/status", "r");
   if (!f) return 0.0;
+  const std::string prefix = std::string(key) + ": %lf kB";
   char line[256];
   double kb = 0.0;
   while (std::fgets(line, sizeof line, f))
-    if (std::sscanf(line, "VmHWM: %lf kB", &kb) == 1) break;
+    if (std::sscanf(line, prefix.c_str(), &kb) == 1) break;
   std::fclose(f);
   return kb * 1024.0;
 }
-double current_rss() {
-  std::FILE* f = std::fopen("/proc/self/status", "r");
-  if (!f) return 0.0;
-  char line[256];
-  double kb = 0.0;
-  while (std::fgets(line, sizeof line, f))
-    if (std::sscanf(line, "VmRSS: %lf kB", &kb) == 1) break;
-  std::fclose(f);
-  return kb * 1024.0;
-}
+// Writing 5 to clear_refs resets VmHWM (Linux).
 void reset_peak_rss() {
   if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
     std::fputs("5", f);
@@ -201,10 +190,10 @@ void BM_PipelineSize(benchmark::State& state) {
   double peak = 0.0;
   for (auto _ : state) {
     r = Result{};
-    const double before = current_rss();
+    const double before = status_bytes("VmRSS");
     reset_peak_rss();
     r = generate(d, &f, o);
-    peak = std::max(peak, peak_rss() - before);
+    peak = std::max(peak, status_bytes("VmHWM") - before);
     benchmark::DoNotOptimize(r.mesh.t2v.data());
   }
   const double t = static_cast<double>(r.mesh.t2v.size());

@@ -50,8 +50,8 @@ constexpr int kExitInternal = 4;  // a bug: an invariant broke
 double deg(double rad) { return rad * 180.0 / M_PI; }
 double rad(double deg) { return deg * M_PI / 180.0; }
 
-/// Parses "r1,r2,angle_deg".
-Metric parse_ellipse(const std::string& text, const std::string& option) {
+/// Parses a comma-separated list of finite numbers given to --option; `expected` names the form.
+std::vector<double> parse_numbers(const std::string& text, const std::string& option, const std::string& expected) {
   std::vector<double> v;
   std::stringstream in(text);
   std::string item;
@@ -63,10 +63,16 @@ Metric parse_ellipse(const std::string& text, const std::string& option) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || used != item.size())
-      throw InvalidInput("'" + item + "' is not a number; expected r1,r2,angle_deg", {{}, 0, "--" + option});
+    if (used == 0 || used != item.size() || !std::isfinite(x))
+      throw InvalidInput("'" + item + "' is not a number; expected " + expected, {{}, 0, "--" + option});
     v.push_back(x);
   }
+  return v;
+}
+
+/// Parses "r1,r2,angle_deg".
+Metric parse_ellipse(const std::string& text, const std::string& option) {
+  const std::vector<double> v = parse_numbers(text, option, "r1,r2,angle_deg");
   if (v.size() != 3)
     throw InvalidInput("expected three numbers r1,r2,angle_deg, got " + std::to_string(v.size()),
                        {{}, 0, "--" + option});
@@ -330,6 +336,20 @@ std::string report_json(const std::string& domain, const std::string& metric, co
   return out;
 }
 
+/// Parses the options of a subcommand that also takes mmg2d's single-dash spellings (-sol, -out,
+/// -hmin): long options may be given with one dash, and abbreviations are not guessed (so that -o
+/// stays -o). `positional` names the option that a bare first argument fills.
+po::variables_map parse_mmg_style(const std::vector<std::string>& args, const po::options_description& opts,
+                                  const char* positional) {
+  po::positional_options_description pos;
+  pos.add(positional, 1);
+  po::variables_map vm;
+  const int style = (po::command_line_style::default_style & ~po::command_line_style::allow_guessing) |
+                    po::command_line_style::allow_long_disguise;
+  po::store(po::command_line_parser(args).options(opts).positional(pos).style(style).run(), vm);
+  return vm;
+}
+
 int run_mesh(const std::vector<std::string>& args) {
   po::options_description opts(
       "bitemesh mesh [DOMAIN] [options]: an anisotropic mesh of DOMAIN for a metric, by ellipse biting\n\n"
@@ -370,12 +390,7 @@ int run_mesh(const std::vector<std::string>& args) {
       "hausd", po::value(&o.curves.hausdorff), "with --resample: Hausdorff tolerance (default 1e-3 x diagonal)")(
       "svg-window", po::value(&svg_window), "draw only x0,x1,y0,y1 in .svg outputs (zoom on a layer)")(
       "quiet,q", po::bool_switch(&quiet), "print nothing but errors");
-  po::positional_options_description pos;
-  pos.add("domain", 1);
-  po::variables_map vm;
-  const int style = (po::command_line_style::default_style & ~po::command_line_style::allow_guessing) |
-                    po::command_line_style::allow_long_disguise;
-  po::store(po::command_line_parser(args).options(opts).positional(pos).style(style).run(), vm);
+  po::variables_map vm = parse_mmg_style(args, opts, "domain");
   if (vm.count("help")) {
     std::cout << opts << "\nExamples:\n"
               << "  bitemesh mesh naca0012 --metric wall -o naca.msh -o naca.svg\n"
@@ -413,20 +428,7 @@ int run_mesh(const std::vector<std::string>& args) {
   o.curves.feature_angle = rad(feature_deg);
   std::vector<double> window;
   if (!svg_window.empty()) {
-    std::stringstream in(svg_window);
-    std::string item;
-    while (std::getline(in, item, ',')) {
-      std::size_t used = 0;
-      double x = 0.0;
-      try {
-        x = std::stod(item, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != item.size() || !std::isfinite(x))
-        throw InvalidInput("'" + item + "' is not a number", {{}, 0, "--svg-window"});
-      window.push_back(x);
-    }
+    window = parse_numbers(svg_window, "svg-window", "x0,x1,y0,y1");
     if (window.size() != 4 || !(window[0] < window[1]) || !(window[2] < window[3]))
       throw InvalidInput("give x0,x1,y0,y1 with x0 < x1 and y0 < y1", {{}, 0, "--svg-window"});
   }
@@ -486,12 +488,7 @@ int run_quality(const std::vector<std::string>& args) {
       "sol", po::value(&mc.sol), "a .sol at the vertices of --background (default: MESH itself)")(
       "background", po::value(&mc.background), "the .mesh that --sol lives on")(
       "report", po::value(&report), "write the report as JSON");
-  po::positional_options_description pos;
-  pos.add("mesh", 1);
-  po::variables_map vm;
-  const int style = (po::command_line_style::default_style & ~po::command_line_style::allow_guessing) |
-                    po::command_line_style::allow_long_disguise;
-  po::store(po::command_line_parser(args).options(opts).positional(pos).style(style).run(), vm);
+  po::variables_map vm = parse_mmg_style(args, opts, "mesh");
   if (vm.count("help")) {
     std::cout << opts << "\nExamples:\n"
               << "  bitemesh quality other.msh --metric wall\n"

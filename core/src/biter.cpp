@@ -47,12 +47,8 @@ struct Candidate {
   bool operator>(const Candidate& o) const { return key != o.key ? key > o.key : seq > o.seq; }
 };
 
-Metric inverse(const Metric& m) {
-  const double det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
-  Metric r;
-  r << m(1, 1) / det, -m(0, 1) / det, -m(1, 0) / det, m(0, 0) / det;
-  return r;
-}
+// The box around x with half extents h.
+index::Box box_around(const Vec2& x, const Vec2& h) { return {{x.x() - h.x(), x.y() - h.y()}, {x.x() + h.x(), x.y() + h.y()}}; }
 
 double level(const Vec2& c, const Metric& a, const Vec2& p) {
   const Vec2 d = p - c;
@@ -120,10 +116,7 @@ class Biter {
 };
 
 index::Box Biter::box_of(std::uint32_t k) const {
-  const Metric inv = w_[k] * w_[k];
-  const double hx = std::sqrt(inv(0, 0)), hy = std::sqrt(inv(1, 1));
-  const Vec2& c = centre(k);
-  return {{c.x() - hx, c.y() - hy}, {c.x() + hx, c.y() + hy}};
+  return box_around(centre(k), ellipse_half_extents(a_[k]));
 }
 
 bool Biter::covered(const Vec2& x) {
@@ -380,10 +373,8 @@ void Biter::walk_segment(std::size_t s, std::vector<Vec2>& out) {
 // than the two exempt ones, or hold one inside its own?
 bool Biter::crowded(const Vec2& p, const Metric& m, std::uint32_t exempt_a, std::uint32_t exempt_b) {
   const Metric a = m / (o_.c_b * o_.c_b);
-  const Metric inv = inverse(a);
-  const double hx = std::sqrt(inv(0, 0)), hy = std::sqrt(inv(1, 1));
   near_.clear();
-  boundary_.query_box({{p.x() - hx, p.y() - hy}, {p.x() + hx, p.y() + hy}}, near_);
+  boundary_.query_box(box_around(p, ellipse_half_extents(m, o_.c_b)), near_);
   ++pack_.stats.tree_queries;
   for (const std::uint32_t j : near_) {
     if (j == exempt_a || j == exempt_b) continue;
@@ -396,10 +387,7 @@ bool Biter::crowded(const Vec2& p, const Metric& m, std::uint32_t exempt_a, std:
 void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
   auto add_boundary = [&](std::size_t i) {
     const double c = pack_.kind[i] == PointKind::kFixed ? pack_.scale[i] : o_.c_b;
-    const Metric inv = inverse(pack_.metrics[i] / (c * c));
-    const Vec2& x = centre(static_cast<std::uint32_t>(i));
-    const double hx = std::sqrt(inv(0, 0)), hy = std::sqrt(inv(1, 1));
-    boundary_.insert(static_cast<std::uint32_t>(i), {{x.x() - hx, x.y() - hy}, {x.x() + hx, x.y() + hy}});
+    boundary_.insert(static_cast<std::uint32_t>(i), box_around(pack_.points[i], ellipse_half_extents(pack_.metrics[i], c)));
   };
   for (std::size_t f = 0; f < fixed.size(); ++f) {
     const FixedPoint& fp = fixed[f];
@@ -444,10 +432,8 @@ void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
   for (std::size_t i = 0; i < pack_.points.size(); ++i) {
     if (pack_.kind[i] == PointKind::kFixed) continue;
     const Vec2& x = pack_.points[i];
-    const Metric inv = inverse(pack_.metrics[i] / (o_.c_b * o_.c_b));
-    const double hx = std::sqrt(inv(0, 0)), hy = std::sqrt(inv(1, 1));
     near_.clear();
-    boundary_.query_box({{x.x() - hx, x.y() - hy}, {x.x() + hx, x.y() + hy}}, near_);
+    boundary_.query_box(box_around(x, ellipse_half_extents(pack_.metrics[i], o_.c_b)), near_);
     double c = o_.c_b;
     for (const std::uint32_t j : near_)
       if (j != i) c = std::min(c, std::sqrt(level(x, pack_.metrics[i], pack_.points[j])));

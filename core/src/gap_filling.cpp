@@ -5,6 +5,7 @@
 #include <map>
 
 #include "bitemesh/core/biter.hpp"
+#include "bitemesh/core/ellipse.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/index/box_tree.hpp"
 
@@ -12,10 +13,8 @@ namespace bitemesh {
 namespace {
 
 index::Box box_of(const Vec2& x, const Metric& m, double radius) {
-  // Half extents of the ellipse radius (x) m: sqrt of the diagonal of (m / radius^2)^{-1}.
-  const double det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
-  const double hx = radius * std::sqrt(m(1, 1) / det), hy = radius * std::sqrt(m(0, 0) / det);
-  return {{x.x() - hx, x.y() - hy}, {x.x() + hx, x.y() + hy}};
+  const Vec2 h = ellipse_half_extents(m, radius);
+  return {{x.x() - h.x(), x.y() - h.y()}, {x.x() + h.x(), x.y() + h.y()}};
 }
 
 }  // namespace

@@ -68,15 +68,14 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
       mesh.vertex_refs[i] = domain.segment_markers[u];
     }
   }
-  for (const std::uint32_t v : domain.required_vertices)
-    if (v < domain.vertices.size()) {
-      // Input vertices are bitten in order after the fixed points; find v's point.
-      for (std::size_t i = 0; i < packing.size(); ++i)
-        if (packing.kind[i] == PointKind::kVertex && packing.entity[i] == static_cast<std::int32_t>(v)) {
-          mesh.required_vertices.push_back(static_cast<std::uint32_t>(i));
-          break;
-        }
-    }
+  if (!domain.required_vertices.empty()) {
+    std::vector<std::uint32_t> point_of(domain.vertices.size(), Triangulation::kNone);  // input vertex -> point
+    for (std::size_t i = 0; i < packing.size(); ++i)
+      if (packing.kind[i] == PointKind::kVertex && packing.entity[i] >= 0)
+        point_of[static_cast<std::size_t>(packing.entity[i])] = static_cast<std::uint32_t>(i);
+    for (const std::uint32_t v : domain.required_vertices)
+      if (v < point_of.size() && point_of[v] != Triangulation::kNone) mesh.required_vertices.push_back(point_of[v]);
+  }
   return mesh;
 }
 

@@ -25,23 +25,15 @@ Frame frame_of(const Domain& d) {
   return f;
 }
 
-// A field that is a pure function of the point, with no captured state that could race.
-class Preset final : public MetricField {
- public:
-  using Fn = std::function<Metric(const Vec2&)>;
-  Preset(std::string name, Fn f) : name_(std::move(name)), f_(std::move(f)) {}
-  Metric at(const Vec2& p) const override { return f_(p); }
-  std::string describe() const override { return "preset " + name_; }
-
- private:
-  std::string name_;
-  Fn f_;
-};
-
 // Sizes h_n across a curve and h_t along it, with the curve's tangent direction t.
 Metric layer_metric(double h_n, double h_t, const Vec2& tangent) {
   h_n = std::min(h_n, h_t);
   return metric_from_radii(h_t, h_n, std::atan2(tangent.y(), tangent.x()));
+}
+
+// A preset is a FunctionField named after it (a pure function of the point: safe to share).
+std::unique_ptr<MetricField> preset(const std::string& name, FunctionField::Function f) {
+  return std::make_unique<FunctionField>(std::move(f), "preset " + name);
 }
 
 }  // namespace
@@ -54,19 +46,19 @@ std::unique_ptr<MetricField> builtin_metric(std::string_view name, const Domain&
   const double D = f.diag();
   const Vec2 c = f.centre();
   const std::string n(name);
-  if (name == "iso") return std::make_unique<Preset>(n, [D](const Vec2&) { return metric_isotropic(D / 50); });
+  if (name == "iso") return preset(n, [D](const Vec2&) { return metric_isotropic(D / 50); });
   if (name == "aniso")
-    return std::make_unique<Preset>(n, [D](const Vec2&) { return metric_from_radii(D / 15, D / 150, 0.0); });
+    return preset(n, [D](const Vec2&) { return metric_from_radii(D / 15, D / 150, 0.0); });
   if (name == "rotated") {
     const double x0 = f.lo.x(), w = std::max(f.hi.x() - f.lo.x(), 1e-300);
-    return std::make_unique<Preset>(n, [=](const Vec2& p) { return metric_from_radii(D / 15, D / 150, M_PI * (p.x() - x0) / w); });
+    return preset(n, [=](const Vec2& p) { return metric_from_radii(D / 15, D / 150, M_PI * (p.x() - x0) / w); });
   }
   if (name == "layer")
-    return std::make_unique<Preset>(n, [=](const Vec2& p) {
+    return preset(n, [=](const Vec2& p) {
       return layer_metric(D / 2000 + 0.2 * std::abs(p.y() - c.y()), D / 40, Vec2(1, 0));
     });
   if (name == "front")
-    return std::make_unique<Preset>(n, [=](const Vec2& p) {
+    return preset(n, [=](const Vec2& p) {
       const Vec2 r = p - c;
       const double rho = r.norm();
       const Vec2 t = rho > 0 ? Vec2(-r.y(), r.x()) / rho : Vec2(1, 0);
@@ -79,7 +71,7 @@ std::unique_ptr<MetricField> builtin_metric(std::string_view name, const Domain&
         walls.push_back({domain.vertices[domain.segments[s][0]], domain.vertices[domain.segments[s][1]]});
     if (walls.empty())
       for (const auto& s : domain.segments) walls.push_back({domain.vertices[s[0]], domain.vertices[s[1]]});
-    return std::make_unique<Preset>(n, [=](const Vec2& p) {
+    return preset(n, [=](const Vec2& p) {
       double best = 1e300;
       Vec2 tangent(1, 0);
       for (const auto& [a, b] : walls) {

@@ -19,6 +19,7 @@
 /// is an extremum where |g| is below the rounding level; it is reported once, flagged tangent.
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 
 #include "bitemesh/core/metric.hpp"
@@ -32,6 +33,13 @@ struct Ellipse {
 
 /// The biting ellipse c_b (x) M at centre x: a = M / c_b^2. \pre c_b > 0.
 inline Ellipse biting_ellipse(const Vec2& x, const Metric& m, double c_b) { return {x, m / (c_b * c_b)}; }
+
+/// Half the width and height of the bounding box of the ellipse scale (x) m, i.e. of
+/// { p : p^T (m / scale^2) p <= 1 }: scale times the root of the diagonal of m^{-1}.
+inline Vec2 ellipse_half_extents(const Metric& m, double scale = 1.0) noexcept {
+  const double det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
+  return {scale * std::sqrt(m(1, 1) / det), scale * std::sqrt(m(0, 0) / det)};
+}
 
 /// (p - c)^T a (p - c): < 1 inside, 1 on the boundary, > 1 outside.
 inline double ellipse_level(const Ellipse& e, const Vec2& p) noexcept {
