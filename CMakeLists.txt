@@ -32,12 +32,13 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(index)
 add_subdirectory(core)
+add_subdirectory(parallel)
 
-# The umbrella target that consumers link: bitemesh::bitemesh. parallel/ joins it when it gains
-# sources (see its README.md for what belongs there).
+# The umbrella target that consumers link: bitemesh::bitemesh (the sequential core, the indexes
+# and the parallel layer on oneTBB).
 add_library(bitemesh INTERFACE)
 add_library(bitemesh::bitemesh ALIAS bitemesh)
-target_link_libraries(bitemesh INTERFACE bitemesh_core bitemesh_index)
+target_link_libraries(bitemesh INTERFACE bitemesh_core bitemesh_index bitemesh_parallel)
 
 if(BITEMESH_BUILD_TOOLS)
   add_subdirectory(tools)

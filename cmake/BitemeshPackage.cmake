@@ -2,12 +2,13 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-install(TARGETS bitemesh_core bitemesh_index bitemesh
+install(TARGETS bitemesh_core bitemesh_index bitemesh_parallel bitemesh
   EXPORT bitemeshTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/ ${PROJECT_SOURCE_DIR}/index/include/
+                  ${PROJECT_SOURCE_DIR}/parallel/include/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 set(BITEMESH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/bitemesh)

@@ -30,6 +30,7 @@
 #include "bitemesh/core/hessian_field.hpp"
 #include "bitemesh/core/mesh_formats.hpp"
 #include "bitemesh/core/metric_presets.hpp"
+#include "bitemesh/parallel/generate.hpp"
 
 #include <unistd.h>
 #include <sys/stat.h>
@@ -305,7 +306,8 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_;
 };
 
-std::string report_json(const std::string& domain, const std::string& metric, const Result& r, int threads) {
+std::string report_json(const std::string& domain, const std::string& metric, const Result& r,
+                        const parallel::ParallelReport& pr) {
   char buf[1024];
   std::string out = "{\n  \"bitemesh\": \"" BITEMESH_VERSION "\",\n";
   auto quoted = [](const std::string& s) {
@@ -322,16 +324,33 @@ std::string report_json(const std::string& domain, const std::string& metric, co
                 "  \"threads\": %d,\n  \"vertices\": %zu,\n  \"triangles\": %zu,\n  \"boundary_edges\": %zu,\n"
                 "  \"gap_points\": %zu,\n  \"estimated_vertices\": %.1f,\n"
                 "  \"timings\": {\"spacing\": %.6f, \"biting\": %.6f, \"triangulation\": %.6f, \"flips\": %.6f, "
-                "\"gaps\": %.6f, \"smoothing\": %.6f, \"quality\": %.6f, \"total\": %.6f},\n"
+                "\"gaps\": %.6f, \"smoothing\": %.6f, \"quality\": %.6f, \"total\": %.6f, "
+                "\"decompose\": %.6f, \"seams\": %.6f, \"parts\": %.6f, \"stitch\": %.6f},\n"
                 "  \"biting\": {\"vertices\": %zu, \"segment_points\": %zu, \"interior\": %zu, \"rejected_boundary\": %zu, "
                 "\"candidates\": %zu, \"stale\": %zu, \"tree_queries\": %zu, \"intersections\": %zu},\n"
                 "  \"flips\": {\"flips\": %zu, \"passes\": %d, \"converged\": %s, \"rho_delaunay_edges\": %zu, \"interior_edges\": %zu},\n",
-                threads, r.mesh.vertices.size(), r.mesh.t2v.size(), r.mesh.e2v.size(), r.gap_points,
+                pr.threads, r.mesh.vertices.size(), r.mesh.t2v.size(), r.mesh.e2v.size(), r.gap_points,
                 r.spacing.estimated_vertices, t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality, t.total,
+                t.decompose, t.seams, t.parts, t.stitch,
                 r.biting.vertices, r.biting.segment_points, r.biting.interior, r.biting.rejected_boundary,
                 r.biting.candidates, r.biting.stale, r.biting.tree_queries, r.biting.intersections, r.flips.flips,
                 r.flips.passes, r.flips.converged ? "true" : "false", r.flips.rho_delaunay_edges, r.flips.interior_edges);
   out += buf;
+  std::snprintf(buf, sizeof buf,
+                "  \"parallel\": {\"parts\": %d, \"seam_segments\": %zu, \"seam_points\": %zu, \"seam_edges\": %zu, "
+                "\"stitch_flips\": %zu, \"stitch_moves\": %zu, \"nudged_cuts\": %zu, \"frozen\": %zu, \"per_part\": [",
+                pr.parts, pr.seam_segments, pr.seam_points, pr.seam_edges, pr.stitch_flips, pr.stitch_moves, pr.nudged_cuts,
+                pr.frozen);
+  out += buf;
+  for (std::size_t p = 0; p < pr.part.size(); ++p) {
+    const parallel::PartReport& q = pr.part[p];
+    std::snprintf(buf, sizeof buf,
+                  "%s\n    {\"estimated_vertices\": %.1f, \"coherence\": %.4f, \"boundary_points\": %zu, \"vertices\": %zu, "
+                  "\"triangles\": %zu, \"seconds\": %.6f}",
+                  p ? "," : "", q.estimated_vertices, q.coherence, q.boundary_points, q.points, q.triangles, q.seconds);
+    out += buf;
+  }
+  out += "]},\n";
   out += "  \"quality\": " + r.quality.json() + "\n}\n";
   return out;
 }
@@ -361,6 +380,8 @@ int run_mesh(const std::vector<std::string>& args) {
   MetricChoice mc;
   std::vector<std::string> outputs;
   Options o;
+  o.threads = 0;
+  parallel::ParallelOptions par;
   bool quiet = false;
   opts.add_options()("help,h", "show this help")(
       "domain", po::value(&domain_spec), "the domain (also the first positional argument)")(
@@ -376,7 +397,9 @@ int run_mesh(const std::vector<std::string>& args) {
       "output,o", po::value(&outputs)->composing(), "output file, repeatable; format by extension: .mesh .msh .vtu .node .svg")(
       "out", po::value(&outputs)->composing(), "the same as -o (mmg2d)")(
       "report", po::value(&report), "write the quality report and the timings as JSON")(
-      "threads", po::value(&o.threads)->default_value(o.threads), "threads (the mesh does not depend on it)")(
+      "threads", po::value(&o.threads)->default_value(o.threads), "threads, 0: all cores (the mesh does not depend on it)")(
+      "parts", po::value(&par.partition.parts)->default_value(0),
+      "subregions bitten concurrently; 0: from the size (one per ~60k vertices, none below 100k)")(
       "hmin", po::value(&o.spacing.hmin)->default_value(o.spacing.hmin), "smallest edge length")(
       "hmax", po::value(&o.spacing.hmax), "largest edge length (default: none)")(
       "hgrad", po::value(&hgrad)->default_value(hgrad), "gradation g >= 1 (alpha = g - 1); 'off' or -1: none")(
@@ -423,7 +446,9 @@ int run_mesh(const std::vector<std::string>& args) {
   } else {
     throw InvalidInput("unknown rule '" + rule + "' (layer or closest)", {{}, 0, "--rule"});
   }
-  if (o.threads < 1) throw InvalidInput("the thread count must be at least 1", {{}, 0, "--threads"});
+  if (o.threads < 0) throw InvalidInput("the thread count must be >= 0 (0: all cores)", {{}, 0, "--threads"});
+  if (par.partition.parts < 0 || par.partition.parts > 4096)
+    throw InvalidInput("the part count must be in [0, 4096] (0: automatic)", {{}, 0, "--parts"});
   if (!(feature_deg >= 0.0 && feature_deg <= 180.0)) throw InvalidInput("give an angle in [0, 180] degrees", {{}, 0, "-ar"});
   o.curves.feature_angle = rad(feature_deg);
   std::vector<double> window;
@@ -443,7 +468,8 @@ int run_mesh(const std::vector<std::string>& args) {
   const std::unique_ptr<MetricField> metric = load_metric(mc, domain, domain_spec);
   ProgressBar bar(!quiet);
   o.progress = [&](std::string_view stage, double f) { bar.update(stage, f); };
-  const Result r = generate(domain, metric.get(), o);
+  parallel::ParallelReport pr;
+  const Result r = parallel::generate(domain, metric.get(), o, par, &pr);
   bar.finish();
 
   CellFields fields;
@@ -452,7 +478,7 @@ int run_mesh(const std::vector<std::string>& args) {
   for (const std::string& out : outputs) write_mesh(r.mesh, out, fields, true, window);
   const std::string metric_name = metric ? metric->describe() : "geometry only (lfs)";
   if (!report.empty())
-    write_file_atomically(report, [&](std::ostream& f) { f << report_json(domain.source, metric_name, r, o.threads); });
+    write_file_atomically(report, [&](std::ostream& f) { f << report_json(domain.source, metric_name, r, pr); });
   if (quiet) return kExitOk;
   const QualityReport& q = r.quality;
   const Timings& t = r.timings;
@@ -469,6 +495,10 @@ int run_mesh(const std::vector<std::string>& args) {
   std::printf("  time       spacing %.3f s, biting %.3f s, triangulation %.3f s, flips %.3f s, gaps %.3f s, smoothing %.3f s,\n"
               "             quality %.3f s\n",
               t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality);
+  if (pr.parts > 1)
+    std::printf("  parallel   %d parts on %d threads, %zu seam points; decompose %.3f s, seams %.3f s, parts %.3f s, "
+                "stitch %.3f s\n",
+                pr.parts, pr.threads, pr.seam_points, t.decompose, t.seams, t.parts, t.stitch);
   std::printf("  total      %.3f s, %.0f triangles/s\n", t.total, static_cast<double>(r.mesh.t2v.size()) / t.total);
   for (const std::string& out : outputs) std::printf("  wrote      %s\n", out.c_str());
   if (!report.empty()) std::printf("  wrote      %s\n", report.c_str());

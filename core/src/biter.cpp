@@ -69,6 +69,7 @@ class Biter {
   }
 
   Packing run(std::span<const FixedPoint> fixed);
+  Packing protect_only();
 
  private:
   // --- the packing and the front ---
@@ -87,7 +88,9 @@ class Biter {
   bool covered(const Vec2& x);
 
   // --- protection ---
+  void check_options() const;
   void protect_boundary(std::span<const FixedPoint> fixed);
+  void take_given_boundary(std::span<const FixedPoint> fixed);
   void walk_segment(std::size_t s, std::vector<Vec2>& out);
   bool crowded(const Vec2& p, const Metric& m, std::uint32_t exempt_a, std::uint32_t exempt_b);
   void finish_chains();
@@ -443,6 +446,29 @@ void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
   boundary_ = index::BoxTree();
 }
 
+// BiteOptions::boundary_given: the fixed points are the whole protection, vertices included.
+void Biter::take_given_boundary(std::span<const FixedPoint> fixed) {
+  vertex_point_.assign(domain_.vertices.size(), -1);
+  for (std::size_t f = 0; f < fixed.size(); ++f) {
+    const FixedPoint& fp = fixed[f];
+    const InputLocation where{{}, 0, "fixed point " + std::to_string(f)};
+    validate_metric(fp.m, where);
+    if (!(fp.scale > 0.0) || !std::isfinite(fp.scale)) throw InvalidInput("the scale must be positive", where);
+    if (fp.segment >= static_cast<std::int32_t>(domain_.segments.size()))
+      throw InvalidInput("segment " + std::to_string(fp.segment) + " does not exist", where);
+    if (fp.vertex >= static_cast<std::int32_t>(domain_.vertices.size()))
+      throw InvalidInput("vertex " + std::to_string(fp.vertex) + " does not exist", where);
+    const std::size_t i = add_point(fp.x, fp.m, fp.scale, PointKind::kFixed, fp.vertex >= 0 ? -1 : fp.segment);
+    if (fp.vertex >= 0) vertex_point_[static_cast<std::size_t>(fp.vertex)] = static_cast<std::int32_t>(i);
+  }
+  pack_.stats.fixed = fixed.size();
+  for (const auto& s : domain_.segments)
+    for (const std::uint32_t v : s)
+      if (vertex_point_[v] < 0)
+        throw InvalidInput("the boundary is given, but vertex " + std::to_string(v) + " has no fixed point",
+                           domain_.vertex_location(v));
+}
+
 void Biter::finish_chains() {
   const std::size_t ns = domain_.segments.size();
   std::vector<std::vector<std::pair<double, std::uint32_t>>> on(ns);
@@ -462,12 +488,26 @@ void Biter::finish_chains() {
   }
 }
 
-Packing Biter::run(std::span<const FixedPoint> fixed) {
+void Biter::check_options() const {
   if (!(o_.c_b > 0.0 && o_.c_b <= 2.0)) throw InvalidInput("c_b must be in (0, 2]", {{}, 0, "biting options"});
   if (!(o_.boundary_length > 0.0 && std::isfinite(o_.boundary_length)))
     throw InvalidInput("the boundary length must be positive", {{}, 0, "biting options"});
   if (o_.max_points == 0) throw InvalidInput("the point limit must be positive", {{}, 0, "biting options"});
-  protect_boundary(fixed);
+}
+
+Packing Biter::protect_only() {
+  check_options();
+  protect_boundary({});
+  finish_chains();
+  return std::move(pack_);
+}
+
+Packing Biter::run(std::span<const FixedPoint> fixed) {
+  check_options();
+  if (o_.boundary_given)
+    take_given_boundary(fixed);
+  else
+    protect_boundary(fixed);
   // Insert the protection ellipses into the front, then push its vertices once.
   auto grow = [&](std::size_t n) {
     a_.resize(n);
@@ -495,6 +535,10 @@ Packing Biter::run(std::span<const FixedPoint> fixed) {
     Vec2 x = arc_point(c.e, c.t);
     PointKind kind = PointKind::kInterior;
     std::int32_t entity = -1;
+    if (c.other < 0 && o_.boundary_given) {  // the given protection is final: no new segment points
+      ++pack_.stats.frozen;
+      continue;
+    }
     if (c.other < 0) {  // on a segment: put it exactly there
       entity = -1 - c.other;
       const auto& seg = domain_.segments[static_cast<std::size_t>(entity)];
@@ -531,6 +575,11 @@ std::vector<std::array<std::uint32_t, 2>> Packing::constraints() const {
     for (std::uint32_t i = chain_offsets[s]; i + 1 < chain_offsets[s + 1]; ++i)
       out.push_back({chain_points[i], chain_points[i + 1]});
   return out;
+}
+
+Packing protect_boundary(const Domain& domain, const MetricField& spacing, const BiteOptions& options) {
+  Biter biter(domain, spacing, options);
+  return biter.protect_only();
 }
 
 Packing bite(const Domain& domain, const MetricField& spacing, const BiteOptions& options,

@@ -46,7 +46,11 @@ std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField&
   for (const auto& t : t2v)
     for (int i = 0; i < 3; ++i)
       if (t[i] < t[(i + 1) % 3]) consider(t[i], t[(i + 1) % 3]);
-  for (const auto& [edge, seg] : chain_edge) consider(edge.first, edge.second);
+  if (options.split_boundary) {
+    for (const auto& [edge, seg] : chain_edge) consider(edge.first, edge.second);
+  } else {
+    std::erase_if(longs, [&](const Long& e) { return chain_edge.count({e.a, e.b}) != 0; });
+  }
   if (longs.empty()) return 0;
   std::sort(longs.begin(), longs.end(), [](const Long& x, const Long& y) {
     return x.length != y.length ? x.length > y.length : (x.a != y.a ? x.a < y.a : x.b < y.b);

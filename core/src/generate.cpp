@@ -16,6 +16,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 Mesh triangulate_packing(const Domain& domain, const Packing& packing, const FlipOptions& flips, FlipReport* report,
                          double* flip_seconds, const MetricField* smooth_spacing, const SmoothOptions& smooth,
                          SmoothReport* smooth_report) {
+  return triangulate_packing(domain, packing, flips, report, flip_seconds, smooth_spacing, smooth, smooth_report, nullptr);
+}
+
+Mesh triangulate_packing(const Domain& domain, const Packing& packing, const FlipOptions& flips, FlipReport* report,
+                         double* flip_seconds, const MetricField* smooth_spacing, const SmoothOptions& smooth,
+                         SmoothReport* smooth_report, PackingMesh* out) {
   Mesh mesh;
   mesh.source = domain.source;
   // Constraints: every input segment as the chain of its protection points, tagged by its marker.
@@ -28,9 +34,10 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
   ConstrainedTriangulation ct = constrained_delaunay(packing.points, constraints, domain.holes, true);
   const auto t0 = std::chrono::steady_clock::now();
   FlipReport fr = metric_flips(ct, packing.metrics, flips);
+  std::vector<Metric> metrics;
   if (smooth_spacing && smooth.passes > 0) {
     // Smoothing and flips in turn: a move can make a neighbouring edge flippable.
-    std::vector<Metric> metrics = packing.metrics;
+    metrics = packing.metrics;
     std::vector<std::uint8_t> movable(packing.size(), 0);
     for (std::size_t i = 0; i < packing.size(); ++i)
       movable[i] = packing.kind[i] == PointKind::kInterior || (packing.kind[i] == PointKind::kGap && packing.entity[i] < 0);
@@ -52,6 +59,11 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
   }
   if (flip_seconds) *flip_seconds = seconds_since(t0) - (smooth_report ? smooth_report->seconds : 0.0);
   if (report) *report = fr;
+  if (out) {
+    out->t2t = std::move(ct.tri.t2t);
+    out->t2c = std::move(ct.t2c);
+    out->metrics = metrics.empty() ? packing.metrics : std::move(metrics);
+  }
   mesh.vertices = std::move(ct.tri.vertices);
   mesh.t2v = std::move(ct.tri.t2v);
   mesh.triangle_refs.assign(mesh.t2v.size(), 0);
@@ -79,12 +91,36 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
   return mesh;
 }
 
-Result generate(const Domain& input, const MetricField* metric, const Options& options) {
-  using clock = std::chrono::steady_clock;
-  const auto start = clock::now();
-  auto progress = [&](std::string_view stage, double f) {
-    if (options.progress) options.progress(stage, f);
-  };
+PackingMesh mesh_packing(const Domain& domain, Packing&& packing_in, const MetricField& spacing, const Options& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Packing packing = std::move(packing_in);
+  PackingMesh out;
+  double flip_seconds = 0.0, gap_seconds = 0.0;
+  // Gap filling needs a triangulation to find the long edges: triangulate, fill, and again, until
+  // nothing is added; the last triangulation also smooths.
+  for (int pass = 0; pass < options.gaps.max_passes; ++pass) {
+    double f = 0.0;
+    const Mesh trial = triangulate_packing(domain, packing, options.flips, nullptr, &f);
+    flip_seconds += f;
+    const auto tg = std::chrono::steady_clock::now();
+    const std::size_t added = fill_gaps(packing, domain, spacing, trial.t2v, options.gaps);
+    gap_seconds += seconds_since(tg);
+    if (added == 0) break;
+    out.gap_points += added;
+    ++out.gap_passes;
+  }
+  double f = 0.0;
+  out.mesh = triangulate_packing(domain, packing, options.flips, &out.flips, &f, &spacing, options.smooth,
+                                 &out.smoothing, &out);
+  flip_seconds += f;
+  packing = Packing{};  // its points are in the mesh now
+  out.flip_seconds = flip_seconds;
+  out.gap_seconds = gap_seconds;
+  out.triangulation_seconds = seconds_since(t0) - flip_seconds - gap_seconds - out.smoothing.seconds;
+  return out;
+}
+
+Result prepare_domain(const Domain& input, const MetricField* metric, const Options& options) {
   Result r;
   validate_domain(input);
   r.domain = input;
@@ -107,15 +143,18 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
       r.curves = first_report;
     }
   }
-  const Domain& domain = r.domain;
-  progress("spacing", 0.0);
-  auto t0 = clock::now();
-  const ControlSpacing spacing(domain, metric, options.spacing);
-  r.spacing = spacing.report();
-  r.timings.spacing = seconds_since(t0);
+  return r;
+}
 
+void mesh_prepared(Result& r, const ControlSpacing& spacing, const Options& options) {
+  using clock = std::chrono::steady_clock;
+  auto progress = [&](std::string_view stage, double f) {
+    if (options.progress) options.progress(stage, f);
+  };
+  const Domain& domain = r.domain;
+  r.spacing = spacing.report();
   progress("biting", 0.0);
-  t0 = clock::now();
+  auto t0 = clock::now();
   BiteOptions bite_options = options.bite;
   // The spacing's estimate bounds the packing: refuse a runaway long before memory runs out.
   bite_options.max_points = std::min<std::size_t>(
@@ -125,29 +164,17 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   r.timings.biting = seconds_since(t0);
 
   progress("triangulation", 0.0);
-  t0 = clock::now();
-  double flip_seconds = 0.0, gap_seconds = 0.0;
-  // Gap filling needs a triangulation to find the long edges: triangulate, fill, and again, until
-  // nothing is added; the last triangulation also smooths.
-  for (int pass = 0; pass < options.gaps.max_passes; ++pass) {
-    double f = 0.0;
-    const Mesh trial = triangulate_packing(domain, packing, options.flips, nullptr, &f);
-    flip_seconds += f;
-    const auto tg = clock::now();
-    const std::size_t added = fill_gaps(packing, domain, spacing, trial.t2v, options.gaps);
-    gap_seconds += seconds_since(tg);
-    if (added == 0) break;
-    r.gap_points += added;
-    ++r.gap_passes;
-  }
-  double f = 0.0;
-  r.mesh = triangulate_packing(domain, packing, options.flips, &r.flips, &f, &spacing, options.smooth, &r.smoothing);
-  flip_seconds += f;
-  packing = Packing{};  // its points are in the mesh now: free them before the quality pass
-  r.timings.flips = flip_seconds;
-  r.timings.smoothing = r.smoothing.seconds;
-  r.timings.gaps = gap_seconds;
-  r.timings.triangulation = seconds_since(t0) - flip_seconds - gap_seconds;
+  PackingMesh pm = mesh_packing(domain, std::move(packing), spacing, options);
+  r.mesh = std::move(pm.mesh);
+  r.flips = pm.flips;
+  r.smoothing = pm.smoothing;
+  r.gap_points = pm.gap_points;
+  r.gap_passes = pm.gap_passes;
+  r.timings.flips = pm.flip_seconds;
+  r.timings.smoothing = pm.smoothing.seconds;
+  r.timings.gaps = pm.gap_seconds;
+  r.timings.triangulation = pm.triangulation_seconds;
+  pm = PackingMesh{};  // free the adjacency before the quality pass
 
   if (options.measure) {
     progress("quality", 0.0);
@@ -155,7 +182,17 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     r.quality = measure_quality(r.mesh.vertices, r.mesh.t2v, spacing);
     r.timings.quality = seconds_since(t0);
   }
-  progress("done", 1.0);
+}
+
+Result generate(const Domain& input, const MetricField* metric, const Options& options) {
+  const auto start = std::chrono::steady_clock::now();
+  Result r = prepare_domain(input, metric, options);
+  if (options.progress) options.progress("spacing", 0.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const ControlSpacing spacing(r.domain, metric, options.spacing);
+  r.timings.spacing = seconds_since(t0);
+  mesh_prepared(r, spacing, options);
+  if (options.progress) options.progress("done", 1.0);
   r.timings.total = seconds_since(start);
   return r;
 }

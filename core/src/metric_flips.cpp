@@ -35,7 +35,8 @@ bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec
   return alpha(P, Q, S, R) >= rho && alpha(P, Q, R, S) >= rho;
 }
 
-FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& o) {
+FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& o,
+                        std::span<const std::uint32_t> start) {
   if (metrics.size() != ct.tri.vertices.size())
     throw InvalidInput("metric flips got " + std::to_string(metrics.size()) + " metrics for " +
                            std::to_string(ct.tri.vertices.size()) + " vertices",
@@ -61,9 +62,17 @@ FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> me
   const auto nt = static_cast<std::uint32_t>(ed.triangle_count());
   std::vector<std::uint32_t> current, next;
   std::vector<std::uint8_t> queued(nt, 0);
-  current.reserve(nt);
-  for (std::uint32_t t = 0; t < nt; ++t) current.push_back(t);
-  bool first = true;
+  bool first = start.empty();  // every triangle: each edge once, from its lower-index triangle
+  if (first) {
+    current.reserve(nt);
+    for (std::uint32_t t = 0; t < nt; ++t) current.push_back(t);
+  } else {
+    for (const std::uint32_t t : start)
+      if (t >= nt) throw InvalidInput("metric flips: start triangle " + std::to_string(t) + " does not exist", {{}, 0, "metric flips"});
+    current.assign(start.begin(), start.end());
+    std::sort(current.begin(), current.end());
+    current.erase(std::unique(current.begin(), current.end()), current.end());
+  }
   for (rep.passes = 1; rep.passes <= o.max_passes; ++rep.passes) {
     std::size_t flipped = 0;
     next.clear();
@@ -93,6 +102,7 @@ FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> me
     std::swap(current, next);
   }
   rep.passes = std::min(rep.passes, o.max_passes);
+  if (!o.count_edges) return rep;
   for (std::uint32_t t = 0; t < ed.triangle_count(); ++t)
     for (int i = 0; i < 3; ++i) {
       const std::uint32_t u = ed.neighbour(t, i);

@@ -42,6 +42,7 @@ class BackgroundMeshField final : public MetricField {
   Location locate(const Vec2& p) const;
 
   const Mesh& mesh() const { return mesh_; }
+  const std::vector<Metric>& metrics() const { return metrics_; }  ///< at mesh().vertices
 
  private:
   Mesh mesh_;

@@ -68,6 +68,14 @@ struct BiteOptions {
   std::size_t max_points = 100'000'000;
   /// Called every 4096 points with the number of points so far; may be empty.
   std::function<void(std::size_t)> progress;
+  /// The fixed points are the complete protection of the boundary (steps 2 and 3 were done
+  /// elsewhere, e.g. by protect_boundary() on a larger domain, as the parallel layer does): every
+  /// vertex on a segment has a fixed point naming it (FixedPoint::vertex), the fixed points on a
+  /// segment are all of its protection points, and their scales are final. The biter then only
+  /// bites the interior (step 4), and adds no point on a segment (a front vertex there is skipped and
+  /// counted in BiteStats::frozen), since a segment may be a seam that a neighbour shares.
+  /// \throws InvalidInput if a vertex on a segment has no fixed point.
+  bool boundary_given = false;
 };
 
 /// Where a point came from. kGap points are not bitten: fill_gaps() adds them after triangulation.
@@ -79,6 +87,7 @@ struct FixedPoint {
   Metric m = Metric::Identity();
   double scale = 1.0;
   std::int32_t segment = -1;
+  std::int32_t vertex = -1;  ///< the input vertex it stands for (its protection point), or -1
 };
 
 /// What biting counted.
@@ -89,6 +98,7 @@ struct BiteStats {
   std::size_t candidates = 0;         ///< front vertices pushed
   std::size_t stale = 0;              ///< popped after their arc had changed
   std::size_t covered = 0;            ///< popped with an unchanged arc, but found covered (rounding)
+  std::size_t frozen = 0;             ///< front vertices on a segment skipped (boundary_given)
   std::size_t tree_queries = 0;       ///< R-tree queries (ellipses and segments)
   std::size_t neighbours = 0;         ///< ellipses returned by those queries
   std::size_t intersections = 0;      ///< ellipse/ellipse intersections computed
@@ -125,6 +135,9 @@ struct GapOptions {
   double max_length = 1.4142135623730951;
   double min_distance = 0.7;
   int max_passes = 1;  ///< triangulate-and-fill rounds (generate()); a 2nd and 3rd round added 0-3 points and changed no summary on the presets
+  /// Split long boundary edges too. The parallel layer turns it off in a subregion, whose segments
+  /// may be seams that a neighbour shares.
+  bool split_boundary = true;
 };
 
 /// Adds kGap points at the midpoints of the long edges of `t2v` (a triangulation of the packing's
@@ -132,6 +145,12 @@ struct GapOptions {
 /// Deterministic: the order depends on the lengths and the vertex ids only.
 std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField& spacing,
                       std::span<const std::array<std::uint32_t, 3>> t2v, const GapOptions& options = {});
+
+/// Steps 2 and 3 alone: the vertex and edge protection points of `domain`, with their final scales
+/// and chains, exactly as bite() computes them (bite() = protect_boundary() + interior biting). The
+/// parallel layer protects the whole domain with its seams once, then bites each subregion with
+/// BiteOptions::boundary_given. Points are kVertex (entity: the vertex) or kSegment (the segment).
+Packing protect_boundary(const Domain& domain, const MetricField& spacing, const BiteOptions& options = {});
 
 /// Bites the domain. `spacing` is usually a ControlSpacing.
 /// \pre domain passed validate_domain.

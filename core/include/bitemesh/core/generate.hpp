@@ -7,6 +7,8 @@
 /// No global state: two calls on two threads with different inputs do not interfere. The progress
 /// callback, if any, is called from the calling thread.
 
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <string_view>
 #include <vector>
@@ -48,8 +50,12 @@ struct Options {
 };
 
 /// Wall time of each stage, seconds (triangulation is the constrained Delaunay step).
+/// The parallel layer adds its own stages (zero on the sequential path): decomposition, seam
+/// protection, stitching, and the wall time of the concurrent part (biting to smoothing of every
+/// subregion); biting ... smoothing are then sums over the subregions' threads.
 struct Timings {
   double spacing = 0, biting = 0, triangulation = 0, flips = 0, gaps = 0, smoothing = 0, quality = 0, total = 0;
+  double decompose = 0, seams = 0, parts = 0, stitch = 0;
 };
 
 struct Result {
@@ -67,6 +73,32 @@ struct Result {
   Timings timings;
 };
 
+/// The stages of generate(), for the parallel layer, which runs them around its own:
+/// prepare_domain() validates the input and merges (and, if asked, resamples) its boundary into
+/// Result::domain; the caller builds the ControlSpacing on that domain; mesh_prepared() bites,
+/// triangulates, fills, smooths and measures, filling every other field of the Result but
+/// timings.spacing and timings.total.
+Result prepare_domain(const Domain& input, const MetricField* metric, const Options& options);
+void mesh_prepared(Result& r, const ControlSpacing& spacing, const Options& options);
+
+/// The triangulation stages of generate() on a packing (triangulation, flips, gap filling,
+/// smoothing), with what the parallel layer needs to stitch subregions afterwards: the adjacency and
+/// constraint flags of the final triangulation and the metrics at its vertices. The mesh's vertex i
+/// is packing point i (gap points are appended after the packing's points).
+struct PackingMesh {
+  Mesh mesh;
+  std::vector<std::array<std::uint32_t, 3>> t2t;  ///< neighbours of mesh.t2v (Triangulation::kNone outside)
+  std::vector<std::array<std::uint8_t, 3>> t2c;   ///< constraint flags, as ConstrainedTriangulation::t2c
+  std::vector<Metric> metrics;                    ///< the spacing at the final vertex positions
+  FlipReport flips;
+  SmoothReport smoothing;
+  std::size_t gap_points = 0;
+  int gap_passes = 0;
+  double triangulation_seconds = 0, flip_seconds = 0, gap_seconds = 0;
+};
+/// Consumes the packing. \pre packing = bite(domain, spacing, ...).
+PackingMesh mesh_packing(const Domain& domain, Packing&& packing, const MetricField& spacing, const Options& options);
+
 /// Meshes `domain` for `metric` (the numerical metric; null for geometry only).
 /// \throws InvalidDomain, InvalidMetric, InvalidInput for bad input; BudgetExceeded when the size
 ///         budget refuses the request.
@@ -80,5 +112,11 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
                          FlipReport* report = nullptr, double* flip_seconds = nullptr,
                          const MetricField* smooth_spacing = nullptr, const SmoothOptions& smooth = {},
                          SmoothReport* smooth_report = nullptr);
+
+/// triangulate_packing() that also hands back the adjacency, the constraint flags and the final
+/// vertex metrics in `out` (its mesh is the return value; out->mesh is left empty).
+Mesh triangulate_packing(const Domain& domain, const Packing& packing, const FlipOptions& flips, FlipReport* report,
+                         double* flip_seconds, const MetricField* smooth_spacing, const SmoothOptions& smooth,
+                         SmoothReport* smooth_report, PackingMesh* out);
 
 }  // namespace bitemesh

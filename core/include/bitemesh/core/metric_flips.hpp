@@ -29,6 +29,9 @@ namespace bitemesh {
 struct FlipOptions {
   double rho = 0.95;    ///< Def 4.21's rho, in (0, 1]
   int max_passes = 50;  ///< sweeps over all edges at most
+  /// Count the rho-locally-Delaunay edges at the end (FlipReport::interior_edges and
+  /// rho_delaunay_edges): one more pass over every edge.
+  bool count_edges = true;
 };
 
 struct FlipReport {
@@ -45,6 +48,9 @@ bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec
 
 /// Flips ct in place. \param metrics  #V metrics at ct.tri.vertices
 /// \throws InvalidInput if the sizes differ or rho is not in (0, 1].
-FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& options = {});
+/// \param start  the triangles whose edges the first pass checks; empty: all of them. Later passes
+///               follow the flips, so a local change (a seam) costs work local to it.
+FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& options = {},
+                        std::span<const std::uint32_t> start = {});
 
 }  // namespace bitemesh
