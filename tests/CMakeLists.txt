@@ -34,6 +34,9 @@ bitemesh_test(core_biter_test core/biter_test.cpp)
 bitemesh_test(core_generate_test core/generate_test.cpp)
 bitemesh_test(core_boundary_curves_test core/boundary_curves_test.cpp)
 bitemesh_test(index_box_tree_test index/box_tree_test.cpp)
+bitemesh_test(parallel_test parallel/parallel_test.cpp)
+find_package(TBB REQUIRED)
+target_link_libraries(parallel_test PRIVATE TBB::tbb)  # tbb::global_control in the determinism test
 target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 
 # The command line's main job and its errors, end to end.
@@ -51,6 +54,11 @@ if(BITEMESH_BUILD_TOOLS)
 
   # bitemesh spacing: a good file, then bad input that must fail with a message naming file and line.
   set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  # The parallel path: parts bitten concurrently and stitched; the report lists them.
+  add_test(NAME cli_mesh_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts 4 --threads 2)
+  set_tests_properties(cli_mesh_parts PROPERTIES PASS_REGULAR_EXPRESSION "4 parts on 2 threads")
+  add_test(NAME cli_mesh_bad_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts -2)
+  set_tests_properties(cli_mesh_bad_parts PROPERTIES PASS_REGULAR_EXPRESSION "part count must be in")
   add_test(NAME cli_spacing_default COMMAND bitemesh_cli spacing)
   set_tests_properties(cli_spacing_default PROPERTIES PASS_REGULAR_EXPRESSION "about [0-9]+ vertices")
   add_test(NAME cli_spacing_poly COMMAND bitemesh_cli spacing --domain ${data}/good/square_hole.poly --size 0.05)

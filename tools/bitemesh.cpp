@@ -338,9 +338,10 @@ std::string report_json(const std::string& domain, const std::string& metric, co
   out += buf;
   std::snprintf(buf, sizeof buf,
                 "  \"parallel\": {\"parts\": %d, \"seam_segments\": %zu, \"seam_points\": %zu, \"seam_edges\": %zu, "
-                "\"stitch_flips\": %zu, \"stitch_moves\": %zu, \"nudged_cuts\": %zu, \"frozen\": %zu, \"per_part\": [",
+                "\"stitch_flips\": %zu, \"stitch_moves\": %zu, \"nudged_cuts\": %zu, \"frozen\": %zu, \"dropped\": %zu, "
+                "\"per_part\": [",
                 pr.parts, pr.seam_segments, pr.seam_points, pr.seam_edges, pr.stitch_flips, pr.stitch_moves, pr.nudged_cuts,
-                pr.frozen);
+                pr.frozen, pr.dropped);
   out += buf;
   for (std::size_t p = 0; p < pr.part.size(); ++p) {
     const parallel::PartReport& q = pr.part[p];

@@ -11,7 +11,9 @@
 #include <unordered_map>
 
 #include "bitemesh/core/cdt.hpp"
+#include "bitemesh/core/ellipse.hpp"
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/index/box_tree.hpp"
 
 namespace bitemesh::parallel {
 namespace {
@@ -30,12 +32,228 @@ struct Piece {
   Domain domain;
   std::vector<std::uint32_t> vertex_map, segment_map;
   std::vector<std::uint32_t> fixed_global;  // protection point (of the whole packing) of each fixed point
+  Packing packing;
+  std::vector<std::uint32_t> near_seam, drop;  // own points near a seam; those dropped by resolve_conflicts
   PackingMesh mesh;
   BiteStats stats;
   double seconds = 0, bite_seconds = 0;
 };
 
+index::Box box_of(const Vec2& x, const Metric& m, double scale) {
+  const Vec2 h = ellipse_half_extents(m, scale);
+  return {{x.x() - h.x(), x.y() - h.y()}, {x.x() + h.x(), x.y() + h.y()}};
+}
+
+// Steps 3 and 4 of the file comment, shared by generate() and bite_partitioned(): the protection
+// of the partitioned domain, and each subregion's biting around its share of it.
+class Subregions {
+ public:
+  Subregions(const Partition& part, const ControlSpacing& spacing, const Options& options)
+      : part_(part), spacing_(spacing) {
+    bite_ = options.bite;
+    bite_.max_points = std::min<std::size_t>(bite_.max_points, static_cast<std::size_t>(4.0 * options.spacing.max_vertices) + 1000);
+    bite_.progress = nullptr;
+    guard = protect_boundary(part.domain, spacing, bite_);
+    point_of_vertex_.assign(part.domain.vertices.size(), kNone);
+    for (std::uint32_t i = 0; i < guard.size(); ++i)
+      if (guard.kind[i] == PointKind::kVertex) point_of_vertex_[static_cast<std::size_t>(guard.entity[i])] = i;
+    pieces.resize(part.parts.size());
+    for (std::size_t p = 0; p < pieces.size(); ++p) pieces[p].domain = part_domain(part, p, pieces[p].vertex_map, pieces[p].segment_map);
+    // Each subregion also bites around the protection points of its neighbours whose ellipses
+    // reach its bounding box (its halo): across a seam's junction, or across a thin hole such as
+    // an airfoil's trailing edge, the sequential biter would have seen them too.
+    std::vector<index::Box> boxes(guard.size());
+    for (std::uint32_t i = 0; i < guard.size(); ++i) {
+      const Vec2 h = ellipse_half_extents(guard.metrics[i], guard.scale[i]);
+      boxes[i] = {{guard.points[i].x() - h.x(), guard.points[i].y() - h.y()}, {guard.points[i].x() + h.x(), guard.points[i].y() + h.y()}};
+    }
+    const index::BoxTree tree(boxes);
+    // Only points whose ellipse box meets one of the subregion's segments: the biter takes an
+    // ellipse that is far from every segment to be inside the domain.
+    halo_.resize(pieces.size());
+    std::vector<std::uint32_t> hits;
+    for (std::size_t p = 0; p < pieces.size(); ++p) {
+      const Domain& d = pieces[p].domain;
+      for (const auto& sg : d.segments) {
+        const Vec2 &a = d.vertices[sg[0]], &b = d.vertices[sg[1]];
+        hits.clear();
+        tree.query_box({{std::min(a.x(), b.x()), std::min(a.y(), b.y())}, {std::max(a.x(), b.x()), std::max(a.y(), b.y())}}, hits);
+        halo_[p].insert(halo_[p].end(), hits.begin(), hits.end());
+      }
+      std::sort(halo_[p].begin(), halo_[p].end());
+      halo_[p].erase(std::unique(halo_[p].begin(), halo_[p].end()), halo_[p].end());
+    }
+    // The budget: what protection left, for each subregion; their sum is checked after biting.
+    bite_.boundary_given = true;
+    if (guard.size() >= bite_.max_points)
+      throw BudgetExceeded("the boundary and seams alone need " + std::to_string(guard.size()) + " points, over the limit of " +
+                               std::to_string(bite_.max_points),
+                           {part.domain.source, 0, ""});
+    bite_.max_points -= guard.size();
+  }
+
+  // Bites subregion p into pieces[p].packing. Touches pieces[p] only, so tasks may run it
+  // concurrently.
+  void bite_piece(std::size_t p) {
+    Piece& pc = pieces[p];
+    std::vector<FixedPoint> fixed;
+    pc.fixed_global.clear();
+    for (std::uint32_t v = 0; v < pc.vertex_map.size(); ++v) {
+      const std::uint32_t g = point_of_vertex_[pc.vertex_map[v]];
+      if (g == kNone) continue;  // a loose vertex outside the domain (none reach a part)
+      fixed.push_back({guard.points[g], guard.metrics[g], guard.scale[g], -1, static_cast<std::int32_t>(v)});
+      pc.fixed_global.push_back(g);
+    }
+    for (std::uint32_t j = 0; j < pc.segment_map.size(); ++j) {
+      const std::uint32_t s = pc.segment_map[j];
+      for (std::uint32_t c = guard.chain_offsets[s] + 1; c + 1 < guard.chain_offsets[s + 1]; ++c) {
+        const std::uint32_t g = guard.chain_points[c];
+        fixed.push_back({guard.points[g], guard.metrics[g], guard.scale[g], static_cast<std::int32_t>(j), -1});
+        pc.fixed_global.push_back(g);
+      }
+    }
+    // The halo: protection points near it that are not its own (sorted, so the order is fixed).
+    std::vector<std::uint32_t> own(pc.fixed_global);
+    std::sort(own.begin(), own.end());
+    for (const std::uint32_t g : halo_[p]) {
+      if (std::binary_search(own.begin(), own.end(), g)) continue;
+      fixed.push_back({guard.points[g], guard.metrics[g], guard.scale[g], -1, -1});
+      pc.fixed_global.push_back(g);
+    }
+    pc.packing = bite(pc.domain, spacing_, bite_, fixed);
+    pc.stats = pc.packing.stats;
+    // Its own points whose ellipse box meets one of its seams: the only ones that can conflict
+    // with a neighbour's.
+    std::vector<index::Box> seam_boxes;
+    for (std::uint32_t j = 0; j < pc.segment_map.size(); ++j) {
+      if (!part_.seam[pc.segment_map[j]]) continue;
+      const Vec2 &a = pc.domain.vertices[pc.domain.segments[j][0]], &b = pc.domain.vertices[pc.domain.segments[j][1]];
+      seam_boxes.push_back({{std::min(a.x(), b.x()), std::min(a.y(), b.y())}, {std::max(a.x(), b.x()), std::max(a.y(), b.y())}});
+    }
+    pc.near_seam.clear();
+    if (seam_boxes.empty()) return;
+    const index::BoxTree seams(seam_boxes);
+    std::vector<std::uint32_t> hits;
+    for (auto i = static_cast<std::uint32_t>(pc.fixed_global.size()); i < pc.packing.size(); ++i) {
+      hits.clear();
+      seams.query_box(box_of(pc.packing.points[i], pc.packing.metrics[i], pc.packing.scale[i]), hits);
+      if (!hits.empty()) pc.near_seam.push_back(i);
+    }
+  }
+
+  // The union of the subregions' packings must be a packing in the order protection, part 0,
+  // part 1, ...: a point of part B inside the ellipse of a point of an earlier part A (possible
+  // where a seam's protection leaves a gap, so that both fronts reach it) is dropped, B's biting
+  // having placed it without knowing A's. Sequential, over the points near seams only; depends on
+  // the packings alone, so it is deterministic. Returns the number dropped.
+  std::size_t resolve_conflicts() {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> near;  // (part, point)
+    std::vector<index::Box> boxes;
+    for (std::uint32_t p = 0; p < pieces.size(); ++p)
+      for (const std::uint32_t i : pieces[p].near_seam) {
+        near.push_back({p, i});
+        const Packing& pk = pieces[p].packing;
+        boxes.push_back(box_of(pk.points[i], pk.metrics[i], pk.scale[i]));
+      }
+    if (near.empty()) return 0;
+    const index::BoxTree tree(boxes);
+    std::vector<std::uint8_t> dropped(near.size(), 0);
+    std::vector<std::uint32_t> hits;
+    std::size_t count = 0;
+    for (std::size_t n = 0; n < near.size(); ++n) {
+      const auto [p, j] = near[n];
+      const Vec2& x = pieces[p].packing.points[j];
+      hits.clear();
+      tree.query_point(x.x(), x.y(), hits);
+      for (const std::uint32_t m : hits) {
+        const auto [q, i] = near[m];
+        if (q >= p || dropped[m]) continue;
+        if (ellipse_level(pieces[q].packing.ellipse(i), x) < 1.0 - 1e-10) {
+          dropped[n] = 1;
+          break;
+        }
+      }
+      if (!dropped[n]) continue;
+      ++count;
+      pieces[p].drop.push_back(j);
+    }
+    for (Piece& pc : pieces) {  // compact: the dropped points are own points, after the fixed ones
+      if (pc.drop.empty()) continue;
+      std::sort(pc.drop.begin(), pc.drop.end());
+      Packing& pk = pc.packing;
+      std::size_t w = pc.drop.front(), d = 0;
+      for (std::size_t i = w; i < pk.size(); ++i) {
+        if (d < pc.drop.size() && pc.drop[d] == i) {
+          ++d;
+          continue;
+        }
+        pk.points[w] = pk.points[i];
+        pk.metrics[w] = pk.metrics[i];
+        pk.scale[w] = pk.scale[i];
+        pk.kind[w] = pk.kind[i];
+        pk.entity[w] = pk.entity[i];
+        ++w;
+      }
+      pk.points.resize(w);
+      pk.metrics.resize(w);
+      pk.scale.resize(w);
+      pk.kind.resize(w);
+      pk.entity.resize(w);
+    }
+    return count;
+  }
+
+  void check_total(std::size_t own_points) const {
+    if (own_points > bite_.max_points)  // the limit less the protection points
+      throw BudgetExceeded("biting needs more than " + std::to_string(bite_.max_points + guard.size()) +
+                               " points (raise the point limit, or coarsen the metric)",
+                           {part_.domain.source, 0, ""});
+  }
+
+  Packing guard;
+  std::vector<Piece> pieces;
+
+ private:
+  const Partition& part_;
+  const ControlSpacing& spacing_;
+  BiteOptions bite_;
+  std::vector<std::uint32_t> point_of_vertex_;
+  std::vector<std::vector<std::uint32_t>> halo_;
+};
+
+// Runs body(p) for p in [0, k) on `threads` threads (0: all cores); returns the thread count used.
+template <class Body>
+int run_concurrently(int threads, std::size_t k, Body&& body) {
+  const int n = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
+  // More threads than cores (a determinism test, say) needs the process-wide limit raised, for the
+  // duration of this call only.
+  std::optional<tbb::global_control> allow;
+  if (n > static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)))
+    allow.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(n));
+  tbb::task_arena arena(n);
+  arena.execute([&] { tbb::parallel_for(std::size_t{0}, k, std::size_t{1}, [&](std::size_t p) { body(p); }); });
+  return n;
+}
+
 }  // namespace
+
+PartitionedPacking bite_partitioned(const Domain& prepared, const ControlSpacing& spacing, const Options& options,
+                                    const ParallelOptions& po) {
+  PartitionedPacking out;
+  out.partition = partition(prepared, spacing, po.partition);
+  Subregions sub(out.partition, spacing, options);
+  run_concurrently(options.threads, sub.pieces.size(), [&](std::size_t p) { sub.bite_piece(p); });
+  out.dropped = sub.resolve_conflicts();
+  std::size_t own = 0;
+  for (Piece& pc : sub.pieces) {
+    out.fixed.push_back(pc.fixed_global);
+    own += pc.packing.size() - pc.fixed_global.size();
+    out.parts.push_back(std::move(pc.packing));
+  }
+  sub.check_total(own);
+  out.protection = std::move(sub.guard);
+  return out;
+}
 
 Result generate(const Domain& input, const MetricField* metric, const Options& options, const ParallelOptions& po,
                 ParallelReport* report_out) {
@@ -79,67 +297,36 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   // Seams first: the protection of every vertex and segment of the partitioned domain.
   progress("seams", 0.0);
   t0 = clock::now();
-  BiteOptions bite_options = options.bite;
-  bite_options.max_points = std::min<std::size_t>(
-      bite_options.max_points, static_cast<std::size_t>(4.0 * options.spacing.max_vertices) + 1000);
-  bite_options.progress = nullptr;
-  const Packing guard = protect_boundary(pd, spacing, bite_options);
-  std::vector<std::uint32_t> point_of_vertex(pd.vertices.size(), kNone);
-  for (std::uint32_t i = 0; i < guard.size(); ++i)
-    if (guard.kind[i] == PointKind::kVertex) point_of_vertex[static_cast<std::size_t>(guard.entity[i])] = i;
+  Subregions sub(part, spacing, options);
+  const Packing& guard = sub.guard;
+  std::vector<Piece>& pieces = sub.pieces;
+  const std::size_t k = pieces.size();
   for (std::size_t s = 0; s < pd.segments.size(); ++s)
     if (part.seam[s]) rep.seam_points += guard.chain_offsets[s + 1] - guard.chain_offsets[s] - 2;
-
-  const std::size_t k = part.parts.size();
-  std::vector<Piece> pieces(k);
-  for (std::size_t p = 0; p < k; ++p) {
-    Piece& pc = pieces[p];
-    pc.domain = part_domain(part, p, pc.vertex_map, pc.segment_map);
-  }
   r.timings.seams = seconds_since(t0);
 
   // The subregions, concurrently. Each task touches its own Piece only.
   progress("biting", 0.0);
   t0 = clock::now();
-  BiteOptions part_bite = bite_options;
-  part_bite.boundary_given = true;
   Options part_options = options;
   part_options.gaps.split_boundary = false;
   part_options.progress = nullptr;
-  auto run_piece = [&](std::size_t p) {
+  rep.threads = run_concurrently(options.threads, k, [&](std::size_t p) {
+    const auto tp = clock::now();
+    sub.bite_piece(p);
+    pieces[p].bite_seconds = seconds_since(tp);
+  });
+  rep.dropped = sub.resolve_conflicts();
+  {
+    std::size_t own = 0;
+    for (const Piece& pc : pieces) own += pc.packing.size() - pc.fixed_global.size();
+    sub.check_total(own);
+  }
+  run_concurrently(options.threads, k, [&](std::size_t p) {
     const auto tp = clock::now();
     Piece& pc = pieces[p];
-    std::vector<FixedPoint> fixed;
-    for (std::uint32_t v = 0; v < pc.vertex_map.size(); ++v) {
-      const std::uint32_t g = point_of_vertex[pc.vertex_map[v]];
-      if (g == kNone) continue;  // a loose vertex outside the domain (none reach a part)
-      fixed.push_back({guard.points[g], guard.metrics[g], guard.scale[g], -1, static_cast<std::int32_t>(v)});
-      pc.fixed_global.push_back(g);
-    }
-    for (std::uint32_t j = 0; j < pc.segment_map.size(); ++j) {
-      const std::uint32_t s = pc.segment_map[j];
-      for (std::uint32_t c = guard.chain_offsets[s] + 1; c + 1 < guard.chain_offsets[s + 1]; ++c) {
-        const std::uint32_t g = guard.chain_points[c];
-        fixed.push_back({guard.points[g], guard.metrics[g], guard.scale[g], static_cast<std::int32_t>(j), -1});
-        pc.fixed_global.push_back(g);
-      }
-    }
-    Packing packing = bite(pc.domain, spacing, part_bite, fixed);
-    pc.stats = packing.stats;
-    pc.bite_seconds = seconds_since(tp);
-    pc.mesh = mesh_packing(pc.domain, std::move(packing), spacing, part_options);
-    pc.seconds = seconds_since(tp);
-  };
-  const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-  rep.threads = threads;
-  // More threads than cores (a determinism test, say) needs the process-wide limit raised, for the
-  // duration of this call only.
-  std::optional<tbb::global_control> allow;
-  if (threads > static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)))
-    allow.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
-    tbb::parallel_for(std::size_t{0}, k, [&](std::size_t p) { run_piece(p); });
+    pc.mesh = mesh_packing(pc.domain, std::move(pc.packing), spacing, part_options);
+    pc.seconds = pc.bite_seconds + seconds_since(tp);
   });
   r.timings.parts = seconds_since(t0);
 

@@ -225,7 +225,16 @@ class Partitioner {
     const double f = static_cast<double>(k_left) / cell.k;
     Candidate best;
     bool found = false;
-    for (const Vec2& n : {e.v_max, perp(e.v_max)}) {  // cuts along the major and the minor axis
+    // Cuts along the major and the minor axis first; if neither can be placed, six more directions
+    // between them.
+    std::vector<Vec2> normals{e.v_max, perp(e.v_max)};
+    for (int j = 1; j < 4; ++j) {
+      const double a = j * M_PI / 8.0;
+      for (const Vec2& n0 : {e.v_max, perp(e.v_max)}) normals.push_back(Vec2(std::cos(a) * n0.x() - std::sin(a) * n0.y(), std::sin(a) * n0.x() + std::cos(a) * n0.y()));
+    }
+    for (std::size_t ni = 0; ni < normals.size(); ++ni) {
+      if (ni == 2 && found) break;
+      const Vec2 n = normals[ni];
       // The balancing position: the weighted quantile f of n . x, by a histogram.
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (const std::uint32_t i : cell.samples) {

@@ -10,7 +10,11 @@
 ///    like input vertices, from the geometry and the metric alone);
 /// 4. concurrently, for each subregion: bite its interior around its protection points
 ///    (BiteOptions::boundary_given), triangulate, flip, fill gaps (not on its segments, which may be
-///    seams) and smooth (its boundary and seam points stay put), as the sequential path does;
+///    seams) and smooth (its boundary and seam points stay put), as the sequential path does.
+///    Between biting and triangulation, one sequential step keeps the union a packing in the order
+///    protection, part 0, part 1, ...: a point inside the ellipse of an earlier part's point is
+///    dropped. Each subregion also bites around the protection points of its neighbours that
+///    reach it (its halo), as the sequential biter would;
 /// 5. stitch, in order: merge the subregion meshes (the seam points are shared, so the merge is
 ///    exact), make the seam edges ordinary edges, flip from the seams outward, smooth the band two
 ///    rings wide around the seams and flip it again, so that the seams leave no constraint and no
@@ -21,6 +25,7 @@
 /// the mesh is the same, byte for byte, for any thread count. When K is 1 this is generate().
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "bitemesh/core/generate.hpp"
@@ -45,6 +50,9 @@ struct ParallelReport {
   std::size_t stitch_flips = 0, stitch_moves = 0;
   std::size_t nudged_cuts = 0;
   std::size_t frozen = 0;              ///< front vertices on segments the subregions skipped
+  /// Points of a subregion inside the ellipse of an earlier subregion's point, dropped: where a
+  /// seam's protection leaves a gap, both fronts reach it (see the file comment, step 4).
+  std::size_t dropped = 0;
   std::vector<PartReport> part;
   std::vector<Cut> cuts;
 };
@@ -55,6 +63,20 @@ struct ParallelOptions {
   /// partition.parts asks for parts.
   double min_parallel_vertices = 100000;
 };
+
+/// Steps 2 to 4 without triangulation, for tests and diagnostics: the partition of `prepared` (a
+/// domain from prepare_domain()), the protection of the partitioned domain, and the packing of each
+/// subregion, whose first points are its fixed points: fixed[p][i] is the protection point that
+/// fixed point i of part p is.
+struct PartitionedPacking {
+  Partition partition;
+  Packing protection;
+  std::vector<Packing> parts;
+  std::vector<std::vector<std::uint32_t>> fixed;
+  std::size_t dropped = 0;  ///< points dropped by the conflict resolution across seams
+};
+PartitionedPacking bite_partitioned(const Domain& prepared, const ControlSpacing& spacing, const Options& options,
+                                    const ParallelOptions& parallel = {});
 
 /// Meshes `domain` for `metric` on options.threads threads (0: all cores).
 /// \throws what generate() throws; an exception inside a subregion's task reaches the caller as

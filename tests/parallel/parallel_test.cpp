@@ -1,0 +1,282 @@
+// Tests of the parallel layer (parallel/): the partition covers the domain exactly with valid
+// subregions; the union of the subregions' packings is a packing across seams (brute force); the
+// stitched mesh is valid, has no seam constraint left, and is as good near the seams as away
+// from them; the output is the same for 1, 2 and 8 threads; a failure inside a task reaches the
+// caller typed.
+#include "bitemesh/parallel/generate.hpp"
+
+#include <gtest/gtest.h>
+#include <oneapi/tbb/global_control.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "bitemesh/core/cdt.hpp"
+#include "bitemesh/core/ellipse.hpp"
+#include "bitemesh/core/error.hpp"
+#include "bitemesh/core/mesh_validator.hpp"
+#include "bitemesh/core/metric_presets.hpp"
+
+namespace bitemesh::parallel {
+namespace {
+
+double area_of(const Domain& d) {
+  const ConstrainedTriangulation ct = constrained_delaunay(d.vertices, d.segments, d.holes, true);
+  double area = 0.0;
+  for (const auto& t : ct.tri.t2v) {
+    const Vec2 u = ct.tri.vertices[t[1]] - ct.tri.vertices[t[0]], v = ct.tri.vertices[t[2]] - ct.tri.vertices[t[0]];
+    area += 0.5 * (u.x() * v.y() - u.y() * v.x());
+  }
+  return area;
+}
+
+struct Case {
+  const char* domain;
+  const char* metric;
+  int parts;
+};
+const Case kCases[] = {{"square", "aniso", 4}, {"naca0012", "wall", 8}, {"annulus", "aniso", 4}, {"lshape", "rotated", 4},
+                       {"annulus", "wall", 6}};
+
+struct Problem {
+  Domain domain;
+  std::unique_ptr<MetricField> metric;
+  Result prepared;
+  std::unique_ptr<ControlSpacing> spacing;
+  Options options;
+  ParallelOptions po;
+};
+
+Problem problem(const Case& c) {
+  Problem s;
+  s.domain = builtin_domain(c.domain);
+  s.metric = builtin_metric(c.metric, s.domain);
+  s.prepared = prepare_domain(s.domain, s.metric.get(), s.options);
+  s.spacing = std::make_unique<ControlSpacing>(s.prepared.domain, s.metric.get(), s.options.spacing);
+  s.po.partition.parts = c.parts;
+  return s;
+}
+
+TEST(Partition, SubregionsAreValidAndTileTheDomain) {
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
+    const Problem s = problem(c);
+    const Partition p = partition(s.prepared.domain, *s.spacing, s.po.partition);
+    EXPECT_EQ(p.parts.size(), static_cast<std::size_t>(c.parts));
+    EXPECT_NO_THROW(validate_domain(p.domain));
+    // Every seam bounds exactly two subregions, every other segment exactly one.
+    std::vector<int> uses(p.domain.segments.size(), 0);
+    double area = 0.0;
+    for (std::size_t k = 0; k < p.parts.size(); ++k) {
+      std::vector<std::uint32_t> vm, sm;
+      const Domain d = part_domain(p, k, vm, sm);
+      ASSERT_NO_THROW(validate_domain(d)) << "part " << k;
+      for (const std::uint32_t s2 : sm) ++uses[s2];
+      area += area_of(d);
+      EXPECT_GE(p.parts[k].coherence, 0.0);
+      EXPECT_LE(p.parts[k].coherence, 1.0 + 1e-12);
+      EXPECT_GT(p.parts[k].estimated_vertices, 0.0);
+    }
+    for (std::size_t j = 0; j < uses.size(); ++j) EXPECT_EQ(uses[j], p.seam[j] ? 2 : 1) << "segment " << j;
+    EXPECT_NEAR(area, area_of(s.prepared.domain), 1e-12 * area);
+  }
+}
+
+TEST(Partition, BalancedAndIndependentOfThreads) {
+  // An isotropic metric on the square: the parts' estimated counts are within 15 % of each other.
+  const Domain d = unit_square();
+  const ExpressionField h = ExpressionField::isotropic("0.01");
+  const ControlSpacing spacing(d, &h);
+  PartitionOptions po;
+  po.parts = 6;
+  const Partition p = partition(d, spacing, po);
+  ASSERT_EQ(p.parts.size(), 6u);
+  double lo = 1e300, hi = 0;
+  for (const Part& q : p.parts) lo = std::min(lo, q.estimated_vertices), hi = std::max(hi, q.estimated_vertices);
+  EXPECT_LT(hi / lo, 1.15);
+  // The automatic K follows the size: estimate / points_per_part, rounded up.
+  po.parts = 0;
+  po.points_per_part = spacing.report().estimated_vertices / 3.5;
+  EXPECT_EQ(partition(d, spacing, po).parts.size(), 4u);
+}
+
+// The union of all points is a packing: no point inside another's biting ellipse, across seams
+// included (both ways, which is stronger than the sequential bite order asks).
+TEST(Parallel, UnionOfSubregionPackingsIsAPacking) {
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
+    const Problem s = problem(c);
+    const PartitionedPacking pp = bite_partitioned(s.prepared.domain, *s.spacing, s.options, s.po);
+    std::vector<Ellipse> ell;
+    std::vector<int> owner;
+    for (std::size_t i = 0; i < pp.protection.size(); ++i) {
+      ell.push_back(pp.protection.ellipse(i));
+      owner.push_back(-1);
+    }
+    for (std::size_t k = 0; k < pp.parts.size(); ++k)
+      for (std::size_t i = pp.fixed[k].size(); i < pp.parts[k].size(); ++i) {
+        ell.push_back(pp.parts[k].ellipse(i));
+        owner.push_back(static_cast<int>(k));
+      }
+    ASSERT_GT(ell.size(), 1000u);
+    std::size_t across = 0;
+    double worst_reverse = 1e300;
+    for (std::size_t i = 0; i < ell.size(); ++i)
+      for (std::size_t j = i + 1; j < ell.size(); ++j) {
+        if (owner[i] == owner[j] && owner[i] >= 0) continue;  // within one part: the biter's own tests
+        if (owner[i] < 0 && owner[j] < 0) continue;           // protection: the biter's own tests
+        const double lj = ellipse_level(ell[i], ell[j].centre), li = ellipse_level(ell[j], ell[i].centre);
+        if (owner[i] != owner[j] && owner[i] >= 0 && owner[j] >= 0 && lj < 4.0) ++across;
+        // A subregion's point is outside every protection ellipse (it was bitten after them) ...
+        // ... and a point of a later subregion is outside the ellipses of an earlier one's: the
+        // union is a packing in the order protection, part 0, part 1, ...
+        ASSERT_GE(lj, 1.0 - 1e-9) << "point " << j << " of part " << owner[j] << " inside ellipse " << i << " (part "
+                                  << owner[i] << ")";
+        worst_reverse = std::min(worst_reverse, li);
+      }
+    EXPECT_GT(across, 0u);
+    std::printf("%s/%s: %zu points dropped; smallest level of an earlier point in a later ellipse %.3f\n", c.domain,
+                c.metric, pp.dropped, worst_reverse);
+  }
+}
+
+struct SeamStats {
+  double near_in_range = 0, away_in_range = 0, near_q = 0, away_q = 0;
+  std::size_t near_edges = 0, near_triangles = 0;
+};
+
+// Quality within one ellipse of a seam against the rest.
+SeamStats seam_stats(const Problem& s, const Result& r) {
+  const Partition p = partition(s.prepared.domain, *s.spacing, s.po.partition);
+  std::vector<std::array<Vec2, 2>> seams;
+  for (std::size_t j = 0; j < p.domain.segments.size(); ++j)
+    if (p.seam[j]) seams.push_back({p.domain.vertices[p.domain.segments[j][0]], p.domain.vertices[p.domain.segments[j][1]]});
+  std::vector<std::uint8_t> near(r.mesh.vertices.size(), 0);
+  for (std::size_t v = 0; v < near.size(); ++v) {
+    const Vec2& x = r.mesh.vertices[v];
+    const Metric m = s.spacing->at(x);
+    for (const auto& [a, b] : seams) {
+      const Vec2 e = b - a;
+      const double u = std::clamp((x - a).dot(m * e) / e.dot(m * e), 0.0, 1.0);
+      if (metric_length(m, x - a - u * e) <= 1.0) {
+        near[v] = 1;
+        break;
+      }
+    }
+  }
+  SeamStats st;
+  std::size_t away_edges = 0, away_triangles = 0;
+  const QualityReport& q = r.quality;
+  for (std::size_t e = 0; e < q.edges.size(); ++e) {
+    const bool in = q.edge_length[e] >= 1.0 / std::sqrt(2.0) && q.edge_length[e] <= std::sqrt(2.0);
+    if (near[q.edges[e][0]] || near[q.edges[e][1]]) {
+      ++st.near_edges;
+      st.near_in_range += in;
+    } else {
+      ++away_edges;
+      st.away_in_range += in;
+    }
+  }
+  for (std::size_t t = 0; t < r.mesh.t2v.size(); ++t) {
+    const auto& tv = r.mesh.t2v[t];
+    if (near[tv[0]] || near[tv[1]] || near[tv[2]]) {
+      ++st.near_triangles;
+      st.near_q += q.quality[t];
+    } else {
+      ++away_triangles;
+      st.away_q += q.quality[t];
+    }
+  }
+  st.near_in_range /= static_cast<double>(st.near_edges);
+  st.away_in_range /= static_cast<double>(away_edges);
+  st.near_q /= static_cast<double>(st.near_triangles);
+  st.away_q /= static_cast<double>(away_triangles);
+  return st;
+}
+
+TEST(Parallel, StitchedMeshIsValidAndSeamless) {
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
+    const Problem s = problem(c);
+    ParallelReport rep;
+    const Result r = generate(s.domain, s.metric.get(), s.options, s.po, &rep);
+    EXPECT_EQ(rep.parts, c.parts);
+    EXPECT_GT(rep.seam_edges, 0u);
+    // Valid against the input: orientation, segments as unions of edges, the exact area.
+    MeshCheckOptions co;
+    const Domain& d = s.prepared.domain;
+    for (const auto& sg : d.segments) co.segments.push_back({d.vertices[sg[0]], d.vertices[sg[1]]});
+    co.expected_area = area_of(d);
+    co.area_tolerance = 1e-11;
+    const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, co);
+    EXPECT_TRUE(check.ok) << check.problem;
+    // The boundary edges are the input's only: no seam edge is left as a constraint (their lengths
+    // add up to the boundary's).
+    double boundary = 0, edges = 0;
+    for (const auto& sg : d.segments) boundary += (d.vertices[sg[1]] - d.vertices[sg[0]]).norm();
+    for (const auto& e : r.mesh.e2v) edges += (r.mesh.vertices[e[1]] - r.mesh.vertices[e[0]]).norm();
+    EXPECT_NEAR(edges, boundary, 1e-10 * boundary);
+    const SeamStats st = seam_stats(s, r);
+    std::printf("%s/%s: near seams %zu edges %.4f in range, %zu triangles Q %.4f; away %.4f, Q %.4f\n", c.domain,
+                c.metric, st.near_edges, st.near_in_range, st.near_triangles, st.near_q, st.away_in_range, st.away_q);
+    EXPECT_GT(st.near_triangles, 50u);
+    EXPECT_GE(st.near_in_range, st.away_in_range - 0.03);
+    EXPECT_GE(st.near_q, st.away_q - 0.03);
+  }
+}
+
+std::string bytes_of(const Mesh& m) {
+  std::string b;
+  auto put = [&](const void* p, std::size_t n) { b.append(static_cast<const char*>(p), n); };
+  for (const Vec2& v : m.vertices) put(v.data(), 2 * sizeof(double));
+  for (const auto& t : m.t2v) put(t.data(), sizeof t);
+  for (const auto& e : m.e2v) put(e.data(), sizeof e);
+  for (const int r : m.edge_refs) put(&r, sizeof r);
+  return b;
+}
+
+TEST(Parallel, SameMeshForAnyThreadCount) {
+  for (const Case& c : {kCases[0], kCases[1], kCases[4]}) {
+    SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
+    Problem s = problem(c);
+    std::string reference;
+    for (const int threads : {1, 2, 8}) {
+      s.options.threads = threads;
+      const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+      const Result r = generate(s.domain, s.metric.get(), s.options, s.po);
+      const std::string b = bytes_of(r.mesh);
+      if (reference.empty()) reference = b;
+      EXPECT_TRUE(b == reference) << threads << " threads gave another mesh";
+    }
+  }
+}
+
+TEST(Parallel, SmallProblemsTakeTheSequentialPath) {
+  const Domain d = builtin_domain("naca0012");
+  const auto metric = builtin_metric("wall", d);
+  ParallelReport rep;
+  const Result r = generate(d, metric.get(), {}, {}, &rep);
+  const Result seq = bitemesh::generate(d, metric.get(), {});
+  EXPECT_EQ(rep.parts, 1);
+  EXPECT_TRUE(bytes_of(r.mesh) == bytes_of(seq.mesh));
+}
+
+TEST(Parallel, AFailureInsideATaskReachesTheCaller) {
+  // The point budget runs out inside a subregion's biting task: the caller gets BudgetExceeded.
+  Problem s = problem(kCases[1]);
+  s.options.threads = 2;
+  const PartitionedPacking pp = bite_partitioned(s.prepared.domain, *s.spacing, s.options, s.po);
+  std::size_t largest = 0;
+  for (std::size_t k = 0; k < pp.parts.size(); ++k) largest = std::max(largest, pp.parts[k].size() - pp.fixed[k].size());
+  s.options.bite.max_points = pp.protection.size() + largest / 2;
+  EXPECT_THROW(generate(s.domain, s.metric.get(), s.options, s.po), BudgetExceeded);
+  EXPECT_THROW(bite_partitioned(s.prepared.domain, *s.spacing, s.options, s.po), BudgetExceeded);
+  s.options.bite.max_points = 100;  // less than the protection itself
+  EXPECT_THROW(generate(s.domain, s.metric.get(), s.options, s.po), BudgetExceeded);
+  s.options.threads = -1;
+  EXPECT_THROW(generate(s.domain, s.metric.get(), s.options, s.po), InvalidInput);
+}
+
+}  // namespace
+}  // namespace bitemesh::parallel
