@@ -50,6 +50,10 @@ struct Candidate {
 // The box around x with half extents h.
 index::Box box_around(const Vec2& x, const Vec2& h) { return {{x.x() - h.x(), x.y() - h.y()}, {x.x() + h.x(), x.y() + h.y()}}; }
 
+bool is_flagged(const std::vector<std::uint8_t>& flags, std::int32_t s) {
+  return s >= 0 && static_cast<std::size_t>(s) < flags.size() && flags[static_cast<std::size_t>(s)] != 0;
+}
+
 double level(const Vec2& c, const Metric& a, const Vec2& p) {
   const Vec2 d = p - c;
   return d.dot(a * d);
@@ -422,7 +426,7 @@ void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
     for (std::size_t i = 0; i < walk.size(); ++i) {
       const Metric m = metric_at(walk[i]);
       const std::uint32_t exempt = i + 1 == walk.size() ? end : prev;
-      if (crowded(walk[i], m, prev, exempt)) {
+      if (!is_flagged(o_.dense_segments, static_cast<std::int32_t>(s)) && crowded(walk[i], m, prev, exempt)) {
         ++pack_.stats.rejected_boundary;
         continue;
       }
@@ -535,7 +539,7 @@ Packing Biter::run(std::span<const FixedPoint> fixed) {
     Vec2 x = arc_point(c.e, c.t);
     PointKind kind = PointKind::kInterior;
     std::int32_t entity = -1;
-    if (c.other < 0 && o_.boundary_given) {  // the given protection is final: no new segment points
+    if (c.other < 0 && is_flagged(o_.frozen_segments, -1 - c.other)) {  // a seam: no new points on it
       ++pack_.stats.frozen;
       continue;
     }

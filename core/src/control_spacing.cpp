@@ -262,9 +262,19 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       l.erase(std::unique(l.begin(), l.end()), l.end());
     }
     std::vector<std::uint8_t> reduced(metrics.size(), 0);
+    // e <= m (e's ellipse holds m's: m - e positive semi-definite) leaves intersect(m, e) = m; the
+    // test is a few flops, against an eigen-decomposition for the intersection.
+    auto holds = [](const Metric& e, const Metric& m) {
+      const Metric d = m - e;
+      const double tol = 1e-12 * (std::abs(m(0, 0)) + std::abs(m(1, 1)));
+      return d(0, 0) >= -tol && d(1, 1) >= -tol && d(0, 0) * d(1, 1) - d(0, 1) * d(0, 1) >= -tol * tol;
+    };
     auto relax = [&](std::size_t v) {
       Metric m = metrics[v];
-      for (std::uint32_t u : nbr[v]) m = intersect(m, expand(metrics[u], o.alpha * (mesh.vertices[v] - mesh.vertices[u]).norm()));
+      for (std::uint32_t u : nbr[v]) {
+        const Metric e = expand(metrics[u], o.alpha * (mesh.vertices[v] - mesh.vertices[u]).norm());
+        if (!holds(e, m)) m = intersect(m, e);
+      }
       // Changes at the rounding level of the intersection are not changes: it keeps passes finite.
       if ((m - metrics[v]).norm() > 1e-10 * metrics[v].norm()) {
         metrics[v] = m;
@@ -273,13 +283,33 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       }
       return false;
     };
-    for (report_.smoothing_passes = 0; report_.smoothing_passes < o.max_smoothing_passes;) {
-      ++report_.smoothing_passes;
-      std::size_t changed = 0;
-      for (std::size_t v = 0; v < metrics.size(); ++v) changed += relax(v);
-      for (std::size_t v = metrics.size(); v-- > 0;) changed += relax(v);
-      if (changed == 0) break;
+    // Gauss-Seidel on a worklist: every node once in index order, then the neighbours of each node
+    // that changed, first in first out, until nothing changes. The work follows the changes rather
+    // than sweeping every node per pass (annulus/wall: 36 sweeps of 24k nodes before). The bound:
+    // 2 max_smoothing_passes relaxations per node on average.
+    const std::size_t nn = metrics.size();
+    std::vector<std::uint32_t> work(nn);
+    for (std::size_t v = 0; v < nn; ++v) work[v] = static_cast<std::uint32_t>(v);
+    std::vector<std::uint8_t> queued(nn, 1);
+    std::size_t head = 0, relaxations = 0;
+    const std::size_t cap = 2 * static_cast<std::size_t>(std::max(o.max_smoothing_passes, 1)) * nn;
+    while (head < work.size() && relaxations < cap) {
+      const std::uint32_t v = work[head++];
+      queued[v] = 0;
+      ++relaxations;
+      if (relax(v))
+        for (const std::uint32_t u : nbr[v])
+          if (!queued[u]) {
+            queued[u] = 1;
+            work.push_back(u);
+          }
+      if (head > 4096 && 2 * head > work.size()) {  // drop the consumed front
+        work.erase(work.begin(), work.begin() + static_cast<std::ptrdiff_t>(head));
+        head = 0;
+      }
     }
+    report_.smoothing_passes = static_cast<int>((relaxations + nn - 1) / std::max<std::size_t>(nn, 1));
+    report_.smoothing_converged = head >= work.size();
     report_.smoothed_nodes = static_cast<std::size_t>(std::count(reduced.begin(), reduced.end(), 1));
   }
 

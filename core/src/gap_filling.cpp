@@ -46,11 +46,13 @@ std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField&
   for (const auto& t : t2v)
     for (int i = 0; i < 3; ++i)
       if (t[i] < t[(i + 1) % 3]) consider(t[i], t[(i + 1) % 3]);
-  if (options.split_boundary) {
-    for (const auto& [edge, seg] : chain_edge) consider(edge.first, edge.second);
-  } else {
-    std::erase_if(longs, [&](const Long& e) { return chain_edge.count({e.a, e.b}) != 0; });
-  }
+  for (const auto& [edge, seg] : chain_edge) consider(edge.first, edge.second);
+  if (!options.frozen_segments.empty())
+    std::erase_if(longs, [&](const Long& e) {
+      const auto it = chain_edge.find({e.a, e.b});
+      return it != chain_edge.end() && static_cast<std::size_t>(it->second) < options.frozen_segments.size() &&
+             options.frozen_segments[static_cast<std::size_t>(it->second)] != 0;
+    });
   if (longs.empty()) return 0;
   std::sort(longs.begin(), longs.end(), [](const Long& x, const Long& y) {
     return x.length != y.length ? x.length > y.length : (x.a != y.a ? x.a < y.a : x.b < y.b);

@@ -53,7 +53,9 @@ class Subregions {
     bite_ = options.bite;
     bite_.max_points = std::min<std::size_t>(bite_.max_points, static_cast<std::size_t>(4.0 * options.spacing.max_vertices) + 1000);
     bite_.progress = nullptr;
+    bite_.dense_segments = part.seam;  // no front will reach a seam: cover it up to its ends
     guard = protect_boundary(part.domain, spacing, bite_);
+    bite_.dense_segments.clear();
     point_of_vertex_.assign(part.domain.vertices.size(), kNone);
     for (std::uint32_t i = 0; i < guard.size(); ++i)
       if (guard.kind[i] == PointKind::kVertex) point_of_vertex_[static_cast<std::size_t>(guard.entity[i])] = i;
@@ -120,7 +122,9 @@ class Subregions {
       fixed.push_back({guard.points[g], guard.metrics[g], guard.scale[g], -1, -1});
       pc.fixed_global.push_back(g);
     }
-    pc.packing = bite(pc.domain, spacing_, bite_, fixed);
+    BiteOptions options = bite_;
+    options.frozen_segments = frozen(p);
+    pc.packing = bite(pc.domain, spacing_, options, fixed);
     pc.stats = pc.packing.stats;
     // Its own points whose ellipse box meets one of its seams: the only ones that can conflict
     // with a neighbour's.
@@ -201,6 +205,13 @@ class Subregions {
       pk.entity.resize(w);
     }
     return count;
+  }
+
+  // Per segment of subregion p: 1 for a seam, on which it may add no point.
+  std::vector<std::uint8_t> frozen(std::size_t p) const {
+    std::vector<std::uint8_t> f;
+    for (const std::uint32_t s : pieces[p].segment_map) f.push_back(part_.seam[s]);
+    return f;
   }
 
   void check_total(std::size_t own_points) const {
@@ -309,7 +320,6 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   progress("biting", 0.0);
   t0 = clock::now();
   Options part_options = options;
-  part_options.gaps.split_boundary = false;
   part_options.progress = nullptr;
   rep.threads = run_concurrently(options.threads, k, [&](std::size_t p) {
     const auto tp = clock::now();
@@ -325,7 +335,9 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   run_concurrently(options.threads, k, [&](std::size_t p) {
     const auto tp = clock::now();
     Piece& pc = pieces[p];
-    pc.mesh = mesh_packing(pc.domain, std::move(pc.packing), spacing, part_options);
+    Options po_p = part_options;
+    po_p.gaps.frozen_segments = sub.frozen(p);
+    pc.mesh = mesh_packing(pc.domain, std::move(pc.packing), spacing, po_p);
     pc.seconds = pc.bite_seconds + seconds_since(tp);
   });
   r.timings.parts = seconds_since(t0);
@@ -347,6 +359,21 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   ct.tri.t2v.reserve(nt);
   ct.tri.t2t.reserve(nt);
   ct.t2c.reserve(nt);
+  // Seam edges: consecutive points of a seam's chain.
+  std::unordered_map<std::uint64_t, std::pair<std::uint32_t, int>> open;
+  std::vector<std::uint8_t> is_seam_edge_point(ng, 0);
+  for (std::size_t s = 0; s < pd.segments.size(); ++s) {
+    if (!part.seam[s]) continue;
+    for (std::uint32_t c = guard.chain_offsets[s]; c + 1 < guard.chain_offsets[s + 1]; ++c) {
+      open.emplace(edge_key(guard.chain_points[c], guard.chain_points[c + 1]), std::make_pair(kNone, 0));
+      is_seam_edge_point[guard.chain_points[c]] = is_seam_edge_point[guard.chain_points[c + 1]] = 1;
+    }
+  }
+  // The boundary: each subregion's constrained edges but its seams (a subregion may have added
+  // points on its own pieces of the input's segments, as the sequential biter does).
+  std::vector<std::array<std::uint32_t, 2>> boundary_e2v;
+  std::vector<int> boundary_refs, own_refs;
+  std::vector<std::uint8_t> own_on_boundary;  // own points a subregion put on a segment: they stay
   std::vector<std::uint32_t> first_own(k + 1, 0);  // first merged vertex id of each subregion's own points
   for (std::size_t p = 0; p < k; ++p) {
     Piece& pc = pieces[p];
@@ -358,8 +385,18 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     for (std::uint32_t v = nfixed; v < m.vertices.size(); ++v) {
       ct.tri.vertices.push_back(m.vertices[v]);
       metrics.push_back(pc.mesh.metrics[v]);
+      own_refs.push_back(v < m.vertex_refs.size() ? m.vertex_refs[v] : 0);
+      own_on_boundary.push_back(0);
     }
     auto global = [&](std::uint32_t v) { return v < nfixed ? pc.fixed_global[v] : vbase + (v - nfixed); };
+    for (std::size_t e = 0; e < m.e2v.size(); ++e) {
+      const std::uint32_t a = global(m.e2v[e][0]), b = global(m.e2v[e][1]);
+      if (a < ng && b < ng && open.count(edge_key(a, b))) continue;
+      boundary_e2v.push_back({a, b});
+      for (const std::uint32_t w : {a, b})
+        if (w >= ng) own_on_boundary[w - ng] = 1;
+      boundary_refs.push_back(e < m.edge_refs.size() ? m.edge_refs[e] : 0);
+    }
     for (std::size_t t = 0; t < m.t2v.size(); ++t) {
       ct.tri.t2v.push_back({global(m.t2v[t][0]), global(m.t2v[t][1]), global(m.t2v[t][2])});
       std::array<std::uint32_t, 3> n = pc.mesh.t2t[t];
@@ -399,17 +436,8 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   r.biting.rejected_boundary = guard.stats.rejected_boundary;
   r.biting.shrunk_boundary = guard.stats.shrunk_boundary;
 
-  // Seam edges: consecutive points of a seam's chain. Each is on the boundary of the two
-  // subregions beside it: join them across it and lift the constraint.
-  std::unordered_map<std::uint64_t, std::pair<std::uint32_t, int>> open;
-  std::vector<std::uint8_t> is_seam_edge_point(ng, 0);
-  for (std::size_t s = 0; s < pd.segments.size(); ++s) {
-    if (!part.seam[s]) continue;
-    for (std::uint32_t c = guard.chain_offsets[s]; c + 1 < guard.chain_offsets[s + 1]; ++c) {
-      open.emplace(edge_key(guard.chain_points[c], guard.chain_points[c + 1]), std::make_pair(kNone, 0));
-      is_seam_edge_point[guard.chain_points[c]] = is_seam_edge_point[guard.chain_points[c + 1]] = 1;
-    }
-  }
+  // Each seam edge is on the boundary of the two subregions beside it: join them across it and
+  // lift the constraint.
   rep.seam_edges = open.size();
   std::vector<std::uint32_t> seam_triangles;
   for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t)
@@ -482,7 +510,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     bm[i] = metrics[v];
     // Seam points and the subregions' own points within the band move; junctions, boundary points
     // and the band's rim do not.
-    const bool own = v >= ng;
+    const bool own = v >= ng && !own_on_boundary[v - ng];
     const bool seam_point = v < ng && ring[v] == 1;
     movable[i] = (ring[v] != 0) && (own || seam_point);
   }
@@ -512,13 +540,12 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   mesh.t2v = std::move(ct.tri.t2v);
   mesh.triangle_refs.assign(mesh.t2v.size(), 0);
   mesh.vertex_refs.assign(mesh.vertices.size(), 0);
+  mesh.e2v = std::move(boundary_e2v);
+  mesh.edge_refs = std::move(boundary_refs);
+  std::copy(own_refs.begin(), own_refs.end(), mesh.vertex_refs.begin() + ng);
   for (std::size_t s = 0; s < pd.segments.size(); ++s) {
     if (part.seam[s]) continue;
     const int marker = s < pd.segment_markers.size() ? pd.segment_markers[s] : 0;
-    for (std::uint32_t c = guard.chain_offsets[s]; c + 1 < guard.chain_offsets[s + 1]; ++c) {
-      mesh.e2v.push_back({guard.chain_points[c], guard.chain_points[c + 1]});
-      mesh.edge_refs.push_back(marker);
-    }
     for (std::uint32_t c = guard.chain_offsets[s] + 1; c + 1 < guard.chain_offsets[s + 1]; ++c)
       mesh.vertex_refs[guard.chain_points[c]] = marker;
   }

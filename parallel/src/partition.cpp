@@ -54,6 +54,25 @@ class Partitioner {
     for (const Vec2& v : domain.vertices) vertex_metric_.push_back(spacing.at(v));
     degree_.assign(domain.vertices.size(), 0);
     for (const auto& sg : domain.segments) ++degree_[sg[0]], ++degree_[sg[1]];
+    // Corners: where the boundary turns by more than corner_angle, or more or fewer than two
+    // segments meet. A seam near one would crowd its protection.
+    corner_.assign(domain.vertices.size(), 0);
+    std::vector<std::array<std::int64_t, 2>> ends(domain.vertices.size(), {-1, -1});
+    for (const auto& sg : domain.segments) {
+      ends[sg[0]][ends[sg[0]][0] < 0 ? 0 : 1] = sg[1];
+      ends[sg[1]][ends[sg[1]][0] < 0 ? 0 : 1] = sg[0];
+    }
+    for (std::size_t v = 0; v < domain.vertices.size(); ++v) {
+      if (degree_[v] != 2) {
+        corner_[v] = 1;
+        continue;
+      }
+      const Vec2 a = domain.vertices[static_cast<std::size_t>(ends[v][0])] - domain.vertices[v];
+      const Vec2 b = domain.vertices[static_cast<std::size_t>(ends[v][1])] - domain.vertices[v];
+      // Straight through: a and b opposite. The turn is pi minus the angle between them.
+      const double between = std::atan2(std::abs(cross(a, b)), a.dot(b));
+      corner_[v] = M_PI - between > o.corner_angle;
+    }
     // The density samples: background triangles with their centroid in the domain.
     const Mesh& bg = spacing.background().mesh();
     const std::vector<Metric>& bm = spacing.background().metrics();
@@ -147,7 +166,8 @@ class Partitioner {
       // n^T M^{-1} n, by the adjugate: the squared Euclidean width of the unit ellipse along n.
       const Vec2& n = cand.n;
       const double width2 = (m(1, 1) * n.x() * n.x() - 2.0 * m(0, 1) * n.x() * n.y() + m(0, 0) * n.y() * n.y()) / metric_det(m);
-      return gap * gap >= o_.vertex_clearance * o_.vertex_clearance * width2;
+      const double c = corner_[v] ? o_.corner_clearance : o_.vertex_clearance;
+      return gap * gap >= c * c * width2;
     };
     for (const std::uint32_t v : cell.loose)
       if (!clear(v)) return false;
@@ -287,6 +307,7 @@ class Partitioner {
     if (!d.vertex_lines.empty()) d.vertex_lines.push_back(0);
     vertex_metric_.push_back(spacing_.at(x));
     degree_.push_back(0);
+    corner_.push_back(1);  // a seam's junction
     return static_cast<std::uint32_t>(d.vertices.size() - 1);
   }
 
@@ -390,6 +411,7 @@ class Partitioner {
   std::vector<int> leaves_;  // leaf cells, depth first
   mutable std::vector<std::uint8_t> exempt_;  // evaluate()'s scratch
   std::vector<std::uint32_t> degree_;  // segments at each vertex
+  std::vector<std::uint8_t> corner_;   // see the constructor
 };
 
 }  // namespace

@@ -72,10 +72,16 @@ struct BiteOptions {
   /// elsewhere, e.g. by protect_boundary() on a larger domain, as the parallel layer does): every
   /// vertex on a segment has a fixed point naming it (FixedPoint::vertex), the fixed points on a
   /// segment are all of its protection points, and their scales are final. The biter then only
-  /// bites the interior (step 4), and adds no point on a segment (a front vertex there is skipped and
-  /// counted in BiteStats::frozen), since a segment may be a seam that a neighbour shares.
-  /// \throws InvalidInput if a vertex on a segment has no fixed point.
+  /// bites the interior (step 4). \throws InvalidInput if a vertex on a segment has no fixed point.
   bool boundary_given = false;
+  /// Segments on which biting adds no point (non-zero flag per segment; empty: none): a front
+  /// vertex there is skipped and counted in BiteStats::frozen. The parallel layer freezes the seams
+  /// of a subregion, which its neighbour shares.
+  std::vector<std::uint8_t> frozen_segments;
+  /// protect_boundary() places every balanced point on these segments (non-zero flag; empty: none),
+  /// even where it crowds a neighbour's ellipse (the scales shrink instead), so that a seam, which
+  /// no front may later reach, is covered up to its ends.
+  std::vector<std::uint8_t> dense_segments;
 };
 
 /// Where a point came from. kGap points are not bitten: fill_gaps() adds them after triangulation.
@@ -98,7 +104,7 @@ struct BiteStats {
   std::size_t candidates = 0;         ///< front vertices pushed
   std::size_t stale = 0;              ///< popped after their arc had changed
   std::size_t covered = 0;            ///< popped with an unchanged arc, but found covered (rounding)
-  std::size_t frozen = 0;             ///< front vertices on a segment skipped (boundary_given)
+  std::size_t frozen = 0;             ///< front vertices on a frozen segment, skipped
   std::size_t tree_queries = 0;       ///< R-tree queries (ellipses and segments)
   std::size_t neighbours = 0;         ///< ellipses returned by those queries
   std::size_t intersections = 0;      ///< ellipse/ellipse intersections computed
@@ -135,9 +141,9 @@ struct GapOptions {
   double max_length = 1.4142135623730951;
   double min_distance = 0.7;
   int max_passes = 1;  ///< triangulate-and-fill rounds (generate()); a 2nd and 3rd round added 0-3 points and changed no summary on the presets
-  /// Split long boundary edges too. The parallel layer turns it off in a subregion, whose segments
-  /// may be seams that a neighbour shares.
-  bool split_boundary = true;
+  /// Segments whose edges are not split (non-zero flag per segment; empty: none). The parallel
+  /// layer freezes a subregion's seams, which its neighbour shares.
+  std::vector<std::uint8_t> frozen_segments;
 };
 
 /// Adds kGap points at the midpoints of the long edges of `t2v` (a triangulation of the packing's

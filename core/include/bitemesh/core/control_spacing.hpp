@@ -47,7 +47,8 @@ struct SpacingOptions {
   double max_vertices = 1e8;
   /// Refuse a background quadtree with more leaves than this (memory guard).
   std::size_t max_cells = 4'000'000;
-  /// Passes of Def 4.19 smoothing at most (each pass sweeps all nodes forward then backward).
+  /// Def 4.19 smoothing relaxes at most 2 x this many nodes per node (a worklist that follows the
+  /// changes; the bound of the former forward-and-backward sweeps).
   int max_smoothing_passes = 200;
 };
 
@@ -56,7 +57,8 @@ struct SpacingReport {
   std::size_t cells = 0;                ///< quadtree leaves
   std::size_t nodes = 0;                ///< background nodes (metric samples)
   std::size_t triangles = 0;            ///< background triangles
-  int smoothing_passes = 0;             ///< passes until no metric changed (or the cap)
+  int smoothing_passes = 0;             ///< relaxations of Def 4.19 per node, rounded up (a sweep's worth each)
+  bool smoothing_converged = true;      ///< false if the relaxation cap stopped it
   std::size_t smoothed_nodes = 0;       ///< nodes whose metric smoothing reduced
   double metric_area = 0.0;             ///< integral of sqrt(det M) over the domain
   double estimated_vertices = 0.0;      ///< metric_area * 2 / sqrt(3): the unit-mesh vertex count

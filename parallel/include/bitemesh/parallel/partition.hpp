@@ -34,7 +34,12 @@ struct PartitionOptions {
   /// points near 1 % at 10^6 triangles and gives the scheduler several parts per core.
   double points_per_part = 60000;
   int parts = 0;                  ///< > 0: exactly this K (the command line's --parts)
-  double vertex_clearance = 1.0;  ///< metric distance from a cut to any vertex it passes (c_b: outside its protection ellipse)
+  /// Metric distance from a cut to a corner it passes (a vertex where the boundary turns by more
+  /// than corner_angle, where other than two segments meet, or a seam's junction) ...
+  double corner_clearance = 2.5;
+  double corner_angle = 0.3490658503988659;  ///< 20 degrees
+  /// ... and to any other vertex (on a smooth polygon, whose vertices may be closer than an edge).
+  double vertex_clearance = 0.5;
   /// A cut that crosses a segment closer than this (metric) to one of its ends starts its seam
   /// from that end instead, so that no boundary piece shorter than an edge appears (a boundary
   /// given as a fine polygon has no room between its vertices' protection ellipses).
