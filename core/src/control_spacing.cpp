@@ -131,11 +131,29 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     const SymEigen e = sym_eigen(w * m * w);
     return e.l_min >= ratio_lo && e.l_max <= ratio_hi;
   };
+  // Feature points too: the input's vertices and the numerical field's own (a background mesh's
+  // vertices). A cell holding one is split until it is no larger than cell_factor times the
+  // largest radius demanded there, so that a feature smaller than a coarse cell (an airfoil in a
+  // far field, whose lfs the cell's nine samples would miss; a shock that a background mesh
+  // resolves) is resolved. Those inside the domain's box only.
+  std::vector<Vec2> features(domain.vertices.begin(), domain.vertices.end());
+  if (numerical)
+    for (const Vec2& p : numerical->feature_points())
+      if (p.x() >= lo.x() && p.y() >= lo.y() && p.x() <= hi.x() && p.y() <= hi.y()) features.push_back(p);
+  std::vector<double> vertex_r_max(features.size());
+  for (std::size_t v = 0; v < features.size(); ++v) vertex_r_max[v] = 1.0 / std::sqrt(sym_eigen(demand(features[v])).l_min);
+  struct Entry {
+    std::int32_t idx;
+    std::vector<std::uint32_t> vertices;  // feature points inside the cell
+  };
   std::size_t leaves = 1;
-  std::vector<std::int32_t> stack{0};
+  std::vector<Entry> stack(1);
+  stack[0].idx = 0;
+  for (std::uint32_t v = 0; v < features.size(); ++v) stack[0].vertices.push_back(v);
   while (!stack.empty()) {
-    const std::int32_t idx = stack.back();
+    const Entry entry = std::move(stack.back());
     stack.pop_back();
+    const std::int32_t idx = entry.idx;
     const Cell c = qt.cells[idx];
     if (c.level >= kMaxLevel || !touches_box(c)) continue;
     const double s = qt.cell_size(c.level);
@@ -149,8 +167,11 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
         r_min = std::min(r_min, x.r_min);
         r_max = std::max(r_max, x.r_max);
       }
-    if (s <= r_min) continue;  // the floor
-    bool split = s > o.cell_factor * r_max;
+    double vertex_r = std::numeric_limits<double>::infinity();
+    for (const std::uint32_t v : entry.vertices) vertex_r = std::min(vertex_r, vertex_r_max[v]);
+    const bool for_vertex = s > o.cell_factor * vertex_r;
+    if (s <= r_min && !for_vertex) continue;  // the floor
+    bool split = for_vertex || s > o.cell_factor * r_max;
     if (!split) {
       const Metric &m00 = at[0]->m, &m20 = at[2]->m, &m02 = at[6]->m, &m22 = at[8]->m;
       split = !close(at[1]->m, 0.5 * (m00 + m20)) || !close(at[3]->m, 0.5 * (m00 + m02)) ||
@@ -165,7 +186,14 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
                              " cells to resolve the metric: the sizes asked for are too small for this domain "
                              "(raise hmin or the cell limit)",
                          {domain.source, 0, ""});
-    for (int k = 0; k < 4; ++k) stack.push_back(qt.cells[idx].child + k);
+    const Vec2 mid = qt.corner(c) + Vec2(0.5 * s, 0.5 * s);
+    std::array<Entry, 4> children;
+    for (int k = 0; k < 4; ++k) children[static_cast<std::size_t>(k)].idx = qt.cells[idx].child + k;
+    for (const std::uint32_t v : entry.vertices) {
+      const Vec2& x = features[v];
+      children[static_cast<std::size_t>((x.x() >= mid.x() ? 1 : 0) + (x.y() >= mid.y() ? 2 : 0))].vertices.push_back(v);
+    }
+    for (Entry& child : children) stack.push_back(std::move(child));
   }
 
   // 2:1 balance: a leaf's edge-neighbours are at most one level coarser.

@@ -58,40 +58,62 @@ double nonconformity(const Vec2& a, const Vec2& b, const Vec2& c, const Metric& 
 }
 
 QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::array<std::uint32_t, 3>> t2v,
-                              const MetricField& field) {
+                              const MetricField& field, const Executor* executor) {
+  constexpr std::size_t kChunk = 16384;  // fixed: the sums do not depend on the executor
   QualityReport r;
   r.vertices = v.size();
   r.triangles = t2v.size();
   std::vector<Metric> vm(v.size());
-  field.at_many(v, vm);
+  for_chunks(executor, v.size(), kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
+    field.at_many(v.subspan(b, e - b), std::span<Metric>(vm).subspan(b, e - b));
+  });
   r.edges.reserve(3 * t2v.size());
   for (const auto& t : t2v)
     for (int i = 0; i < 3; ++i) r.edges.push_back({std::min(t[i], t[(i + 1) % 3]), std::max(t[i], t[(i + 1) % 3])});
   std::sort(r.edges.begin(), r.edges.end());
   r.edges.erase(std::unique(r.edges.begin(), r.edges.end()), r.edges.end());
   r.edges.shrink_to_fit();  // about 1.5 T edges are left of the 3 T reserved
-  r.edge_length.reserve(r.edges.size());
-  r.quality.reserve(t2v.size());
-  r.min_angle.reserve(t2v.size());
-  r.nonconformity.reserve(t2v.size());
+  r.edge_length.resize(r.edges.size());
+  r.quality.resize(t2v.size());
+  r.min_angle.resize(t2v.size());
+  r.nonconformity.resize(t2v.size());
 
+  // Per chunk, then combined in chunk order.
+  struct EdgeSums {
+    double lsum = 0, esum = 0, lmin = std::numeric_limits<double>::infinity(), lmax = 0;
+    std::size_t in_range = 0;
+    std::array<std::size_t, 9> hist{};
+  };
+  std::vector<EdgeSums> es(chunk_count(r.edges.size(), kChunk));
+  for_chunks(executor, r.edges.size(), kChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+    EdgeSums& p = es[c];
+    for (std::size_t i = b; i < e; ++i) {
+      const auto [x, y] = r.edges[i];
+      const double l = edge_length(v[x], vm[x], v[y], vm[y]);
+      r.edge_length[i] = l;
+      p.lsum += l;
+      p.esum += l < 1.0 ? l - 1.0 : 1.0 / l - 1.0;
+      p.in_range += (l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0));
+      p.lmin = std::min(p.lmin, l);
+      p.lmax = std::max(p.lmax, l);
+      for (std::size_t k = 0; k + 1 < QualityReport::kLengthBins.size(); ++k)
+        if (l < QualityReport::kLengthBins[k + 1]) {
+          ++p.hist[k];
+          break;
+        }
+    }
+  });
   double lsum = 0, esum = 0;
   std::size_t in_range = 0;
   r.length_min = std::numeric_limits<double>::infinity();
   r.length_max = 0;
-  for (const auto& [a, b] : r.edges) {
-    const double l = edge_length(v[a], vm[a], v[b], vm[b]);
-    r.edge_length.push_back(l);
-    lsum += l;
-    esum += l < 1.0 ? l - 1.0 : 1.0 / l - 1.0;
-    in_range += (l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0));
-    r.length_min = std::min(r.length_min, l);
-    r.length_max = std::max(r.length_max, l);
-    for (std::size_t k = 0; k + 1 < QualityReport::kLengthBins.size(); ++k)
-      if (l < QualityReport::kLengthBins[k + 1]) {
-        ++r.length_histogram[k];
-        break;
-      }
+  for (const EdgeSums& p : es) {
+    lsum += p.lsum;
+    esum += p.esum;
+    in_range += p.in_range;
+    r.length_min = std::min(r.length_min, p.lmin);
+    r.length_max = std::max(r.length_max, p.lmax);
+    for (std::size_t k = 0; k < p.hist.size(); ++k) r.length_histogram[k] += p.hist[k];
   }
   if (!r.edges.empty()) {
     r.length_mean = lsum / static_cast<double>(r.edges.size());
@@ -101,31 +123,53 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
     r.length_min = 0;
   }
 
+  struct TriangleSums {
+    double qsum = 0, nsum = 0, qmin = std::numeric_limits<double>::infinity(), qmax = -std::numeric_limits<double>::infinity();
+    double min_angle = 180.0, nc_max = 0, ideal = 0;
+    std::size_t bad = 0;
+    std::array<std::size_t, 10> hist{};
+  };
+  std::vector<TriangleSums> ts(chunk_count(t2v.size(), kChunk));
+  for_chunks(executor, t2v.size(), kChunk, [&](std::size_t ci, std::size_t b, std::size_t e) {
+    TriangleSums& p = ts[ci];
+    for (std::size_t k = b; k < e; ++k) {
+      const auto& t = t2v[k];
+      const Vec2 &a = v[t[0]], &bb = v[t[1]], &c = v[t[2]];
+      const Metric avg = (vm[t[0]] + vm[t[1]] + vm[t[2]]) / 3.0;
+      const double q = triangle_quality(a, bb, c, avg);
+      r.quality[k] = q;
+      p.qsum += q;
+      p.bad += q < 0.5;
+      p.qmin = std::min(p.qmin, q);
+      p.qmax = std::max(p.qmax, q);
+      ++p.hist[static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor(q * 10.0)), 0, 9))];
+      const double ang = std::min({metric_angle(a, bb, c, vm[t[0]]), metric_angle(bb, c, a, vm[t[1]]), metric_angle(c, a, bb, vm[t[2]])});
+      r.min_angle[k] = ang;
+      p.min_angle = std::min(p.min_angle, ang * 180.0 / M_PI);
+      const Vec2 centre = (a + bb + c) / 3.0;
+      const Metric mc = field.at(centre);
+      const double nc = std::abs(cross(bb - a, c - a)) > 0 ? nonconformity(a, bb, c, mc) : std::numeric_limits<double>::infinity();
+      r.nonconformity[k] = nc;
+      p.nsum += nc;
+      p.nc_max = std::max(p.nc_max, nc);
+      p.ideal += 0.5 * std::abs(cross(bb - a, c - a)) * std::sqrt(metric_det(mc)) / (std::sqrt(3.0) / 4.0);
+    }
+  });
   double qsum = 0, nsum = 0;
   std::size_t bad = 0;
   r.q_min = std::numeric_limits<double>::infinity();
   r.q_max = -std::numeric_limits<double>::infinity();
   r.min_angle_deg = 180.0;
-  for (const auto& t : t2v) {
-    const Vec2 &a = v[t[0]], &b = v[t[1]], &c = v[t[2]];
-    const Metric avg = (vm[t[0]] + vm[t[1]] + vm[t[2]]) / 3.0;
-    const double q = triangle_quality(a, b, c, avg);
-    r.quality.push_back(q);
-    qsum += q;
-    bad += q < 0.5;
-    r.q_min = std::min(r.q_min, q);
-    r.q_max = std::max(r.q_max, q);
-    ++r.q_histogram[std::clamp(static_cast<int>(std::floor(q * 10.0)), 0, 9)];
-    const double ang = std::min({metric_angle(a, b, c, vm[t[0]]), metric_angle(b, c, a, vm[t[1]]), metric_angle(c, a, b, vm[t[2]])});
-    r.min_angle.push_back(ang);
-    r.min_angle_deg = std::min(r.min_angle_deg, ang * 180.0 / M_PI);
-    const Vec2 centre = (a + b + c) / 3.0;
-    const Metric mc = field.at(centre);
-    const double nc = std::abs(cross(b - a, c - a)) > 0 ? nonconformity(a, b, c, mc) : std::numeric_limits<double>::infinity();
-    r.nonconformity.push_back(nc);
-    nsum += nc;
-    r.nonconformity_max = std::max(r.nonconformity_max, nc);
-    r.ideal_triangles += 0.5 * std::abs(cross(b - a, c - a)) * std::sqrt(metric_det(mc)) / (std::sqrt(3.0) / 4.0);
+  for (const TriangleSums& p : ts) {
+    qsum += p.qsum;
+    nsum += p.nsum;
+    bad += p.bad;
+    r.q_min = std::min(r.q_min, p.qmin);
+    r.q_max = std::max(r.q_max, p.qmax);
+    r.min_angle_deg = std::min(r.min_angle_deg, p.min_angle);
+    r.nonconformity_max = std::max(r.nonconformity_max, p.nc_max);
+    r.ideal_triangles += p.ideal;
+    for (std::size_t k = 0; k < p.hist.size(); ++k) r.q_histogram[k] += p.hist[k];
   }
   if (!t2v.empty()) {
     const double n = static_cast<double>(t2v.size());

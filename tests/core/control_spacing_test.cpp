@@ -125,7 +125,7 @@ TEST(ControlSpacing, RefusesBadRequests) {
     EXPECT_NE(std::string(e.what()).find("over the limit of 1000"), std::string::npos) << e.what();
   }
   SpacingOptions cells;
-  cells.max_cells = 1000;
+  cells.max_cells = 100;  // h = 0.01 needs 256 cells of 8 h at most
   EXPECT_THROW(ControlSpacing(unit_square(), &fine, cells), InvalidInput);
   SpacingOptions bad;
   bad.hmin = 2;

@@ -31,6 +31,7 @@ class BackgroundMeshField final : public MetricField {
 
   Metric at(const Vec2& p) const override;
   std::string describe() const override;
+  std::span<const Vec2> feature_points() const override { return mesh_.vertices; }
 
   /// The triangle used for p and the barycentric weights of the point interpolated (p itself, or its
   /// projection onto the nearest triangle). Exposed for tests and diagnostics.

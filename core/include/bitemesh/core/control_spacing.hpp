@@ -38,8 +38,12 @@ struct SpacingOptions {
   double max_anisotropy = 1e4;
   /// Lipschitz coefficient of Def 4.18/4.19 (see the file comment). <= 0 disables smoothing.
   double alpha = 0.3;
-  /// Background cells are at most this times the largest radius demanded inside them ...
-  double cell_factor = 2.0;
+  /// Background cells are at most this times the largest radius demanded at their nine samples
+  /// and at the feature points inside them (the input's vertices, a background mesh's vertices)
+  /// ... The default 8 was chosen by measurement (docs/biting.md): against 2, the presets' summaries
+  /// are unchanged but naca0012/aniso (98.97 -> 99.07 % in range, 5049 -> 5350 triangles, min Q
+  /// 0.615 -> 0.556), and the spacing of a 946k-triangle square takes 0.11 s instead of 2.4 s.
+  double cell_factor = 8.0;
   /// ... and are split further while the metric inside differs from the average of the cell's
   /// corners by more than this fraction in some radius (down to the smallest radius demanded).
   double cell_tolerance = 0.15;

@@ -31,6 +31,11 @@ class MetricField {
 
   /// One line that says what the field is, e.g. "expression h1=..., h2=..., theta=...".
   virtual std::string describe() const = 0;
+
+  /// Points where the field is known to carry detail (a background mesh's vertices): the control
+  /// spacing resolves its background at each of them, so that no feature the field's own data
+  /// resolves falls between the spacing's samples. Empty for analytic fields.
+  virtual std::span<const Vec2> feature_points() const { return {}; }
 };
 
 /// A field from any C++ callable (for embedding bitemesh in a solver). The callable must be safe

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "bitemesh/core/executor.hpp"
 #include "bitemesh/core/metric_field.hpp"
 
 namespace bitemesh {
@@ -65,7 +66,10 @@ struct QualityReport {
 /// triangle's barycentre).
 /// \param vertices  #V positions
 /// \param t2v       #T triangles, counter-clockwise
+/// \param executor  runs the per-vertex, per-edge and per-triangle loops (null: this thread); the
+///                  metric must then be safe to evaluate concurrently. The report is the same with
+///                  any executor (fixed chunks, sums combined in chunk order).
 QualityReport measure_quality(std::span<const Vec2> vertices, std::span<const std::array<std::uint32_t, 3>> t2v,
-                              const MetricField& metric);
+                              const MetricField& metric, const Executor* executor = nullptr);
 
 }  // namespace bitemesh
