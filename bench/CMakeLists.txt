@@ -23,6 +23,8 @@ bitemesh_bench(bench_predicates predicates_bench.cpp)
 bitemesh_bench(bench_inputs inputs_bench.cpp)
 bitemesh_bench(bench_triangulation triangulation_bench.cpp)
 bitemesh_bench(bench_biting biting_bench.cpp)
+bitemesh_bench(bench_parallel parallel_bench.cpp)
+bitemesh_scalable_malloc(bench_parallel)  # as the command line runs
 # The R-tree replay compares Boost.Geometry parameters directly (index/ hides them from core).
 target_link_libraries(bench_biting PRIVATE Boost::headers)
 target_compile_definitions(bench_biting PRIVATE BOOST_ALLOW_DEPRECATED_HEADERS)

@@ -10,4 +10,5 @@ target_compile_definitions(bitemesh_cli PRIVATE
   BITEMESH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
   BITEMESH_SANITIZE_FLAGS="${BITEMESH_SANITIZE}")
 bitemesh_warnings(bitemesh_cli)
+bitemesh_scalable_malloc(bitemesh_cli)
 install(TARGETS bitemesh_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -33,8 +33,15 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
     }
   ConstrainedTriangulation ct = constrained_delaunay(packing.points, constraints, domain.holes, true);
   const auto t0 = std::chrono::steady_clock::now();
-  FlipReport fr = metric_flips(ct, packing.metrics, flips);
+  // Every flip round but the first starts from the triangles of the vertices that smoothing moved
+  // (the other edges were checked at the last convergence and their quadrilaterals are
+  // unchanged), and the rho-Delaunay edges are counted once, at the end: 2 sweeps over all edges
+  // instead of 2 per round.
+  FlipOptions quiet = flips;
+  quiet.count_edges = false;
+  FlipReport fr = metric_flips(ct, packing.metrics, quiet);
   std::vector<Metric> metrics;
+  std::vector<std::uint32_t> start;
   if (smooth_spacing && smooth.passes > 0) {
     // Smoothing and flips in turn: a move can make a neighbouring edge flippable.
     metrics = packing.metrics;
@@ -46,16 +53,31 @@ Mesh triangulate_packing(const Domain& domain, const Packing& packing, const Fli
     SmoothReport total;
     for (int pass = 0; pass < smooth.passes; ++pass) {
       const auto ts = std::chrono::steady_clock::now();
+      const std::vector<Vec2> before_moves = ct.tri.vertices;
       const SmoothReport sr = smooth_vertices(ct.tri.vertices, metrics, ct.tri.t2v, movable, *smooth_spacing, one);
       total.seconds += seconds_since(ts);
       total.moves += sr.moves;
       ++total.passes;
-      const std::size_t before = fr.flips;
-      fr = metric_flips(ct, metrics, flips);
-      fr.flips += before;  // the report counts the flips of every round
       if (sr.moves == 0) break;
+      start.clear();
+      for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t)
+        for (const std::uint32_t v : ct.tri.t2v[t])
+          if (ct.tri.vertices[v] != before_moves[v]) {
+            start.push_back(t);
+            break;
+          }
+      const std::size_t before = fr.flips;
+      fr = metric_flips(ct, metrics, quiet, start);
+      fr.flips += before;  // the report counts the flips of every round
     }
     if (smooth_report) *smooth_report = total;
+  }
+  if (flips.count_edges) {  // the count alone: no pass, one sweep
+    FlipOptions count = flips;
+    count.max_passes = 0;
+    const FlipReport c = metric_flips(ct, metrics.empty() ? std::span<const Metric>(packing.metrics) : std::span<const Metric>(metrics), count);
+    fr.interior_edges = c.interior_edges;
+    fr.rho_delaunay_edges = c.rho_delaunay_edges;
   }
   if (flip_seconds) *flip_seconds = seconds_since(t0) - (smooth_report ? smooth_report->seconds : 0.0);
   if (report) *report = fr;
@@ -179,7 +201,7 @@ void mesh_prepared(Result& r, const ControlSpacing& spacing, const Options& opti
   if (options.measure) {
     progress("quality", 0.0);
     t0 = clock::now();
-    r.quality = measure_quality(r.mesh.vertices, r.mesh.t2v, spacing);
+    r.quality = measure_quality(r.mesh.vertices, r.mesh.t2v, spacing, options.executor);
     r.timings.quality = seconds_since(t0);
   }
 }

@@ -36,7 +36,7 @@ bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec
 }
 
 FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& o,
-                        std::span<const std::uint32_t> start) {
+                        std::span<const std::uint32_t> start, const Executor* executor) {
   if (metrics.size() != ct.tri.vertices.size())
     throw InvalidInput("metric flips got " + std::to_string(metrics.size()) + " metrics for " +
                            std::to_string(ct.tri.vertices.size()) + " vertices",
@@ -103,15 +103,25 @@ FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> me
   }
   rep.passes = std::min(rep.passes, o.max_passes);
   if (!o.count_edges) return rep;
-  for (std::uint32_t t = 0; t < ed.triangle_count(); ++t)
-    for (int i = 0; i < 3; ++i) {
-      const std::uint32_t u = ed.neighbour(t, i);
-      if (u == detail::kNone || ed.constrained(t, i) || u < t) continue;
-      ++rep.interior_edges;
-      std::uint32_t uu = 0;
-      int j = 0;
-      rep.rho_delaunay_edges += check(t, i, uu, j);
-    }
+  // The count, by chunks of triangles (read only, so any executor gives the same numbers).
+  constexpr std::size_t kChunk = 16384;
+  const std::size_t n = ed.triangle_count();
+  std::vector<std::array<std::size_t, 2>> counts(chunk_count(n, kChunk), {0, 0});
+  for_chunks(executor, n, kChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+    for (auto t = static_cast<std::uint32_t>(b); t < e; ++t)
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t u = ed.neighbour(t, i);
+        if (u == detail::kNone || ed.constrained(t, i) || u < t) continue;
+        ++counts[c][0];
+        std::uint32_t uu = 0;
+        int j = 0;
+        counts[c][1] += check(t, i, uu, j);
+      }
+  });
+  for (const auto& c : counts) {
+    rep.interior_edges += c[0];
+    rep.rho_delaunay_edges += c[1];
+  }
   return rep;
 }
 

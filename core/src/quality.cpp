@@ -67,12 +67,39 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
   for_chunks(executor, v.size(), kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
     field.at_many(v.subspan(b, e - b), std::span<Metric>(vm).subspan(b, e - b));
   });
-  r.edges.reserve(3 * t2v.size());
-  for (const auto& t : t2v)
-    for (int i = 0; i < 3; ++i) r.edges.push_back({std::min(t[i], t[(i + 1) % 3]), std::max(t[i], t[(i + 1) % 3])});
-  std::sort(r.edges.begin(), r.edges.end());
-  r.edges.erase(std::unique(r.edges.begin(), r.edges.end()), r.edges.end());
-  r.edges.shrink_to_fit();  // about 1.5 T edges are left of the 3 T reserved
+  // The unique edges in (min, max) order, without sorting 3 T pairs: bucket the larger ends by the
+  // smaller (a counting sort), then sort and deduplicate each vertex's few (chunks of vertices).
+  {
+    const std::size_t nv = v.size();
+    std::vector<std::uint32_t> offset(nv + 1, 0), bucket(3 * t2v.size());
+    for (const auto& t : t2v)
+      for (int i = 0; i < 3; ++i) ++offset[std::min(t[i], t[(i + 1) % 3]) + 1];
+    for (std::size_t i = 0; i < nv; ++i) offset[i + 1] += offset[i];
+    {
+      std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
+      for (const auto& t : t2v)
+        for (int i = 0; i < 3; ++i) {
+          const std::uint32_t a = t[i], b = t[(i + 1) % 3];
+          bucket[fill[std::min(a, b)]++] = std::max(a, b);
+        }
+    }
+    std::vector<std::uint32_t> unique(nv, 0);
+    for_chunks(executor, nv, kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
+      for (std::size_t x = b; x < e; ++x) {
+        const auto first = bucket.begin() + offset[x], last = bucket.begin() + offset[x + 1];
+        std::sort(first, last);
+        unique[x] = static_cast<std::uint32_t>(std::unique(first, last) - first);
+      }
+    });
+    std::vector<std::size_t> start(nv + 1, 0);
+    for (std::size_t x = 0; x < nv; ++x) start[x + 1] = start[x] + unique[x];
+    r.edges.resize(start[nv]);
+    for_chunks(executor, nv, kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
+      for (std::size_t x = b; x < e; ++x)
+        for (std::uint32_t k = 0; k < unique[x]; ++k)
+          r.edges[start[x] + k] = {static_cast<std::uint32_t>(x), bucket[offset[x] + k]};
+    });
+  }
   r.edge_length.resize(r.edges.size());
   r.quality.resize(t2v.size());
   r.min_angle.resize(t2v.size());

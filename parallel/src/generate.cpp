@@ -232,19 +232,26 @@ class Subregions {
   std::vector<std::vector<std::uint32_t>> halo_;
 };
 
-// Runs body(p) for p in [0, k) on `threads` threads (0: all cores); returns the thread count used.
-template <class Body>
-int run_concurrently(int threads, std::size_t k, Body&& body) {
-  const int n = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
-  // More threads than cores (a determinism test, say) needs the process-wide limit raised, for the
-  // duration of this call only.
-  std::optional<tbb::global_control> allow;
-  if (n > static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)))
-    allow.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(n));
-  tbb::task_arena arena(n);
-  arena.execute([&] { tbb::parallel_for(std::size_t{0}, k, std::size_t{1}, [&](std::size_t p) { body(p); }); });
-  return n;
-}
+// A TBB arena of `threads` threads (0: all cores), as core's Executor too.
+class Arena final : public Executor {
+ public:
+  explicit Arena(int threads) : n_(threads > 0 ? threads : tbb::this_task_arena::max_concurrency()) {
+    // More threads than cores (a determinism test, say) needs the process-wide limit raised, for
+    // the arena's lifetime only.
+    if (n_ > static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)))
+      allow_.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(n_));
+    arena_.initialize(n_);
+  }
+  int threads() const { return n_; }
+  void run(std::size_t k, const std::function<void(std::size_t)>& task) const override {
+    arena_.execute([&] { tbb::parallel_for(std::size_t{0}, k, std::size_t{1}, [&](std::size_t p) { task(p); }); });
+  }
+
+ private:
+  int n_;
+  std::optional<tbb::global_control> allow_;
+  mutable tbb::task_arena arena_;
+};
 
 }  // namespace
 
@@ -253,7 +260,8 @@ PartitionedPacking bite_partitioned(const Domain& prepared, const ControlSpacing
   PartitionedPacking out;
   out.partition = partition(prepared, spacing, po.partition);
   Subregions sub(out.partition, spacing, options);
-  run_concurrently(options.threads, sub.pieces.size(), [&](std::size_t p) { sub.bite_piece(p); });
+  const Arena arena(options.threads);
+  arena.run(sub.pieces.size(), [&](std::size_t p) { sub.bite_piece(p); });
   out.dropped = sub.resolve_conflicts();
   std::size_t own = 0;
   for (Piece& pc : sub.pieces) {
@@ -273,7 +281,11 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     if (options.progress) options.progress(stage, f);
   };
   if (options.threads < 0) throw InvalidInput("the thread count must be >= 0", {{}, 0, "options"});
+  const Arena arena(options.threads);
+  Options with_arena = options;  // core's loops (quality) on the arena too, unless the caller chose
+  if (!with_arena.executor) with_arena.executor = &arena;
   ParallelReport rep;
+  rep.threads = arena.threads();
   Result r = prepare_domain(input, metric, options);
   progress("spacing", 0.0);
   auto t0 = clock::now();
@@ -290,7 +302,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     r.timings.decompose = seconds_since(t0);
   }
   if (!wanted || part.parts.size() <= 1) {
-    mesh_prepared(r, spacing, options);
+    mesh_prepared(r, spacing, with_arena);
     rep.part.push_back({spacing.report().estimated_vertices, 1.0, r.mesh.e2v.size(), r.mesh.vertices.size(),
                         r.mesh.t2v.size(), r.timings.biting + r.timings.triangulation + r.timings.flips +
                                                r.timings.gaps + r.timings.smoothing});
@@ -321,7 +333,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   t0 = clock::now();
   Options part_options = options;
   part_options.progress = nullptr;
-  rep.threads = run_concurrently(options.threads, k, [&](std::size_t p) {
+  arena.run(k, [&](std::size_t p) {
     const auto tp = clock::now();
     sub.bite_piece(p);
     pieces[p].bite_seconds = seconds_since(tp);
@@ -332,7 +344,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     for (const Piece& pc : pieces) own += pc.packing.size() - pc.fixed_global.size();
     sub.check_total(own);
   }
-  run_concurrently(options.threads, k, [&](std::size_t p) {
+  arena.run(k, [&](std::size_t p) {
     const auto tp = clock::now();
     Piece& pc = pieces[p];
     Options po_p = part_options;
@@ -524,7 +536,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   }
   FlipOptions final_flips = options.flips;
   final_flips.count_edges = true;
-  const FlipReport f2 = metric_flips(ct, metrics, final_flips, band_triangles);
+  const FlipReport f2 = metric_flips(ct, metrics, final_flips, band_triangles, with_arena.executor);
   rep.stitch_flips = f1.flips + f2.flips;
   rep.stitch_moves = sr.moves;
   r.flips.flips += rep.stitch_flips;
@@ -569,7 +581,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   if (options.measure) {
     progress("quality", 0.0);
     t0 = clock::now();
-    r.quality = measure_quality(mesh.vertices, mesh.t2v, spacing);
+    r.quality = measure_quality(mesh.vertices, mesh.t2v, spacing, with_arena.executor);
     r.timings.quality = seconds_since(t0);
   }
   r.spacing = spacing.report();

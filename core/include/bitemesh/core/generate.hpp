@@ -16,6 +16,7 @@
 #include "bitemesh/core/biter.hpp"
 #include "bitemesh/core/control_spacing.hpp"
 #include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/executor.hpp"
 #include "bitemesh/core/mesh.hpp"
 #include "bitemesh/core/metric_field.hpp"
 #include "bitemesh/core/metric_flips.hpp"
@@ -45,6 +46,9 @@ struct Options {
   int threads = 1;
   /// Measure quality at the end (a pass over all elements; off for pure throughput runs).
   bool measure = true;
+  /// Runs core's data-parallel loops (the quality pass); null: the calling thread. The parallel
+  /// layer sets it to its TBB arena. Results do not depend on it (core/executor.hpp).
+  const Executor* executor = nullptr;
   /// Called with the stage name and the fraction done in [0, 1]; may be empty.
   std::function<void(std::string_view stage, double fraction)> progress;
 };

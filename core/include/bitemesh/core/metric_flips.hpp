@@ -23,6 +23,7 @@
 #include <span>
 
 #include "bitemesh/core/cdt.hpp"
+#include "bitemesh/core/executor.hpp"
 
 namespace bitemesh {
 
@@ -50,7 +51,8 @@ bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec
 /// \throws InvalidInput if the sizes differ or rho is not in (0, 1].
 /// \param start  the triangles whose edges the first pass checks; empty: all of them. Later passes
 ///               follow the flips, so a local change (a seam) costs work local to it.
+/// \param executor  runs the final count (FlipOptions::count_edges) in chunks; null: this thread.
 FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& options = {},
-                        std::span<const std::uint32_t> start = {});
+                        std::span<const std::uint32_t> start = {}, const Executor* executor = nullptr);
 
 }  // namespace bitemesh

@@ -32,7 +32,7 @@ namespace bitemesh::parallel {
 struct PartitionOptions {
   /// K = ceil(estimated vertices / points_per_part). The default keeps the seams' share of the
   /// points near 1 % at 10^6 triangles and gives the scheduler several parts per core.
-  double points_per_part = 60000;
+  double points_per_part = 20000;
   int parts = 0;                  ///< > 0: exactly this K (the command line's --parts)
   /// Metric distance from a cut to a corner it passes (a vertex where the boundary turns by more
   /// than corner_angle, where other than two segments meet, or a seam's junction) ...
