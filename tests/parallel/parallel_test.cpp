@@ -227,8 +227,8 @@ TEST(Parallel, StitchedMeshIsValidAndSeamless) {
                 c.domain, c.metric, st.near_edges, st.near_in_range, seq.near_in_range, st.away_in_range,
                 st.near_triangles, st.near_q, seq.near_q, st.away_q);
     // Measured (in range near / sequential there / elsewhere): square/aniso 1.000/1.000/1.000,
-    // naca0012/wall 0.997/0.999/0.998, annulus/aniso 0.984/1.000/0.997, lshape/rotated
-    // 0.943/0.984/0.959, annulus/wall 0.994/0.999/0.993. A seam is protected like a boundary, and
+    // naca0012/wall 0.999/1.000/0.999, annulus/aniso 0.984/1.000/0.997, lshape/rotated
+    // 0.943/0.984/0.959, annulus/wall 0.995/0.999/0.994. A seam is protected like a boundary, and
     // costs what a boundary costs where the anisotropy turns (lshape/rotated).
     EXPECT_GT(st.near_triangles, 50u);
     EXPECT_GE(st.near_in_range, st.away_in_range - 0.03);

@@ -38,8 +38,9 @@ struct PartitionOptions {
   /// than corner_angle, where other than two segments meet, or a seam's junction) ...
   double corner_clearance = 2.5;
   double corner_angle = 0.3490658503988659;  ///< 20 degrees
-  /// ... and to any other vertex (on a smooth polygon, whose vertices may be closer than an edge).
-  double vertex_clearance = 0.5;
+  /// ... and to any other vertex: outside its protection ellipse (c_b 0.9). A smooth polygon's
+  /// vertices may be closer than that to each other: snap_length lets the seam start at one.
+  double vertex_clearance = 1.0;
   /// A cut that crosses a segment closer than this (metric) to one of its ends starts its seam
   /// from that end instead, so that no boundary piece shorter than an edge appears (a boundary
   /// given as a fine polygon has no room between its vertices' protection ellipses).
