@@ -297,15 +297,37 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       const double tol = 1e-12 * (std::abs(m(0, 0)) + std::abs(m(1, 1)));
       return d(0, 0) >= -tol && d(1, 1) >= -tol && d(0, 0) * d(1, 1) - d(0, 1) * d(0, 1) >= -tol * tol;
     };
+    // Each node's radii and axis, kept with its metric, so that Def 4.5's expansion of a neighbour
+    // costs a few flops instead of an eigen-decomposition per edge.
+    struct Axes {
+      double r_major, r_minor;
+      Vec2 v;  // the axis of r_minor (the eigenvector of the larger eigenvalue)
+    };
+    auto axes_of = [](const Metric& m) {
+      const SymEigen e = sym_eigen(m);
+      return Axes{1.0 / std::sqrt(e.l_min), 1.0 / std::sqrt(e.l_max), e.v_max};
+    };
+    std::vector<Axes> axes(metrics.size());
+    for (std::size_t v = 0; v < metrics.size(); ++v) axes[v] = axes_of(metrics[v]);
+    auto expanded = [&](std::uint32_t u, double c) {  // expand(metrics[u], c)
+      const Axes& a = axes[u];
+      const double along = 1.0 / ((a.r_minor + c) * (a.r_minor + c)), across = 1.0 / ((a.r_major + c) * (a.r_major + c));
+      Metric e;
+      e(0, 0) = along * a.v.x() * a.v.x() + across * a.v.y() * a.v.y();
+      e(1, 1) = along * a.v.y() * a.v.y() + across * a.v.x() * a.v.x();
+      e(0, 1) = e(1, 0) = (along - across) * a.v.x() * a.v.y();
+      return e;
+    };
     auto relax = [&](std::size_t v) {
       Metric m = metrics[v];
       for (std::uint32_t u : nbr[v]) {
-        const Metric e = expand(metrics[u], o.alpha * (mesh.vertices[v] - mesh.vertices[u]).norm());
+        const Metric e = expanded(u, o.alpha * (mesh.vertices[v] - mesh.vertices[u]).norm());
         if (!holds(e, m)) m = intersect(m, e);
       }
       // Changes at the rounding level of the intersection are not changes: it keeps passes finite.
       if ((m - metrics[v]).norm() > 1e-10 * metrics[v].norm()) {
         metrics[v] = m;
+        axes[v] = axes_of(m);
         reduced[v] = 1;
         return true;
       }
