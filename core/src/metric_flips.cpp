@@ -36,7 +36,8 @@ bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec
 }
 
 FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& o,
-                        std::span<const std::uint32_t> start, const Executor* executor) {
+                        std::span<const std::uint32_t> start, const Executor* executor,
+                        std::vector<std::uint32_t>* flipped_triangles) {
   if (metrics.size() != ct.tri.vertices.size())
     throw InvalidInput("metric flips got " + std::to_string(metrics.size()) + " metrics for " +
                            std::to_string(ct.tri.vertices.size()) + " vertices",
@@ -86,6 +87,10 @@ FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> me
         if (!ed.flippable(t, i)) continue;  // non-convex: flipping would invert a triangle
         ed.flip(t, i);
         ++flipped;
+        if (flipped_triangles) {
+          flipped_triangles->push_back(t);
+          flipped_triangles->push_back(u);
+        }
         for (const std::uint32_t w : {t, u})
           if (!queued[w]) {
             queued[w] = 1;

@@ -13,6 +13,7 @@
 #include "bitemesh/core/cdt.hpp"
 #include "bitemesh/core/ellipse.hpp"
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/core/metric_flips.hpp"
 #include "bitemesh/index/box_tree.hpp"
 
 namespace bitemesh::parallel {
@@ -38,6 +39,26 @@ struct Piece {
   BiteStats stats;
   double seconds = 0, bite_seconds = 0;
 };
+
+// {unconstrained interior edges, of which rho-locally-Delaunay} among the edges of the triangles
+// of `band` (flags in_band), each once; as metric_flips counts them.
+std::array<std::size_t, 2> count_band(const ConstrainedTriangulation& ct, std::span<const Metric> metrics,
+                                      std::span<const std::uint32_t> band, std::span<const std::uint8_t> in_band, double rho) {
+  std::array<std::size_t, 2> n{0, 0};
+  for (const std::uint32_t t : band)
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t u = ct.tri.t2t[t][i];
+      if (u == kNone || ct.t2c[t][i] || (in_band[u] && u < t)) continue;
+      int j = 0;
+      while (ct.tri.t2t[u][j] != t) ++j;
+      const std::uint32_t r = ct.tri.t2v[t][i], p = ct.tri.t2v[t][(i + 1) % 3], q = ct.tri.t2v[t][(i + 2) % 3],
+                          s = ct.tri.t2v[u][j];
+      const Metric avg = 0.25 * (metrics[p] + metrics[q] + metrics[r] + metrics[s]);
+      ++n[0];
+      n[1] += rho_locally_delaunay(ct.tri.vertices[p], ct.tri.vertices[q], ct.tri.vertices[r], ct.tri.vertices[s], avg, rho);
+    }
+  return n;
+}
 
 index::Box box_of(const Vec2& x, const Metric& m, double scale) {
   const Vec2 h = ellipse_half_extents(m, scale);
@@ -432,6 +453,8 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     r.gap_points += pc.mesh.gap_points;
     r.gap_passes = std::max(r.gap_passes, pc.mesh.gap_passes);
     r.flips.flips += pc.mesh.flips.flips;
+    r.flips.interior_edges += pc.mesh.flips.interior_edges;  // corrected for the band below
+    r.flips.rho_delaunay_edges += pc.mesh.flips.rho_delaunay_edges;
     r.flips.passes = std::max(r.flips.passes, pc.mesh.flips.passes);
     r.smoothing.moves += pc.mesh.smoothing.moves;
     r.smoothing.passes = std::max(r.smoothing.passes, pc.mesh.smoothing.passes);
@@ -447,6 +470,34 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   r.biting.segment_points = guard.stats.segment_points;
   r.biting.rejected_boundary = guard.stats.rejected_boundary;
   r.biting.shrunk_boundary = guard.stats.shrunk_boundary;
+
+  // The band: vertices within two rings of a seam point; its triangles are those touching it.
+  std::vector<std::uint8_t> ring(ct.tri.vertices.size(), 0);  // 1: seam point, 2/3: first/second ring
+  for (std::size_t s = 0; s < pd.segments.size(); ++s) {
+    if (!part.seam[s]) continue;
+    for (std::uint32_t c = guard.chain_offsets[s] + 1; c + 1 < guard.chain_offsets[s + 1]; ++c) {
+      ring[guard.chain_points[c]] = 1;
+    }
+  }
+  for (std::uint8_t level = 1; level <= 2; ++level)
+    for (const auto& t : ct.tri.t2v) {
+      bool touches = false;
+      for (const std::uint32_t v : t) touches |= ring[v] == level;
+      if (touches)
+        for (const std::uint32_t v : t)
+          if (ring[v] == 0) ring[v] = static_cast<std::uint8_t>(level + 1);
+    }
+  std::vector<std::uint32_t> band_triangles;
+  std::vector<std::uint8_t> in_band(ct.tri.t2v.size(), 0);
+  for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t) {
+    const auto& tv = ct.tri.t2v[t];
+    if (!ring[tv[0]] && !ring[tv[1]] && !ring[tv[2]]) continue;
+    band_triangles.push_back(t);
+    in_band[t] = 1;
+  }
+  // The parts counted their rho-Delaunay edges; only the band's can change (its flips stay in it,
+  // checked below): take its edges' count out now and put it back after the stitch.
+  const std::array<std::size_t, 2> band_before = count_band(ct, metrics, band_triangles, in_band, options.flips.rho);
 
   // Each seam edge is on the boundary of the two subregions beside it: join them across it and
   // lift the constraint.
@@ -479,32 +530,27 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
 
   FlipOptions stitch_flips = options.flips;
   stitch_flips.count_edges = false;
-  const FlipReport f1 = metric_flips(ct, metrics, stitch_flips, seam_triangles);
-  // The band: vertices within two rings of a seam point; its triangles are those touching it.
-  std::vector<std::uint8_t> ring(ct.tri.vertices.size(), 0);  // 1: seam point, 2/3: first/second ring
-  for (std::size_t s = 0; s < pd.segments.size(); ++s) {
-    if (!part.seam[s]) continue;
-    for (std::uint32_t c = guard.chain_offsets[s] + 1; c + 1 < guard.chain_offsets[s + 1]; ++c) {
-      ring[guard.chain_points[c]] = 1;
+  std::vector<std::uint32_t> flipped;
+  const FlipReport f1 = metric_flips(ct, metrics, stitch_flips, seam_triangles, nullptr, &flipped);
+  auto escaped = [&] {
+    for (const std::uint32_t t : flipped)
+      if (!in_band[t]) return true;
+    return false;
+  };
+  if (escaped()) {  // a flip left the band (not seen so far): take every triangle touching a ring vertex
+    band_triangles.clear();
+    for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t) {
+      const auto& tv = ct.tri.t2v[t];
+      if (ring[tv[0]] || ring[tv[1]] || ring[tv[2]]) band_triangles.push_back(t);
     }
   }
-  for (std::uint8_t level = 1; level <= 2; ++level)
-    for (const auto& t : ct.tri.t2v) {
-      bool touches = false;
-      for (const std::uint32_t v : t) touches |= ring[v] == level;
-      if (touches)
-        for (const std::uint32_t v : t)
-          if (ring[v] == 0) ring[v] = static_cast<std::uint8_t>(level + 1);
-    }
-  std::vector<std::uint32_t> band_triangles, local(ct.tri.vertices.size(), kNone), band_vertices;
+  // The smoothing band, in local numbering: every triangle around a ring vertex is in it.
+  std::vector<std::uint32_t> local(ct.tri.vertices.size(), kNone), band_vertices;
   std::vector<std::array<std::uint32_t, 3>> band_t2v;
-  for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t) {
-    const auto& tv = ct.tri.t2v[t];
-    if (!ring[tv[0]] && !ring[tv[1]] && !ring[tv[2]]) continue;
-    band_triangles.push_back(t);
+  for (const std::uint32_t t : band_triangles) {
     std::array<std::uint32_t, 3> lt{};
     for (int i = 0; i < 3; ++i) {
-      const std::uint32_t v = tv[i];
+      const std::uint32_t v = ct.tri.t2v[t][i];
       if (local[v] == kNone) {
         local[v] = static_cast<std::uint32_t>(band_vertices.size());
         band_vertices.push_back(v);
@@ -535,14 +581,23 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     metrics[band_vertices[i]] = bm[i];
   }
   FlipOptions final_flips = options.flips;
-  final_flips.count_edges = true;
-  const FlipReport f2 = metric_flips(ct, metrics, final_flips, band_triangles, with_arena.executor);
+  final_flips.count_edges = false;
+  const FlipReport f2 = metric_flips(ct, metrics, final_flips, band_triangles, nullptr, &flipped);
   rep.stitch_flips = f1.flips + f2.flips;
   rep.stitch_moves = sr.moves;
   r.flips.flips += rep.stitch_flips;
   r.flips.converged = f1.converged && f2.converged;
-  r.flips.interior_edges = f2.interior_edges;
-  r.flips.rho_delaunay_edges = f2.rho_delaunay_edges;
+  if (!escaped()) {
+    const std::array<std::size_t, 2> band_after = count_band(ct, metrics, band_triangles, in_band, options.flips.rho);
+    r.flips.interior_edges += band_after[0] - band_before[0];
+    r.flips.rho_delaunay_edges += band_after[1] - band_before[1];
+  } else {  // the count of the whole mesh, on the arena
+    FlipOptions count = options.flips;
+    count.max_passes = 0;
+    const FlipReport c = metric_flips(ct, metrics, count, {}, with_arena.executor);
+    r.flips.interior_edges = c.interior_edges;
+    r.flips.rho_delaunay_edges = c.rho_delaunay_edges;
+  }
   r.smoothing.moves += sr.moves;
 
   // The mesh: boundary edges are the chains of the input's segments (pieces), not the seams.

@@ -9,6 +9,8 @@
 #include <oneapi/tbb/global_control.h>
 
 #include <cmath>
+#include <map>
+#include <set>
 #include <cstring>
 #include <string>
 
@@ -16,6 +18,7 @@
 #include "bitemesh/core/ellipse.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/mesh_validator.hpp"
+#include "bitemesh/core/metric_flips.hpp"
 #include "bitemesh/core/metric_presets.hpp"
 
 namespace bitemesh::parallel {
@@ -246,6 +249,45 @@ std::string bytes_of(const Mesh& m) {
   for (const auto& e : m.e2v) put(e.data(), sizeof e);
   for (const int r : m.edge_refs) put(&r, sizeof r);
   return b;
+}
+
+// The flip report's count of rho-locally-Delaunay edges (the parts' counts corrected over the
+// stitched band) against a count over the whole final mesh.
+TEST(Parallel, RhoDelaunayCountIsExact) {
+  for (const Case& c : {kCases[1], kCases[3]}) {
+    SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
+    const Problem s = problem(c);
+    const Result r = generate(s.domain, s.metric.get(), s.options, s.po);
+    ConstrainedTriangulation ct;
+    ct.tri.vertices = r.mesh.vertices;
+    ct.tri.t2v = r.mesh.t2v;
+    ct.tri.t2t.assign(r.mesh.t2v.size(), {Triangulation::kNone, Triangulation::kNone, Triangulation::kNone});
+    ct.t2c.assign(r.mesh.t2v.size(), {0, 0, 0});
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<std::uint32_t, int>> open;
+    std::set<std::pair<std::uint32_t, std::uint32_t>> boundary;
+    for (const auto& e : r.mesh.e2v) boundary.insert({std::min(e[0], e[1]), std::max(e[0], e[1])});
+    for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t)
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t a = ct.tri.t2v[t][(i + 1) % 3], b = ct.tri.t2v[t][(i + 2) % 3];
+        const std::pair<std::uint32_t, std::uint32_t> key{std::min(a, b), std::max(a, b)};
+        ct.t2c[t][i] = boundary.count(key) ? 1 : 0;
+        const auto it = open.find(key);
+        if (it == open.end()) {
+          open[key] = {t, i};
+        } else {
+          ct.tri.t2t[t][i] = it->second.first;
+          ct.tri.t2t[it->second.first][it->second.second] = t;
+        }
+      }
+    std::vector<Metric> metrics;
+    for (const Vec2& v : r.mesh.vertices) metrics.push_back(s.spacing->at(v));
+    FlipOptions count;
+    count.max_passes = 0;
+    const FlipReport full = metric_flips(ct, metrics, count);
+    EXPECT_EQ(r.flips.interior_edges, full.interior_edges);
+    EXPECT_EQ(r.flips.rho_delaunay_edges, full.rho_delaunay_edges);
+    EXPECT_GT(full.rho_delaunay_edges, full.interior_edges * 9 / 10);
+  }
 }
 
 TEST(Parallel, SameMeshForAnyThreadCount) {

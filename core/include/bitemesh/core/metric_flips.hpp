@@ -21,6 +21,7 @@
 
 #include <cstddef>
 #include <span>
+#include <vector>
 
 #include "bitemesh/core/cdt.hpp"
 #include "bitemesh/core/executor.hpp"
@@ -52,7 +53,10 @@ bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec
 /// \param start  the triangles whose edges the first pass checks; empty: all of them. Later passes
 ///               follow the flips, so a local change (a seam) costs work local to it.
 /// \param executor  runs the final count (FlipOptions::count_edges) in chunks; null: this thread.
+/// \param flipped_triangles  if given, gets the two triangles of every flip appended (a flip keeps
+///                           their indices), so that a caller knows which region changed.
 FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& options = {},
-                        std::span<const std::uint32_t> start = {}, const Executor* executor = nullptr);
+                        std::span<const std::uint32_t> start = {}, const Executor* executor = nullptr,
+                        std::vector<std::uint32_t>* flipped_triangles = nullptr);
 
 }  // namespace bitemesh
