@@ -385,13 +385,13 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     nt += pc.mesh.mesh.t2v.size();
   }
   ConstrainedTriangulation ct;
-  ct.tri.vertices.reserve(nv);
-  ct.tri.vertices.assign(guard.points.begin(), guard.points.end());
-  std::vector<Metric> metrics(guard.metrics.begin(), guard.metrics.end());
-  metrics.reserve(nv);
-  ct.tri.t2v.reserve(nt);
-  ct.tri.t2t.reserve(nt);
-  ct.t2c.reserve(nt);
+  ct.tri.vertices.resize(nv);
+  std::copy(guard.points.begin(), guard.points.end(), ct.tri.vertices.begin());
+  std::vector<Metric> metrics(nv);
+  std::copy(guard.metrics.begin(), guard.metrics.end(), metrics.begin());
+  ct.tri.t2v.resize(nt);
+  ct.tri.t2t.resize(nt);
+  ct.t2c.resize(nt);
   // Seam edges: consecutive points of a seam's chain.
   std::unordered_map<std::uint64_t, std::pair<std::uint32_t, int>> open;
   std::vector<std::uint8_t> is_seam_edge_point(ng, 0);
@@ -405,39 +405,53 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   // The boundary: each subregion's constrained edges but its seams (a subregion may have added
   // points on its own pieces of the input's segments, as the sequential biter does).
   std::vector<std::array<std::uint32_t, 2>> boundary_e2v;
-  std::vector<int> boundary_refs, own_refs;
-  std::vector<std::uint8_t> own_on_boundary;  // own points a subregion put on a segment: they stay
-  std::vector<std::uint32_t> first_own(k + 1, 0);  // first merged vertex id of each subregion's own points
+  std::vector<int> boundary_refs, own_refs(nv - ng, 0);
+  std::vector<std::uint8_t> own_on_boundary(nv - ng, 0);  // own points a subregion put on a segment: they stay
+  // Where each subregion's own vertices and its triangles go, then the copies, one task per
+  // subregion (disjoint ranges), then its boundary edges in order.
+  std::vector<std::uint32_t> first_own(k + 1, ng), first_triangle(k + 1, 0);
   for (std::size_t p = 0; p < k; ++p) {
-    Piece& pc = pieces[p];
+    first_own[p + 1] = first_own[p] + static_cast<std::uint32_t>(pieces[p].mesh.mesh.vertices.size() - pieces[p].fixed_global.size());
+    first_triangle[p + 1] = first_triangle[p] + static_cast<std::uint32_t>(pieces[p].mesh.mesh.t2v.size());
+  }
+  std::vector<std::vector<std::array<std::uint32_t, 2>>> part_e2v(k);
+  std::vector<std::vector<int>> part_refs(k);
+  arena.run(k, [&](std::size_t p) {
+    const Piece& pc = pieces[p];
     const Mesh& m = pc.mesh.mesh;
     const auto nfixed = static_cast<std::uint32_t>(pc.fixed_global.size());
-    const auto vbase = static_cast<std::uint32_t>(ct.tri.vertices.size());
-    const auto tbase = static_cast<std::uint32_t>(ct.tri.t2v.size());
-    first_own[p] = vbase;
+    const std::uint32_t vbase = first_own[p], tbase = first_triangle[p];
     for (std::uint32_t v = nfixed; v < m.vertices.size(); ++v) {
-      ct.tri.vertices.push_back(m.vertices[v]);
-      metrics.push_back(pc.mesh.metrics[v]);
-      own_refs.push_back(v < m.vertex_refs.size() ? m.vertex_refs[v] : 0);
-      own_on_boundary.push_back(0);
+      ct.tri.vertices[vbase + v - nfixed] = m.vertices[v];
+      metrics[vbase + v - nfixed] = pc.mesh.metrics[v];
+      own_refs[vbase + v - nfixed - ng] = v < m.vertex_refs.size() ? m.vertex_refs[v] : 0;
     }
     auto global = [&](std::uint32_t v) { return v < nfixed ? pc.fixed_global[v] : vbase + (v - nfixed); };
     for (std::size_t e = 0; e < m.e2v.size(); ++e) {
       const std::uint32_t a = global(m.e2v[e][0]), b = global(m.e2v[e][1]);
-      if (a < ng && b < ng && open.count(edge_key(a, b))) continue;
-      boundary_e2v.push_back({a, b});
+      if (a < ng && b < ng && open.count(edge_key(a, b))) continue;  // a seam (the map is read only here)
+      part_e2v[p].push_back({a, b});
       for (const std::uint32_t w : {a, b})
-        if (w >= ng) own_on_boundary[w - ng] = 1;
-      boundary_refs.push_back(e < m.edge_refs.size() ? m.edge_refs[e] : 0);
+        if (w >= ng) own_on_boundary[w - ng] = 1;  // w is this part's own
+      part_refs[p].push_back(e < m.edge_refs.size() ? m.edge_refs[e] : 0);
     }
     for (std::size_t t = 0; t < m.t2v.size(); ++t) {
-      ct.tri.t2v.push_back({global(m.t2v[t][0]), global(m.t2v[t][1]), global(m.t2v[t][2])});
+      ct.tri.t2v[tbase + t] = {global(m.t2v[t][0]), global(m.t2v[t][1]), global(m.t2v[t][2])};
       std::array<std::uint32_t, 3> n = pc.mesh.t2t[t];
       for (auto& u : n)
         if (u != kNone) u += tbase;
-      ct.tri.t2t.push_back(n);
-      ct.t2c.push_back(pc.mesh.t2c[t]);
+      ct.tri.t2t[tbase + t] = n;
+      ct.t2c[tbase + t] = pc.mesh.t2c[t];
     }
+  });
+  for (std::size_t p = 0; p < k; ++p) {
+    boundary_e2v.insert(boundary_e2v.end(), part_e2v[p].begin(), part_e2v[p].end());
+    boundary_refs.insert(boundary_refs.end(), part_refs[p].begin(), part_refs[p].end());
+  }
+  for (std::size_t p = 0; p < k; ++p) {
+    Piece& pc = pieces[p];
+    const Mesh& m = pc.mesh.mesh;
+    const auto nfixed = static_cast<std::uint32_t>(pc.fixed_global.size());
     rep.part.push_back({part.parts[p].estimated_vertices, part.parts[p].coherence, nfixed, m.vertices.size(),
                         m.t2v.size(), pc.seconds});
     r.biting.fixed += pc.stats.fixed;
@@ -465,7 +479,6 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     r.timings.smoothing += pc.mesh.smoothing.seconds;
     pc.mesh = PackingMesh{};
   }
-  first_own[k] = static_cast<std::uint32_t>(ct.tri.vertices.size());
   r.biting.vertices = guard.stats.vertices;
   r.biting.segment_points = guard.stats.segment_points;
   r.biting.rejected_boundary = guard.stats.rejected_boundary;
