@@ -1,7 +1,7 @@
 // The parallel pipeline (issue 7): thread sweeps on about 10^6 triangles, with the time share of
 // each stage as counters, so that a serial bottleneck shows.
 //
-// BM_ParallelSquare/T: the unit square, isotropic, ~946k triangles, parallel::generate() on T
+// BM_ParallelSquare/T: the unit square, isotropic, ~1.04M triangles, parallel::generate() on T
 //   threads (K from the size: the partition, and the mesh, are the same for every T).
 // BM_ParallelWall/T: naca0012 with the boundary-layer preset refined to ~10^6 triangles.
 // BM_SequentialSquare, BM_SequentialWall: core's generate() on the same cases, the purely
@@ -17,7 +17,7 @@
 namespace bitemesh {
 namespace {
 
-constexpr double kSquareH = 0.00168;  // 946k triangles on the unit square
+constexpr double kSquareH = 0.0016;  // 1.04M triangles on the unit square
 
 void counters(benchmark::State& state, const Result& r, const parallel::ParallelReport* rep) {
   const double t = static_cast<double>(r.mesh.t2v.size());
