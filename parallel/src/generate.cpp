@@ -38,6 +38,7 @@ struct Piece {
   PackingMesh mesh;
   BiteStats stats;
   double seconds = 0, bite_seconds = 0;
+  std::size_t vertices = 0, triangles = 0;  // of its mesh, kept when the merge frees it
 };
 
 // {unconstrained interior edges, of which rho-locally-Delaunay} among the edges of the triangles
@@ -420,7 +421,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     const Piece& pc = pieces[p];
     const Mesh& m = pc.mesh.mesh;
     const auto nfixed = static_cast<std::uint32_t>(pc.fixed_global.size());
-    const std::uint32_t vbase = first_own[p], tbase = first_triangle[p];
+    const std::uint32_t vbase = first_own[p], tbase = first_triangle[p];  // (pieces[p] is this task's alone)
     for (std::uint32_t v = nfixed; v < m.vertices.size(); ++v) {
       ct.tri.vertices[vbase + v - nfixed] = m.vertices[v];
       metrics[vbase + v - nfixed] = pc.mesh.metrics[v];
@@ -443,6 +444,14 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
       ct.tri.t2t[tbase + t] = n;
       ct.t2c[tbase + t] = pc.mesh.t2c[t];
     }
+    // Copied: free the part's arrays now, so that the merge never holds the mesh twice.
+    Piece& done = pieces[p];
+    done.vertices = done.mesh.mesh.vertices.size();
+    done.triangles = done.mesh.mesh.t2v.size();
+    done.mesh.mesh = Mesh{};
+    done.mesh.t2t = {};
+    done.mesh.t2c = {};
+    done.mesh.metrics = {};
   });
   for (std::size_t p = 0; p < k; ++p) {
     boundary_e2v.insert(boundary_e2v.end(), part_e2v[p].begin(), part_e2v[p].end());
@@ -450,10 +459,9 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   }
   for (std::size_t p = 0; p < k; ++p) {
     Piece& pc = pieces[p];
-    const Mesh& m = pc.mesh.mesh;
     const auto nfixed = static_cast<std::uint32_t>(pc.fixed_global.size());
-    rep.part.push_back({part.parts[p].estimated_vertices, part.parts[p].coherence, nfixed, m.vertices.size(),
-                        m.t2v.size(), pc.seconds});
+    rep.part.push_back({part.parts[p].estimated_vertices, part.parts[p].coherence, nfixed, pc.vertices, pc.triangles,
+                        pc.seconds});
     r.biting.fixed += pc.stats.fixed;
     r.biting.interior += pc.stats.interior;
     r.biting.candidates += pc.stats.candidates;
@@ -645,6 +653,8 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   for (const std::uint32_t v : r.domain.required_vertices)
     if (v < input_vertices && point_of_input[v] != kNone) mesh.required_vertices.push_back(point_of_input[v]);
   r.timings.stitch = seconds_since(t0);
+  ct = ConstrainedTriangulation{};  // the adjacency and the metrics are not needed past the stitch
+  metrics = std::vector<Metric>{};
 
   if (options.measure) {
     progress("quality", 0.0);
