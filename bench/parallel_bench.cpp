@@ -9,7 +9,9 @@
 // Real time (wall clock) is what counts for threads: all use UseRealTime().
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "bitemesh/core/metric_presets.hpp"
 #include "bitemesh/parallel/generate.hpp"
@@ -39,65 +41,44 @@ void counters(benchmark::State& state, const Result& r, const parallel::Parallel
   }
 }
 
-void BM_ParallelSquare(benchmark::State& state) {
-  const FunctionField f([](const Vec2&) { return metric_isotropic(kSquareH); });
-  const Domain d = unit_square();
+// The square's metric, and the airfoil's wall preset 10x finer in both directions (about 100x its
+// 9.6k triangles).
+struct Problem {
+  Domain domain;
+  std::unique_ptr<MetricField> metric;
+};
+Problem square() {
+  return {unit_square(), std::make_unique<FunctionField>([](const Vec2&) { return metric_isotropic(kSquareH); })};
+}
+Problem wall() {
+  Domain d = builtin_domain("naca0012");
+  std::shared_ptr<const MetricField> preset = builtin_metric("wall", d);
+  auto fine = std::make_unique<FunctionField>([preset](const Vec2& p) -> Metric { return 100.0 * preset->at(p); },
+                                              "wall / 10");
+  return {std::move(d), std::move(fine)};
+}
+
+// threads < 0: core's sequential generate(); else parallel::generate() on that many threads.
+void run(benchmark::State& state, const Problem& pb, int threads) {
   Options o;
-  o.threads = static_cast<int>(state.range(0));
+  o.threads = std::max(threads, 0);
   Result r;
   parallel::ParallelReport rep;
   for (auto _ : state) {
     r = Result{};
-    r = parallel::generate(d, &f, o, {}, &rep);
+    r = threads < 0 ? generate(pb.domain, pb.metric.get(), o) : parallel::generate(pb.domain, pb.metric.get(), o, {}, &rep);
     benchmark::DoNotOptimize(r.mesh.t2v.data());
   }
-  counters(state, r, &rep);
+  counters(state, r, threads < 0 ? nullptr : &rep);
 }
+
+void BM_ParallelSquare(benchmark::State& state) { run(state, square(), static_cast<int>(state.range(0))); }
 BENCHMARK(BM_ParallelSquare)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-void BM_SequentialSquare(benchmark::State& state) {
-  const FunctionField f([](const Vec2&) { return metric_isotropic(kSquareH); });
-  const Domain d = unit_square();
-  Result r;
-  for (auto _ : state) {
-    r = Result{};
-    r = generate(d, &f, {});
-    benchmark::DoNotOptimize(r.mesh.t2v.data());
-  }
-  counters(state, r, nullptr);
-}
+void BM_SequentialSquare(benchmark::State& state) { run(state, square(), -1); }
 BENCHMARK(BM_SequentialSquare)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-void BM_ParallelWall(benchmark::State& state) {
-  const Domain d = builtin_domain("naca0012");
-  const auto wall = builtin_metric("wall", d);
-  // The preset, 10x finer in both directions: about 100x its 9.6k triangles.
-  const FunctionField fine([&](const Vec2& p) -> Metric { return 100.0 * wall->at(p); }, "wall / 10");
-  Options o;
-  o.threads = static_cast<int>(state.range(0));
-  Result r;
-  parallel::ParallelReport rep;
-  for (auto _ : state) {
-    r = Result{};
-    r = parallel::generate(d, &fine, o, {}, &rep);
-    benchmark::DoNotOptimize(r.mesh.t2v.data());
-  }
-  counters(state, r, &rep);
-}
+void BM_ParallelWall(benchmark::State& state) { run(state, wall(), static_cast<int>(state.range(0))); }
 BENCHMARK(BM_ParallelWall)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-void BM_SequentialWall(benchmark::State& state) {
-  const Domain d = builtin_domain("naca0012");
-  const auto wall = builtin_metric("wall", d);
-  const FunctionField fine([&](const Vec2& p) -> Metric { return 100.0 * wall->at(p); }, "wall / 10");
-  Result r;
-  for (auto _ : state) {
-    r = Result{};
-    r = generate(d, &fine, {});
-    benchmark::DoNotOptimize(r.mesh.t2v.data());
-  }
-  counters(state, r, nullptr);
-}
+void BM_SequentialWall(benchmark::State& state) { run(state, wall(), -1); }
 BENCHMARK(BM_SequentialWall)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -95,6 +95,7 @@ class Biter {
   void check_options() const;
   void protect_boundary(std::span<const FixedPoint> fixed);
   void take_given_boundary(std::span<const FixedPoint> fixed);
+  void check_fixed(const FixedPoint& fp, std::size_t f) const;
   void walk_segment(std::size_t s, std::vector<Vec2>& out);
   bool crowded(const Vec2& p, const Metric& m, std::uint32_t exempt_a, std::uint32_t exempt_b);
   void finish_chains();
@@ -398,11 +399,7 @@ void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
   };
   for (std::size_t f = 0; f < fixed.size(); ++f) {
     const FixedPoint& fp = fixed[f];
-    validate_metric(fp.m, {{}, 0, "fixed point " + std::to_string(f)});
-    if (!(fp.scale > 0.0) || !std::isfinite(fp.scale))
-      throw InvalidInput("the scale must be positive", {{}, 0, "fixed point " + std::to_string(f)});
-    if (fp.segment >= static_cast<std::int32_t>(domain_.segments.size()))
-      throw InvalidInput("segment " + std::to_string(fp.segment) + " does not exist", {{}, 0, "fixed point " + std::to_string(f)});
+    check_fixed(fp, f);
     add_boundary(add_point(fp.x, fp.m, fp.scale, PointKind::kFixed, fp.segment));
   }
   pack_.stats.fixed = fixed.size();
@@ -450,18 +447,23 @@ void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
   boundary_ = index::BoxTree();
 }
 
+// A fixed point's metric, scale, segment and vertex, checked (f: its index, for the message).
+void Biter::check_fixed(const FixedPoint& fp, std::size_t f) const {
+  const InputLocation where{{}, 0, "fixed point " + std::to_string(f)};
+  validate_metric(fp.m, where);
+  if (!(fp.scale > 0.0) || !std::isfinite(fp.scale)) throw InvalidInput("the scale must be positive", where);
+  if (fp.segment >= static_cast<std::int32_t>(domain_.segments.size()))
+    throw InvalidInput("segment " + std::to_string(fp.segment) + " does not exist", where);
+  if (fp.vertex >= static_cast<std::int32_t>(domain_.vertices.size()))
+    throw InvalidInput("vertex " + std::to_string(fp.vertex) + " does not exist", where);
+}
+
 // BiteOptions::boundary_given: the fixed points are the whole protection, vertices included.
 void Biter::take_given_boundary(std::span<const FixedPoint> fixed) {
   vertex_point_.assign(domain_.vertices.size(), -1);
   for (std::size_t f = 0; f < fixed.size(); ++f) {
     const FixedPoint& fp = fixed[f];
-    const InputLocation where{{}, 0, "fixed point " + std::to_string(f)};
-    validate_metric(fp.m, where);
-    if (!(fp.scale > 0.0) || !std::isfinite(fp.scale)) throw InvalidInput("the scale must be positive", where);
-    if (fp.segment >= static_cast<std::int32_t>(domain_.segments.size()))
-      throw InvalidInput("segment " + std::to_string(fp.segment) + " does not exist", where);
-    if (fp.vertex >= static_cast<std::int32_t>(domain_.vertices.size()))
-      throw InvalidInput("vertex " + std::to_string(fp.vertex) + " does not exist", where);
+    check_fixed(fp, f);
     const std::size_t i = add_point(fp.x, fp.m, fp.scale, PointKind::kFixed, fp.vertex >= 0 ? -1 : fp.segment);
     if (fp.vertex >= 0) vertex_point_[static_cast<std::size_t>(fp.vertex)] = static_cast<std::int32_t>(i);
   }

@@ -87,10 +87,7 @@ class Subregions {
     // reach its bounding box (its halo): across a seam's junction, or across a thin hole such as
     // an airfoil's trailing edge, the sequential biter would have seen them too.
     std::vector<index::Box> boxes(guard.size());
-    for (std::uint32_t i = 0; i < guard.size(); ++i) {
-      const Vec2 h = ellipse_half_extents(guard.metrics[i], guard.scale[i]);
-      boxes[i] = {{guard.points[i].x() - h.x(), guard.points[i].y() - h.y()}, {guard.points[i].x() + h.x(), guard.points[i].y() + h.y()}};
-    }
+    for (std::uint32_t i = 0; i < guard.size(); ++i) boxes[i] = box_of(guard.points[i], guard.metrics[i], guard.scale[i]);
     const index::BoxTree tree(boxes);
     // Only points whose ellipse box meets one of the subregion's segments: the biter takes an
     // ellipse that is far from every segment to be inside the domain.
