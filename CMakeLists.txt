@@ -12,6 +12,7 @@ option(BITEMESH_BUILD_TOOLS "Build the bitemesh command line" ${PROJECT_IS_TOP_L
 option(BITEMESH_WERROR "Treat warnings on bitemesh's own targets as errors (CI)" OFF)
 option(BITEMESH_SCALABLE_MALLOC
   "Link oneTBB's scalable allocator (tbbmalloc_proxy) into the command line and the parallel benchmark" ON)
+option(BITEMESH_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments every target)" OFF)
 set(BITEMESH_SANITIZE "" CACHE STRING
   "Comma-separated sanitizers for every target of this build, e.g. address,undefined")
 
@@ -28,6 +29,14 @@ if(BITEMESH_SANITIZE)
   add_compile_options(-fsanitize=${BITEMESH_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${BITEMESH_SANITIZE})
+endif()
+
+if(BITEMESH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "BITEMESH_FUZZ needs clang (libFuzzer): configure with CXX=clang++ CC=clang")
+  endif()
+  # Coverage feedback from the library as well as from the targets.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -135,6 +135,9 @@ if(BITEMESH_TEST_PACKAGE AND NOT BITEMESH_SANITIZE)
   set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
 endif()
 
+# Fuzz targets and the replay of their corpus.
+add_subdirectory(fuzz)
+
 # The C API from a C program.
 add_executable(capi_test capi/capi_test.c)
 target_link_libraries(capi_test PRIVATE bitemesh::bitemesh m)
@@ -144,6 +147,13 @@ add_test(NAME capi_test COMMAND capi_test)
 
 # The benchmark comparison tool's own tests (python3, standard library).
 find_program(BITEMESH_PYTHON3 python3)
+if(BITEMESH_PYTHON3 AND BITEMESH_BUILD_TOOLS)
+  # SIGINT / SIGTERM while meshing and while writing: no partial or temporary output left.
+  add_test(NAME cli_signals_leave_no_partial_output
+    COMMAND ${BITEMESH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/signals.py $<TARGET_FILE:bitemesh_cli>
+            ${CMAKE_CURRENT_BINARY_DIR}/cli_signals)
+  set_tests_properties(cli_signals_leave_no_partial_output PROPERTIES TIMEOUT 900)
+endif()
 if(BITEMESH_PYTHON3)
   add_test(NAME bench_compare_selftest COMMAND ${BITEMESH_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/test_bench_compare.py)
 endif()

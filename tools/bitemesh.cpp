@@ -32,6 +32,8 @@
 #include "bitemesh/core/metric_presets.hpp"
 #include "bitemesh/parallel/generate.hpp"
 
+#include <csignal>
+#include <signal.h>
 #include <unistd.h>
 #include <sys/stat.h>
 #include <fstream>
@@ -575,7 +577,30 @@ void usage(std::ostream& out) {
 
 }  // namespace
 
+namespace {
+
+// SIGINT / SIGTERM: remove the temporary files of the outputs being written, then die of the
+// signal as if unhandled (exit status 128 + signal for the shell). Outputs are renamed into place
+// only once complete (atomic_file.hpp), so what exists under a final name is whole.
+extern "C" void on_terminating_signal(int sig) {
+  remove_partial_outputs();
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+void install_signal_cleanup() {
+  struct sigaction sa {};
+  sa.sa_handler = on_terminating_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  install_signal_cleanup();
   if (argc < 2) {
     usage(std::cerr);
     return kExitUsage;
@@ -604,6 +629,10 @@ int main(int argc, char** argv) {
   } catch (const InvalidInput& e) {
     std::cerr << "bitemesh " << command << ": " << e.what() << "\n";
     return kExitInput;
+  } catch (const InternalError& e) {
+    std::cerr << "bitemesh " << command << ": internal error (a bug; please report it with the input): " << e.what()
+              << "\n";
+    return kExitInternal;
   } catch (const Error& e) {
     // Deliberate errors that are not about the input: a file that cannot be written, ...
     std::cerr << "bitemesh " << command << ": " << e.what() << "\n";

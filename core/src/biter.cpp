@@ -177,7 +177,7 @@ void Biter::push_ends(std::uint32_t k) {
 
 void Biter::set_arcs(std::uint32_t k, std::span<const Arc> arcs) {
   if (arcs.size() > std::numeric_limits<std::uint16_t>::max())
-    throw Error("biter: an ellipse boundary was cut into more than 65535 arcs");
+    throw InternalError("biter: an ellipse boundary was cut into more than 65535 arcs");
   if (arcs.size() > arc_count_[k]) {  // does not fit in place: append (the old slots are dropped)
     arc_begin_[k] = static_cast<std::uint32_t>(arcs_.size());
     arcs_.insert(arcs_.end(), arcs.begin(), arcs.end());

@@ -44,6 +44,9 @@ bitemesh_status guarded(bitemesh_context* ctx, F&& f) {
   } catch (const bitemesh::InvalidInput& e) {
     ctx->error = e.what();
     return BITEMESH_BAD_INPUT;
+  } catch (const bitemesh::InternalError& e) {
+    ctx->error = std::string("internal error: ") + e.what();
+    return BITEMESH_INTERNAL;
   } catch (const bitemesh::Error& e) {
     ctx->error = e.what();
     return BITEMESH_BAD_INPUT;

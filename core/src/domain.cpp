@@ -1,5 +1,7 @@
 #include "bitemesh/core/domain.hpp"
 
+#include "bitemesh/core/cdt.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -360,6 +362,26 @@ void validate_domain(const Domain& d) {
     bool inside = false;
     for (std::size_t w = 0; w < walks.size() && !inside; ++w) inside = walk_parity(d, walks[w], p) == 1;
     if (!inside) throw InvalidDomain("hole seed " + fmt_point(p) + " lies outside the domain", d.hole_location(h));
+  }
+  // A seed may eat a whole component (a loop beside the others with its seed inside it; a seed
+  // between an outer boundary and an island): its boundary then has the outside on both sides and
+  // bounds nothing, and the mesh would silently lack it (found by the pipeline fuzzer). Triangulate
+  // the input as the mesher will, eat the outside and the holes, and look for a segment that no
+  // remaining triangle borders.
+  if (!d.holes.empty()) {
+    const ConstrainedTriangulation ct = constrained_delaunay(d.vertices, d.segments, d.holes, true);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+    edges.reserve(3 * ct.tri.t2v.size());
+    for (const auto& t : ct.tri.t2v)
+      for (int i = 0; i < 3; ++i) edges.emplace_back(std::minmax(t[(i + 1) % 3], t[(i + 2) % 3]));
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t s = 0; s < d.segments.size(); ++s) {
+      const auto e = std::minmax(d.segments[s][0], d.segments[s][1]);
+      if (std::binary_search(edges.begin(), edges.end(), std::pair{e.first, e.second})) continue;
+      throw InvalidDomain("bounds no region: hole seeds remove the regions on both of its sides (put seeds only "
+                          "inside inner boundaries)",
+                          d.segment_location(s));
+    }
   }
   for (std::size_t r = 0; r < d.regions.size(); ++r)
     if (!enclosed_by_segments(d, d.regions[r].point))

@@ -59,10 +59,10 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
       read_header(t, kw, dim);
       continue;
     }
-    if (dim == 0) throw InvalidInput("'" + kw + "' before Dimension", {name, kw_line, ""});
+    if (dim == 0) throw InvalidInput(detail::quoted(kw) + " before Dimension", {name, kw_line, ""});
     const bool needs_vertices = kw != "vertices";
     if (needs_vertices && nv < 0 && kw != "end")
-      throw InvalidInput("section '" + kw + "' before Vertices", {name, kw_line, ""});
+      throw InvalidInput("section " + detail::quoted(kw) + " before Vertices", {name, kw_line, ""});
     const long long n = t.count(kw + " count");
     if (kw == "vertices") {
       nv = n;
@@ -100,7 +100,7 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
     } else if (kw == "quadrilaterals" || kw == "tetrahedra") {
       for (long long k = 0; k < 5 * n; ++k) t.integer(kw + " entry");
     } else {
-      throw InvalidInput("unknown or unsupported keyword '" + kw + "'", {name, kw_line, ""});
+      throw InvalidInput("unknown or unsupported keyword " + detail::quoted(kw), {name, kw_line, ""});
     }
   }
   if (nv < 0) throw InvalidInput("no Vertices section", {name, 0, ""});
@@ -126,7 +126,7 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
       read_header(t, kw, dim);
       continue;
     }
-    if (kw != "solatvertices") throw InvalidInput("unknown or unsupported keyword '" + kw + "'", {name, kw_line, ""});
+    if (kw != "solatvertices") throw InvalidInput("unknown or unsupported keyword " + detail::quoted(kw), {name, kw_line, ""});
     if (have) throw InvalidInput("a second SolAtVertices section", {name, kw_line, ""});
     if (dim != 2) throw InvalidInput("SolAtVertices needs 'Dimension 2' before it", {name, kw_line, ""});
     const std::size_t count_line = t.line();
@@ -167,8 +167,9 @@ std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, s
     const InputLocation where{name, sol.lines[k], "vertex " + std::to_string(k + 1)};
     if (sol.type == 1) {
       const double h = sol.values[k];
-      if (!(h > 0.0)) throw InvalidMetric("size " + std::to_string(h) + " is not positive", where);
-      out.push_back(metric_isotropic(h));
+      if (!(h > 0.0)) throw InvalidMetric("size " + detail::format_real(h) + " is not positive", where);
+      // Validated with the file's location: 1 / h^2 of a tiny or huge h is out of range.
+      out.push_back(metric_from_components(1.0 / (h * h), 0.0, 1.0 / (h * h), where));
     } else {
       out.push_back(metric_from_components(sol.values[3 * k], sol.values[3 * k + 1], sol.values[3 * k + 2], where));
     }

@@ -96,6 +96,10 @@ void write_gmsh(const Mesh& m, const std::string& path, GmshVersion version, boo
 Mesh read_gmsh(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+  return parse_gmsh(in, path);
+}
+
+Mesh parse_gmsh(std::istream& in, const std::string& path) {
   Tokens t(in, path);
   Mesh m;
   m.source = path;
@@ -233,7 +237,7 @@ Mesh read_gmsh(const std::string& path) {
     } else if (sec.size() > 1 && sec[0] == '$') {
       skip_to_end(sec.substr(1));  // $PhysicalNames, $NodeData, ...: not needed
     } else {
-      t.fail("expected a $Section, found '" + sec + "'");
+      t.fail("expected a $Section, found " + detail::quoted(sec));
     }
   }
   if (version == 0) throw InvalidInput("no $MeshFormat section: not a Gmsh mesh", {path, 0, ""});

@@ -43,16 +43,22 @@ std::string fmt(double x) {
   return buf;
 }
 
-enum class MetricProblem { kNone, kNotFinite, kAsymmetric, kNotPositiveDefinite, kTooAnisotropic };
+enum class MetricProblem { kNone, kNotFinite, kAsymmetric, kNotPositiveDefinite, kTooAnisotropic, kOutOfRange };
 
 MetricProblem classify(const Metric& m, SymEigen& eig) noexcept {
   if (!m.allFinite()) return MetricProblem::kNotFinite;
   const double scale = m.cwiseAbs().maxCoeff();
   if (std::abs(m(0, 1) - m(1, 0)) > 1e-12 * scale) return MetricProblem::kAsymmetric;
-  eig = sym_eigen(m);
+  if (!(scale > 0.0)) return MetricProblem::kNotPositiveDefinite;
+  // On the matrix scaled to entries of at most 1, so that the eigenvalues of a tiny or huge metric
+  // (found by the .sol fuzzer) are not lost to underflow in between.
+  eig = sym_eigen(m / scale);
+  eig.l_min *= scale;
+  eig.l_max *= scale;
   if (!(eig.l_min > 0.0) || !(m(0, 0) > 0.0)) return MetricProblem::kNotPositiveDefinite;
   if (!std::isfinite(eig.l_max) || eig.l_max > kMaxMetricConditionNumber * eig.l_min)
     return MetricProblem::kTooAnisotropic;
+  if (eig.l_min < kMinMetricEigenvalue || eig.l_max > kMaxMetricEigenvalue) return MetricProblem::kOutOfRange;
   return MetricProblem::kNone;
 }
 
@@ -168,6 +174,12 @@ void validate_metric(const Metric& m, const InputLocation& where) {
                               " (radius ratio above " + fmt(std::sqrt(kMaxMetricConditionNumber)) +
                               ")",
                           where);
+    case MetricProblem::kOutOfRange:
+      throw InvalidMetric("not a usable metric: radii " + fmt(1.0 / std::sqrt(eig.l_min)) + " and " +
+                              fmt(1.0 / std::sqrt(eig.l_max)) + " are outside [" +
+                              fmt(1.0 / std::sqrt(kMaxMetricEigenvalue)) + ", " +
+                              fmt(1.0 / std::sqrt(kMinMetricEigenvalue)) + "] (rescale the coordinates)",
+                          where);
   }
 }
 
@@ -194,7 +206,9 @@ Metric metric_from_radii(double r1, double r2, double phi) {
 Metric metric_isotropic(double h) {
   if (!(std::isfinite(h) && h > 0.0))
     throw InvalidMetric("edge length must be finite and positive", {{}, 0, "h = " + fmt(h)});
-  return Metric::Identity() / (h * h);
+  const Metric m = Metric::Identity() / (h * h);
+  if (!is_valid_metric(m)) validate_metric(m, {{}, 0, "h = " + fmt(h)});
+  return m;
 }
 
 EllipseShape ellipse_shape(const Metric& m) noexcept {

@@ -1,6 +1,7 @@
 #include "bitemesh/core/poly_io.hpp"
 
 #include "bitemesh/core/atomic_file.hpp"
+#include "text_tokens.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -14,10 +15,8 @@
 namespace bitemesh {
 namespace {
 
-// Counts above this are refused outright; below it, reservations are still capped so that a
-// lying header cannot make us allocate much before the data shows up.
-constexpr long long kMaxCount = 1LL << 31;
-constexpr std::size_t kMaxReserve = 1 << 16;
+using detail::kMaxCount;
+using detail::kMaxReserve;
 
 // A line-oriented tokenizer that drops comments and blank lines and remembers line numbers.
 class Records {
@@ -64,17 +63,14 @@ class Records {
   double real(std::size_t i, const char* what) const {
     const std::string& t = tokens_.at(i);
     double v = 0.0;
-    const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (ec != std::errc() || p != t.data() + t.size()) fail(std::string(what) + " '" + t + "' is not a number", line_no_);
-    if (!std::isfinite(v)) fail(std::string(what) + " '" + t + "' is not finite", line_no_);
+    if (const std::string why = detail::real_problem(t, v); !why.empty()) fail(std::string(what) + " " + why, line_no_);
     return v;
   }
 
   long long integer(std::size_t i, const char* what) const {
     const std::string& t = tokens_.at(i);
     long long v = 0;
-    const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (ec != std::errc() || p != t.data() + t.size()) fail(std::string(what) + " '" + t + "' is not an integer", line_no_);
+    if (const std::string why = detail::integer_problem(t, v); !why.empty()) fail(std::string(what) + " " + why, line_no_);
     return v;
   }
 
@@ -98,7 +94,7 @@ int read_vertices(Records& r, Domain& d, long long n, long long attributes, long
   int base = 0;
   for (long long k = 0; k < n; ++k) {
     r.expect("vertex " + std::to_string(k + 1) + " of " + std::to_string(n));
-    r.need(static_cast<std::size_t>(3 + attributes + markers), "vertex");
+    r.need(static_cast<std::size_t>(3 + attributes + markers), "vertex " + std::to_string(k + 1));
     const long long id = r.integer(0, "vertex number");
     if (k == 0) {
       if (id != 0 && id != 1) r.fail("the first vertex must be numbered 0 or 1, not " + std::to_string(id), r.line());
@@ -154,7 +150,7 @@ Domain parse_poly(std::istream& in, const std::string& name) {
   const auto nverts = static_cast<long long>(d.vertices.size());
   for (long long k = 0; k < ns; ++k) {
     r.expect("segment " + std::to_string(k + 1) + " of " + std::to_string(ns));
-    r.need(static_cast<std::size_t>(3 + smarkers), "segment");
+    r.need(static_cast<std::size_t>(3 + smarkers), "segment " + std::to_string(k + 1));
     std::array<std::uint32_t, 2> ends{};
     for (int e = 0; e < 2; ++e) {
       const long long v = r.integer(1 + e, "segment endpoint") - base;

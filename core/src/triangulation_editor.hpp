@@ -157,14 +157,14 @@ class Editor {
         pending.push_back({s, on_segment});
         continue;
       }
-      if (cur == kNone) throw Error("constrained_delaunay: segment " + std::to_string(s) + "-" + std::to_string(e) + " leaves the triangulation");
+      if (cur == kNone) throw InternalError("constrained_delaunay: segment " + std::to_string(s) + "-" + std::to_string(e) + " leaves the triangulation");
       // Walk along the segment, collecting the crossed edges, until e or a vertex on the segment.
       std::deque<std::pair<std::uint32_t, std::uint32_t>> crossing{{l, r}};
       std::uint32_t stop = kNone;
       for (;;) {
         // Step from cur across its edge {l, r} into the next triangle along the segment.
         const std::uint32_t u = tt_[cur][third(cur, l, r)];
-        if (u == kNone) throw Error("constrained_delaunay: segment walk left the triangulation");
+        if (u == kNone) throw InternalError("constrained_delaunay: segment walk left the triangulation");
         const std::uint32_t w = tv_[u][third(u, l, r)];
         cur = u;
         if (w == e) break;
@@ -197,7 +197,7 @@ class Editor {
         if (!flippable(t, i)) {
           crossing.push_back({x, y});
           if (++guard > 100 * (crossing.size() + 10) * (crossing.size() + 10))
-            throw Error("constrained_delaunay: recovery of a segment did not converge");
+            throw InternalError("constrained_delaunay: recovery of a segment did not converge");
           continue;
         }
         flip(t, i);
@@ -207,7 +207,7 @@ class Editor {
         if (op * oq < 0) crossing.push_back({p, q});
       }
       const auto [t, i] = find_edge(s, e);
-      if (t == kNone) throw Error("constrained_delaunay: segment recovery failed");
+      if (t == kNone) throw InternalError("constrained_delaunay: segment recovery failed");
       set_constraint(t, i);
     }
   }

@@ -542,7 +542,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     }
   for (const auto& [key, side] : open)
     if (side.second != -1)
-      throw Error("parallel stitch: seam edge (" + std::to_string(key >> 32) + ", " + std::to_string(key & 0xffffffffu) +
+      throw InternalError("parallel stitch: seam edge (" + std::to_string(key >> 32) + ", " + std::to_string(key & 0xffffffffu) +
                   ") is not shared by two subregions");
   open = {};
 

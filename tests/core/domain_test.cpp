@@ -174,6 +174,20 @@ TEST(DomainValidation, HoleSeeds) {
   expect_invalid(l, {"outside the domain"});
 }
 
+TEST(DomainValidation, HoleSeedThatEatsAWholeComponent) {
+  // A second square beside the first, its seed inside it: nothing of it would be meshed.
+  const std::vector<Vec2> beside{{2, 0}, {3, 0}, {3, 1}, {2, 1}};
+  const std::vector<std::array<std::uint32_t, 2>> beside_s{{4, 5}, {5, 6}, {6, 7}, {7, 4}};
+  expect_invalid(square_with(beside, beside_s, {{2.5, 0.5}}), {"test.poly:10", "segment 4", "bounds no region"});
+  // A seed between the outer square and an island eats the ring: the outer boundary bounds nothing.
+  const std::vector<Vec2> inner{{0.25, 0.25}, {0.75, 0.25}, {0.75, 0.75}, {0.25, 0.75}};
+  const std::vector<std::array<std::uint32_t, 2>> inner_s{{4, 5}, {5, 6}, {6, 7}, {7, 4}};
+  expect_invalid(square_with(inner, inner_s, {{0.1, 0.1}}), {"segment 0", "bounds no region"});
+  // The island's hole joined to the outer boundary by a slit: the seed eats only the island, and
+  // the walk around the outer face alone would not see that.
+  EXPECT_NO_THROW(validate_domain(square_with(inner, {{4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}}, {{0.5, 0.5}})));
+}
+
 TEST(DomainValidation, RegionOutside) {
   Domain d = unit_square();
   d.regions.push_back({Vec2(5, 5), 3, -1});

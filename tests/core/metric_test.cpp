@@ -115,6 +115,8 @@ TEST(MetricValidity, BadMatricesAreTypedErrors) {
       {mat(1, 1, 1, 1), "not positive definite"},   // singular
       {mat(1, 0.5, 0.25, 1), "not symmetric"},
       {mat(1, 0, 0, 1e-15), "eigenvalue ratio"},    // 1 : 10^7.5 radii
+      {mat(3e-226, 0, 0, 3e-226), "are outside [1e-75, 1e+75]"},  // h = 5e112: det underflows (fuzzer)
+      {mat(1e151, 0, 0, 1e151), "are outside"},
   };
   for (const Case& c : cases) {
     EXPECT_FALSE(is_valid_metric(c.m)) << c.m;
@@ -130,6 +132,10 @@ TEST(MetricValidity, BadMatricesAreTypedErrors) {
   }
   EXPECT_TRUE(is_valid_metric(Metric::Identity()));
   EXPECT_NO_THROW(validate_metric(metric_from_radii(1e3, 1e-3, 0.3)));
+  // The ends of the accepted range: radii 1e-75 and 1e75 (eigenvalues 1e150 and 1e-150).
+  EXPECT_TRUE(is_valid_metric(Metric::Identity() * kMaxMetricEigenvalue));
+  EXPECT_TRUE(is_valid_metric(Metric::Identity() * kMinMetricEigenvalue));
+  EXPECT_GT((Metric::Identity() * kMinMetricEigenvalue).determinant(), std::numeric_limits<double>::min());
 }
 
 TEST(MetricValidity, ConstructorsRejectBadNumbers) {

@@ -101,6 +101,35 @@ TEST(AtomicWrite, NeverClobbersOrLeavesPartialFiles) {
   EXPECT_EQ(dir.entries(), 1u);
 }
 
+
+// What a SIGINT handler does half-way through a write: the temporary file is known while the body
+// runs, remove_partial_outputs() deletes it, and the write then fails instead of renaming a file
+// that is gone; the old file survives. Once a write ends, nothing is registered any more.
+TEST(AtomicWrite, PartialOutputsCanBeRemovedFromASignalHandler) {
+  const TempDir dir;
+  const std::string path = dir.file("out.mesh");
+  std::ofstream(path) << "old";
+  EXPECT_EQ(partial_output_count(), 0u);
+  std::size_t during = 0, files_during = 0, files_after_removal = 0;
+  EXPECT_THROW(write_file_atomically(path, [&](std::ostream& o) {
+    o << "partial";
+    during = partial_output_count();
+    files_during = dir.entries();
+    remove_partial_outputs();
+    files_after_removal = dir.entries();
+  }),
+               Error);
+  EXPECT_EQ(during, 1u);
+  EXPECT_EQ(files_during, 2u);  // out.mesh and its temporary
+  EXPECT_EQ(files_after_removal, 1u);
+  EXPECT_EQ(partial_output_count(), 0u);
+  std::stringstream kept;
+  kept << std::ifstream(path).rdbuf();
+  EXPECT_EQ(kept.str(), "old");
+  write_file_atomically(path, [](std::ostream& o) { o << "new"; });
+  EXPECT_EQ(partial_output_count(), 0u);
+  EXPECT_EQ(dir.entries(), 1u);
+}
 TEST(SvgWriter, DrawsEveryTriangleAndTheBoundary) {
   const TempDir dir;
   const Mesh m = annulus_mesh();

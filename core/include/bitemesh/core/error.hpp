@@ -54,6 +54,14 @@ class BudgetExceeded : public InvalidInput {
   using InvalidInput::InvalidInput;
 };
 
+/// A broken invariant or a bounded loop that ran out of steps: a bug in bitemesh, not bad input
+/// (the command line exits 4, the C API returns BITEMESH_INTERNAL). The message says which step
+/// failed; a report should come with the input that caused it.
+class InternalError : public Error {
+ public:
+  using Error::Error;
+};
+
 /// An operation asked for outside the set where it is defined, e.g. the subtraction of Def 4.8
 /// when the first ellipse is not larger than the second in both reduced directions.
 class UndefinedOperation : public Error {

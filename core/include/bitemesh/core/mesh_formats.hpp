@@ -4,6 +4,7 @@
 /// VTK .vtu (XML, ASCII, with cell fields), Triangle .node/.ele, and a writer that picks the format
 /// from the extension (.mesh, .msh, .vtu, .node, .svg). Every writer is atomic.
 
+#include <istream>
 #include <map>
 #include <string>
 #include <vector>
@@ -24,6 +25,8 @@ void write_gmsh(const Mesh& mesh, const std::string& path, GmshVersion version =
 /// are skipped. z must be 0.
 /// \throws InvalidInput naming the file and line.
 Mesh read_gmsh(const std::string& path);
+/// Reads Gmsh text from a stream; `name` is used in messages.
+Mesh parse_gmsh(std::istream& in, const std::string& name);
 
 /// Per-triangle values written as VTK cell data, by name (e.g. "quality", "nonconformity").
 using CellFields = std::map<std::string, std::vector<double>>;

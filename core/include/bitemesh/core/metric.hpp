@@ -41,6 +41,12 @@ using Metric = Eigen::Matrix2d;
 /// eigenvalue is lost in the rounding of the larger one and no operation below is meaningful.
 inline constexpr double kMaxMetricConditionNumber = 1e14;
 
+/// Range of the eigenvalues of an accepted metric (radii 1e-75 to 1e75): within it, a determinant
+/// and an inverse are normal doubles. Beyond it, det M underflows to 0 or overflows (the .sol
+/// fuzzer found h = 5e112, whose I / h^2 has det 1e-451).
+inline constexpr double kMinMetricEigenvalue = 1e-150;
+inline constexpr double kMaxMetricEigenvalue = 1e150;
+
 /// The ellipse of a metric: radii and orientation. r1 >= r2 > 0 and phi, the direction of the
 /// r1 axis, lies in (-pi/2, pi/2].
 struct EllipseShape {
@@ -82,7 +88,8 @@ Metric metric_isotropic(double h);
 Metric metric_from_components(double m11, double m12, double m22, const InputLocation& where = {});
 
 /// Checks that M is a usable metric: finite entries, symmetric (to 1e-12 relative), positive
-/// definite, and eigenvalue ratio at most kMaxMetricConditionNumber.
+/// definite, eigenvalue ratio at most kMaxMetricConditionNumber, and eigenvalues in
+/// [kMinMetricEigenvalue, kMaxMetricEigenvalue].
 /// \throws InvalidMetric whose reason says which property failed and the offending values, and
 ///         whose location is `where`.
 void validate_metric(const Metric& m, const InputLocation& where = {});
