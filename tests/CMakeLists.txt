@@ -119,6 +119,19 @@ if(BITEMESH_BUILD_TOOLS)
   cli_expect(mesh_bad_hgrad 2 "'0.5' is not a gradation" mesh square --hgrad 0.5)
   cli_expect(mesh_bad_usage 1 "unrecognised option '--bogus'" mesh square --bogus)
   cli_expect(mesh_help 0 "Examples:.*-sol in.sol -out out.mesh" mesh --help)
+
+  # The malformed-input corpus: every file of tests/data/bad and every bad option, with its exit code
+  # and message (tests/data/bad/cases.txt).
+  if(BITEMESH_SANITIZE)
+    set(limit_memory OFF)  # the sanitizers reserve terabytes of address space
+  else()
+    set(limit_memory ON)
+  endif()
+  add_test(NAME cli_bad_inputs
+    COMMAND ${CMAKE_COMMAND} -DBITEMESH=$<TARGET_FILE:bitemesh_cli> -DCASES=${data}/bad/cases.txt
+            -DBAD=${data}/bad -DGOOD=${data}/good -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_inputs
+            -DLIMIT_MEMORY=${limit_memory} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.cmake)
+  set_tests_properties(cli_bad_inputs PROPERTIES TIMEOUT 1200)
 endif()
 
 # find_package(bitemesh) from a separate project against an install tree. Sanitized builds skip it:

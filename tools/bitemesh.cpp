@@ -475,6 +475,11 @@ int run_mesh(const std::vector<std::string>& args) {
   const Result r = parallel::generate(domain, metric.get(), o, par, &pr);
   bar.finish();
 
+  if (!r.spacing.smoothing_converged)  // the mesh is valid, but the gradation asked for does not hold everywhere
+    std::fprintf(stderr,
+                 "bitemesh mesh: warning: the spacing's gradation smoothing stopped at its bound (%d passes) before "
+                 "it converged; the metric varies faster than --hgrad allows in places\n",
+                 r.spacing.smoothing_passes);
   CellFields fields;
   fields["quality"] = r.quality.quality;
   fields["nonconformity"] = r.quality.nonconformity;
@@ -487,6 +492,12 @@ int run_mesh(const std::vector<std::string>& args) {
   const Timings& t = r.timings;
   std::printf("bitemesh mesh: %s (%zu vertices, %zu segments, %zu holes), metric %s\n", domain.source.c_str(),
               domain.vertices.size(), domain.segments.size(), domain.holes.size(), metric_name.c_str());
+  const SpacingReport& sp = r.spacing;
+  if (o.spacing.alpha > 0)
+    std::printf("  spacing    %zu background nodes, %zu of them smoothed to gradation %.3g (Def 4.19) in %d passes\n",
+                sp.nodes, sp.smoothed_nodes, 1.0 + o.spacing.alpha, sp.smoothing_passes);
+  else
+    std::printf("  spacing    %zu background nodes, gradation off\n", sp.nodes);
   std::printf("  mesh       %zu vertices, %zu triangles (ideal %.0f), %zu boundary edges\n", r.mesh.vertices.size(),
               r.mesh.t2v.size(), q.ideal_triangles, r.mesh.e2v.size());
   std::printf("  repair     %zu gap points, %zu smoothing moves in %d passes, %zu flips\n", r.gap_points,

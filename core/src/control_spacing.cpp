@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -55,7 +56,11 @@ void check_options(const SpacingOptions& o) {
   auto bad = [](const std::string& what) { throw InvalidInput(what, {{}, 0, "spacing options"}); };
   if (!(std::isfinite(o.hmin) && o.hmin >= 0)) bad("hmin must be finite and >= 0");
   if (!(o.hmax > 0) || std::isnan(o.hmax)) bad("hmax must be positive");
-  if (o.hmin > o.hmax) bad("hmin (" + std::to_string(o.hmin) + ") exceeds hmax (" + std::to_string(o.hmax) + ")");
+  if (o.hmin > o.hmax) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "hmin (%.9g) exceeds hmax (%.9g)", o.hmin, o.hmax);
+    bad(buf);
+  }
   if (!(o.max_anisotropy >= 1) || !std::isfinite(o.max_anisotropy)) bad("the maximum anisotropy must be finite and >= 1");
   if (!std::isfinite(o.alpha)) bad("alpha must be finite");
   if (!(o.cell_factor > 0) || !std::isfinite(o.cell_factor)) bad("the background cell factor must be positive");

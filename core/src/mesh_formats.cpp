@@ -116,13 +116,17 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
     }
   };
   while (!t.done()) {
+    const std::size_t sec_line = t.line();
     const std::string sec = t.word("a section");
+    if (version == 0 && sec != "$MeshFormat" && sec.size() > 1 && sec[0] == '$')
+      throw InvalidInput(detail::quoted(sec) + " before $MeshFormat: not a Gmsh mesh (or its header is missing)",
+                         {path, sec_line, ""});
     if (sec == "$MeshFormat") {
       version = t.real("the format version");
       const long long binary = t.integer("the file type");
       t.integer("the data size");
       if (binary != 0) t.fail("binary .msh files are not supported; save as ASCII");
-      if (version != 2.2 && version != 4.1) t.fail("unsupported .msh version " + std::to_string(version) + " (2.2 and 4.1 are)");
+      if (version != 2.2 && version != 4.1) t.fail("unsupported .msh version " + detail::format_real(version) + " (2.2 and 4.1 are)");
       skip_to_end("MeshFormat");
     } else if (sec == "$Entities" && version == 4.1) {
       const long long np = t.count("point count"), nc = t.count("curve count"), ns = t.count("surface count"),

@@ -49,7 +49,10 @@ MetricProblem classify(const Metric& m, SymEigen& eig) noexcept {
   if (!m.allFinite()) return MetricProblem::kNotFinite;
   const double scale = m.cwiseAbs().maxCoeff();
   if (std::abs(m(0, 1) - m(1, 0)) > 1e-12 * scale) return MetricProblem::kAsymmetric;
-  if (!(scale > 0.0)) return MetricProblem::kNotPositiveDefinite;
+  if (!(scale > 0.0)) {  // the zero matrix
+    eig.l_min = eig.l_max = 0.0;
+    return MetricProblem::kNotPositiveDefinite;
+  }
   // On the matrix scaled to entries of at most 1, so that the eigenvalues of a tiny or huge metric
   // (found by the .sol fuzzer) are not lost to underflow in between.
   eig = sym_eigen(m / scale);
