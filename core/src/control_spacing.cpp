@@ -341,13 +341,13 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     // Gauss-Seidel on a worklist: every node once in index order, then the neighbours of each node
     // that changed, first in first out, until nothing changes. The work follows the changes rather
     // than sweeping every node per pass (annulus/wall: 36 sweeps of 24k nodes before). The bound:
-    // 2 max_smoothing_passes relaxations per node on average.
+    // max_smoothing_passes relaxations per node on average.
     const std::size_t nn = metrics.size();
     std::vector<std::uint32_t> work(nn);
     for (std::size_t v = 0; v < nn; ++v) work[v] = static_cast<std::uint32_t>(v);
     std::vector<std::uint8_t> queued(nn, 1);
     std::size_t head = 0, relaxations = 0;
-    const std::size_t cap = 2 * static_cast<std::size_t>(std::max(o.max_smoothing_passes, 1)) * nn;
+    const std::size_t cap = static_cast<std::size_t>(std::max(o.max_smoothing_passes, 1)) * nn;
     while (head < work.size() && relaxations < cap) {
       const std::uint32_t v = work[head++];
       queued[v] = 0;

@@ -5,9 +5,13 @@
 #include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <exception>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <unordered_map>
 
 #include "bitemesh/core/cdt.hpp"
@@ -15,6 +19,18 @@
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/metric_flips.hpp"
 #include "bitemesh/index/box_tree.hpp"
+
+// Built with ThreadSanitizer (gcc defines the first, clang answers the second): see Arena.
+#if defined(__SANITIZE_THREAD__)
+#define BITEMESH_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define BITEMESH_TSAN 1
+#endif
+#endif
+#ifndef BITEMESH_TSAN
+#define BITEMESH_TSAN 0
+#endif
 
 namespace bitemesh::parallel {
 namespace {
@@ -204,12 +220,20 @@ class Subregions {
       if (pc.drop.empty()) continue;
       std::sort(pc.drop.begin(), pc.drop.end());
       Packing& pk = pc.packing;
+      // Old index -> new, kDropped for a dropped point. The segment chains hold indices too: a dropped
+      // point on a segment leaves its chain, and every later index moves down (the pipeline fuzzer
+      // found a mesh that lost part of a boundary segment when the chains kept the old indices).
+      constexpr std::uint32_t kDropped = 0xffffffffu;
+      std::vector<std::uint32_t> renumber(pk.size());
       std::size_t w = pc.drop.front(), d = 0;
+      for (std::size_t i = 0; i < w; ++i) renumber[i] = static_cast<std::uint32_t>(i);
       for (std::size_t i = w; i < pk.size(); ++i) {
         if (d < pc.drop.size() && pc.drop[d] == i) {
           ++d;
+          renumber[i] = kDropped;
           continue;
         }
+        renumber[i] = static_cast<std::uint32_t>(w);
         pk.points[w] = pk.points[i];
         pk.metrics[w] = pk.metrics[i];
         pk.scale[w] = pk.scale[i];
@@ -222,6 +246,15 @@ class Subregions {
       pk.scale.resize(w);
       pk.kind.resize(w);
       pk.entity.resize(w);
+      std::size_t c = 0;
+      for (std::size_t seg = 0; seg + 1 < pk.chain_offsets.size(); ++seg) {
+        const std::uint32_t begin = pk.chain_offsets[seg], end = pk.chain_offsets[seg + 1];
+        pk.chain_offsets[seg] = static_cast<std::uint32_t>(c);
+        for (std::uint32_t k = begin; k < end; ++k)
+          if (renumber[pk.chain_points[k]] != kDropped) pk.chain_points[c++] = renumber[pk.chain_points[k]];
+      }
+      if (!pk.chain_offsets.empty()) pk.chain_offsets.back() = static_cast<std::uint32_t>(c);
+      pk.chain_points.resize(c);
     }
     return count;
   }
@@ -259,14 +292,50 @@ class Arena final : public Executor {
     // the arena's lifetime only.
     if (n_ > static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)))
       allow_.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(n_));
+#if !BITEMESH_TSAN
     arena_.initialize(n_);
+#endif
   }
   int threads() const { return n_; }
   void run(std::size_t k, const std::function<void(std::size_t)>& task) const override {
+#if BITEMESH_TSAN
+    run_on_threads(k, task);
+#else
     arena_.execute([&] { tbb::parallel_for(std::size_t{0}, k, std::size_t{1}, [&](std::size_t p) { task(p); }); });
+#endif
   }
 
  private:
+  // ThreadSanitizer cannot see the synchronisation inside libtbb, which Debian builds without it:
+  // every hand-off of data to a TBB worker shows up as a race (630 reports on the parallel tests,
+  // all in TBB's own partitioner and in whatever the tasks read). Under TSan the same tasks run on
+  // n_ std::threads that take indices from an atomic counter instead: the tasks interleave as
+  // freely as under TBB, and every happens-before edge is one TSan sees (thread start and join,
+  // the counter, the mutex). What TSan then checks is bitemesh's own sharing between tasks. The
+  // first exception is kept and rethrown after the join; the remaining indices are skipped, as
+  // TBB cancels its group.
+  void run_on_threads(std::size_t k, const std::function<void(std::size_t)>& task) const {
+    std::atomic<std::size_t> next{0};
+    std::mutex failed_mutex;
+    std::exception_ptr failed;
+    auto worker = [&] {
+      for (std::size_t p = next++; p < k; p = next++) {
+        try {
+          task(p);
+        } catch (...) {
+          const std::lock_guard<std::mutex> lock(failed_mutex);
+          if (!failed) failed = std::current_exception();
+          next = k;
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t i = 1; i < std::min<std::size_t>(static_cast<std::size_t>(n_), k); ++i) pool.emplace_back(worker);
+    worker();
+    for (std::thread& t : pool) t.join();
+    if (failed) std::rethrow_exception(failed);
+  }
+
   int n_;
   std::optional<tbb::global_control> allow_;
   mutable tbb::task_arena arena_;

@@ -86,6 +86,31 @@ TEST(ControlSpacing, SmoothingSatisfiesAlphaAndNeverGrows) {
     EXPECT_LE(lipschitz_coefficient(bg.vertices, m, e, dist).alpha, o.alpha * (1 + 1e-6));
 }
 
+// The relaxation bound (issue 9: every loop carries a bound). A fine anisotropic corner region in a
+// coarse field under gradation 1.05 needs more than one relaxation per node (2 measured); with
+// max_smoothing_passes = 1 the worklist stops after one per node on average, says it did not
+// converge, and what it did is still Def 4.19's monotone part: no node grew.
+TEST(ControlSpacing, SmoothingStopsAtItsBound) {
+  const FunctionField jump([](const Vec2& p) {
+    return p.x() + 0.5 * p.y() > 1.2 ? metric_from_radii(0.01, 0.002, 0.5) : metric_isotropic(0.3);
+  });
+  SpacingOptions o;
+  o.alpha = 0.05;
+  o.lfs_divisor = 0;
+  const ControlSpacing full(unit_square(), &jump, o);
+  ASSERT_TRUE(full.report().smoothing_converged);
+  ASSERT_GT(full.report().smoothing_passes, 1);  // else the bound below would not bind
+  o.max_smoothing_passes = 1;
+  const ControlSpacing s(unit_square(), &jump, o);
+  EXPECT_FALSE(s.report().smoothing_converged);
+  EXPECT_EQ(s.report().smoothing_passes, 1);
+  EXPECT_LT(s.report().smoothed_nodes, full.report().smoothed_nodes);
+  const Mesh& bg = s.background().mesh();
+  const auto m = node_metrics(s);
+  for (std::size_t v = 0; v < m.size(); ++v)
+    ASSERT_LE(max_on_boundary(m[v], ControlSpacing::clamp(jump.at(bg.vertices[v]), o)), 1.0 + 1e-8) << v;
+}
+
 TEST(ControlSpacing, IsotropicSmoothingMeetsTheLipschitzEstimate) {
   const FunctionField jump([](const Vec2& p) { return metric_isotropic(p.x() < 0.5 ? 0.01 : 0.2); });
   SpacingOptions o;

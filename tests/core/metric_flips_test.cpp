@@ -52,6 +52,35 @@ TEST(MetricFlips, ShearedGridRecoversTheTransformedDelaunay) {
   EXPECT_TRUE(c.ok) << c.problem;
 }
 
+// The pass bound (issue 9: every loop carries a bound): the sheared grid needs several passes; with
+// one allowed, the flips stop after it, say they did not converge, and leave a valid mesh.
+TEST(MetricFlips, StopAtThePassBound) {
+  Eigen::Matrix2d a;
+  a << 1.0, 0.8, 0.0, 0.25;
+  const Metric m = a.transpose() * a;
+  std::mt19937_64 gen(6);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  std::vector<Vec2> x;
+  for (int j = 0; j < 15; ++j)
+    for (int i = 0; i < 15; ++i) x.push_back(a.inverse() * Vec2(i + jitter(gen), j + jitter(gen)));
+  const std::vector<Metric> metrics(x.size(), m);
+  FlipOptions o;
+  o.rho = 1.0;
+  ConstrainedTriangulation full = constrained_delaunay(x, {}, {}, false);
+  const FlipReport unbounded = metric_flips(full, metrics, o);
+  ASSERT_TRUE(unbounded.converged);
+  ASSERT_GT(unbounded.passes, 2);  // else the bound below would not bind
+  o.max_passes = 1;
+  ConstrainedTriangulation ct = constrained_delaunay(x, {}, {}, false);
+  const FlipReport r = metric_flips(ct, metrics, o);
+  EXPECT_EQ(r.passes, 1);
+  EXPECT_FALSE(r.converged);
+  EXPECT_LT(r.flips, unbounded.flips);
+  EXPECT_LT(r.rho_delaunay_edges, r.interior_edges);  // the report tells the truth about the result
+  const MeshCheck c = check_mesh(ct.tri.vertices, ct.tri.t2v, ct.tri.t2t);
+  EXPECT_TRUE(c.ok) << c.problem;
+}
+
 TEST(MetricFlips, NeverFlipsConstraintsNorInvertsTriangles) {
   const Domain d = l_shape();
   std::vector<Vec2> pts = d.vertices;

@@ -107,6 +107,30 @@ TEST(Partition, BalancedAndIndependentOfThreads) {
 
 // The union of all points is a packing: no point inside another's biting ellipse, across seams
 // included (both ways, which is stronger than the sequential bite order asks).
+// Each part's segment chains name its own points, in order along the segment, after the conflict
+// resolution dropped and renumbered points (the pipeline fuzzer found stale chains).
+void expect_chains_follow_their_segments(const PartitionedPacking& pp) {
+  for (std::size_t k = 0; k < pp.parts.size(); ++k) {
+    std::vector<std::uint32_t> vmap, smap;
+    const Domain pd = part_domain(pp.partition, k, vmap, smap);
+    const Packing& pk = pp.parts[k];
+    ASSERT_EQ(pk.chain_offsets.size(), pd.segments.size() + 1);
+    for (std::size_t sg = 0; sg < pd.segments.size(); ++sg) {
+      const Vec2 &a = pd.vertices[pd.segments[sg][0]], &b = pd.vertices[pd.segments[sg][1]];
+      double last = -1.0;
+      for (std::uint32_t ci = pk.chain_offsets[sg]; ci < pk.chain_offsets[sg + 1]; ++ci) {
+        ASSERT_LT(pk.chain_points[ci], pk.size());
+        const Vec2 x = pk.points[pk.chain_points[ci]];
+        const double u = (x - a).dot(b - a) / (b - a).squaredNorm();
+        ASSERT_LT((a + u * (b - a) - x).norm(), 1e-12 * (b - a).norm()) << "part " << k << " segment " << sg;
+        ASSERT_GT(u, last) << "part " << k << " segment " << sg;
+        last = u;
+      }
+      ASSERT_NEAR(last, 1.0, 1e-12) << "part " << k << " segment " << sg;
+    }
+  }
+}
+
 TEST(Parallel, UnionOfSubregionPackingsIsAPacking) {
   for (const Case& c : kCases) {
     SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
@@ -140,9 +164,41 @@ TEST(Parallel, UnionOfSubregionPackingsIsAPacking) {
         worst_reverse = std::min(worst_reverse, li);
       }
     EXPECT_GT(across, 0u);
+    expect_chains_follow_their_segments(pp);
     std::printf("%s/%s: %zu points dropped; smallest level of an earlier point in a later ellipse %.3f\n", c.domain,
                 c.metric, pp.dropped, worst_reverse);
   }
+}
+
+// The pipeline fuzzer's triangle (tests/fuzz/corpus/pipeline/crash-dropped-segment-point): three
+// parts, and the conflict resolution drops a point of the last part that lies on a boundary
+// segment. Its chain must lose it and renumber the rest, or the stitched mesh loses a piece of the
+// boundary.
+TEST(Parallel, DroppedSegmentPointsLeaveTheirChains) {
+  Domain d;
+  d.source = "fuzz triangle";
+  d.vertices = {{0.0, 0.0}, {0.0, 120.0 / 255}, {128.0 / 255, 40.0 / 255}};
+  d.vertex_markers = {0, 0, 0};
+  d.segments = {{0, 1}, {1, 2}, {2, 0}};
+  d.segment_markers = {1, 1, 1};
+  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.02 + 0.3 * 14 / 255.0); }, "iso");
+  Options o;
+  o.threads = 2;
+  ParallelOptions po;
+  po.min_parallel_vertices = 0;
+  po.partition.parts = 3;
+  const Result prepared = prepare_domain(d, &iso, o);
+  const ControlSpacing spacing(prepared.domain, &iso, o.spacing);
+  const PartitionedPacking pp = bite_partitioned(prepared.domain, spacing, o, po);
+  ASSERT_GE(pp.dropped, 1u);  // else this case no longer tests the renumbering
+  expect_chains_follow_their_segments(pp);
+  const Result r = generate(d, &iso, o, po);
+  MeshCheckOptions co;
+  for (const auto& sg : r.domain.segments) co.segments.push_back({r.domain.vertices[sg[0]], r.domain.vertices[sg[1]]});
+  co.expected_area = area_of(r.domain);
+  co.area_tolerance = 1e-11;
+  const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, co);
+  EXPECT_TRUE(check.ok) << check.problem;
 }
 
 struct SeamStats {

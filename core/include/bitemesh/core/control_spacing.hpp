@@ -51,9 +51,10 @@ struct SpacingOptions {
   double max_vertices = 1e8;
   /// Refuse a background quadtree with more leaves than this (memory guard).
   std::size_t max_cells = 4'000'000;
-  /// Def 4.19 smoothing relaxes at most 2 x this many nodes per node (a worklist that follows the
-  /// changes; the bound of the former forward-and-backward sweeps).
-  int max_smoothing_passes = 200;
+  /// Def 4.19 smoothing relaxes at most this many nodes per node, on average (a worklist that
+  /// follows the changes; 400 is the bound of the former 200 forward-and-backward sweeps). When it
+  /// binds, SpacingReport::smoothing_converged is false and the command line warns.
+  int max_smoothing_passes = 400;
 };
 
 /// What building the spacing measured.
