@@ -77,8 +77,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     default: break;  // geometry only (the local feature size)
   }
   Options o;
-  o.spacing.max_vertices = 5000;
-  o.bite.max_points = 20000;
+  // Small budgets: an input near them takes ~1 s in Release and up to 47 s under the fuzz build's
+  // instrumentation (measured with 5000 / 20000), which starved the fuzzer (1146 inputs in 13 min).
+  o.spacing.max_vertices = 2000;
+  o.bite.max_points = 8000;
   o.threads = 2;
   parallel::ParallelOptions po;
   po.min_parallel_vertices = 0;
