@@ -281,8 +281,25 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   mesh.triangle_refs.assign(mesh.t2v.size(), 0);
 
   // Metrics at the nodes, then Def 4.19 over the edges of the background triangulation.
+  // A node sits where the refinement sampled already (a leaf's corner, edge midpoint or centre),
+  // except around cells the 2:1 balance split: take the sample, computed at the same point
+  // (qt.origin + i * fine equals qt.origin + (i >> shift) * unit exactly, both scales being powers
+  // of two), and evaluate the others.
   std::vector<Metric> metrics(mesh.vertices.size());
-  for (std::size_t v = 0; v < metrics.size(); ++v) metrics[v] = demand(mesh.vertices[v]);
+  {
+    const int shift = kMaxLevel - deepest;
+    std::vector<std::uint32_t> missing;
+    for (const auto& [key, v] : node_of) {
+      const std::uint64_t ix = key >> 32, iy = key & 0xffffffffu;
+      const auto it = sampled.find(((ix << shift) << 32) | (iy << shift));
+      if (it != sampled.end()) {
+        metrics[v] = it->second.m;
+      } else {
+        missing.push_back(v);
+      }
+    }
+    for (const std::uint32_t v : missing) metrics[v] = demand(mesh.vertices[v]);
+  }
   if (o.alpha > 0) {
     std::vector<std::vector<std::uint32_t>> nbr(mesh.vertices.size());
     for (const auto& t : mesh.t2v)
