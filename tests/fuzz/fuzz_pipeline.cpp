@@ -1,7 +1,8 @@
 // Fuzz target: the whole pipeline, sequential or parallel, on a tiny PSLG and a metric made from the
 // bytes, under a small size budget. Layout:
 //   byte 0    flags: bit 0 parallel (2-4 parts), bits 1-2 the metric kind, bit 3 a second loop
-//             (a hole, with its seed at the loop's vertex mean), bits 4-5 the part count - 2
+//             (a hole, with its seed at the loop's vertex mean), bits 4-5 the part count - 2,
+//             bit 6 mesh again on 1 thread and compare (the mesh must not depend on the threads)
 //   byte 1    the size h in (0.02, 0.32)
 //   byte 2    the anisotropy, 1 to 1000 (log scale)
 //   byte 3    the angle of the major axis
@@ -93,5 +94,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     co.area_tolerance = 1e-10;
     const MeshCheck c = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, co);
     fuzz::check(c.ok, "the mesh fails the validator: " + c.problem);
+    if (flags & 64) {
+      Options one = o;
+      one.threads = 1;
+      const Result r1 = parallel::generate(d, metric.get(), one, po);
+      fuzz::check(r1.mesh.vertices == r.mesh.vertices && r1.mesh.t2v == r.mesh.t2v,
+                  "the mesh on 1 thread differs from the mesh on 2");
+    }
   });
 }
