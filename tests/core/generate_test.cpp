@@ -12,36 +12,12 @@
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/mesh_validator.hpp"
 #include "bitemesh/core/metric_presets.hpp"
+#include "core/test_util.hpp"
 
 namespace bitemesh {
 namespace {
 
-// The area of the domain: the CDT of its own vertices and segments, holes removed.
-double domain_area(const Domain& d) {
-  const Mesh m = [&] {
-    Packing p;
-    p.points = d.vertices;
-    p.metrics.assign(d.vertices.size(), Metric::Identity());
-    p.scale.assign(d.vertices.size(), 1.0);
-    p.kind.assign(d.vertices.size(), PointKind::kVertex);
-    p.entity.assign(d.vertices.size(), -1);
-    p.chain_offsets.push_back(0);
-    for (const auto& s : d.segments) {
-      p.chain_points.push_back(s[0]);
-      p.chain_points.push_back(s[1]);
-      p.chain_offsets.push_back(static_cast<std::uint32_t>(p.chain_points.size()));
-    }
-    FlipOptions no_flips;
-    no_flips.max_passes = 0;
-    return triangulate_packing(d, p, no_flips);
-  }();
-  double area = 0.0;
-  for (const auto& t : m.t2v) {
-    const Vec2 u = m.vertices[t[1]] - m.vertices[t[0]], v = m.vertices[t[2]] - m.vertices[t[0]];
-    area += 0.5 * (u.x() * v.y() - u.y() * v.x());
-  }
-  return area;
-}
+using test::domain_area;
 
 void expect_valid(const Domain& d, const Result& r) {
   MeshCheckOptions co;

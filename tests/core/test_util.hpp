@@ -4,11 +4,26 @@
 #include <random>
 #include <string>
 
+#include "bitemesh/core/cdt.hpp"
+#include "bitemesh/core/domain.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/mesh.hpp"
 #include "bitemesh/core/metric.hpp"
 
 namespace bitemesh::test {
+
+/// The area of a domain, the reference for the validator's area check: the constrained Delaunay
+/// triangulation of its own vertices and segments, outside and holes removed, summed exactly as the
+/// validator sums a mesh.
+inline double domain_area(const Domain& d) {
+  const ConstrainedTriangulation ct = constrained_delaunay(d.vertices, d.segments, d.holes, true);
+  double area = 0.0;
+  for (const auto& t : ct.tri.t2v) {
+    const Vec2 u = ct.tri.vertices[t[1]] - ct.tri.vertices[t[0]], v = ct.tri.vertices[t[2]] - ct.tri.vertices[t[0]];
+    area += 0.5 * (u.x() * v.y() - u.y() * v.x());
+  }
+  return area;
+}
 
 /// [0,1]^2 as an n x n grid of squares split into two triangles each (counter-clockwise), with the
 /// interior vertices jittered by up to `jitter` of a cell.

@@ -14,28 +14,16 @@
 #include <cmath>
 #include <memory>
 
-#include "bitemesh/core/cdt.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/mesh_validator.hpp"
 #include "bitemesh/core/metric_field.hpp"
 #include "bitemesh/parallel/generate.hpp"
+#include "core/test_util.hpp"
 #include "fuzz_common.hpp"
 
 using namespace bitemesh;
 
-namespace {
-
-double domain_area(const Domain& d) {
-  const ConstrainedTriangulation ct = constrained_delaunay(d.vertices, d.segments, d.holes, true);
-  double area = 0.0;
-  for (const auto& t : ct.tri.t2v) {
-    const Vec2 u = ct.tri.vertices[t[1]] - ct.tri.vertices[t[0]], v = ct.tri.vertices[t[2]] - ct.tri.vertices[t[0]];
-    area += 0.5 * (u.x() * v.y() - u.y() * v.x());
-  }
-  return area;
-}
-
-}  // namespace
+using test::domain_area;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 6) return 0;

@@ -20,19 +20,12 @@
 #include "bitemesh/core/mesh_validator.hpp"
 #include "bitemesh/core/metric_flips.hpp"
 #include "bitemesh/core/metric_presets.hpp"
+#include "core/test_util.hpp"
 
 namespace bitemesh::parallel {
 namespace {
 
-double area_of(const Domain& d) {
-  const ConstrainedTriangulation ct = constrained_delaunay(d.vertices, d.segments, d.holes, true);
-  double area = 0.0;
-  for (const auto& t : ct.tri.t2v) {
-    const Vec2 u = ct.tri.vertices[t[1]] - ct.tri.vertices[t[0]], v = ct.tri.vertices[t[2]] - ct.tri.vertices[t[0]];
-    area += 0.5 * (u.x() * v.y() - u.y() * v.x());
-  }
-  return area;
-}
+using test::domain_area;
 
 struct Case {
   const char* domain;
@@ -76,13 +69,13 @@ TEST(Partition, SubregionsAreValidAndTileTheDomain) {
       const Domain d = part_domain(p, k, vm, sm);
       ASSERT_NO_THROW(validate_domain(d)) << "part " << k;
       for (const std::uint32_t s2 : sm) ++uses[s2];
-      area += area_of(d);
+      area += domain_area(d);
       EXPECT_GE(p.parts[k].coherence, 0.0);
       EXPECT_LE(p.parts[k].coherence, 1.0 + 1e-12);
       EXPECT_GT(p.parts[k].estimated_vertices, 0.0);
     }
     for (std::size_t j = 0; j < uses.size(); ++j) EXPECT_EQ(uses[j], p.seam[j] ? 2 : 1) << "segment " << j;
-    EXPECT_NEAR(area, area_of(s.prepared.domain), 1e-12 * area);
+    EXPECT_NEAR(area, domain_area(s.prepared.domain), 1e-12 * area);
   }
 }
 
@@ -195,7 +188,7 @@ TEST(Parallel, DroppedSegmentPointsLeaveTheirChains) {
   const Result r = generate(d, &iso, o, po);
   MeshCheckOptions co;
   for (const auto& sg : r.domain.segments) co.segments.push_back({r.domain.vertices[sg[0]], r.domain.vertices[sg[1]]});
-  co.expected_area = area_of(r.domain);
+  co.expected_area = domain_area(r.domain);
   co.area_tolerance = 1e-11;
   const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, co);
   EXPECT_TRUE(check.ok) << check.problem;
@@ -267,7 +260,7 @@ TEST(Parallel, StitchedMeshIsValidAndSeamless) {
     MeshCheckOptions co;
     const Domain& d = s.prepared.domain;
     for (const auto& sg : d.segments) co.segments.push_back({d.vertices[sg[0]], d.vertices[sg[1]]});
-    co.expected_area = area_of(d);
+    co.expected_area = domain_area(d);
     co.area_tolerance = 1e-11;
     const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, co);
     EXPECT_TRUE(check.ok) << check.problem;
