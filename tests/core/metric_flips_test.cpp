@@ -1,6 +1,7 @@
 // Tests of the metric flips (core/metric_flips.hpp).
 #include "bitemesh/core/metric_flips.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
@@ -8,6 +9,7 @@
 #include <random>
 
 #include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/metric.hpp"
 #include "bitemesh/core/mesh_validator.hpp"
 
 namespace bitemesh {
@@ -50,6 +52,35 @@ TEST(MetricFlips, ShearedGridRecoversTheTransformedDelaunay) {
   EXPECT_EQ(edge_set(ct.tri.t2v), want);
   const MeshCheck c = check_mesh(ct.tri.vertices, ct.tri.t2v, ct.tri.t2t);
   EXPECT_TRUE(c.ok) << c.problem;
+}
+
+// The default rho must undo metric slivers. A 10:1 metric turned 45 degrees makes the Euclidean
+// Delaunay triangulation of a lattice a field of needles in the metric, with huge circumcircles;
+// Def 4.21's alpha is relative to the circumradius, so rho = 0.95 accepts them (the former default,
+// which left 67 % of a square's edges in range). The default must give the metric Delaunay.
+TEST(MetricFlips, DefaultRhoLeavesNoMetricSlivers) {
+  const Metric m = metric_from_radii(1.0, 0.1, M_PI / 4);
+  const Eigen::LLT<Eigen::Matrix2d> llt(m);
+  const Eigen::Matrix2d h = llt.matrixU();  // h^T h = m
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  std::vector<Vec2> g, x;
+  for (int j = 0; j < 20; ++j)
+    for (int i = 0; i < 20; ++i) {
+      g.emplace_back(i + 0.5 * (j % 2) + jitter(gen), 0.866 * j + jitter(gen));
+      x.push_back(h.inverse() * g.back());
+    }
+  const auto want = edge_set(delaunay(g).t2v);
+  const std::vector<Metric> metrics(x.size(), m);
+  ConstrainedTriangulation ct = constrained_delaunay(x, {}, {}, false);
+  const FlipReport r = metric_flips(ct, metrics, FlipOptions{});
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(edge_set(ct.tri.t2v), want);
+  FlipOptions loose;
+  loose.rho = 0.95;
+  ConstrainedTriangulation old = constrained_delaunay(x, {}, {}, false);
+  metric_flips(old, metrics, loose);
+  EXPECT_NE(edge_set(old.tri.t2v), want);  // what the test guards against
 }
 
 // The pass bound (issue 9: every loop carries a bound): the sheared grid needs several passes; with

@@ -9,8 +9,16 @@
 /// alpha_K(x) = |x - c_K| / r_K, the edge is rho-locally-Delaunay (Def 4.21) when
 /// alpha_pqs(r) >= rho and alpha_pqr(s) >= rho; otherwise it is flipped to rs.
 ///
-/// Default rho = 0.95: below 1 it flips only edges clearly violating the criterion, leaving a band
-/// of hysteresis for nearly cocircular quadrilaterals (rho = 1 is the plain metric Delaunay test).
+/// Default rho = 1 - 1e-9, the plain metric Delaunay test with a hysteresis of rounding size (a
+/// cocircular quadrilateral is not flipped both ways by rounding). An earlier default of 0.95 was a
+/// mistake: alpha is relative to the circumradius, so for a metric sliver (a triangle of the
+/// Euclidean CDT that the metric turns into a needle, with a huge circumcircle) 0.95 tolerates an
+/// opposite vertex far inside it, and such slivers were kept. A constant 10:1 metric turned 45
+/// degrees on the unit square had 67.3 % of its edges in range at 0.95 and 99.75 % at 1, with 4576
+/// triangles against 2628 (ideal 2309): the gap filling had split the slivers' long edges. Over
+/// the 30 preset cases (5 domains x 6 metrics) rho = 1 was never worse by more than 0.07 % in range
+/// and gained up to 12.9 % (annulus/layer 86.77 -> 99.62 %, min Q 0.036 -> 0.783); see
+/// docs/triangulation.md.
 ///
 /// Guarantees: a flip is made only when the quadrilateral is strictly convex by the exact orient2d,
 /// so no triangle is ever inverted; constrained edges are never flipped. Termination: the flipped
@@ -29,7 +37,7 @@
 namespace bitemesh {
 
 struct FlipOptions {
-  double rho = 0.95;    ///< Def 4.21's rho, in (0, 1]
+  double rho = 1.0 - 1e-9;  ///< Def 4.21's rho, in (0, 1] (see the file comment)
   int max_passes = 50;  ///< sweeps over all edges at most
   /// Count the rho-locally-Delaunay edges at the end (FlipReport::interior_edges and
   /// rho_delaunay_edges): one more pass over every edge.
