@@ -338,6 +338,14 @@ std::string report_json(const std::string& domain, const std::string& metric, co
                 r.biting.candidates, r.biting.stale, r.biting.tree_queries, r.biting.intersections, r.flips.flips,
                 r.flips.passes, r.flips.converged ? "true" : "false", r.flips.rho_delaunay_edges, r.flips.interior_edges);
   out += buf;
+  const CurveReport& cr = r.curves;
+  std::snprintf(buf, sizeof buf,
+                "  \"boundary\": {\"merged_vertices\": %zu, \"resampled\": %s, \"corners\": %zu, \"curves\": %zu, "
+                "\"kept_curves\": %zu, \"vertices_in\": %zu, \"vertices_out\": %zu, \"hausdorff_tolerance\": %.6g, "
+                "\"max_distance\": %.6g, \"area_change\": %.6g, \"hausdorff_splits\": %zu},\n",
+                r.merged_vertices, cr.applied ? "true" : "false", cr.corners, cr.curves, cr.kept_curves, cr.input_vertices,
+                cr.output_vertices, cr.hausdorff, cr.max_distance, cr.area_change, cr.hausdorff_splits);
+  out += buf;
   std::snprintf(buf, sizeof buf,
                 "  \"parallel\": {\"parts\": %d, \"seam_segments\": %zu, \"seam_points\": %zu, \"seam_edges\": %zu, "
                 "\"stitch_flips\": %zu, \"stitch_moves\": %zu, \"nudged_cuts\": %zu, \"frozen\": %zu, \"dropped\": %zu, "
@@ -385,7 +393,7 @@ int run_mesh(const std::vector<std::string>& args) {
   Options o;
   o.threads = 0;
   parallel::ParallelOptions par;
-  bool quiet = false;
+  bool quiet = false, keep_boundary = false;
   opts.add_options()("help,h", "show this help")(
       "domain", po::value(&domain_spec), "the domain (also the first positional argument)")(
       "metric,m", po::value(&mc.preset), "a preset: iso, aniso, rotated, layer, front, wall (see docs)")(
@@ -411,9 +419,11 @@ int run_mesh(const std::vector<std::string>& args) {
       "c-b", po::value(&o.bite.c_b)->default_value(o.bite.c_b), "biting radius c_b (Section 5.2)")(
       "rule", po::value(&rule)->default_value(rule), "candidate rule: layer or closest")(
       "rho", po::value(&o.flips.rho)->default_value(o.flips.rho), "rho of the rho-Delaunay flips (Def 4.21)")(
-      "resample", po::bool_switch(&o.resample_curves), "follow fine boundary polylines as curves (issue 10)")(
-      "ar", po::value(&feature_deg)->default_value(45.0), "with --resample: corner angle in degrees (mmg2d)")(
-      "hausd", po::value(&o.curves.hausdorff), "with --resample: Hausdorff tolerance (default 1e-3 x diagonal)")(
+      "keep-boundary", po::bool_switch(&keep_boundary),
+      "protect every input boundary vertex (no collinear merging, no curve resampling)")(
+      "ar", po::value(&feature_deg)->default_value(45.0), "corner angle in degrees: a sharper turn is a corner (mmg2d)")(
+      "hausd", po::value(&o.curves.hausdorff),
+      "largest distance between a boundary edge and the input polyline (default 1e-3 x diagonal)")(
       "svg-window", po::value(&svg_window), "draw only x0,x1,y0,y1 in .svg outputs (zoom on a layer)")(
       "quiet,q", po::bool_switch(&quiet), "print nothing but errors");
   po::variables_map vm = parse_mmg_style(args, opts, "domain");
@@ -454,6 +464,9 @@ int run_mesh(const std::vector<std::string>& args) {
     throw InvalidInput("the part count must be in [0, 4096] (0: automatic)", {{}, 0, "--parts"});
   if (!(feature_deg >= 0.0 && feature_deg <= 180.0)) throw InvalidInput("give an angle in [0, 180] degrees", {{}, 0, "-ar"});
   o.curves.feature_angle = rad(feature_deg);
+  if (keep_boundary) o.merge_collinear = o.resample_curves = false;
+  if (vm.count("hausd") && !(o.curves.hausdorff > 0.0 && std::isfinite(o.curves.hausdorff)))
+    throw InvalidInput("the Hausdorff tolerance must be a positive length", {{}, 0, "-hausd"});
   std::vector<double> window;
   if (!svg_window.empty()) {
     window = parse_numbers(svg_window, "svg-window", "x0,x1,y0,y1");
@@ -498,6 +511,14 @@ int run_mesh(const std::vector<std::string>& args) {
                 sp.nodes, sp.smoothed_nodes, 1.0 + o.spacing.alpha, sp.smoothing_passes);
   else
     std::printf("  spacing    %zu background nodes, gradation off\n", sp.nodes);
+  const CurveReport& cr = r.curves;
+  if (cr.applied)
+    std::printf("  boundary   %zu input vertices -> %zu (%zu corners, %zu merged); %zu of %zu curves resampled,\n"
+                "             distance to the input %.3g (tolerance %.3g), area between them %.3g\n",
+                cr.input_vertices + r.merged_vertices, cr.output_vertices, cr.corners, r.merged_vertices,
+                cr.curves - cr.kept_curves, cr.curves, cr.max_distance, cr.hausdorff, cr.area_change);
+  else if (r.merged_vertices > 0)
+    std::printf("  boundary   %zu collinear vertices merged away; the rest kept as given\n", r.merged_vertices);
   std::printf("  mesh       %zu vertices, %zu triangles (ideal %.0f), %zu boundary edges\n", r.mesh.vertices.size(),
               r.mesh.t2v.size(), q.ideal_triangles, r.mesh.e2v.size());
   std::printf("  repair     %zu gap points, %zu smoothing moves in %d passes, %zu flips\n", r.gap_points,

@@ -1,6 +1,7 @@
 // Curves between corners, resampled by metric arc length (issue 10); see domain.hpp.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -114,7 +115,8 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
     }
   for (const std::uint32_t v : d.required_vertices)
     if (v < nv) out.required_vertices.push_back(map[v]);
-  for (const Chain& c : chains) {
+  for (std::size_t chain_id = 0; chain_id < chains.size(); ++chain_id) {
+    const Chain& c = chains[chain_id];
     const std::size_t k = c.vertices.size() - 1;  // input segments on the chain
     std::vector<double> lam(k + 1, 0.0);          // metric arc length at each input vertex
     for (std::size_t i = 0; i < k; ++i)
@@ -123,10 +125,13 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
     auto n = static_cast<std::size_t>(std::floor(x));
     if (n == 0 || x * x > static_cast<double>(n) * static_cast<double>(n + 1)) ++n;
     if (c.vertices.front() == c.vertices.back()) n = std::max<std::size_t>(n, 3);  // a closed curve stays a polygon
-    if (static_cast<double>(n) > 1e8) throw BudgetExceeded("a boundary curve needs more than 1e8 edges", {d.source, 0, ""});
+    // As many points as the polyline has, or more (Hausdorff splits only add): keep it (below).
+    // Deciding before the points are made also keeps an impossible size request from allocating
+    // them: edge protection then refuses it with its own budget.
+    const bool keep = n >= k;
     // Arc-length parameters of the new points (0 and lam[k] are the chain's corners).
     std::vector<double> params;
-    for (std::size_t i = 0; i <= n; ++i) params.push_back(lam[k] * static_cast<double>(i) / static_cast<double>(n));
+    for (std::size_t i = 0; i <= (keep ? 0 : n); ++i) params.push_back(lam[k] * static_cast<double>(i) / static_cast<double>(n));
     auto point_at = [&](double l) {
       const std::size_t j = std::min<std::size_t>(
           k - 1, static_cast<std::size_t>(std::upper_bound(lam.begin(), lam.end(), l) - lam.begin()) - 1);
@@ -134,17 +139,21 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
       const Vec2 &a = d.vertices[c.vertices[j]], &b = d.vertices[c.vertices[j + 1]];
       return f >= 1.0 ? b : a + f * (b - a);
     };
+    // The first input vertex strictly after arc length l (lam is sorted).
+    auto first_after = [&](double l) {
+      return static_cast<std::size_t>(std::upper_bound(lam.begin(), lam.end(), l) - lam.begin());
+    };
     // Hausdorff: split a chord at its middle while an input vertex between its ends strays too far.
     std::vector<double> done{params.front()};
-    for (std::size_t i = 1; i < params.size(); ++i) {
+    for (std::size_t i = 1; i < params.size() && !keep; ++i) {
       std::vector<std::pair<double, int>> stack{{params[i], 0}};
       while (!stack.empty()) {
         const auto [l1, depth] = stack.back();
         const double l0 = done.back();
         const Vec2 a = point_at(l0), b = point_at(l1);
         double worst = 0.0;
-        for (std::size_t j = 0; j <= k; ++j)
-          if (lam[j] > l0 && lam[j] < l1) worst = std::max(worst, distance_to_segment(d.vertices[c.vertices[j]], a, b));
+        for (std::size_t j = first_after(l0); j <= k && lam[j] < l1; ++j)
+          worst = std::max(worst, distance_to_segment(d.vertices[c.vertices[j]], a, b));
         if (worst > rep.hausdorff && depth < 30) {
           stack.push_back({0.5 * (l0 + l1), depth + 1});
           ++rep.hausdorff_splits;
@@ -154,8 +163,52 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
         }
       }
     }
-    // Vertices and chords; input vertices that coincide with a new point are reused exactly.
     std::uint32_t prev = map[c.vertices.front()];
+    if (keep || done.size() - 1 >= k) {
+      // The metric asks for as many points as the polyline has, or more: keep the polyline as it
+      // is (its vertices lie on the true curve; edge protection then adds points between them, and
+      // those can be smoothed and split, chord vertices cannot). Its segments stay features of
+      // their own for the lfs, as before resampling existed.
+      ++rep.kept_curves;
+      for (std::size_t j = 1; j <= k; ++j) {
+        const std::uint32_t v = c.vertices[j];
+        std::uint32_t id = map[v];
+        if (j < k) {
+          id = static_cast<std::uint32_t>(out.vertices.size());
+          out.vertices.push_back(d.vertices[v]);
+          out.vertex_markers.push_back(v < d.vertex_markers.size() ? d.vertex_markers[v] : 0);
+        }
+        out.segments.push_back({prev, id});
+        out.segment_markers.push_back(c.marker);
+        out.segment_curves.push_back(Domain::kNoCurve);
+        prev = id;
+      }
+      continue;
+    }
+    // What each chord changes, measured against the piece of polyline it replaces: the Hausdorff
+    // distance both ways (the piece's vertices to the chord; 9 points of the chord to the piece) and
+    // the area between them (the shoelace of the piece closed by the chord).
+    std::vector<Vec2> piece;
+    for (std::size_t i = 1; i < done.size(); ++i) {
+      piece.assign(1, point_at(done[i - 1]));
+      for (std::size_t j = first_after(done[i - 1]); j <= k && lam[j] < done[i]; ++j) piece.push_back(d.vertices[c.vertices[j]]);
+      piece.push_back(point_at(done[i]));
+      const Vec2 a = piece.front(), b = piece.back();
+      double area = 0.0;
+      for (std::size_t j = 0; j < piece.size(); ++j) {
+        const Vec2 &p = piece[j], &q = piece[(j + 1) % piece.size()];
+        area += p.x() * q.y() - p.y() * q.x();
+        rep.max_distance = std::max(rep.max_distance, distance_to_segment(p, a, b));
+      }
+      rep.area_change += 0.5 * std::abs(area);
+      for (int t = 1; t < 10; ++t) {
+        const Vec2 y = a + (t / 10.0) * (b - a);
+        double near = std::numeric_limits<double>::infinity();
+        for (std::size_t j = 0; j + 1 < piece.size(); ++j) near = std::min(near, distance_to_segment(y, piece[j], piece[j + 1]));
+        rep.max_distance = std::max(rep.max_distance, near);
+      }
+    }
+    // Vertices and chords.
     for (std::size_t i = 1; i < done.size(); ++i) {
       std::uint32_t id;
       if (i + 1 == done.size()) {
@@ -168,9 +221,14 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
       if (id != prev) {
         out.segments.push_back({prev, id});
         out.segment_markers.push_back(c.marker);
+        out.segment_curves.push_back(static_cast<std::uint32_t>(chain_id));
       }
       prev = id;
     }
+  }
+  if (rep.kept_curves == chains.size()) {
+    rep.output_vertices = nv;
+    return rep;  // nothing to resample: leave the domain exactly as given (same numbering)
   }
   rep.output_vertices = out.vertices.size();
   try {

@@ -199,6 +199,7 @@ void bitemesh_options_default(bitemesh_options* o) {
   o->max_anisotropy = d.spacing.max_anisotropy;
   o->max_vertices = d.spacing.max_vertices;
   o->threads = d.threads;
+  o->keep_boundary = d.merge_collinear || d.resample_curves ? 0 : 1;
 }
 
 bitemesh_status bitemesh_generate(bitemesh_context* ctx, const bitemesh_domain* domain, const bitemesh_metric* metric,
@@ -220,6 +221,7 @@ bitemesh_status bitemesh_generate(bitemesh_context* ctx, const bitemesh_domain* 
     o.spacing.max_anisotropy = c.max_anisotropy;
     o.spacing.max_vertices = c.max_vertices;
     o.threads = c.threads;
+    if (c.keep_boundary) o.merge_collinear = o.resample_curves = false;
     auto m = std::make_unique<bitemesh_mesh>();
     m->result = bitemesh::generate(domain->domain, metric ? metric->field.get() : nullptr, o);
     *out = m.release();

@@ -272,6 +272,10 @@ void validate_domain(const Domain& d) {
   const InputLocation whole{d.source, 0, ""};
   if (d.vertices.empty()) throw InvalidDomain("empty domain: no vertices", whole);
   if (d.segments.empty()) throw InvalidDomain("empty domain: no segments bound it", whole);
+  if (!d.segment_curves.empty() && d.segment_curves.size() != d.segments.size())
+    throw InvalidDomain("curve ids are given for " + std::to_string(d.segment_curves.size()) + " of " +
+                            std::to_string(d.segments.size()) + " segments",
+                        whole);
   const std::size_t nv = d.vertices.size();
   for (std::size_t v = 0; v < nv; ++v)
     if (!d.vertices[v].allFinite())
@@ -573,9 +577,12 @@ std::size_t merge_collinear_segments(Domain& d) {
     if (v < nv) required[v] = true;
   auto marker = [&](std::uint32_t s) { return s < d.segment_markers.size() ? d.segment_markers[s] : 0; };
   auto other = [&](std::uint32_t s, std::uint32_t v) { return d.segments[s][0] == v ? d.segments[s][1] : d.segments[s][0]; };
+  const bool curves = d.segment_curves.size() == ns;
+  auto curve = [&](std::uint32_t s) { return curves ? d.segment_curves[s] : Domain::kNoCurve; };
   std::vector<bool> removable(nv, false);
   for (std::uint32_t v = 0; v < nv; ++v) {
     if (at[v].size() != 2 || required[v] || marker(at[v][0]) != marker(at[v][1])) continue;
+    if (curve(at[v][0]) != curve(at[v][1])) continue;
     const Vec2 &a = d.vertices[other(at[v][0], v)], &p = d.vertices[v], &b = d.vertices[other(at[v][1], v)];
     removable[v] = orient2d(a, p, b) == 0 && (a - p).dot(b - p) < 0.0;
   }
@@ -583,6 +590,7 @@ std::size_t merge_collinear_segments(Domain& d) {
   std::vector<bool> used(ns, false);
   std::vector<std::array<std::uint32_t, 2>> segments;
   std::vector<int> markers;
+  std::vector<std::uint32_t> curve_of;
   std::vector<std::size_t> lines;
   for (std::uint32_t s0 = 0; s0 < ns; ++s0) {
     if (used[s0]) continue;
@@ -598,12 +606,14 @@ std::size_t merge_collinear_segments(Domain& d) {
     }
     segments.push_back({start, v});
     markers.push_back(marker(s0));
+    curve_of.push_back(curve(s0));
     if (s0 < d.segment_lines.size()) lines.push_back(d.segment_lines[s0]);
   }
   for (std::uint32_t s = 0; s < ns; ++s)  // a closed straight loop cannot exist; keep anything left
     if (!used[s]) {
       segments.push_back(d.segments[s]);
       markers.push_back(marker(s));
+      curve_of.push_back(curve(s));
       if (s < d.segment_lines.size()) lines.push_back(d.segment_lines[s]);
     }
   // Renumber the vertices that are left.
@@ -623,6 +633,7 @@ std::size_t merge_collinear_segments(Domain& d) {
   for (auto& seg : segments) seg = {map[seg[0]], map[seg[1]]};
   out.segments = std::move(segments);
   out.segment_markers = std::move(markers);
+  if (curves) out.segment_curves = std::move(curve_of);
   if (lines.size() == out.segments.size()) out.segment_lines = std::move(lines);
   for (const std::uint32_t v : d.required_vertices)
     if (v < nv && map[v] != 0xffffffffu) out.required_vertices.push_back(map[v]);

@@ -6,15 +6,110 @@
 
 namespace bitemesh {
 
-LocalFeatureSize::LocalFeatureSize(const Domain& d) : vertices_(d.vertices), segments_(d.segments) {
+LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn)
+    : vertices_(d.vertices), segments_(d.segments), curve_turn_(curve_turn) {
+  const std::size_t nv = vertices_.size(), ns = segments_.size();
+  segment_curve_.assign(ns, Domain::kNoCurve);
+  tau_.assign(ns, 0.0);
+  std::vector<bool> vertex_feature(nv, true);
+  if (d.segment_curves.size() == ns && ns > 0) {
+    // Group the segments by curve id, then walk each group as one chain. A group that is not one
+    // simple chain (only a hand-made domain could give one) stays a set of separate features.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> by_curve;  // (curve id, segment)
+    for (std::uint32_t s = 0; s < ns; ++s)
+      if (d.segment_curves[s] != Domain::kNoCurve) by_curve.push_back({d.segment_curves[s], s});
+    std::sort(by_curve.begin(), by_curve.end());
+    constexpr std::uint32_t kNone = 0xffffffffu;
+    std::vector<std::array<std::uint32_t, 2>> adj(nv, {kNone, kNone});  // a group's segments at each vertex
+    std::vector<std::uint32_t> chain;
+    auto turn_at = [&](std::uint32_t in, std::uint32_t v, std::uint32_t out) {
+      const auto& a = segments_[in];
+      const auto& b = segments_[out];
+      const Vec2 u = vertices_[v] - vertices_[a[0] == v ? a[1] : a[0]];
+      const Vec2 w = vertices_[b[0] == v ? b[1] : b[0]] - vertices_[v];
+      return std::atan2(std::abs(u.x() * w.y() - u.y() * w.x()), u.dot(w));
+    };
+    for (std::size_t lo = 0; lo < by_curve.size();) {
+      std::size_t hi = lo;
+      while (hi < by_curve.size() && by_curve[hi].first == by_curve[lo].first) ++hi;
+      bool simple = true;
+      for (std::size_t i = lo; i < hi && simple; ++i)
+        for (const std::uint32_t v : segments_[by_curve[i].second]) {
+          auto& slot = adj[v];
+          if (slot[0] == kNone) slot[0] = by_curve[i].second;
+          else if (slot[1] == kNone) slot[1] = by_curve[i].second;
+          else simple = false;
+        }
+      // The chain starts at an end (a vertex with one of the group's segments), or, closed, at the
+      // first vertex of the group's lowest segment.
+      std::uint32_t start = segments_[by_curve[lo].second][0];
+      std::size_t ends = 0;
+      for (std::size_t i = lo; i < hi && simple; ++i)
+        for (const std::uint32_t v : segments_[by_curve[i].second])
+          if (adj[v][1] == kNone && adj[v][0] == by_curve[i].second) {
+            if (ends++ == 0 || v < start) start = v;
+          }
+      simple = simple && (ends == 0 || ends == 2);
+      chain.clear();
+      if (simple) {
+        std::uint32_t v = start, s = adj[start][0];
+        while (chain.size() <= hi - lo) {
+          chain.push_back(s);
+          v = segments_[s][0] == v ? segments_[s][1] : segments_[s][0];
+          const std::uint32_t next = adj[v][0] == s ? adj[v][1] : adj[v][0];
+          if (next == kNone || v == start) break;
+          s = next;
+        }
+        simple = chain.size() == hi - lo;
+      }
+      if (simple) {
+        Curve c;
+        c.first = start;
+        c.closed = ends == 0;
+        const auto id = static_cast<std::uint32_t>(curves_.size());
+        double tau = 0.0;
+        std::uint32_t v = start;
+        for (std::size_t i = 0; i < chain.size(); ++i) {
+          const std::uint32_t s = chain[i];
+          if (i > 0) {
+            const double t = turn_at(chain[i - 1], v, s);
+            tau += t;
+            if (t < curve_turn_) vertex_feature[v] = false;  // inside the curve: no feature
+          }
+          segment_curve_[s] = id;
+          tau_[s] = tau;
+          v = segments_[s][0] == v ? segments_[s][1] : segments_[s][0];
+        }
+        c.last = v;
+        c.last_tau = tau;
+        if (c.closed) {
+          const double t = turn_at(chain.back(), start, chain.front());
+          c.total = tau + t;
+          if (t < curve_turn_) vertex_feature[start] = false;
+        }
+        curves_.push_back(c);
+      }
+      for (std::size_t i = lo; i < hi; ++i)
+        for (const std::uint32_t v : segments_[by_curve[i].second]) adj[v] = {kNone, kNone};
+      lo = hi;
+    }
+  }
   std::vector<index::Box> boxes;
-  boxes.reserve(vertices_.size() + segments_.size());
-  for (const Vec2& v : vertices_) boxes.push_back(index::Box::around(v.x(), v.y()));
-  for (const auto& s : segments_) {
-    const Vec2 &a = vertices_[s[0]], &b = vertices_[s[1]];
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (vertex_feature[v]) features_.push_back(v);
+  for (std::size_t s = 0; s < ns; ++s) features_.push_back(static_cast<std::uint32_t>(nv + s));
+  boxes.reserve(features_.size());
+  for (const std::uint32_t f : features_) {
+    const Vec2 a = f < nv ? vertices_[f] : vertices_[segments_[f - nv][0]];
+    const Vec2 b = f < nv ? vertices_[f] : vertices_[segments_[f - nv][1]];
     boxes.push_back({{std::min(a.x(), b.x()), std::min(a.y(), b.y())}, {std::max(a.x(), b.x()), std::max(a.y(), b.y())}});
   }
   tree_ = index::BoxTree(boxes);
+  if (nv > 0) {
+    Vec2 lo = vertices_[0], hi = lo;
+    for (const Vec2& v : vertices_) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    if ((hi - lo).norm() > 0) fallback_ = (hi - lo).norm();
+  }
 }
 
 double LocalFeatureSize::distance(std::uint32_t f, const Vec2& p) const {
@@ -26,17 +121,42 @@ double LocalFeatureSize::distance(std::uint32_t f, const Vec2& p) const {
   return (a + t * d - p).norm();
 }
 
+double LocalFeatureSize::turn_between(std::uint32_t s, std::uint32_t t) const {
+  const Curve& c = curves_[segment_curve_[s]];
+  const double delta = std::abs(tau_[s] - tau_[t]);
+  return c.closed ? std::min(delta, c.total - delta) : delta;
+}
+
+std::array<LocalFeatureSize::End, 2> LocalFeatureSize::ends(std::uint32_t s) const {
+  if (segment_curve_[s] == Domain::kNoCurve) return {End{segments_[s][0], 0.0}, End{segments_[s][1], 0.0}};
+  const Curve& c = curves_[segment_curve_[s]];
+  return {End{c.first, tau_[s]}, End{c.last, c.last_tau - tau_[s]}};
+}
+
 bool LocalFeatureSize::incident(std::uint32_t f, std::uint32_t g) const {
   const auto nv = static_cast<std::uint32_t>(vertices_.size());
   if (f == g) return true;
   if (f < nv && g < nv) return false;
   if (f >= nv && g >= nv) {
-    const auto &s = segments_[f - nv], &t = segments_[g - nv];
-    return s[0] == t[0] || s[0] == t[1] || s[1] == t[0] || s[1] == t[1];
+    const std::uint32_t a = f - nv, b = g - nv;
+    const auto &s = segments_[a], &t = segments_[b];
+    if (s[0] == t[0] || s[0] == t[1] || s[1] == t[0] || s[1] == t[1]) return true;
+    if (segment_curve_[a] != Domain::kNoCurve && segment_curve_[a] == segment_curve_[b])
+      return turn_between(a, b) < curve_turn_;
+    // Two curves that meet at a corner: the piece of each within curve_turn of the corner is one
+    // nearly straight feature through it, as two segments sharing an endpoint are in Ruppert's lfs.
+    for (const End& x : ends(a))
+      for (const End& y : ends(b))
+        if (x.vertex == y.vertex && x.turn < curve_turn_ && y.turn < curve_turn_) return true;
+    return false;
   }
   const std::uint32_t v = f < nv ? f : g;
-  const auto& s = segments_[(f < nv ? g : f) - nv];
-  return s[0] == v || s[1] == v;
+  const std::uint32_t i = (f < nv ? g : f) - nv;
+  const auto& s = segments_[i];
+  if (s[0] == v || s[1] == v) return true;
+  for (const End& x : ends(i))  // a corner at the curve's end, and a chord near it
+    if (x.vertex == v && x.turn < curve_turn_) return true;
+  return false;
 }
 
 double LocalFeatureSize::box_distance(std::uint32_t f, const Vec2& p) const {
@@ -50,7 +170,7 @@ double LocalFeatureSize::box_distance(std::uint32_t f, const Vec2& p) const {
 }
 
 double LocalFeatureSize::at(const Vec2& p) const {
-  const std::size_t total = vertices_.size() + segments_.size();
+  const std::size_t total = features_.size();
   struct Near {
     double d;
     std::uint32_t f;
@@ -63,7 +183,8 @@ double LocalFeatureSize::at(const Vec2& p) const {
     tree_.query_nearest(p.x(), p.y(), static_cast<unsigned>(k), ids);
     near.clear();
     double frontier = 0.0;  // the largest box distance examined: no unexamined feature is nearer
-    for (std::uint32_t f : ids) {
+    for (const std::uint32_t id : ids) {
+      const std::uint32_t f = features_[id];
       near.push_back({distance(f, p), f});
       frontier = std::max(frontier, box_distance(f, p));
     }
@@ -76,7 +197,8 @@ double LocalFeatureSize::at(const Vec2& p) const {
           answer = near[j].d;
           break;
         }
-    if (k == total || answer <= frontier) return answer;
+    if (answer <= frontier) return answer;
+    if (k == total) return std::isfinite(answer) ? answer : fallback_;
   }
 }
 

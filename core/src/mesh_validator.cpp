@@ -1,14 +1,100 @@
 #include "bitemesh/core/mesh_validator.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 #include "bitemesh/core/predicates.hpp"
+#include "bitemesh/index/box_tree.hpp"
 
 namespace bitemesh {
 namespace {
 
 std::string tri_name(std::size_t t) { return "triangle " + std::to_string(t); }
+
+}  // namespace
+
+namespace {
+
+double distance_to_segment(const Vec2& x, const Vec2& a, const Vec2& b) {
+  const Vec2 d = b - a;
+  const double u = d.squaredNorm() > 0 ? std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (x - a - u * d).norm();
+}
+
+// Segments indexed by their boxes: the distance from a point to the nearest one, if within r.
+class SegmentIndex {
+ public:
+  explicit SegmentIndex(std::vector<std::array<Vec2, 2>> s) : s_(std::move(s)) {
+    std::vector<index::Box> boxes;
+    for (const auto& [a, b] : s_)
+      boxes.push_back({{std::min(a.x(), b.x()), std::min(a.y(), b.y())}, {std::max(a.x(), b.x()), std::max(a.y(), b.y())}});
+    tree_ = index::BoxTree(boxes);
+  }
+  // The distance to the nearest segment when it is at most r, else +inf.
+  double within(const Vec2& x, double r) const {
+    ids_.clear();
+    tree_.query_box({{x.x() - r, x.y() - r}, {x.x() + r, x.y() + r}}, ids_);
+    double best = std::numeric_limits<double>::infinity();
+    for (const std::uint32_t i : ids_) best = std::min(best, distance_to_segment(x, s_[i][0], s_[i][1]));
+    return best <= r ? best : std::numeric_limits<double>::infinity();
+  }
+
+ private:
+  std::vector<std::array<Vec2, 2>> s_;
+  index::BoxTree tree_;
+  mutable std::vector<std::uint32_t> ids_;
+};
+
+template <class Fail>
+void check_polyline(std::span<const Vec2> v, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges,
+                    const MeshCheckOptions& o, Fail&& fail) {
+  // Mesh boundary edges: the edges that appear once in the sorted list of all triangle edges.
+  std::vector<std::array<Vec2, 2>> boundary;
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i == 1) boundary.push_back({v[edges[i].first], v[edges[i].second]});
+    i = j;
+  }
+  Vec2 lo = o.polyline[0][0], hi = lo;
+  for (const auto& [a, b] : o.polyline) lo = lo.cwiseMin(a).cwiseMin(b), hi = hi.cwiseMax(a).cwiseMax(b);
+  const double on = o.on_segment_tolerance * std::max((hi - lo).norm(), 1e-300);
+  const double tol = o.hausdorff * (1.0 + 1e-12) + on;
+  const SegmentIndex poly(o.polyline), mesh(boundary);
+  auto name = [](const Vec2& x) {  // appended piece by piece: GCC 12's -Wrestrict misfires on "(" + ...
+    std::string n = "(";
+    n += std::to_string(x.x());
+    n += ", ";
+    n += std::to_string(x.y());
+    n += ")";
+    return n;
+  };
+  for (const Vec2& x : o.on_polyline)
+    if (!(poly.within(x, on) <= on)) {
+      fail("chord end " + name(x) + " is not on the input polyline");
+      return;
+    }
+  for (const auto& [a, b] : boundary) {
+    for (int t = 0; t <= 10; ++t) {
+      const Vec2 x = a + (t / 10.0) * (b - a);
+      if (!(poly.within(x, tol) <= tol)) {
+        fail("boundary edge " + name(a) + " - " + name(b) + " strays further than " + std::to_string(o.hausdorff) +
+             " from the input polyline");
+        return;
+      }
+    }
+  }
+  for (const auto& [a, b] : o.polyline)
+    for (int t = 0; t <= 10; ++t) {
+      const Vec2 x = a + (t / 10.0) * (b - a);
+      if (!(mesh.within(x, tol) <= tol)) {
+        fail("the input polyline at " + name(x) + " is further than " + std::to_string(o.hausdorff) +
+             " from the mesh boundary");
+        return;
+      }
+    }
+}
 
 }  // namespace
 
@@ -100,6 +186,7 @@ MeshCheck check_mesh(std::span<const Vec2> v, std::span<const std::array<std::ui
       }
     }
   }
+  if (!o.polyline.empty() && r.ok) check_polyline(v, edges, o, fail);
   if (!std::isnan(o.expected_area) &&
       std::abs(r.area - o.expected_area) > o.area_tolerance * std::max(1.0, std::abs(o.expected_area)) + 1e-15 * static_cast<double>(t2v.size()))
     fail("the triangles' area is " + std::to_string(r.area) + ", not " + std::to_string(o.expected_area));

@@ -318,6 +318,8 @@ class Partitioner {
     ++degree_[b];
     d.segment_markers.push_back(marker);
     if (!d.segment_lines.empty()) d.segment_lines.push_back(line);
+    // A split half stays on its curve (its parent's id, set by the caller); a seam is no curve.
+    if (!d.segment_curves.empty()) d.segment_curves.push_back(Domain::kNoCurve);
     out_.seam.push_back(seam ? 1 : 0);
     seg_cells_.push_back({-1, -1});
     return static_cast<std::uint32_t>(d.segments.size() - 1);
@@ -343,6 +345,7 @@ class Partitioner {
       ++degree_[at[i]];
       const std::size_t line = s < d.segment_lines.size() ? d.segment_lines[s] : 0;
       const std::uint32_t t = add_segment(at[i], b, marker, line, out_.seam[s] != 0);
+      if (!d.segment_curves.empty()) d.segment_curves[t] = d.segment_curves[s];
       seg_cells_[t] = seg_cells_[s];
       for (const int c : seg_cells_[t])
         if (c >= 0 && c != id) cells_[static_cast<std::size_t>(c)].segments.push_back(t);
@@ -446,6 +449,7 @@ Domain part_domain(const Partition& partition, std::size_t k, std::vector<std::u
   for (const std::uint32_t s : part.segments) {
     out.segments.push_back({use(d.segments[s][0]), use(d.segments[s][1])});
     out.segment_markers.push_back(s < d.segment_markers.size() ? d.segment_markers[s] : 0);
+    if (s < d.segment_curves.size()) out.segment_curves.push_back(d.segment_curves[s]);
     segment_map.push_back(s);
   }
   for (const std::uint32_t v : part.loose) use(v);

@@ -20,11 +20,7 @@ namespace {
 using test::domain_area;
 
 void expect_valid(const Domain& d, const Result& r) {
-  MeshCheckOptions co;
-  for (const auto& s : d.segments) co.segments.push_back({d.vertices[s[0]], d.vertices[s[1]]});
-  co.expected_area = domain_area(d);
-  co.area_tolerance = 1e-11;
-  const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, co);
+  const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, test::pipeline_check(d, r));
   EXPECT_TRUE(check.ok) << check.problem;
 }
 

@@ -7,7 +7,9 @@
 #include "bitemesh/core/cdt.hpp"
 #include "bitemesh/core/domain.hpp"
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/mesh.hpp"
+#include "bitemesh/core/mesh_validator.hpp"
 #include "bitemesh/core/metric.hpp"
 
 namespace bitemesh::test {
@@ -23,6 +25,24 @@ inline double domain_area(const Domain& d) {
     area += 0.5 * (u.x() * v.y() - u.y() * v.x());
   }
   return area;
+}
+
+/// The validator's options for a mesh that generate() made of `input`: the segments of the domain
+/// it meshed (the input merged and resampled: Result::domain) as unions of edges, that domain's
+/// exact area, the mesh boundary within the Hausdorff tolerance of the input polyline, and the
+/// vertices of the meshed domain (the chords' ends) on it (issue 10). Edge protection may still
+/// put points on a chord between its ends, where the final spacing asks for more than the
+/// resampling did: those lie within the tolerance, not on the polyline.
+inline MeshCheckOptions pipeline_check(const Domain& input, const Result& r, double area_tolerance = 1e-11) {
+  MeshCheckOptions co;
+  const Domain& d = r.domain;
+  for (const auto& s : d.segments) co.segments.push_back({d.vertices[s[0]], d.vertices[s[1]]});
+  co.expected_area = domain_area(d);
+  co.area_tolerance = area_tolerance;
+  for (const auto& s : input.segments) co.polyline.push_back({input.vertices[s[0]], input.vertices[s[1]]});
+  co.hausdorff = r.curves.applied ? r.curves.hausdorff : 0.0;
+  co.on_polyline = d.vertices;
+  return co;
 }
 
 /// [0,1]^2 as an n x n grid of squares split into two triangles each (counter-clockwise), with the

@@ -23,7 +23,6 @@
 
 using namespace bitemesh;
 
-using test::domain_area;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 6) return 0;
@@ -76,11 +75,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   po.partition.parts = flags & 1 ? 2 + static_cast<int>((flags >> 4) & 3) : 1;
   return fuzz::guarded([&] {
     const Result r = parallel::generate(d, metric.get(), o, po);
-    MeshCheckOptions co;
-    for (const auto& s : r.domain.segments) co.segments.push_back({r.domain.vertices[s[0]], r.domain.vertices[s[1]]});
-    co.expected_area = domain_area(r.domain);
-    co.area_tolerance = 1e-10;
-    const MeshCheck c = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, co);
+    const MeshCheck c = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, test::pipeline_check(d, r, 1e-10));
     fuzz::check(c.ok, "the mesh fails the validator: " + c.problem);
     if (flags & 64) {
       Options one = o;

@@ -186,11 +186,7 @@ TEST(Parallel, DroppedSegmentPointsLeaveTheirChains) {
   ASSERT_GE(pp.dropped, 1u);  // else this case no longer tests the renumbering
   expect_chains_follow_their_segments(pp);
   const Result r = generate(d, &iso, o, po);
-  MeshCheckOptions co;
-  for (const auto& sg : r.domain.segments) co.segments.push_back({r.domain.vertices[sg[0]], r.domain.vertices[sg[1]]});
-  co.expected_area = domain_area(r.domain);
-  co.area_tolerance = 1e-11;
-  const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, co);
+  const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, test::pipeline_check(d, r));
   EXPECT_TRUE(check.ok) << check.problem;
 }
 
@@ -257,12 +253,8 @@ TEST(Parallel, StitchedMeshIsValidAndSeamless) {
     EXPECT_EQ(rep.parts, c.parts);
     EXPECT_GT(rep.seam_edges, 0u);
     // Valid against the input: orientation, segments as unions of edges, the exact area.
-    MeshCheckOptions co;
     const Domain& d = s.prepared.domain;
-    for (const auto& sg : d.segments) co.segments.push_back({d.vertices[sg[0]], d.vertices[sg[1]]});
-    co.expected_area = domain_area(d);
-    co.area_tolerance = 1e-11;
-    const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, co);
+    const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, test::pipeline_check(s.domain, r));
     EXPECT_TRUE(check.ok) << check.problem;
     // The boundary edges are the input's only: no seam edge is left as a constraint (their lengths
     // add up to the boundary's).

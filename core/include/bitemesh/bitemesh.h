@@ -43,6 +43,8 @@ typedef struct bitemesh_options {
   double max_anisotropy; /* largest r1 / r2, default 1e4 */
   double max_vertices;   /* the size budget, default 1e8 */
   int threads;           /* threads (the mesh does not depend on it), default 1 */
+  int keep_boundary;     /* 1: protect every input boundary vertex (no collinear merging, no curve
+                            resampling); default 0: boundaries are followed as curves */
 } bitemesh_options;
 
 /* Summary of a mesh's quality against the control spacing. */

@@ -34,6 +34,13 @@ struct Domain {
   std::vector<std::array<std::uint32_t, 2>> segments;   ///< #S pairs of vertex indices
   std::vector<int> segment_markers;                     ///< #S boundary references, as given
   std::vector<std::uint32_t> required_vertices;         ///< vertices the user marked as required
+  /// #S or empty: the boundary curve each segment is a chord of (resample_curves sets it; kNoCurve
+  /// for a segment that is a feature of its own, a seam say). Empty: every segment is its own
+  /// feature, as in Ruppert's lfs. The local feature size (lfs.hpp) treats the chords of one curve
+  /// as one feature where the curve turns little between them, so that the lfs of a curve is its
+  /// geometry (curvature, the distance to other curves), not the length of its chords.
+  std::vector<std::uint32_t> segment_curves;
+  static constexpr std::uint32_t kNoCurve = 0xffffffffu;
   std::vector<Vec2> holes;                              ///< hole seed points
   std::vector<Region> regions;                          ///< region tag points
 
@@ -116,8 +123,16 @@ struct CurveReport {
   std::size_t corners = 0, curves = 0;   ///< kept corners; curves between them
   std::size_t input_vertices = 0, output_vertices = 0;
   std::size_t hausdorff_splits = 0;      ///< edges split because they strayed too far
+  std::size_t kept_curves = 0;           ///< curves left as given: the metric wanted as many points
   double hausdorff = 0.0;                ///< the tolerance used
-  bool applied = false;                  ///< false if resampling would have made the domain invalid
+  /// Measured on the resampled curves: the largest distance between a chord and the piece of input
+  /// polyline it replaces (both ways: the piece's vertices to the chord, 9 points of the chord to
+  /// the piece), and the area between the chords and the input polyline (the sum over chords of
+  /// the area each cuts off or adds; so at least the change of the domain's area).
+  double max_distance = 0.0, area_change = 0.0;
+  /// false if resampling would have made the domain invalid, or if every curve was kept (the
+  /// domain is then left exactly as it was)
+  bool applied = false;
 };
 
 class MetricField;
@@ -129,7 +144,10 @@ class MetricField;
 /// does), with the new vertices on the input polyline, so that the new segments are its chords. A
 /// chord further than the Hausdorff tolerance from the input vertices it replaces is split at its
 /// middle in arc length, until it is close enough. Closed curves without a corner keep their
-/// lowest-numbered vertex. If the resampled domain fails validate_domain (chords of two close
+/// lowest-numbered vertex. A curve for which the metric (and the tolerance) asks for as many points
+/// as it has, or more, is kept as given (a straight side, a coarse polygon), and its segments get
+/// Domain::kNoCurve; the chords of a resampled curve get its index in Domain::segment_curves. If
+/// the resampled domain fails validate_domain (chords of two close
 /// curves crossing), the domain is left as it was and report.applied is false.
 CurveReport resample_curves(Domain& domain, const MetricField& metric, const CurveOptions& options = {});
 

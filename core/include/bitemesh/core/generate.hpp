@@ -37,9 +37,11 @@ struct Options {
   bool merge_collinear = true;
   /// Then resample the curves between corners by metric arc length (resample_curves), so that a
   /// boundary given as a fine polyline (a CAD curve, an airfoil's surface points, a background
-  /// mesh's boundary) is followed as geometry. Needs a numerical metric. Off by default: on the
-  /// built-in curved domains it measured worse than keeping the input vertices (docs/biting.md).
-  bool resample_curves = false;
+  /// mesh's boundary) is followed as geometry. Needs a numerical metric. A curve the metric wants
+  /// as many points on as it has is kept as given (resample_curves()), so a coarse polygon meshes
+  /// as before. Both this and merge_collinear off: every input boundary vertex is protected (the
+  /// command line's --keep-boundary). Measured in docs/inputs-and-spacing.md, "Boundaries as curves".
+  bool resample_curves = true;
   CurveOptions curves;  ///< feature angle (-ar) and Hausdorff tolerance (-hausd)
   /// Threads for the parallel layer (parallel/); the sequential pipeline ignores it. The mesh never
   /// depends on it.

@@ -2,7 +2,8 @@
 /// \file
 /// The one mesh validator that every meshing test uses (and that a debug build may run on its own
 /// output): exact positive orientation, neighbour symmetry, conformity to the PSLG segments, the
-/// area sum, and no duplicate vertices.
+/// area sum, no duplicate vertices, and, for boundaries followed as curves, the distance to the
+/// input polyline.
 
 #include <array>
 #include <cmath>
@@ -27,6 +28,15 @@ struct MeshCheckOptions {
   double expected_area = std::numeric_limits<double>::quiet_NaN();
   /// Relative tolerance of the area check.
   double area_tolerance = 1e-12;
+  /// Boundaries followed as curves (issue 10): the input polyline, whose chords the mesh boundary
+  /// may be, and the Hausdorff tolerance. When the polyline is given, the mesh boundary (the edges
+  /// of one triangle) and the polyline must be within `hausdorff` of each other both ways (sampled:
+  /// the ends and 9 inner points of every edge of each), and every point of `on_polyline` (the
+  /// chords' ends) must lie on the polyline, within on_segment_tolerance times its bounding box's
+  /// diagonal.
+  std::vector<std::array<Vec2, 2>> polyline;
+  double hausdorff = 0.0;
+  std::vector<Vec2> on_polyline;
 };
 
 /// The result: ok, or the first problem found in words (naming the triangle, edge or vertex).
