@@ -105,6 +105,7 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
   out.holes = d.holes;
   out.hole_lines = d.hole_lines;
   out.regions = d.regions;
+  out.size_points = d.size_points;
   std::vector<std::uint32_t> map(nv, kNone);
   for (std::uint32_t v = 0; v < nv; ++v)
     if (corner[v]) {
@@ -222,10 +223,17 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
         out.segments.push_back({prev, id});
         out.segment_markers.push_back(c.marker);
         out.segment_curves.push_back(static_cast<std::uint32_t>(chain_id));
+        // A chord the tolerance made shorter than the metric asks: its length becomes a size at
+        // both ends, so that the control spacing, and edge protection in it, keeps it.
+        if (done[i] - done[i - 1] < o.boundary_length / std::sqrt(2.0)) {
+          const double e = (out.vertices[id] - out.vertices[prev]).norm();
+          for (const std::uint32_t w : {prev, id}) out.size_points.push_back({out.vertices[w], e});
+        }
       }
       prev = id;
     }
   }
+
   if (rep.kept_curves == chains.size()) {
     rep.output_vertices = nv;
     return rep;  // nothing to resample: leave the domain exactly as given (same numbering)

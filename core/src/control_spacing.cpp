@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bitemesh/core/lfs.hpp"
+#include "bitemesh/index/box_tree.hpp"
 
 namespace bitemesh {
 namespace {
@@ -83,7 +84,40 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   std::unique_ptr<LocalFeatureSize> lfs;
   if (use_lfs) lfs = std::make_unique<LocalFeatureSize>(domain);
 
-  // The metric demanded at p: numerical n geometry, clamped.
+  // Sizes asked for at vertices (Domain::vertex_sizes: chords that the Hausdorff tolerance
+  // shortened), extended 1-Lipschitz like the lfs: size(p) = min over v of s_v + |p - v|. The
+  // nearest vertices are examined in doubling batches until the next one is further than the
+  // answer (s_v >= 0, so no further vertex can do better).
+  std::vector<Vec2> size_points;
+  std::vector<double> sizes;
+  for (const Domain::SizePoint& sp : domain.size_points) {
+    size_points.push_back(sp.at);
+    sizes.push_back(sp.size);
+  }
+  index::BoxTree size_tree;
+  {
+    std::vector<index::Box> boxes;
+    for (const Vec2& x : size_points) boxes.push_back(index::Box::around(x.x(), x.y()));
+    size_tree = index::BoxTree(boxes);
+  }
+  auto size_at = [&](const Vec2& p) {
+    std::vector<std::uint32_t> ids;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 8;; k *= 2) {
+      k = std::min(k, size_points.size());
+      ids.clear();
+      size_tree.query_nearest(p.x(), p.y(), static_cast<unsigned>(k), ids);
+      double far = 0.0;
+      for (const std::uint32_t i : ids) {
+        const double d = (size_points[i] - p).norm();
+        best = std::min(best, sizes[i] + d);
+        far = std::max(far, d);
+      }
+      if (k == size_points.size() || far >= best) return best;
+    }
+  };
+
+  // The metric demanded at p: numerical n geometry (the lfs, and the sizes above), clamped.
   auto demand = [&](const Vec2& p) {
     Metric m;
     if (use_lfs) {
@@ -92,6 +126,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     } else {
       m = numerical->at(p);
     }
+    if (!sizes.empty()) m = intersect(m, metric_isotropic(size_at(p)));
     return clamp(m, o);
   };
 
@@ -142,6 +177,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   // far field, whose lfs the cell's nine samples would miss; a shock that a background mesh
   // resolves) is resolved. Those inside the domain's box only.
   std::vector<Vec2> features(domain.vertices.begin(), domain.vertices.end());
+  features.insert(features.end(), size_points.begin(), size_points.end());
   if (numerical)
     for (const Vec2& p : numerical->feature_points())
       if (p.x() >= lo.x() && p.y() >= lo.y() && p.x() <= hi.x() && p.y() <= hi.y()) features.push_back(p);
@@ -164,19 +200,23 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     const double s = qt.cell_size(c.level);
     const std::int64_t step = std::int64_t{1} << (kMaxLevel - c.level);  // half a cell, in fine units
     std::array<const Sample*, 9> at{};
-    double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0;
+    double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0, r_max_min = r_min;
     for (std::int64_t sj = 0; sj <= 2; ++sj)
       for (std::int64_t si = 0; si <= 2; ++si) {
         const Sample& x = sample((2 * c.i + si) * step, (2 * c.j + sj) * step);
         at[static_cast<std::size_t>(3 * sj + si)] = &x;
         r_min = std::min(r_min, x.r_min);
         r_max = std::max(r_max, x.r_max);
+        r_max_min = std::min(r_max_min, x.r_max);
       }
     double vertex_r = std::numeric_limits<double>::infinity();
     for (const std::uint32_t v : entry.vertices) vertex_r = std::min(vertex_r, vertex_r_max[v]);
     const bool for_vertex = s > o.cell_factor * vertex_r;
-    if (s <= r_min && !for_vertex) continue;  // the floor
-    bool split = for_vertex || s > o.cell_factor * r_max;
+    // A feature point that asks for less than every sample of its cell (a dip of the lfs at a
+    // corner or a sharply bent curve) is invisible to the interpolation: split down to its size.
+    const bool unresolved = s > vertex_r && vertex_r * (1.0 + o.cell_tolerance) < r_max_min;
+    if (s <= r_min && !for_vertex && !unresolved) continue;  // the floor
+    bool split = for_vertex || unresolved || s > o.cell_factor * r_max;
     if (!split) {
       const Metric &m00 = at[0]->m, &m20 = at[2]->m, &m02 = at[6]->m, &m22 = at[8]->m;
       split = !close(at[1]->m, 0.5 * (m00 + m20)) || !close(at[3]->m, 0.5 * (m00 + m02)) ||

@@ -277,6 +277,9 @@ void validate_domain(const Domain& d) {
                             std::to_string(d.segments.size()) + " segments",
                         whole);
   const std::size_t nv = d.vertices.size();
+  for (const Domain::SizePoint& sp : d.size_points)
+    if (!(sp.size > 0.0 && std::isfinite(sp.size) && sp.at.allFinite()))
+      throw InvalidDomain("a size point needs a finite position and a positive finite size", whole);
   for (std::size_t v = 0; v < nv; ++v)
     if (!d.vertices[v].allFinite())
       throw InvalidDomain("coordinates are not finite", d.vertex_location(v));
@@ -623,6 +626,7 @@ std::size_t merge_collinear_segments(Domain& d) {
   out.holes = d.holes;
   out.hole_lines = d.hole_lines;
   out.regions = d.regions;
+  out.size_points = d.size_points;
   for (std::uint32_t v = 0; v < nv; ++v) {
     if (removable[v]) continue;
     map[v] = static_cast<std::uint32_t>(out.vertices.size());

@@ -161,6 +161,11 @@ Result prepare_domain(const Domain& input, const MetricField* metric, const Opti
       // the spacing the mesh will follow.
       const ControlSpacing provisional(first, metric, options.spacing);
       r.curves = resample_curves(r.domain, provisional, co);
+      // The sizes that the tolerance asked for on the first chords shaped the provisional spacing,
+      // and so the final chords: the final spacing keeps them, or it would be coarser than the
+      // chords where the curve bends.
+      if (r.curves.applied)
+        r.domain.size_points.insert(r.domain.size_points.end(), first.size_points.begin(), first.size_points.end());
     } else {
       r.curves = first_report;
     }

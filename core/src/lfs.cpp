@@ -66,6 +66,10 @@ LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn)
         Curve c;
         c.first = start;
         c.closed = ends == 0;
+        {
+          const auto& s0 = segments_[chain.front()];
+          c.first_dir = (vertices_[s0[0] == start ? s0[1] : s0[0]] - vertices_[start]).normalized();
+        }
         const auto id = static_cast<std::uint32_t>(curves_.size());
         double tau = 0.0;
         std::uint32_t v = start;
@@ -82,6 +86,10 @@ LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn)
         }
         c.last = v;
         c.last_tau = tau;
+        {
+          const auto& s1 = segments_[chain.back()];
+          c.last_dir = (vertices_[s1[0] == v ? s1[1] : s1[0]] - vertices_[v]).normalized();
+        }
         if (c.closed) {
           const double t = turn_at(chain.back(), start, chain.front());
           c.total = tau + t;
@@ -128,9 +136,12 @@ double LocalFeatureSize::turn_between(std::uint32_t s, std::uint32_t t) const {
 }
 
 std::array<LocalFeatureSize::End, 2> LocalFeatureSize::ends(std::uint32_t s) const {
-  if (segment_curve_[s] == Domain::kNoCurve) return {End{segments_[s][0], 0.0}, End{segments_[s][1], 0.0}};
+  if (segment_curve_[s] == Domain::kNoCurve) {
+    const Vec2 d = (vertices_[segments_[s][1]] - vertices_[segments_[s][0]]).normalized();
+    return {End{segments_[s][0], 0.0, d}, End{segments_[s][1], 0.0, -d}};
+  }
   const Curve& c = curves_[segment_curve_[s]];
-  return {End{c.first, tau_[s]}, End{c.last, c.last_tau - tau_[s]}};
+  return {End{c.first, tau_[s], c.first_dir}, End{c.last, c.last_tau - tau_[s], c.last_dir}};
 }
 
 bool LocalFeatureSize::incident(std::uint32_t f, std::uint32_t g) const {
@@ -147,7 +158,7 @@ bool LocalFeatureSize::incident(std::uint32_t f, std::uint32_t g) const {
     // nearly straight feature through it, as two segments sharing an endpoint are in Ruppert's lfs.
     for (const End& x : ends(a))
       for (const End& y : ends(b))
-        if (x.vertex == y.vertex && x.turn < curve_turn_ && y.turn < curve_turn_) return true;
+        if (x.vertex == y.vertex && x.turn < curve_turn_ && y.turn < curve_turn_ && x.dir.dot(y.dir) < 0.5) return true;
     return false;
   }
   const std::uint32_t v = f < nv ? f : g;

@@ -48,5 +48,73 @@ TEST(LocalFeatureSize, AirfoilIsFineAtTheTrailingEdge) {
   EXPECT_GT(lfs.at(Vec2(-1.0, 0.0)), 0.5);
 }
 
+
+// Curves (issue 10): with Domain::segment_curves, the chords of one curve are one feature within a
+// 120-degree turn, so a fine circle has the lfs of a circle (R), not of its chords (their length).
+Domain polygon_circle(int n, double r, bool as_curve) {
+  Domain d;
+  d.source = "circle";
+  for (int i = 0; i < n; ++i) d.vertices.emplace_back(r * std::cos(2 * M_PI * i / n), r * std::sin(2 * M_PI * i / n));
+  for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(n); ++i) d.segments.push_back({i, (i + 1) % static_cast<std::uint32_t>(n)});
+  if (as_curve) d.segment_curves.assign(d.segments.size(), 0);
+  return d;
+}
+
+TEST(LocalFeatureSize, ACurveHasTheLfsOfItsGeometry) {
+  const LocalFeatureSize chords(polygon_circle(300, 1.0, false)), curve(polygon_circle(300, 1.0, true));
+  const Vec2 on(1.0, 0.0), inside(0.99, 0.0), centre(0.0, 0.0);
+  // Ruppert's lfs of the polygon: its vertices, 2 pi / 300 = 0.021 apart.
+  EXPECT_LT(chords.at(on), 0.03);
+  // The curve's: the disc reaches the pieces 60 degrees round either way (120 apart), at the chord
+  // R = 1; a segment's nearest point is a little nearer than its far end.
+  EXPECT_GT(curve.at(on), 0.95);
+  EXPECT_LE(curve.at(on), 1.0 + 1e-12);
+  EXPECT_GT(curve.at(inside), 0.94);
+  EXPECT_NEAR(curve.at(centre), chords.at(centre), 1e-12);  // every segment is R away from the centre
+}
+
+TEST(LocalFeatureSize, CurvesMeetingAtACornerAreOneFeatureThere) {
+  // The unit square with each side split into 50 chords, one curve per side: as Ruppert's lfs of
+  // the square itself, whose sides meet at the corners (issue 10).
+  Domain d;
+  d.source = "square of chords";
+  const int n = 50;
+  for (int side = 0; side < 4; ++side)
+    for (int k = 0; k < n; ++k) {
+      const double t = double(k) / n;
+      d.vertices.push_back(side == 0 ? Vec2(t, 0) : side == 1 ? Vec2(1, t) : side == 2 ? Vec2(1 - t, 1) : Vec2(0, 1 - t));
+    }
+  for (std::uint32_t i = 0; i < 4 * n; ++i) {
+    d.segments.push_back({i, (i + 1) % (4 * n)});
+    d.segment_curves.push_back(i / n);
+  }
+  const LocalFeatureSize curves(d), square(unit_square());
+  for (const Vec2& x : {Vec2(0.5, 0.5), Vec2(0.01, 0.01), Vec2(0.5, 0.0), Vec2(0.3, 0.1), Vec2(0.0, 0.02)})
+    EXPECT_NEAR(curves.at(x), square.at(x), 1e-12) << x.transpose();
+  // Without the curves, the chords' ends are features 0.02 apart.
+  d.segment_curves.clear();
+  EXPECT_LE(LocalFeatureSize(d).at(Vec2(0.5, 0.0)), 0.02 + 1e-12);
+}
+
+TEST(LocalFeatureSize, CurveLfsIsOneLipschitz) {
+  Domain d = polygon_circle(200, 1.0, true);
+  const Domain hole = polygon_circle(60, 0.3, true);
+  const auto b = static_cast<std::uint32_t>(d.vertices.size());
+  for (const Vec2& v : hole.vertices) d.vertices.push_back(v + Vec2(0.4, 0.1));
+  for (const auto& s : hole.segments) {
+    d.segments.push_back({b + s[0], b + s[1]});
+    d.segment_curves.push_back(1);
+  }
+  const LocalFeatureSize lfs(d);
+  std::mt19937_64 g(5);
+  std::uniform_real_distribution<double> u(-1.2, 1.2), s(-0.05, 0.05);
+  for (int k = 0; k < 3000; ++k) {
+    const Vec2 x(u(g), u(g)), y = x + Vec2(s(g), s(g));
+    const double a = lfs.at(x), c = lfs.at(y);
+    ASSERT_GT(a, 0.0);
+    ASSERT_LE(std::abs(a - c), (x - y).norm() * (1 + 1e-12) + 1e-15);
+  }
+}
+
 }  // namespace
 }  // namespace bitemesh

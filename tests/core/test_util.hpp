@@ -41,7 +41,10 @@ inline MeshCheckOptions pipeline_check(const Domain& input, const Result& r, dou
   co.area_tolerance = area_tolerance;
   for (const auto& s : input.segments) co.polyline.push_back({input.vertices[s[0]], input.vertices[s[1]]});
   co.hausdorff = r.curves.applied ? r.curves.hausdorff : 0.0;
-  co.on_polyline = d.vertices;
+  std::vector<bool> on(d.vertices.size(), false);
+  for (const auto& s : d.segments) on[s[0]] = on[s[1]] = true;
+  for (std::size_t v = 0; v < d.vertices.size(); ++v)
+    if (on[v]) co.on_polyline.push_back(d.vertices[v]);
   return co;
 }
 

@@ -41,6 +41,15 @@ struct Domain {
   /// geometry (curvature, the distance to other curves), not the length of its chords.
   std::vector<std::uint32_t> segment_curves;
   static constexpr std::uint32_t kNoCurve = 0xffffffffu;
+  /// Largest edge lengths wanted at points (the control spacing takes them, extended 1-Lipschitz,
+  /// as a geometry size like the lfs). resample_curves adds the ends of the chords that the
+  /// Hausdorff tolerance made shorter than the metric asks, so that the spacing follows the curve's
+  /// bending there too.
+  struct SizePoint {
+    Vec2 at{0.0, 0.0};
+    double size = 0.0;
+  };
+  std::vector<SizePoint> size_points;
   std::vector<Vec2> holes;                              ///< hole seed points
   std::vector<Region> regions;                          ///< region tag points
 

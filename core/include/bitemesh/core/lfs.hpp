@@ -12,12 +12,16 @@
 /// a corner at a curve's end is incident to its segments within that turn; and the segments of
 /// two curves that end at the same corner are incident when each is within that turn of it (the
 /// pieces near the corner are one nearly straight feature each, through the corner, as two segments
-/// sharing an endpoint are in Ruppert's lfs). A vertex inside a
+/// sharing an endpoint are in Ruppert's lfs), unless the corner is sharp (the curves leave it less
+/// than 60 degrees apart, a trailing edge): there the two sides stay separate features, so the lfs
+/// shrinks to the distance between them, as Ruppert's lfs of a fine polyline did. A vertex inside a
 /// curve (two segments of the same curve meet there and turn by less than curve_turn) is no
-/// feature. So the lfs of a curve is set by its curvature (a circle of radius R has lfs R on it at
-/// the default turn of 60 degrees: the chord to a point 60 degrees away is R long) and by the
-/// distance to other curves and corners, not by the length of its chords, which otherwise would
-/// feed back into the resampling. Any incidence relation leaves lfs 1-Lipschitz (a minimum of
+/// feature. So the lfs of a curve is set by its curvature and by the distance to other curves and
+/// corners, not by the length of its chords, which otherwise would feed back into the resampling.
+/// The default turn, 120 degrees, gives a circle of radius R the lfs R on it, as its medial axis
+/// does: the smallest disc at x that meets two pieces 120 degrees apart reaches 60 degrees either
+/// way, a chord of R (60 degrees would give 0.52 R). Two pieces of a curve can come close only
+/// after it has turned by about 180 degrees between them, so 120 keeps every real narrowing. Any incidence relation leaves lfs 1-Lipschitz (a minimum of
 /// 1-Lipschitz distances).
 ///
 /// Evaluated pointwise and exactly up to rounding of the distances, through an R-tree of the
@@ -38,7 +42,7 @@ class LocalFeatureSize {
   /// \pre domain passed validate_domain (at least two non-incident features exist then).
   explicit LocalFeatureSize(const Domain& domain, double curve_turn = kDefaultCurveTurn);
 
-  static constexpr double kDefaultCurveTurn = 1.0471975511965976;  ///< 60 degrees
+  static constexpr double kDefaultCurveTurn = 2.0943951023931957;  ///< 120 degrees
 
   /// lfs(p). Positive everywhere for a valid PSLG: two non-incident features never touch.
   double at(const Vec2& p) const;
@@ -52,6 +56,7 @@ class LocalFeatureSize {
   struct End {
     std::uint32_t vertex;
     double turn;  // from that end of the segment's curve to the segment
+    Vec2 dir;     // the curve's unit direction at that end, pointing into the curve
   };
   std::array<End, 2> ends(std::uint32_t s) const;  // a segment on no curve: its endpoints, turn 0
 
@@ -59,6 +64,7 @@ class LocalFeatureSize {
     std::uint32_t first = 0, last = 0;  // end vertices (equal for a closed curve)
     bool closed = false;
     double last_tau = 0.0;  // tau of the last segment
+    Vec2 first_dir{1.0, 0.0}, last_dir{1.0, 0.0};  // unit directions into the curve at its ends
     double total = 0.0;     // closed: the whole turn round it
   };
   std::vector<Vec2> vertices_;

@@ -55,8 +55,7 @@ void write_medit_sol(std::span<const Metric> metrics, const std::string& path, b
 
 /// The domain bounded by a mesh, as mmg2d takes it: its Edges with their references if it has any,
 /// otherwise the triangle edges that belong to one triangle only (reference 0). Corners and
-/// RequiredVertices are kept as vertex markers -1 (for the corner detection of the boundary
-/// resampling). Vertices that no boundary edge uses are dropped.
+/// RequiredVertices become Domain::required_vertices (corners for the boundary resampling). Vertices that no boundary edge uses are dropped.
 /// \throws InvalidInput if the mesh has neither edges nor triangles.
 Domain domain_from_mesh_boundary(const Mesh& mesh);
 
