@@ -325,14 +325,14 @@ std::string report_json(const std::string& domain, const std::string& metric, co
   std::snprintf(buf, sizeof buf,
                 "  \"threads\": %d,\n  \"vertices\": %zu,\n  \"triangles\": %zu,\n  \"boundary_edges\": %zu,\n"
                 "  \"gap_points\": %zu,\n  \"estimated_vertices\": %.1f,\n"
-                "  \"timings\": {\"spacing\": %.6f, \"biting\": %.6f, \"triangulation\": %.6f, \"flips\": %.6f, "
+                "  \"timings\": {\"boundary\": %.6f, \"spacing\": %.6f, \"biting\": %.6f, \"triangulation\": %.6f, \"flips\": %.6f, "
                 "\"gaps\": %.6f, \"smoothing\": %.6f, \"quality\": %.6f, \"total\": %.6f, "
                 "\"decompose\": %.6f, \"seams\": %.6f, \"parts\": %.6f, \"stitch\": %.6f},\n"
                 "  \"biting\": {\"vertices\": %zu, \"segment_points\": %zu, \"interior\": %zu, \"rejected_boundary\": %zu, "
                 "\"candidates\": %zu, \"stale\": %zu, \"tree_queries\": %zu, \"intersections\": %zu},\n"
                 "  \"flips\": {\"flips\": %zu, \"passes\": %d, \"converged\": %s, \"rho_delaunay_edges\": %zu, \"interior_edges\": %zu},\n",
                 pr.threads, r.mesh.vertices.size(), r.mesh.t2v.size(), r.mesh.e2v.size(), r.gap_points,
-                r.spacing.estimated_vertices, t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality, t.total,
+                r.spacing.estimated_vertices, t.boundary, t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality, t.total,
                 t.decompose, t.seams, t.parts, t.stitch,
                 r.biting.vertices, r.biting.segment_points, r.biting.interior, r.biting.rejected_boundary,
                 r.biting.candidates, r.biting.stale, r.biting.tree_queries, r.biting.intersections, r.flips.flips,
@@ -527,9 +527,9 @@ int run_mesh(const std::vector<std::string>& args) {
               q.length_min, q.length_max, q.length_mean);
   std::printf("  quality    Q mean %.3f, min %.3f; %.2f %% below 0.5; smallest metric angle %.1f deg\n", q.q_mean,
               q.q_min, 100.0 * q.bad_triangles, q.min_angle_deg);
-  std::printf("  time       spacing %.3f s, biting %.3f s, triangulation %.3f s, flips %.3f s, gaps %.3f s, smoothing %.3f s,\n"
-              "             quality %.3f s\n",
-              t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality);
+  std::printf("  time       boundary %.3f s, spacing %.3f s, biting %.3f s, triangulation %.3f s, flips %.3f s, gaps %.3f s,\n"
+              "             smoothing %.3f s, quality %.3f s\n",
+              t.boundary, t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality);
   if (pr.parts > 1)
     std::printf("  parallel   %d parts on %d threads, %zu seam points; decompose %.3f s, seams %.3f s, parts %.3f s, "
                 "stitch %.3f s\n",

@@ -143,6 +143,7 @@ PackingMesh mesh_packing(const Domain& domain, Packing&& packing_in, const Metri
 }
 
 Result prepare_domain(const Domain& input, const MetricField* metric, const Options& options) {
+  const auto t0 = std::chrono::steady_clock::now();
   Result r;
   validate_domain(input);
   r.domain = input;
@@ -170,6 +171,7 @@ Result prepare_domain(const Domain& input, const MetricField* metric, const Opti
       r.curves = first_report;
     }
   }
+  r.timings.boundary = seconds_since(t0);
   return r;
 }
 

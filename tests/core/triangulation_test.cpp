@@ -171,5 +171,41 @@ TEST(MeshValidator, CatchesBrokenMeshes) {
       << check_mesh(dup, apart, {}, {}).problem;
 }
 
+// Issue 10: a mesh whose boundary is chords of an input polyline. The unit square's bottom side
+// replaces a polyline that bulges down to (0.5, -0.01).
+TEST(MeshValidator, ChecksTheBoundaryAgainstTheInputPolyline) {
+  const std::vector<Vec2> v{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  const std::vector<std::array<std::uint32_t, 3>> t{{0, 1, 2}, {0, 2, 3}};
+  MeshCheckOptions o;
+  o.polyline = {{Vec2(0, 0), Vec2(0.5, -0.01)}, {Vec2(0.5, -0.01), Vec2(1, 0)}, {Vec2(1, 0), Vec2(1, 1)},
+                {Vec2(1, 1), Vec2(0, 1)},       {Vec2(0, 1), Vec2(0, 0)}};
+  o.on_polyline = v;
+  o.hausdorff = 0.0101;
+  EXPECT_TRUE(check_mesh(v, t, {}, o).ok) << check_mesh(v, t, {}, o).problem;
+  MeshCheckOptions tight = o;
+  tight.hausdorff = 0.009;  // the bulge is 0.01 from the chord
+  EXPECT_NE(check_mesh(v, t, {}, tight).problem.find("further than 0.009"), std::string::npos)
+      << check_mesh(v, t, {}, tight).problem;
+  // The other way round: the mesh boundary follows the bulge, the polyline is the straight chord.
+  const std::vector<Vec2> bulge{{0, 0}, {0.5, -0.01}, {1, 0}, {1, 1}, {0, 1}};
+  const std::vector<std::array<std::uint32_t, 3>> tb{{0, 1, 2}, {0, 2, 3}, {0, 3, 4}};
+  MeshCheckOptions flat;
+  flat.polyline = {{Vec2(0, 0), Vec2(1, 0)}, {Vec2(1, 0), Vec2(1, 1)}, {Vec2(1, 1), Vec2(0, 1)}, {Vec2(0, 1), Vec2(0, 0)}};
+  flat.hausdorff = 0.02;
+  EXPECT_TRUE(check_mesh(bulge, tb, {}, flat).ok) << check_mesh(bulge, tb, {}, flat).problem;
+  flat.hausdorff = 0.005;
+  EXPECT_FALSE(check_mesh(bulge, tb, {}, flat).ok);
+  MeshCheckOptions off = o;
+  off.on_polyline.push_back(Vec2(0.5, 0));  // on the chord, not on the polyline
+  EXPECT_NE(check_mesh(v, t, {}, off).problem.find("is not on the input polyline"), std::string::npos);
+  // A boundary that strays outward: the polyline is the square, the mesh a wider quadrilateral.
+  const std::vector<Vec2> wide{{0, 0}, {1.05, 0}, {1, 1}, {0, 1}};
+  MeshCheckOptions square;
+  square.polyline = {{Vec2(0, 0), Vec2(1, 0)}, {Vec2(1, 0), Vec2(1, 1)}, {Vec2(1, 1), Vec2(0, 1)}, {Vec2(0, 1), Vec2(0, 0)}};
+  square.hausdorff = 0.02;
+  EXPECT_NE(check_mesh(wide, t, {}, square).problem.find("strays further"), std::string::npos)
+      << check_mesh(wide, t, {}, square).problem;
+}
+
 }  // namespace
 }  // namespace bitemesh

@@ -60,7 +60,8 @@ struct Options {
 /// protection, stitching, and the wall time of the concurrent part (biting to smoothing of every
 /// subregion); biting ... smoothing are then sums over the subregions' threads.
 struct Timings {
-  double spacing = 0, biting = 0, triangulation = 0, flips = 0, gaps = 0, smoothing = 0, quality = 0, total = 0;
+  /// boundary: validation, collinear merging and curve resampling (prepare_domain()).
+  double boundary = 0, spacing = 0, biting = 0, triangulation = 0, flips = 0, gaps = 0, smoothing = 0, quality = 0, total = 0;
   double decompose = 0, seams = 0, parts = 0, stitch = 0;
 };
 
