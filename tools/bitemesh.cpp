@@ -394,6 +394,7 @@ int run_mesh(const std::vector<std::string>& args) {
   o.threads = 0;
   parallel::ParallelOptions par;
   bool quiet = false, keep_boundary = false;
+  std::vector<int> required_markers;
   opts.add_options()("help,h", "show this help")(
       "domain", po::value(&domain_spec), "the domain (also the first positional argument)")(
       "metric,m", po::value(&mc.preset), "a preset: iso, aniso, rotated, layer, front, wall (see docs)")(
@@ -419,6 +420,8 @@ int run_mesh(const std::vector<std::string>& args) {
       "c-b", po::value(&o.bite.c_b)->default_value(o.bite.c_b), "biting radius c_b (Section 5.2)")(
       "rule", po::value(&rule)->default_value(rule), "candidate rule: layer or closest")(
       "rho", po::value(&o.flips.rho)->default_value(o.flips.rho), "rho of the rho-Delaunay flips (Def 4.21)")(
+      "required-marker", po::value(&required_markers),
+      "vertices with this boundary marker are kept as corners (repeatable; .poly's RequiredVertices)")(
       "keep-boundary", po::bool_switch(&keep_boundary),
       "protect every input boundary vertex (no collinear merging, no curve resampling)")(
       "ar", po::value(&feature_deg)->default_value(45.0), "corner angle in degrees: a sharper turn is a corner (mmg2d)")(
@@ -480,7 +483,8 @@ int run_mesh(const std::vector<std::string>& args) {
     check_output(report.substr(0, report.size() - 5) + ".svg", inputs);  // the same directory checks
   }
 
-  const Domain domain = load_domain(domain_spec);
+  Domain domain = load_domain(domain_spec);
+  for (const int m : required_markers) require_vertices_with_marker(domain, m);
   const std::unique_ptr<MetricField> metric = load_metric(mc, domain, domain_spec);
   ProgressBar bar(!quiet);
   o.progress = [&](std::string_view stage, double f) { bar.update(stage, f); };

@@ -568,6 +568,21 @@ Domain builtin_domain(std::string_view name) {
 
 namespace bitemesh {
 
+std::size_t require_vertices_with_marker(Domain& d, int marker) {
+  std::size_t n = 0;
+  for (std::uint32_t v = 0; v < d.vertices.size(); ++v)
+    if (v < d.vertex_markers.size() && d.vertex_markers[v] == marker) {
+      d.required_vertices.push_back(v);
+      ++n;
+    }
+  if (n == 0)
+    throw InvalidInput("no vertex has the marker " + std::to_string(marker) + " that marks required vertices",
+                       {d.source, 0, "--required-marker"});
+  std::sort(d.required_vertices.begin(), d.required_vertices.end());
+  d.required_vertices.erase(std::unique(d.required_vertices.begin(), d.required_vertices.end()), d.required_vertices.end());
+  return n;
+}
+
 std::size_t merge_collinear_segments(Domain& d) {
   const std::size_t nv = d.vertices.size(), ns = d.segments.size();
   std::vector<std::vector<std::uint32_t>> at(nv);  // segments at each vertex

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/test_util.hpp"
+
 #include <cmath>
 #include <string>
 
@@ -198,6 +200,33 @@ TEST(DomainValidation, ManySegmentsStayFast) {
   // A 20000-gon validates through the bucket grid (quadratic pair tests would take seconds).
   const Domain d = annulus(0.5, 1.0, 20000);
   EXPECT_NO_THROW(validate_domain(d));
+}
+
+// .poly's RequiredVertices (issue 10): a marker names them, and resampling keeps them as corners.
+TEST(RequiredVertices, AMarkerMarksThemAndResamplingKeepsThem) {
+  Domain d;
+  d.source = "fine square";
+  const int n = 40;
+  for (int side = 0; side < 4; ++side)
+    for (int k = 0; k < n; ++k) {
+      const double t = double(k) / n;
+      d.vertices.push_back(side == 0 ? Vec2(t, 0) : side == 1 ? Vec2(1, t) : side == 2 ? Vec2(1 - t, 1) : Vec2(0, 1 - t));
+      d.vertex_markers.push_back(side == 0 && k == 13 ? 5 : 1);
+    }
+  for (std::uint32_t i = 0; i < 4 * n; ++i) {
+    d.segments.push_back({i, (i + 1) % (4 * n)});
+    d.segment_markers.push_back(1);
+  }
+  EXPECT_NE(test::error_of([&] { Domain e = d; require_vertices_with_marker(e, 9); }).find("no vertex has the marker 9"),
+            std::string::npos);
+  EXPECT_EQ(require_vertices_with_marker(d, 5), 1u);
+  EXPECT_EQ(d.required_vertices, std::vector<std::uint32_t>{13});
+  Domain merged = d;
+  merge_collinear_segments(merged);  // the bottom side stays split at the required vertex
+  EXPECT_EQ(merged.segments.size(), 5u);
+  bool kept = false;
+  for (const Vec2& x : merged.vertices) kept = kept || x == Vec2(13.0 / n, 0);
+  EXPECT_TRUE(kept);
 }
 
 }  // namespace

@@ -116,6 +116,13 @@ class DomainInterior {
 /// metric. Vertices on no segment are kept. Returns the number of vertices removed.
 std::size_t merge_collinear_segments(Domain& domain);
 
+/// Marks every vertex whose marker is `marker` as required (a corner that merging and curve
+/// resampling keep): the .poly form of Medit's RequiredVertices (the command line's
+/// --required-marker). Returns how many it marked.
+/// \throws InvalidInput naming the domain if no vertex has that marker (a mistyped marker would
+///         otherwise be ignored silently).
+std::size_t require_vertices_with_marker(Domain& domain, int marker);
+
 /// Options of resample_curves.
 struct CurveOptions {
   /// A vertex where the boundary turns by more than this (radians) is a corner (mmg2d's -ar, 45 deg).
