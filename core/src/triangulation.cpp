@@ -34,7 +34,7 @@ std::uint64_t hilbert_key(std::uint32_t n, std::uint32_t x, std::uint32_t y) {
 // a -> b of the finite triangle on the other side.
 class Builder {
  public:
-  Builder(std::span<const Vec2> points, DelaunayStats& stats) : p_(points), stats_(stats) {
+  Builder(std::span<const Vec2> points, DelaunayStats& stats) : p_(points), stats_(stats), link_(points.size() + 1) {
     pred_.counters = &stats_.predicates;
   }
 
@@ -91,23 +91,24 @@ class Builder {
     }
     // Star the cavity boundary from q; link each new triangle to the outside and to its two
     // neighbours around q (matched through the boundary vertices).
-    fresh_.clear();
+    // The cavity boundary is one closed loop, so every boundary vertex is the v1 of exactly one new
+    // triangle: link_ maps it to that triangle (a slot per vertex, kInf in the last one; no reset
+    // is needed, as each insertion reads only the slots it has just written). It replaced a sort
+    // of (v1, triangle) pairs and a binary search per triangle.
     for (const Edge& e : boundary_) {
       const std::uint32_t t = make(q, e.v1, e.v2);
       tt_[t][0] = e.outside;
       // By side index, not by the old triangle's id: new triangles reuse the cavity's slots.
       tt_[e.outside][e.side] = t;
-      fresh_.push_back({e.v1, t});
+      link_[slot(e.v1)] = t;
       if (e.v1 != kInf && e.v2 != kInf) last_ = t;
     }
-    std::sort(fresh_.begin(), fresh_.end());
-    for (const auto& [v1, t] : fresh_) {
+    for (const Edge& e : boundary_) {
       // Edge (q, v1) is opposite v2 (index 2): its neighbour is the new triangle whose v2 is v1.
       // Edge (v2, q) is opposite v1 (index 1): its neighbour is the new triangle whose v1 is v2.
-      const std::uint32_t v2 = tv_[t][2];
-      const auto it = std::lower_bound(fresh_.begin(), fresh_.end(), std::pair{v2, 0u});
-      tt_[t][1] = it->second;
-      tt_[it->second][2] = t;
+      const std::uint32_t t = link_[slot(e.v1)], u = link_[slot(e.v2)];
+      tt_[t][1] = u;
+      tt_[u][2] = t;
     }
     return q;
   }
@@ -135,6 +136,8 @@ class Builder {
     std::uint32_t v1, v2, outside;
     int side;  // which side of `outside` faces the cavity
   };
+
+  std::size_t slot(std::uint32_t v) const { return v == kInf ? p_.size() : v; }
 
   bool ghost(std::uint32_t t) const { return tv_[t][0] == kInf || tv_[t][1] == kInf || tv_[t][2] == kInf; }
 
@@ -179,14 +182,17 @@ class Builder {
   // Visibility walk from the last finite triangle; returns a finite triangle that contains q
   // (closed) or a ghost triangle beyond whose hull edge q lies.
   std::uint32_t locate(const Vec2& q) {
-    std::uint32_t t = last_;
+    std::uint32_t t = last_, from = kNone;
     const std::size_t cap = 4 * tv_.size() + 16;
     for (std::size_t steps = 0; steps < cap; ++steps) {
       ++stats_.walk_steps;
       bool moved = false;
       for (int i = 0; i < 3 && !moved; ++i) {
+        // The edge the walk came in through has q on its inner side: no need to test it again.
+        if (tt_[t][i] == from) continue;
         const std::uint32_t a = tv_[t][(i + 1) % 3], b = tv_[t][(i + 2) % 3];
         if (pred_.orient(p_[a], p_[b], q) < 0) {
+          from = t;
           t = tt_[t][i];
           moved = true;
         }
@@ -216,7 +222,7 @@ class Builder {
   std::vector<std::uint8_t> in_cavity_;
   std::vector<std::uint32_t> free_, cavity_;
   std::vector<Edge> boundary_;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> fresh_;
+  std::vector<std::uint32_t> link_;  // insert()'s scratch: boundary vertex -> new triangle
   std::uint32_t last_ = 0;
 };
 
