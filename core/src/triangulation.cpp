@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <random>
 #include <string>
 
 #include "bitemesh/core/error.hpp"
@@ -249,15 +250,89 @@ std::vector<std::uint32_t> hilbert_order(std::span<const Vec2> points) {
   return order;
 }
 
+namespace {
+
+// The insertion order: biased randomized insertion (BRIO, Amenta, Choi and Rote), each round in
+// Hilbert order. Pure Hilbert order inserts most points outside the current hull, where a point
+// sees many hull edges and the thin triangles along them: 15 new triangles per point on 1e5
+// uniform points, against about 6 for a point inside. Rounds of doubling size, shuffled by a fixed
+// seed, keep most points inside what is already built while each round stays spatially coherent.
+// Duplicates are found first (equal keys and coordinates are adjacent in the sort), so a point
+// always merges into the earliest equal one in input order, whatever the shuffle.
+std::vector<std::uint32_t> insertion_order(std::span<const Vec2> points, std::vector<std::uint32_t>& merged_into,
+                                           std::size_t& duplicates) {
+  const std::size_t n = points.size();
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
+  {
+    Vec2 lo = points[0], hi = lo;
+    for (const Vec2& q : points) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+    // A grid of about 4 cells per point is fine enough for locality: 2^bits cells to a side.
+    unsigned bits = 4;
+    while (bits < 16 && (std::uint64_t{1} << (2 * bits)) < 4 * static_cast<std::uint64_t>(n)) ++bits;
+    const std::uint32_t cells = 1u << bits;
+    const double span = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+    const double scale = span > 0 ? (cells - 1) / span : 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto x = static_cast<std::uint32_t>((points[i].x() - lo.x()) * scale);
+      const auto y = static_cast<std::uint32_t>((points[i].y() - lo.y()) * scale);
+      keyed[i] = {hilbert_key(cells, std::min(x, cells - 1), std::min(y, cells - 1)), static_cast<std::uint32_t>(i)};
+    }
+  }
+  std::sort(keyed.begin(), keyed.end());
+  // Equal points have equal keys: within each run of equal keys, order by position, then index,
+  // so that equal points are adjacent with the earliest first.
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i + 1;
+    while (j < n && keyed[j].first == keyed[i].first) ++j;
+    if (j - i > 1)
+      std::sort(keyed.begin() + static_cast<std::ptrdiff_t>(i), keyed.begin() + static_cast<std::ptrdiff_t>(j),
+                [&](const auto& a, const auto& b) {
+                  const Vec2 &p = points[a.second], &q = points[b.second];
+                  if (p.x() != q.x()) return p.x() < q.x();
+                  if (p.y() != q.y()) return p.y() < q.y();
+                  return a.second < b.second;
+                });
+    i = j;
+  }
+  // One representative per position (its lowest index, first in its run), with its key.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> reps;
+  reps.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!reps.empty() && points[reps.back().second] == points[keyed[i].second]) {
+      merged_into[keyed[i].second] = reps.back().second;
+      ++duplicates;
+      continue;
+    }
+    reps.push_back(keyed[i]);
+  }
+  keyed = {};
+  // Fisher-Yates with a fixed seed (written out: std::shuffle's algorithm is the library's choice).
+  std::mt19937_64 g(0x5eed);
+  for (std::size_t i = reps.size(); i > 1; --i) std::swap(reps[i - 1], reps[static_cast<std::size_t>(g() % i)]);
+  // Rounds: [0, n/2^k), ..., [n/4, n/2), [n/2, n), each sorted by its Hilbert keys.
+  std::size_t end = reps.size();
+  while (end > 0) {
+    const std::size_t begin = end <= 64 ? 0 : end / 2;
+    std::sort(reps.begin() + static_cast<std::ptrdiff_t>(begin), reps.begin() + static_cast<std::ptrdiff_t>(end));
+    end = begin;
+  }
+  std::vector<std::uint32_t> order(reps.size());
+  for (std::size_t i = 0; i < reps.size(); ++i) order[i] = reps[i].second;
+  return order;
+}
+
+}  // namespace
+
 Triangulation delaunay(std::span<const Vec2> points, DelaunayStats* stats) {
   for (std::size_t i = 0; i < points.size(); ++i)
     if (!points[i].allFinite()) throw InvalidInput("coordinates are not finite", {{}, 0, "point " + std::to_string(i)});
   DelaunayStats local;
   DelaunayStats& st = stats ? *stats : local;
-  const std::vector<std::uint32_t> order = hilbert_order(points);
   Triangulation out;
   out.merged_into.resize(points.size());
   std::iota(out.merged_into.begin(), out.merged_into.end(), 0u);
+  if (points.empty()) return out;
+  const std::vector<std::uint32_t> order = insertion_order(points, out.merged_into, st.duplicates);
 
   // The first three affinely independent points in insertion order start the triangulation.
   Builder b(points, st);
