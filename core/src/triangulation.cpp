@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <random>
 #include <string>
 
 #include "bitemesh/core/error.hpp"
@@ -252,13 +251,12 @@ std::vector<std::uint32_t> hilbert_order(std::span<const Vec2> points) {
 
 namespace {
 
-// The insertion order: biased randomized insertion (BRIO, Amenta, Choi and Rote), each round in
-// Hilbert order. Pure Hilbert order inserts most points outside the current hull, where a point
-// sees many hull edges and the thin triangles along them: 15 new triangles per point on 1e5
-// uniform points, against about 6 for a point inside. Rounds of doubling size, shuffled by a fixed
-// seed, keep most points inside what is already built while each round stays spatially coherent.
-// Duplicates are found first (equal keys and coordinates are adjacent in the sort), so a point
-// always merges into the earliest equal one in input order, whatever the shuffle.
+// The insertion order: Hilbert order, with duplicates found first (equal keys and coordinates are
+// adjacent in the sort), so a point merges into the earliest equal one in input order and is never
+// inserted. BRIO (rounds of doubling size, shuffled) was tried in session 5: 10 % fewer
+// instructions (cavities of fewer triangles, most points falling inside what is built), but slower
+// in time at 1.6e6 points in both of two alternated runs (2768 and 2037 ms against 2189 and 1660
+// ms): its rounds visit triangles that are near in space but scattered in memory.
 std::vector<std::uint32_t> insertion_order(std::span<const Vec2> points, std::vector<std::uint32_t>& merged_into,
                                            std::size_t& duplicates) {
   const std::size_t n = points.size();
@@ -306,16 +304,6 @@ std::vector<std::uint32_t> insertion_order(std::span<const Vec2> points, std::ve
     reps.push_back(keyed[i]);
   }
   keyed = {};
-  // Fisher-Yates with a fixed seed (written out: std::shuffle's algorithm is the library's choice).
-  std::mt19937_64 g(0x5eed);
-  for (std::size_t i = reps.size(); i > 1; --i) std::swap(reps[i - 1], reps[static_cast<std::size_t>(g() % i)]);
-  // Rounds: [0, n/2^k), ..., [n/4, n/2), [n/2, n), each sorted by its Hilbert keys.
-  std::size_t end = reps.size();
-  while (end > 0) {
-    const std::size_t begin = end <= 64 ? 0 : end / 2;
-    std::sort(reps.begin() + static_cast<std::ptrdiff_t>(begin), reps.begin() + static_cast<std::ptrdiff_t>(end));
-    end = begin;
-  }
   std::vector<std::uint32_t> order(reps.size());
   for (std::size_t i = 0; i < reps.size(); ++i) order[i] = reps[i].second;
   return order;
