@@ -60,6 +60,15 @@ if(BITEMESH_BUILD_TOOLS)
   set_tests_properties(cli_mesh_parts PROPERTIES PASS_REGULAR_EXPRESSION "4 parts on 2 threads")
   add_test(NAME cli_mesh_bad_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts -2)
   set_tests_properties(cli_mesh_bad_parts PROPERTIES PASS_REGULAR_EXPRESSION "part count must be in")
+  # Boundaries as curves (issue 10): followed by default, kept with --keep-boundary.
+  add_test(NAME cli_mesh_follows_curves COMMAND bitemesh_cli mesh naca0012 --metric iso)
+  set_tests_properties(cli_mesh_follows_curves PROPERTIES
+                       PASS_REGULAR_EXPRESSION "boundary   84 input vertices -> [0-9]+ \\(5 corners, 0 merged\\); 1 of 5 curves resampled")
+  add_test(NAME cli_mesh_keep_boundary COMMAND bitemesh_cli mesh naca0012 --metric iso --keep-boundary)
+  set_tests_properties(cli_mesh_keep_boundary PROPERTIES PASS_REGULAR_EXPRESSION "quality    Q mean"
+                       FAIL_REGULAR_EXPRESSION "curves resampled")
+  add_test(NAME cli_mesh_required_marker COMMAND bitemesh_cli mesh ${data}/good/square_hole.poly --required-marker 2 --size 0.05)
+  set_tests_properties(cli_mesh_required_marker PROPERTIES PASS_REGULAR_EXPRESSION "quality    Q mean")
   add_test(NAME cli_spacing_default COMMAND bitemesh_cli spacing)
   set_tests_properties(cli_spacing_default PROPERTIES PASS_REGULAR_EXPRESSION "about [0-9]+ vertices")
   add_test(NAME cli_spacing_poly COMMAND bitemesh_cli spacing --domain ${data}/good/square_hole.poly --size 0.05)
