@@ -187,15 +187,11 @@ TEST(CurvesPipeline, AirfoilFrom200PointsKeepsItsTrailingEdge) {
 TEST(CurvesPipeline, ReferencesAndRequiredVerticesAreKept) {
   // A square with 50 points to a side; the bottom changes reference at x = 0.5, and (1, 0.37) on the
   // right side is required.
-  std::vector<Vec2> v;
-  std::vector<int> ref;
   const int n = 50;
+  std::vector<Vec2> v = test::fine_square_points(n);
+  std::vector<int> ref;
   for (int side = 0; side < 4; ++side)
-    for (int k = 0; k < n; ++k) {
-      const double t = double(k) / n;
-      v.push_back(side == 0 ? Vec2(t, 0) : side == 1 ? Vec2(1, t) : side == 2 ? Vec2(1 - t, 1) : Vec2(0, 1 - t));
-      ref.push_back(side == 0 && k >= n / 2 ? 7 : 1 + side);
-    }
+    for (int k = 0; k < n; ++k) ref.push_back(side == 0 && k >= n / 2 ? 7 : 1 + side);
   v[n + 18] = Vec2(1, 0.37);  // on the right side, between its 18th and 19th points
   Domain d = closed_polygon(v);
   for (std::size_t s = 0; s < d.segments.size(); ++s) d.segment_markers[s] = ref[s];

@@ -207,12 +207,9 @@ TEST(RequiredVertices, AMarkerMarksThemAndResamplingKeepsThem) {
   Domain d;
   d.source = "fine square";
   const int n = 40;
-  for (int side = 0; side < 4; ++side)
-    for (int k = 0; k < n; ++k) {
-      const double t = double(k) / n;
-      d.vertices.push_back(side == 0 ? Vec2(t, 0) : side == 1 ? Vec2(1, t) : side == 2 ? Vec2(1 - t, 1) : Vec2(0, 1 - t));
-      d.vertex_markers.push_back(side == 0 && k == 13 ? 5 : 1);
-    }
+  d.vertices = test::fine_square_points(n);
+  d.vertex_markers.assign(d.vertices.size(), 1);
+  d.vertex_markers[13] = 5;
   for (std::uint32_t i = 0; i < 4 * n; ++i) {
     d.segments.push_back({i, (i + 1) % (4 * n)});
     d.segment_markers.push_back(1);

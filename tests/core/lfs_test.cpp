@@ -6,6 +6,8 @@
 #include <cmath>
 #include <random>
 
+#include "core/test_util.hpp"
+
 namespace bitemesh {
 namespace {
 
@@ -27,17 +29,21 @@ TEST(LocalFeatureSize, LShapeReentrantCorner) {
   EXPECT_DOUBLE_EQ(lfs.at(Vec2(0.5, 1.5)), 0.5);  // the upper arm, 1 wide
 }
 
+// 3000 random pairs of nearby points in [-r, r]^2: lfs positive, and 1-Lipschitz between them.
+void expect_one_lipschitz(const LocalFeatureSize& lfs, unsigned seed, double r) {
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(-r, r), s(-0.05, 0.05);
+  for (int k = 0; k < 3000; ++k) {
+    const Vec2 x(u(g), u(g)), y = x + Vec2(s(g), s(g));
+    const double a = lfs.at(x), b = lfs.at(y);
+    ASSERT_GT(a, 0.0);
+    ASSERT_LE(std::abs(a - b), (x - y).norm() * (1 + 1e-12) + 1e-15) << x.transpose() << " | " << y.transpose();
+  }
+}
+
 TEST(LocalFeatureSize, IsOneLipschitzAndPositive) {
   for (const Domain& d : {l_shape(), annulus(0.5, 1.0, 48), naca0012_in_box(30)}) {
-    const LocalFeatureSize lfs(d);
-    std::mt19937_64 g(3);
-    std::uniform_real_distribution<double> u(-1.5, 1.5), s(-0.05, 0.05);
-    for (int k = 0; k < 3000; ++k) {
-      const Vec2 x(u(g), u(g)), y = x + Vec2(s(g), s(g));
-      const double a = lfs.at(x), b = lfs.at(y);
-      ASSERT_GT(a, 0.0);
-      ASSERT_LE(std::abs(a - b), (x - y).norm() * (1 + 1e-12) + 1e-15) << x.transpose() << " | " << y.transpose();
-    }
+    expect_one_lipschitz(LocalFeatureSize(d), 3, 1.5);
   }
 }
 
@@ -79,11 +85,7 @@ TEST(LocalFeatureSize, CurvesMeetingAtACornerAreOneFeatureThere) {
   Domain d;
   d.source = "square of chords";
   const int n = 50;
-  for (int side = 0; side < 4; ++side)
-    for (int k = 0; k < n; ++k) {
-      const double t = double(k) / n;
-      d.vertices.push_back(side == 0 ? Vec2(t, 0) : side == 1 ? Vec2(1, t) : side == 2 ? Vec2(1 - t, 1) : Vec2(0, 1 - t));
-    }
+  d.vertices = test::fine_square_points(n);
   for (std::uint32_t i = 0; i < 4 * n; ++i) {
     d.segments.push_back({i, (i + 1) % (4 * n)});
     d.segment_curves.push_back(i / n);
@@ -105,15 +107,7 @@ TEST(LocalFeatureSize, CurveLfsIsOneLipschitz) {
     d.segments.push_back({b + s[0], b + s[1]});
     d.segment_curves.push_back(1);
   }
-  const LocalFeatureSize lfs(d);
-  std::mt19937_64 g(5);
-  std::uniform_real_distribution<double> u(-1.2, 1.2), s(-0.05, 0.05);
-  for (int k = 0; k < 3000; ++k) {
-    const Vec2 x(u(g), u(g)), y = x + Vec2(s(g), s(g));
-    const double a = lfs.at(x), c = lfs.at(y);
-    ASSERT_GT(a, 0.0);
-    ASSERT_LE(std::abs(a - c), (x - y).norm() * (1 + 1e-12) + 1e-15);
-  }
+  expect_one_lipschitz(LocalFeatureSize(d), 5, 1.2);
 }
 
 }  // namespace

@@ -48,6 +48,18 @@ inline MeshCheckOptions pipeline_check(const Domain& input, const Result& r, dou
   return co;
 }
 
+/// The boundary of [0,1]^2 with n points to a side, counter-clockwise from the origin: point
+/// side * n + k is k/n of the way along side `side` (0 bottom, 1 right, 2 top, 3 left).
+inline std::vector<Vec2> fine_square_points(int n) {
+  std::vector<Vec2> v;
+  for (int side = 0; side < 4; ++side)
+    for (int k = 0; k < n; ++k) {
+      const double t = double(k) / n;
+      v.push_back(side == 0 ? Vec2(t, 0) : side == 1 ? Vec2(1, t) : side == 2 ? Vec2(1 - t, 1) : Vec2(0, 1 - t));
+    }
+  return v;
+}
+
 /// [0,1]^2 as an n x n grid of squares split into two triangles each (counter-clockwise), with the
 /// interior vertices jittered by up to `jitter` of a cell.
 inline Mesh grid_mesh(int n, double jitter = 0.0, unsigned seed = 1) {
