@@ -180,6 +180,15 @@ double LocalFeatureSize::box_distance(std::uint32_t f, const Vec2& p) const {
   return std::hypot(dx, dy);
 }
 
+double LocalFeatureSize::at_brute_force(const Vec2& p) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < features_.size(); ++i)
+    for (std::size_t j = i + 1; j < features_.size(); ++j)
+      if (!incident(features_[i], features_[j]))
+        best = std::min(best, std::max(distance(features_[i], p), distance(features_[j], p)));
+  return std::isfinite(best) ? best : fallback_;
+}
+
 double LocalFeatureSize::at(const Vec2& p) const {
   const std::size_t total = features_.size();
   struct Near {
@@ -188,7 +197,24 @@ double LocalFeatureSize::at(const Vec2& p) const {
   };
   std::vector<std::uint32_t> ids;
   std::vector<Near> near;
-  for (std::size_t k = 16;; k *= 2) {
+  // The earlier features, summarised: each curve by its segments of least and greatest turn (tau),
+  // every other feature as itself. A segment is incident to every earlier one of its curve exactly
+  // when it is to those two: incidence on one open curve is |tau difference| < curve_turn (or a
+  // shared end, only between neighbours), and the turn from a curve's end grows monotonically
+  // along it, so the extremes are the least incident. On a closed curve the turns are taken
+  // relative to the curve's first (nearest) segment, wrapped to half a turn either way, so that the
+  // extremes are those of the arc seen around p (an approximation only when that arc passes half
+  // of the curve's total turn). This replaced a test of all pairs,
+  // which took minutes on a fine circle (700 chords within one turn of any point: 8 minutes for a
+  // 20000-gon at h = 0.003).
+  struct Extremes {
+    std::uint32_t curve, lo, hi;
+    double base, u_lo, u_hi;  // turns relative to the first segment seen (base)
+  };
+  std::vector<std::uint32_t> plain;
+  std::vector<Extremes> curves;
+  const auto nv = static_cast<std::uint32_t>(vertices_.size());
+  for (std::size_t k = 16;; k *= 4) {
     k = std::min(k, total);
     ids.clear();
     tree_.query_nearest(p.x(), p.y(), static_cast<unsigned>(k), ids);
@@ -202,12 +228,41 @@ double LocalFeatureSize::at(const Vec2& p) const {
     std::sort(near.begin(), near.end(), [](const Near& a, const Near& b) { return a.d < b.d || (a.d == b.d && a.f < b.f); });
     // The first j with a non-incident i < j gives lfs = d_j.
     double answer = std::numeric_limits<double>::infinity();
-    for (std::size_t j = 1; j < near.size() && !std::isfinite(answer); ++j)
-      for (std::size_t i = 0; i < j; ++i)
-        if (!incident(near[i].f, near[j].f)) {
-          answer = near[j].d;
+    plain.clear();
+    curves.clear();
+    for (std::size_t j = 0; j < near.size(); ++j) {
+      const std::uint32_t f = near[j].f;
+      bool found = false;
+      for (const std::uint32_t g : plain)
+        if (!incident(g, f)) {
+          found = true;
           break;
         }
+      for (std::size_t c = 0; c < curves.size() && !found; ++c)
+        found = !incident(nv + curves[c].lo, f) || !incident(nv + curves[c].hi, f);
+      if (found) {
+        answer = near[j].d;
+        break;
+      }
+      const std::uint32_t s = f - nv;
+      if (f < nv || segment_curve_[s] == Domain::kNoCurve) {
+        plain.push_back(f);
+        continue;
+      }
+      auto it = std::find_if(curves.begin(), curves.end(), [&](const Extremes& e) { return e.curve == segment_curve_[s]; });
+      if (it == curves.end()) {
+        curves.push_back({segment_curve_[s], s, s, tau_[s], 0.0, 0.0});
+      } else {
+        const Curve& cv = curves_[segment_curve_[s]];
+        double u = tau_[s] - it->base;
+        if (cv.closed) {
+          if (u > 0.5 * cv.total) u -= cv.total;
+          if (u < -0.5 * cv.total) u += cv.total;
+        }
+        if (u < it->u_lo) it->lo = s, it->u_lo = u;
+        if (u > it->u_hi) it->hi = s, it->u_hi = u;
+      }
+    }
     if (answer <= frontier) return answer;
     if (k == total) return std::isfinite(answer) ? answer : fallback_;
   }

@@ -110,5 +110,33 @@ TEST(LocalFeatureSize, CurveLfsIsOneLipschitz) {
   expect_one_lipschitz(LocalFeatureSize(d), 5, 1.2);
 }
 
+// at() against the definition by brute force (every pair of features), on curves open and
+// closed, with corners, a hole, and loose chords: the summary of earlier features by their turn
+// extremes must give the same answer.
+TEST(LocalFeatureSize, CurveSearchMatchesTheBruteForceDefinition) {
+  Domain square;  // four open curves of 12 chords each, meeting at corners
+  square.vertices = test::fine_square_points(12);
+  for (std::uint32_t i = 0; i < 48; ++i) {
+    square.segments.push_back({i, (i + 1) % 48});
+    square.segment_curves.push_back(i / 12);
+  }
+  Domain ring = polygon_circle(60, 1.0, true);  // a closed curve, and a hole of 20 plain segments
+  const auto b = static_cast<std::uint32_t>(ring.vertices.size());
+  for (int i = 0; i < 20; ++i) ring.vertices.emplace_back(0.3 + 0.2 * std::cos(2 * M_PI * i / 20), 0.2 * std::sin(2 * M_PI * i / 20));
+  for (std::uint32_t i = 0; i < 20; ++i) {
+    ring.segments.push_back({b + i, b + (i + 1) % 20});
+    ring.segment_curves.push_back(Domain::kNoCurve);
+  }
+  for (const Domain* d : {&square, &ring}) {
+    const LocalFeatureSize lfs(*d);
+    std::mt19937_64 g(17);
+    std::uniform_real_distribution<double> u(-1.1, 1.1);
+    for (int k = 0; k < 400; ++k) {
+      const Vec2 x(u(g), u(g));
+      ASSERT_NEAR(lfs.at(x), lfs.at_brute_force(x), 1e-12) << x.transpose();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace bitemesh

@@ -47,6 +47,10 @@ class LocalFeatureSize {
   /// lfs(p). Positive everywhere for a valid PSLG: two non-incident features never touch.
   double at(const Vec2& p) const;
 
+  /// The definition itself, by brute force over all pairs of features (quadratic in their number):
+  /// the reference that tests hold at() to.
+  double at_brute_force(const Vec2& p) const;
+
  private:
   double distance(std::uint32_t feature, const Vec2& p) const;
   double box_distance(std::uint32_t feature, const Vec2& p) const;
