@@ -305,8 +305,7 @@ void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields
     o.title = m.source;
     o.window = svg_window;
     const auto q = fields.find("quality");
-    const std::vector<double> none;
-    return write_svg(m.vertices, m.t2v, q != fields.end() ? q->second : none, m.e2v, path, o);
+    return write_svg(m.vertices, m.t2v, q != fields.end() ? q->second : std::span<const double>(), m.e2v, path, o);
   }
   throw InvalidInput("unknown output format: use .mesh, .msh, .vtu, .node or .svg", {path, 0, ""});
 }

@@ -53,6 +53,40 @@ Metric unit_metric_of_triangle(const Vec2& a, const Vec2& b, const Vec2& c) noex
   return out;
 }
 
+EdgeStars::EdgeStars(std::size_t vertex_count, std::span<const std::array<std::uint32_t, 3>> t2v,
+                     const Executor* executor)
+    : offset_(vertex_count + 1, 0), count_(vertex_count, 0), larger_(3 * t2v.size()) {
+  // A counting sort of the 3 T directed sides by their smaller end, then each vertex's few larger
+  // ends sorted and deduplicated in place (chunks of vertices).
+  for (const auto& t : t2v)
+    for (int i = 0; i < 3; ++i) ++offset_[std::min(t[i], t[(i + 1) % 3]) + 1];
+  for (std::size_t i = 0; i < vertex_count; ++i) offset_[i + 1] += offset_[i];
+  {
+    std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
+    for (const auto& t : t2v)
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t a = t[i], b = t[(i + 1) % 3];
+        larger_[fill[std::min(a, b)]++] = std::max(a, b);
+      }
+  }
+  for_chunks(executor, vertex_count, 16384, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t x = b; x < e; ++x) {
+      const auto first = larger_.begin() + offset_[x], last = larger_.begin() + offset_[x + 1];
+      std::sort(first, last);
+      count_[x] = static_cast<std::uint32_t>(std::unique(first, last) - first);
+    }
+  });
+}
+
+std::vector<std::array<std::uint32_t, 2>> unique_edges(std::size_t vertex_count,
+                                                       std::span<const std::array<std::uint32_t, 3>> t2v) {
+  const EdgeStars stars(vertex_count, t2v);
+  std::vector<std::array<std::uint32_t, 2>> edges;
+  for (std::size_t x = 0; x < vertex_count; ++x)
+    for (const std::uint32_t y : stars.larger(x)) edges.push_back({static_cast<std::uint32_t>(x), y});
+  return edges;
+}
+
 double nonconformity(const Vec2& a, const Vec2& b, const Vec2& c, const Metric& m_centre) noexcept {
   return f_distance(unit_metric_of_triangle(a, b, c), m_centre) / f_norm(m_centre);
 }
@@ -67,74 +101,40 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
   for_chunks(executor, v.size(), kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
     field.at_many(v.subspan(b, e - b), std::span<Metric>(vm).subspan(b, e - b));
   });
-  // The unique edges in (min, max) order, without sorting 3 T pairs: bucket the larger ends by the
-  // smaller (a counting sort), then sort and deduplicate each vertex's few (chunks of vertices).
-  {
-    const std::size_t nv = v.size();
-    std::vector<std::uint32_t> offset(nv + 1, 0), bucket(3 * t2v.size());
-    for (const auto& t : t2v)
-      for (int i = 0; i < 3; ++i) ++offset[std::min(t[i], t[(i + 1) % 3]) + 1];
-    for (std::size_t i = 0; i < nv; ++i) offset[i + 1] += offset[i];
-    {
-      std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
-      for (const auto& t : t2v)
-        for (int i = 0; i < 3; ++i) {
-          const std::uint32_t a = t[i], b = t[(i + 1) % 3];
-          bucket[fill[std::min(a, b)]++] = std::max(a, b);
-        }
-    }
-    std::vector<std::uint32_t> unique(nv, 0);
-    for_chunks(executor, nv, kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
-      for (std::size_t x = b; x < e; ++x) {
-        const auto first = bucket.begin() + offset[x], last = bucket.begin() + offset[x + 1];
-        std::sort(first, last);
-        unique[x] = static_cast<std::uint32_t>(std::unique(first, last) - first);
-      }
-    });
-    std::vector<std::size_t> start(nv + 1, 0);
-    for (std::size_t x = 0; x < nv; ++x) start[x + 1] = start[x] + unique[x];
-    r.edges.resize(start[nv]);
-    for_chunks(executor, nv, kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
-      for (std::size_t x = b; x < e; ++x)
-        for (std::uint32_t k = 0; k < unique[x]; ++k)
-          r.edges[start[x] + k] = {static_cast<std::uint32_t>(x), bucket[offset[x] + k]};
-    });
-  }
-  r.edge_length.resize(r.edges.size());
-  r.quality.resize(t2v.size());
-  r.min_angle.resize(t2v.size());
-  r.nonconformity.resize(t2v.size());
-
-  // Per chunk, then combined in chunk order.
+  // The edges are visited from their smaller end (EdgeStars), never stored: at 1e6 triangles a
+  // stored edge list with its lengths was 24 bytes per triangle of the peak (docs/memory.md).
+  const EdgeStars stars(v.size(), t2v, executor);
   struct EdgeSums {
     double lsum = 0, esum = 0, lmin = std::numeric_limits<double>::infinity(), lmax = 0;
-    std::size_t in_range = 0;
+    std::size_t in_range = 0, count = 0;
     std::array<std::size_t, 9> hist{};
   };
-  std::vector<EdgeSums> es(chunk_count(r.edges.size(), kChunk));
-  for_chunks(executor, r.edges.size(), kChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+  constexpr std::size_t kVertexChunk = 8192;  // fixed, as kChunk: about 24k edges per chunk
+  std::vector<EdgeSums> es(chunk_count(v.size(), kVertexChunk));
+  for_chunks(executor, v.size(), kVertexChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
     EdgeSums& p = es[c];
-    for (std::size_t i = b; i < e; ++i) {
-      const auto [x, y] = r.edges[i];
-      const double l = edge_length(v[x], vm[x], v[y], vm[y]);
-      r.edge_length[i] = l;
-      p.lsum += l;
-      p.esum += l < 1.0 ? l - 1.0 : 1.0 / l - 1.0;
-      p.in_range += (l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0));
-      p.lmin = std::min(p.lmin, l);
-      p.lmax = std::max(p.lmax, l);
-      for (std::size_t k = 0; k + 1 < QualityReport::kLengthBins.size(); ++k)
-        if (l < QualityReport::kLengthBins[k + 1]) {
-          ++p.hist[k];
-          break;
-        }
-    }
+    for (std::size_t x = b; x < e; ++x)
+      for (const std::uint32_t y : stars.larger(x)) {
+        const double l = edge_length(v[x], vm[x], v[y], vm[y]);
+        ++p.count;
+        p.lsum += l;
+        p.esum += l < 1.0 ? l - 1.0 : 1.0 / l - 1.0;
+        p.in_range += (l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0));
+        p.lmin = std::min(p.lmin, l);
+        p.lmax = std::max(p.lmax, l);
+        for (std::size_t k = 0; k + 1 < QualityReport::kLengthBins.size(); ++k)
+          if (l < QualityReport::kLengthBins[k + 1]) {
+            ++p.hist[k];
+            break;
+          }
+      }
   });
   double lsum = 0, esum = 0;
   std::size_t in_range = 0;
   r.length_min = std::numeric_limits<double>::infinity();
   r.length_max = 0;
   for (const EdgeSums& p : es) {
+    r.edges += p.count;
     lsum += p.lsum;
     esum += p.esum;
     in_range += p.in_range;
@@ -142,13 +142,16 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
     r.length_max = std::max(r.length_max, p.lmax);
     for (std::size_t k = 0; k < p.hist.size(); ++k) r.length_histogram[k] += p.hist[k];
   }
-  if (!r.edges.empty()) {
-    r.length_mean = lsum / static_cast<double>(r.edges.size());
-    r.edges_in_range = static_cast<double>(in_range) / static_cast<double>(r.edges.size());
-    r.efficiency_index = std::exp(esum / static_cast<double>(r.edges.size()));
+  if (r.edges > 0) {
+    const double n = static_cast<double>(r.edges);
+    r.length_mean = lsum / n;
+    r.edges_in_range = static_cast<double>(in_range) / n;
+    r.efficiency_index = std::exp(esum / n);
   } else {
     r.length_min = 0;
   }
+  r.quality.resize(t2v.size());
+  r.nonconformity.resize(t2v.size());
 
   struct TriangleSums {
     double qsum = 0, nsum = 0, qmin = std::numeric_limits<double>::infinity(), qmax = -std::numeric_limits<double>::infinity();
@@ -171,7 +174,6 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
       p.qmax = std::max(p.qmax, q);
       ++p.hist[static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor(q * 10.0)), 0, 9))];
       const double ang = std::min({metric_angle(a, bb, c, vm[t[0]]), metric_angle(bb, c, a, vm[t[1]]), metric_angle(c, a, bb, vm[t[2]])});
-      r.min_angle[k] = ang;
       p.min_angle = std::min(p.min_angle, ang * 180.0 / M_PI);
       const Vec2 centre = (a + bb + c) / 3.0;
       const Metric mc = field.at(centre);
@@ -216,7 +218,7 @@ std::string QualityReport::text() const {
                 ideal_triangles, ideal_triangles > 0 ? static_cast<double>(triangles) / ideal_triangles : 0.0);
   s += buf;
   std::snprintf(buf, sizeof buf, "edges        %zu, metric length min %.3f mean %.3f max %.3f; in [1/sqrt2, sqrt2]: %.1f%%\n",
-                edges.size(), length_min, length_mean, length_max, 100.0 * edges_in_range);
+                edges, length_min, length_mean, length_max, 100.0 * edges_in_range);
   s += buf;
   std::snprintf(buf, sizeof buf, "quality Q    min %.3f mean %.3f max %.3f; Q < 0.5: %.2f%%; smallest metric angle %.1f deg\n",
                 q_min, q_mean, q_max, 100.0 * bad_triangles, min_angle_deg);
@@ -253,7 +255,7 @@ std::string QualityReport::json() const {
   field("vertices", std::to_string(vertices));
   field("triangles", std::to_string(triangles));
   field("ideal_triangles", num(ideal_triangles));
-  field("edges", std::to_string(edges.size()));
+  field("edges", std::to_string(edges));
   field("length_min", num(length_min));
   field("length_mean", num(length_mean));
   field("length_max", num(length_max));

@@ -30,12 +30,10 @@ Domain closed_polygon(const std::vector<Vec2>& v, int marker = 1) {
   return d;
 }
 
-// Metric lengths of the mesh's boundary edges (its e2v), from the quality report.
-std::vector<double> boundary_lengths(const Result& r) {
+// Metric lengths of the mesh's boundary edges (its e2v), in the spacing that generate() followed.
+std::vector<double> boundary_lengths(const Result& r, const MetricField& metric) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, double> len;
-  for (std::size_t e = 0; e < r.quality.edges.size(); ++e)
-    len[{std::min(r.quality.edges[e][0], r.quality.edges[e][1]), std::max(r.quality.edges[e][0], r.quality.edges[e][1])}] =
-        r.quality.edge_length[e];
+  for (const test::MeshEdge& e : test::spacing_edge_lengths(r, metric)) len[{e.a, e.b}] = e.length;
   std::vector<double> out;
   for (const auto& e : r.mesh.e2v) out.push_back(len.at({std::min(e[0], e[1]), std::max(e[0], e[1])}));
   return out;
@@ -43,9 +41,9 @@ std::vector<double> boundary_lengths(const Result& r) {
 
 // Every boundary edge's metric length in [lo, hi], except the edges with an end within `skip` of
 // the point `except` (a sharp corner).
-void expect_boundary_spacing_in(const Result& r, double lo, double hi, const Vec2& except = Vec2(1e300, 0),
-                                double skip = 0.0) {
-  const std::vector<double> l = boundary_lengths(r);
+void expect_boundary_spacing_in(const Result& r, const MetricField& metric, double lo, double hi,
+                                const Vec2& except = Vec2(1e300, 0), double skip = 0.0) {
+  const std::vector<double> l = boundary_lengths(r, metric);
   ASSERT_FALSE(l.empty());
   for (std::size_t e = 0; e < l.size(); ++e) {
     const Vec2 &a = r.mesh.vertices[r.mesh.e2v[e][0]], &b = r.mesh.vertices[r.mesh.e2v[e][1]];
@@ -64,7 +62,7 @@ void expect_valid(const Domain& input, const Result& r) {
 struct Split {
   double boundary_min_q = 1, interior_min_q = 1, boundary_in_range = 0, interior_in_range = 0;
 };
-Split quality_by_position(const Result& r) {
+Split quality_by_position(const Result& r, const MetricField& metric) {
   std::set<std::uint32_t> on;
   for (const auto& e : r.mesh.e2v) on.insert(e[0]), on.insert(e[1]);
   Split s;
@@ -75,9 +73,9 @@ Split quality_by_position(const Result& r) {
     m = std::min(m, r.quality.quality[t]);
   }
   std::size_t nb = 0, ni = 0, gb = 0, gi = 0;
-  for (std::size_t e = 0; e < r.quality.edges.size(); ++e) {
-    const bool b = on.count(r.quality.edges[e][0]) || on.count(r.quality.edges[e][1]);
-    const double l = r.quality.edge_length[e];
+  for (const test::MeshEdge& e : test::spacing_edge_lengths(r, metric)) {
+    const bool b = on.count(e.a) || on.count(e.b);
+    const double l = e.length;
     const bool good = l >= 1 / std::sqrt(2.0) && l <= std::sqrt(2.0);
     (b ? nb : ni)++;
     (b ? gb : gi) += good;
@@ -97,8 +95,8 @@ TEST(CurvesPipeline, StructuredBackgroundBoundaryHasFourCorners) {
   EXPECT_EQ(r.merged_vertices, 796u);
   EXPECT_EQ(r.domain.vertices.size(), 4u);
   EXPECT_EQ(r.mesh.corners.size(), 4u);
-  expect_boundary_spacing_in(r, 0.7, 1.4);
-  const Split s = quality_by_position(r);
+  expect_boundary_spacing_in(r, metric, 0.7, 1.4);
+  const Split s = quality_by_position(r, metric);
   EXPECT_GE(s.boundary_min_q, 0.8);  // no slivers along the straight sides
   EXPECT_GE(s.boundary_in_range, 0.99);
 }
@@ -121,8 +119,8 @@ TEST(CurvesPipeline, CircleFrom300PointsFollowsTheCurve) {
   EXPECT_NEAR(test::domain_area(d) - test::domain_area(r.domain), r.curves.area_change, 1e-12);
   // 2 pi / 0.04 = 157 unit edges instead of 300.
   EXPECT_NEAR(static_cast<double>(r.mesh.e2v.size()), 157.0, 2.0);
-  expect_boundary_spacing_in(r, 0.7, 1.4);
-  const Split s = quality_by_position(r);
+  expect_boundary_spacing_in(r, metric, 0.7, 1.4);
+  const Split s = quality_by_position(r, metric);
   EXPECT_GE(s.boundary_min_q, 0.8);
   EXPECT_GE(s.boundary_in_range, 0.99);
   EXPECT_GE(s.boundary_min_q, s.interior_min_q - 0.1);
@@ -180,7 +178,7 @@ TEST(CurvesPipeline, AirfoilFrom200PointsKeepsItsTrailingEdge) {
   // Away from the 16-degree trailing edge. There, edge protection drops the points of one surface
   // that fall inside the other's ellipses, and one boundary edge is 2.9 long (the same without
   // resampling: a sharp-corner limit of the biter, not of the curves).
-  expect_boundary_spacing_in(r, 0.7, 1.4, Vec2(1, 0), 0.05);
+  expect_boundary_spacing_in(r, metric, 0.7, 1.4, Vec2(1, 0), 0.05);
   EXPECT_GE(r.quality.edges_in_range, 0.98);
 }
 

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <set>
 
 #include "bitemesh/core/cdt.hpp"
 
@@ -67,7 +69,9 @@ TEST(Quality, ReportOnAStructuredMesh) {
   EXPECT_NEAR(r.min_angle_deg, 60.0, 1e-6);
   EXPECT_NEAR(r.ideal_triangles, static_cast<double>(r.triangles), 1e-6 * static_cast<double>(r.triangles));
   EXPECT_EQ(r.q_histogram[9], r.triangles);
-  EXPECT_EQ(r.length_histogram[4], r.edges.size());  // [0.9, 1.3)
+  // (n - 1) n edges along each lattice direction and (n - 1)^2 diagonals.
+  EXPECT_EQ(r.edges, static_cast<std::size_t>(2 * (n - 1) * n + (n - 1) * (n - 1)));
+  EXPECT_EQ(r.length_histogram[4], r.edges);  // [0.9, 1.3)
   // Half the size asked for: lengths 2, efficiency exp(1/2 - 1).
   const FunctionField half([](const Vec2&) { return metric_isotropic(0.5); });
   const QualityReport h = measure_quality(t.vertices, t.t2v, half);
@@ -76,6 +80,29 @@ TEST(Quality, ReportOnAStructuredMesh) {
   EXPECT_NEAR(h.efficiency_index, std::exp(-0.5), 1e-9);
   EXPECT_NE(h.text().find("in [1/sqrt2, sqrt2]: 0.0%"), std::string::npos) << h.text();
   EXPECT_NE(h.json().find("\"length_mean\": 2"), std::string::npos) << h.json();
+}
+
+TEST(Quality, UniqueEdgesMatchABruteForceSet) {
+  // Random points (some repeated sides between many triangles): every side of every triangle,
+  // once, in (smaller, larger) order, and the report's edge count and mean length agree with it.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec2> pts;
+  for (int i = 0; i < 3000; ++i) pts.emplace_back(u(rng), u(rng));
+  const Triangulation t = delaunay(pts);
+  std::set<std::array<std::uint32_t, 2>> brute;
+  for (const auto& k : t.t2v)
+    for (int i = 0; i < 3; ++i) brute.insert({std::min(k[i], k[(i + 1) % 3]), std::max(k[i], k[(i + 1) % 3])});
+  const auto edges = unique_edges(t.vertices.size(), t.t2v);
+  const std::vector<std::array<std::uint32_t, 2>> expected(brute.begin(), brute.end());
+  EXPECT_EQ(expected, edges);
+  const FunctionField aniso([](const Vec2& p) { return metric_from_radii(0.02 + 0.05 * p.x(), 0.01, 0.3); });
+  double sum = 0.0;
+  for (const auto& [a, b] : edges)
+    sum += edge_length(t.vertices[a], aniso.at(t.vertices[a]), t.vertices[b], aniso.at(t.vertices[b]));
+  const QualityReport r = measure_quality(t.vertices, t.t2v, aniso);
+  EXPECT_EQ(r.edges, brute.size());
+  EXPECT_NEAR(r.length_mean, sum / static_cast<double>(edges.size()), 1e-12 * r.length_mean);
 }
 
 }  // namespace

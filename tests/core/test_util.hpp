@@ -5,12 +5,14 @@
 #include <string>
 
 #include "bitemesh/core/cdt.hpp"
+#include "bitemesh/core/control_spacing.hpp"
 #include "bitemesh/core/domain.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/mesh.hpp"
 #include "bitemesh/core/mesh_validator.hpp"
 #include "bitemesh/core/metric.hpp"
+#include "bitemesh/core/quality.hpp"
 
 namespace bitemesh::test {
 
@@ -25,6 +27,28 @@ inline double domain_area(const Domain& d) {
     area += 0.5 * (u.x() * v.y() - u.y() * v.x());
   }
   return area;
+}
+
+/// One unique edge of a mesh, a < b, with its metric length.
+struct MeshEdge {
+  std::uint32_t a, b;
+  double length;
+};
+
+/// The metric length (Def 4.1) of every unique edge of `mesh`, from the field at its ends: what
+/// measure_quality() sums (it keeps no per-edge array).
+inline std::vector<MeshEdge> edge_lengths(const Mesh& mesh, const MetricField& field) {
+  std::vector<MeshEdge> out;
+  for (const auto& [a, b] : unique_edges(mesh.vertices.size(), mesh.t2v))
+    out.push_back({a, b, edge_length(mesh.vertices[a], field.at(mesh.vertices[a]), mesh.vertices[b], field.at(mesh.vertices[b]))});
+  return out;
+}
+
+/// The same in the control spacing that generate(input, metric, options) followed, rebuilt from the
+/// domain it meshed (the spacing is a deterministic function of it).
+inline std::vector<MeshEdge> spacing_edge_lengths(const Result& r, const MetricField& metric, const Options& o = {}) {
+  const ControlSpacing spacing(r.domain, &metric, o.spacing);
+  return edge_lengths(r.mesh, spacing);
 }
 
 /// The validator's options for a mesh that generate() made of `input`: the segments of the domain

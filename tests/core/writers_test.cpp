@@ -220,7 +220,8 @@ TEST(OtherFormats, VtuNodeEleAndDispatch) {
   EXPECT_NE(vtu.find("NumberOfCells=\"" + std::to_string(m.t2v.size()) + "\""), std::string::npos);
   EXPECT_EQ(count(vtu, "Name=\"quality\""), 1u);
   EXPECT_EQ(count(vtu, "<DataArray"), 7u);  // points, 3 cell arrays, ref, 2 fields
-  EXPECT_THROW(write_vtu(m, {{"short", {1.0}}}, dir.file("b.vtu")), InvalidInput);
+  const std::vector<double> one{1.0};
+  EXPECT_THROW(write_vtu(m, {{"short", one}}, dir.file("b.vtu")), InvalidInput);
   write_mesh(m, dir.file("a.node"));
   EXPECT_EQ(slurp(dir.file("a.node")).rfind(std::to_string(m.vertices.size()) + " 2 0 1\n", 0), 0u);
   EXPECT_EQ(slurp(dir.file("a.ele")).rfind(std::to_string(m.t2v.size()) + " 3 1\n", 0), 0u);

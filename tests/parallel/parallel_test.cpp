@@ -217,9 +217,11 @@ SeamStats seam_stats(const Problem& s, const Result& r) {
   SeamStats st;
   std::size_t away_edges = 0, away_triangles = 0;
   const QualityReport& q = r.quality;
-  for (std::size_t e = 0; e < q.edges.size(); ++e) {
-    const bool in = q.edge_length[e] >= 1.0 / std::sqrt(2.0) && q.edge_length[e] <= std::sqrt(2.0);
-    if (near[q.edges[e][0]] || near[q.edges[e][1]]) {
+  for (const auto& [a, b] : unique_edges(r.mesh.vertices.size(), r.mesh.t2v)) {
+    const Vec2 &x = r.mesh.vertices[a], &y = r.mesh.vertices[b];
+    const double l = edge_length(x, s.spacing->at(x), y, s.spacing->at(y));
+    const bool in = l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0);
+    if (near[a] || near[b]) {
       ++st.near_edges;
       st.near_in_range += in;
     } else {

@@ -6,6 +6,7 @@
 
 #include <istream>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,8 +29,9 @@ Mesh read_gmsh(const std::string& path);
 /// Reads Gmsh text from a stream; `name` is used in messages.
 Mesh parse_gmsh(std::istream& in, const std::string& name);
 
-/// Per-triangle values written as VTK cell data, by name (e.g. "quality", "nonconformity").
-using CellFields = std::map<std::string, std::vector<double>>;
+/// Per-triangle values written as VTK cell data, by name (e.g. "quality", "nonconformity"). Views,
+/// not copies: at 10^7 triangles two copied fields were 160 MB. The values must outlive the write.
+using CellFields = std::map<std::string, std::span<const double>>;
 
 /// Writes a VTK XML unstructured grid with the triangle references and the given cell fields.
 /// \throws InvalidInput if a field does not have one value per triangle; Error if it cannot write.

@@ -36,14 +36,13 @@ double nonconformity(const Vec2& a, const Vec2& b, const Vec2& c, const Metric& 
 
 /// Per-element and summary measures of a mesh against a metric field.
 struct QualityReport {
-  // Per element.
-  std::vector<double> edge_length;   ///< #E metric lengths, edges in the order of `edges`
-  std::vector<std::array<std::uint32_t, 2>> edges;  ///< #E unique edges
+  // Per triangle (what the VTU and SVG writers show). Per-edge values are not kept: at 10^6
+  // triangles they were 24 bytes per triangle of the peak; unique_edges() and edge_length() give
+  // them to whoever needs them.
   std::vector<double> quality;       ///< #T values of Q
-  std::vector<double> min_angle;     ///< #T smallest metric angle, radians
   std::vector<double> nonconformity; ///< #T Def 5.3 values
   // Summary.
-  std::size_t vertices = 0, triangles = 0;
+  std::size_t vertices = 0, triangles = 0, edges = 0;
   double q_min = 0, q_mean = 0, q_max = 0;
   double length_min = 0, length_mean = 0, length_max = 0;
   double edges_in_range = 0;      ///< fraction of edges with length in [1/sqrt2, sqrt2]
@@ -61,6 +60,24 @@ struct QualityReport {
   /// The summary as a JSON object (no per-element arrays).
   std::string json() const;
 };
+
+/// The unique edges of a triangle mesh by their smaller end: for vertex x, larger(x) lists the
+/// larger ends y > x of its edges, sorted. 12 bytes per triangle (one slot per directed side).
+class EdgeStars {
+ public:
+  EdgeStars(std::size_t vertex_count, std::span<const std::array<std::uint32_t, 3>> t2v,
+            const Executor* executor = nullptr);
+  std::span<const std::uint32_t> larger(std::size_t x) const {
+    return {larger_.data() + offset_[x], count_[x]};
+  }
+
+ private:
+  std::vector<std::uint32_t> offset_, count_, larger_;
+};
+
+/// The unique edges (x, y), x < y, in increasing order of x then y.
+std::vector<std::array<std::uint32_t, 2>> unique_edges(std::size_t vertex_count,
+                                                       std::span<const std::array<std::uint32_t, 3>> t2v);
 
 /// Measures a triangle mesh against a metric field (evaluated once at each vertex and at each
 /// triangle's barycentre).
