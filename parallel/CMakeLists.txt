@@ -14,5 +14,5 @@ target_include_directories(bitemesh_parallel PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(bitemesh_parallel PUBLIC cxx_std_20)
-target_link_libraries(bitemesh_parallel PUBLIC bitemesh_core bitemesh_index PRIVATE TBB::tbb)
+target_link_libraries(bitemesh_parallel PUBLIC bitemesh_core bitemesh_index PRIVATE TBB::tbb TBB::tbbmalloc)
 bitemesh_warnings(bitemesh_parallel)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/core/storage.hpp"
 
 namespace bitemesh {
 namespace {
@@ -303,7 +304,7 @@ std::vector<std::uint32_t> insertion_order(std::span<const Vec2> points, std::ve
     }
     reps.push_back(keyed[i]);
   }
-  keyed = {};
+  release_storage(keyed);  // (not keyed = {}: that keeps the capacity)
   std::vector<std::uint32_t> order(reps.size());
   for (std::size_t i = 0; i < reps.size(); ++i) order[i] = reps[i].second;
   return order;

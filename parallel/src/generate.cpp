@@ -2,9 +2,13 @@
 
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/scalable_allocator.h>
 #include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -18,6 +22,7 @@
 #include "bitemesh/core/ellipse.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/metric_flips.hpp"
+#include "bitemesh/core/storage.hpp"
 #include "bitemesh/index/box_tree.hpp"
 
 // Built with ThreadSanitizer (gcc defines the first, clang answers the second): see Arena.
@@ -39,6 +44,21 @@ using clock = std::chrono::steady_clock;
 constexpr std::uint32_t kNone = Triangulation::kNone;
 
 double seconds_since(clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); }
+
+// Hands memory freed between stages back to the system, so that the next stage's arrays do not
+// add to the high-water mark: oneTBB's scalable allocator (linked into the command line) caches
+// freed blocks, and glibc keeps freed chunks of its thread arenas. At 1e6 triangles, 2 threads,
+// the peak RSS went 180 -> 157 MB (tbbmalloc) with it (docs/memory.md).
+void release_free_memory() {
+  scalable_allocation_command(TBBMALLOC_CLEAN_ALL_BUFFERS, nullptr);
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
+}
+
+// The same for what this thread's allocator caches, at the end of a subregion's task: a part's
+// working memory (its R-trees, the Delaunay's sort keys) is freed there.
+void release_thread_memory() { scalable_allocation_command(TBBMALLOC_CLEAN_THREAD_BUFFERS, nullptr); }
 
 std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
   return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
@@ -425,6 +445,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     const auto tp = clock::now();
     sub.bite_piece(p);
     pieces[p].bite_seconds = seconds_since(tp);
+    release_thread_memory();
   });
   rep.dropped = sub.resolve_conflicts();
   {
@@ -439,6 +460,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     po_p.gaps.frozen_segments = sub.frozen(p);
     pc.mesh = mesh_packing(pc.domain, std::move(pc.packing), spacing, po_p);
     pc.seconds = pc.bite_seconds + seconds_since(tp);
+    release_thread_memory();
   });
   r.timings.parts = seconds_since(t0);
 
@@ -452,13 +474,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     nt += pc.mesh.mesh.t2v.size();
   }
   ConstrainedTriangulation ct;
-  ct.tri.vertices.resize(nv);
-  std::copy(guard.points.begin(), guard.points.end(), ct.tri.vertices.begin());
-  std::vector<Metric> metrics(nv);
-  std::copy(guard.metrics.begin(), guard.metrics.end(), metrics.begin());
-  ct.tri.t2v.resize(nt);
-  ct.tri.t2t.resize(nt);
-  ct.t2c.resize(nt);
+  std::vector<Metric> metrics;
   // Seam edges: consecutive points of a seam's chain.
   std::unordered_map<std::uint64_t, std::pair<std::uint32_t, int>> open;
   std::vector<std::uint8_t> is_seam_edge_point(ng, 0);
@@ -474,50 +490,81 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   std::vector<std::array<std::uint32_t, 2>> boundary_e2v;
   std::vector<int> boundary_refs, own_refs(nv - ng, 0);
   std::vector<std::uint8_t> own_on_boundary(nv - ng, 0);  // own points a subregion put on a segment: they stay
-  // Where each subregion's own vertices and its triangles go, then the copies, one task per
-  // subregion (disjoint ranges), then its boundary edges in order.
+  // Where each subregion's own vertices and its triangles go.
   std::vector<std::uint32_t> first_own(k + 1, ng), first_triangle(k + 1, 0);
   for (std::size_t p = 0; p < k; ++p) {
     first_own[p + 1] = first_own[p] + static_cast<std::uint32_t>(pieces[p].mesh.mesh.vertices.size() - pieces[p].fixed_global.size());
     first_triangle[p + 1] = first_triangle[p] + static_cast<std::uint32_t>(pieces[p].mesh.mesh.t2v.size());
   }
+  for (std::size_t p = 0; p < k; ++p) {
+    pieces[p].vertices = pieces[p].mesh.mesh.vertices.size();
+    pieces[p].triangles = pieces[p].mesh.mesh.t2v.size();
+  }
+  auto global = [&](std::size_t p, std::uint32_t v) {
+    const auto nfixed = static_cast<std::uint32_t>(pieces[p].fixed_global.size());
+    return v < nfixed ? pieces[p].fixed_global[v] : first_own[p] + (v - nfixed);
+  };
+  // The copies go one array at a time, one task per subregion (disjoint ranges), and each
+  // subregion's copy of an array is freed before the next array is allocated: the merge holds
+  // the parts plus one merged array, never the mesh twice (docs/memory.md).
+  auto merge = [&](auto& merged, std::size_t n, auto&& copy) {
+    merged.resize(n);
+    arena.run(k, [&](std::size_t p) { copy(p, merged); });
+    release_free_memory();
+  };
+  merge(ct.tri.vertices, nv, [&](std::size_t p, std::vector<Vec2>& out) {
+    if (p == 0) std::copy(guard.points.begin(), guard.points.end(), out.begin());
+    Mesh& m = pieces[p].mesh.mesh;
+    const std::size_t nfixed = pieces[p].fixed_global.size();
+    std::copy(m.vertices.begin() + static_cast<std::ptrdiff_t>(nfixed), m.vertices.end(), out.begin() + first_own[p]);
+    for (std::size_t v = nfixed; v < m.vertex_refs.size(); ++v) own_refs[first_own[p] + v - nfixed - ng] = m.vertex_refs[v];
+    release_storage(m.vertices);
+    release_storage(m.vertex_refs);
+  });
+  merge(metrics, nv, [&](std::size_t p, std::vector<Metric>& out) {
+    if (p == 0) std::copy(guard.metrics.begin(), guard.metrics.end(), out.begin());
+    std::vector<Metric>& pm = pieces[p].mesh.metrics;
+    const std::size_t nfixed = pieces[p].fixed_global.size();
+    std::copy(pm.begin() + static_cast<std::ptrdiff_t>(nfixed), pm.end(), out.begin() + first_own[p]);
+    release_storage(pm);
+  });
+  merge(ct.tri.t2v, nt, [&](std::size_t p, std::vector<std::array<std::uint32_t, 3>>& out) {
+    Mesh& m = pieces[p].mesh.mesh;
+    const std::uint32_t tbase = first_triangle[p];
+    for (std::size_t t = 0; t < m.t2v.size(); ++t)
+      out[tbase + t] = {global(p, m.t2v[t][0]), global(p, m.t2v[t][1]), global(p, m.t2v[t][2])};
+    release_storage(m.t2v);
+    release_storage(m.triangle_refs);
+  });
+  merge(ct.tri.t2t, nt, [&](std::size_t p, std::vector<std::array<std::uint32_t, 3>>& out) {
+    auto& pt = pieces[p].mesh.t2t;
+    const std::uint32_t tbase = first_triangle[p];
+    for (std::size_t t = 0; t < pt.size(); ++t) {
+      std::array<std::uint32_t, 3> n = pt[t];
+      for (auto& u : n)
+        if (u != kNone) u += tbase;
+      out[tbase + t] = n;
+    }
+    release_storage(pt);
+  });
+  merge(ct.t2c, nt, [&](std::size_t p, std::vector<std::array<std::uint8_t, 3>>& out) {
+    auto& pc = pieces[p].mesh.t2c;
+    std::copy(pc.begin(), pc.end(), out.begin() + first_triangle[p]);
+    release_storage(pc);
+  });
   std::vector<std::vector<std::array<std::uint32_t, 2>>> part_e2v(k);
   std::vector<std::vector<int>> part_refs(k);
   arena.run(k, [&](std::size_t p) {
-    const Piece& pc = pieces[p];
-    const Mesh& m = pc.mesh.mesh;
-    const auto nfixed = static_cast<std::uint32_t>(pc.fixed_global.size());
-    const std::uint32_t vbase = first_own[p], tbase = first_triangle[p];  // (pieces[p] is this task's alone)
-    for (std::uint32_t v = nfixed; v < m.vertices.size(); ++v) {
-      ct.tri.vertices[vbase + v - nfixed] = m.vertices[v];
-      metrics[vbase + v - nfixed] = pc.mesh.metrics[v];
-      own_refs[vbase + v - nfixed - ng] = v < m.vertex_refs.size() ? m.vertex_refs[v] : 0;
-    }
-    auto global = [&](std::uint32_t v) { return v < nfixed ? pc.fixed_global[v] : vbase + (v - nfixed); };
+    Mesh& m = pieces[p].mesh.mesh;
     for (std::size_t e = 0; e < m.e2v.size(); ++e) {
-      const std::uint32_t a = global(m.e2v[e][0]), b = global(m.e2v[e][1]);
+      const std::uint32_t a = global(p, m.e2v[e][0]), b = global(p, m.e2v[e][1]);
       if (a < ng && b < ng && open.count(edge_key(a, b))) continue;  // a seam (the map is read only here)
       part_e2v[p].push_back({a, b});
       for (const std::uint32_t w : {a, b})
         if (w >= ng) own_on_boundary[w - ng] = 1;  // w is this part's own
       part_refs[p].push_back(e < m.edge_refs.size() ? m.edge_refs[e] : 0);
     }
-    for (std::size_t t = 0; t < m.t2v.size(); ++t) {
-      ct.tri.t2v[tbase + t] = {global(m.t2v[t][0]), global(m.t2v[t][1]), global(m.t2v[t][2])};
-      std::array<std::uint32_t, 3> n = pc.mesh.t2t[t];
-      for (auto& u : n)
-        if (u != kNone) u += tbase;
-      ct.tri.t2t[tbase + t] = n;
-      ct.t2c[tbase + t] = pc.mesh.t2c[t];
-    }
-    // Copied: free the part's arrays now, so that the merge never holds the mesh twice.
-    Piece& done = pieces[p];
-    done.vertices = done.mesh.mesh.vertices.size();
-    done.triangles = done.mesh.mesh.t2v.size();
-    done.mesh.mesh = Mesh{};
-    done.mesh.t2t = {};
-    done.mesh.t2c = {};
-    done.mesh.metrics = {};
+    m = Mesh{};
   });
   for (std::size_t p = 0; p < k; ++p) {
     boundary_e2v.insert(boundary_e2v.end(), part_e2v[p].begin(), part_e2v[p].end());
@@ -613,7 +660,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     if (side.second != -1)
       throw InternalError("parallel stitch: seam edge (" + std::to_string(key >> 32) + ", " + std::to_string(key & 0xffffffffu) +
                   ") is not shared by two subregions");
-  open = {};
+  release_storage(open);
 
   FlipOptions stitch_flips = options.flips;
   stitch_flips.count_edges = false;
@@ -721,6 +768,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   r.timings.stitch = seconds_since(t0);
   ct = ConstrainedTriangulation{};  // the adjacency and the metrics are not needed past the stitch
   metrics = std::vector<Metric>{};
+  release_free_memory();
 
   if (options.measure) {
     progress("quality", 0.0);
