@@ -11,7 +11,7 @@ option(BITEMESH_BUILD_BENCH "Build the Google Benchmark suites" ${PROJECT_IS_TOP
 option(BITEMESH_BUILD_TOOLS "Build the bitemesh command line" ${PROJECT_IS_TOP_LEVEL})
 option(BITEMESH_WERROR "Treat warnings on bitemesh's own targets as errors (CI)" OFF)
 option(BITEMESH_SCALABLE_MALLOC
-  "Link oneTBB's scalable allocator (tbbmalloc_proxy) into the command line and the parallel benchmark" ON)
+  "Link oneTBB's scalable allocator (tbbmalloc_proxy) into the command line and the parallel benchmark (off: it costs 60 % more peak memory for no measured speed; docs/memory.md)" OFF)
 option(BITEMESH_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments every target)" OFF)
 set(BITEMESH_SANITIZE "" CACHE STRING
   "Comma-separated sanitizers for every target of this build, e.g. address,undefined")

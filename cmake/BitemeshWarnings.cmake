@@ -9,10 +9,12 @@ function(bitemesh_warnings target)
   endif()
 endfunction()
 
-# bitemesh_scalable_malloc(<target>): an executable that meshes on several threads replaces malloc
-# by oneTBB's scalable allocator, unless sanitizers (which intercept malloc themselves) are on.
-# Measured on the 946k-triangle square at 2 threads: the subregions' summed time 4.12 -> 3.63 s
-# (glibc's allocator contends between threads).
+# bitemesh_scalable_malloc(<target>): with BITEMESH_SCALABLE_MALLOC=ON, an executable that meshes on
+# several threads replaces malloc by oneTBB's scalable allocator, unless sanitizers (which
+# intercept malloc themselves) are on. Off by default since session 6: at 9.46M triangles on 2
+# threads it took the same time as glibc's (20.76 and 21.41 s against 20.82 and 20.69 s) and
+# 1.32 GB of peak RSS against 0.82 GB (docs/memory.md). It had saved 12 % of the parts' time when
+# the parts allocated more.
 function(bitemesh_scalable_malloc target)
   if(BITEMESH_SCALABLE_MALLOC AND NOT BITEMESH_SANITIZE)
     find_package(TBB REQUIRED)
