@@ -23,6 +23,7 @@
 #include "bitemesh/core/biter.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/metric_presets.hpp"
+#include "peak_rss.hpp"
 
 namespace {
 
@@ -155,27 +156,6 @@ void BM_Pipeline(benchmark::State& state) {
 }
 BENCHMARK(BM_Pipeline)->DenseRange(0, static_cast<int>(std::size(kCases)) - 1)->Unit(benchmark::kMillisecond);
 
-// A field of /proc/self/status in bytes ("VmHWM": peak resident memory since the last reset,
-// "VmRSS": current); 0 where /proc is not available.
-double status_bytes(const char* key) {
-  std::FILE* f = std::fopen("/proc/self/status", "r");
-  if (!f) return 0.0;
-  const std::string prefix = std::string(key) + ": %lf kB";
-  char line[256];
-  double kb = 0.0;
-  while (std::fgets(line, sizeof line, f))
-    if (std::sscanf(line, prefix.c_str(), &kb) == 1) break;
-  std::fclose(f);
-  return kb * 1024.0;
-}
-// Writing 5 to clear_refs resets VmHWM (Linux).
-void reset_peak_rss() {
-  if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
-    std::fputs("5", f);
-    std::fclose(f);
-  }
-}
-
 // The pipeline over sizes: the unit square, isotropic, about N triangles. Counters: triangles per
 // second and the peak resident memory the run added, per triangle (issue 8's memory measure).
 void BM_PipelineSize(benchmark::State& state) {
@@ -190,10 +170,7 @@ void BM_PipelineSize(benchmark::State& state) {
   double peak = 0.0;
   for (auto _ : state) {
     r = Result{};
-    const double before = status_bytes("VmRSS");
-    reset_peak_rss();
-    r = generate(d, &f, o);
-    peak = std::max(peak, status_bytes("VmHWM") - before);
+    peak = std::max(peak, bench::peak_added_bytes([&] { r = generate(d, &f, o); }));
     benchmark::DoNotOptimize(r.mesh.t2v.data());
   }
   const double t = static_cast<double>(r.mesh.t2v.size());

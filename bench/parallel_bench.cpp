@@ -6,7 +6,8 @@
 // BM_ParallelWall/T: naca0012 with the boundary-layer preset refined to ~10^6 triangles.
 // BM_SequentialSquare, BM_SequentialWall: core's generate() on the same cases, the purely
 //   sequential path.
-// Real time (wall clock) is what counts for threads: all use UseRealTime().
+// Real time (wall clock) is what counts for threads: all use UseRealTime(). Every case reports the
+// peak resident memory the run added per triangle (issue 8).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 
 #include "bitemesh/core/metric_presets.hpp"
 #include "bitemesh/parallel/generate.hpp"
+#include "peak_rss.hpp"
 
 namespace bitemesh {
 namespace {
@@ -64,12 +66,16 @@ void run(benchmark::State& state, const Problem& pb, int threads) {
   o.threads = std::max(threads, 0);
   Result r;
   parallel::ParallelReport rep;
+  double peak = 0.0;
   for (auto _ : state) {
     r = Result{};
-    r = threads < 0 ? generate(pb.domain, pb.metric.get(), o) : parallel::generate(pb.domain, pb.metric.get(), o, {}, &rep);
+    peak = std::max(peak, bench::peak_added_bytes([&] {
+      r = threads < 0 ? generate(pb.domain, pb.metric.get(), o) : parallel::generate(pb.domain, pb.metric.get(), o, {}, &rep);
+    }));
     benchmark::DoNotOptimize(r.mesh.t2v.data());
   }
   counters(state, r, threads < 0 ? nullptr : &rep);
+  state.counters["peak_bytes_per_triangle"] = peak / static_cast<double>(r.mesh.t2v.size());
 }
 
 void BM_ParallelSquare(benchmark::State& state) { run(state, square(), static_cast<int>(state.range(0))); }
