@@ -1,20 +1,21 @@
 # bench/: Google Benchmark suites. Run with --benchmark_format=json for a comparable record.
 find_package(benchmark REQUIRED)
 
-# The revision and build type go into the JSON context of every run (AddCustomContext).
-execute_process(COMMAND git describe --always --dirty --abbrev=12
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE BITEMESH_GIT_REVISION
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT BITEMESH_GIT_REVISION)
-  set(BITEMESH_GIT_REVISION unknown)
-endif()
+# The revision and build type go into the JSON context of every run (AddCustomContext). The
+# revision is taken at build time (a configure-time value went stale with every commit).
+set(BITEMESH_REVISION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/bitemesh_revision.h)
+add_custom_target(bitemesh_bench_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${BITEMESH_REVISION_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/revision.cmake
+  BYPRODUCTS ${BITEMESH_REVISION_HEADER}
+  COMMENT "bench: git revision")
 
 function(bitemesh_bench name)
   add_executable(${name} ${ARGN} bench_main.cpp)
   target_link_libraries(${name} PRIVATE bitemesh::bitemesh benchmark::benchmark)
-  target_compile_definitions(${name} PRIVATE
-    BITEMESH_GIT_REVISION="${BITEMESH_GIT_REVISION}"
-    BITEMESH_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  add_dependencies(${name} bitemesh_bench_revision)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_compile_definitions(${name} PRIVATE BITEMESH_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
   bitemesh_warnings(${name})
 endfunction()
 
@@ -35,7 +36,8 @@ find_package(CGAL QUIET)
 if(CGAL_FOUND)
   add_executable(bench_cgal_delaunay cgal_delaunay_bench.cpp bench_main.cpp)
   target_link_libraries(bench_cgal_delaunay PRIVATE CGAL::CGAL benchmark::benchmark)
-  target_compile_definitions(bench_cgal_delaunay PRIVATE
-    BITEMESH_GIT_REVISION="${BITEMESH_GIT_REVISION}" BITEMESH_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  add_dependencies(bench_cgal_delaunay bitemesh_bench_revision)
+  target_include_directories(bench_cgal_delaunay PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_compile_definitions(bench_cgal_delaunay PRIVATE BITEMESH_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
   message(STATUS "CGAL ${CGAL_VERSION} found: building bench_cgal_delaunay")
 endif()
