@@ -76,7 +76,8 @@ Metric ControlSpacing::clamp(const Metric& m, const SpacingOptions& o) {
   return clamp_radii(m, o.hmin, o.hmax, o.max_anisotropy);
 }
 
-ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerical, const SpacingOptions& o) {
+ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerical, const SpacingOptions& o,
+                               const Executor* executor) {
   check_options(o);
   numerical_name_ = numerical ? numerical->describe() : "geometry only";
   const bool use_lfs = o.lfs_divisor > 0;
@@ -155,15 +156,22 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     double r_min, r_max;
   };
   std::unordered_map<std::uint64_t, Sample> sampled;
-  auto sample = [&](std::int64_t ix, std::int64_t iy) -> const Sample& {
-    const std::uint64_t key = (static_cast<std::uint64_t>(ix) << 32) | static_cast<std::uint64_t>(iy);
-    const auto [it, fresh] = sampled.try_emplace(key);
-    if (fresh) {
-      const Metric m = demand(qt.origin + Vec2(static_cast<double>(ix) * fine, static_cast<double>(iy) * fine));
+  auto sample_key = [](std::int64_t ix, std::int64_t iy) {
+    return (static_cast<std::uint64_t>(ix) << 32) | static_cast<std::uint64_t>(iy);
+  };
+  // The samples at these keys (not sampled yet, no duplicates), evaluated concurrently on the
+  // executor: the metric evaluations are most of the spacing's time (the wall preset scans every
+  // wall segment per point, the lfs searches its features).
+  std::vector<Sample> evaluated;
+  auto sample_all = [&](const std::vector<std::uint64_t>& keys) {
+    evaluated.resize(keys.size());
+    for_each_ordered_errors(executor, keys.size(), 64, [&](std::size_t k) {
+      const double ix = static_cast<double>(keys[k] >> 32), iy = static_cast<double>(keys[k] & 0xffffffffu);
+      const Metric m = demand(qt.origin + Vec2(ix * fine, iy * fine));
       const SymEigen e = sym_eigen(m);
-      it->second = {m, 1.0 / std::sqrt(e.l_max), 1.0 / std::sqrt(e.l_min)};
-    }
-    return it->second;
+      evaluated[k] = {m, 1.0 / std::sqrt(e.l_max), 1.0 / std::sqrt(e.l_min)};
+    });
+    for (std::size_t k = 0; k < keys.size(); ++k) sampled.emplace(keys[k], evaluated[k]);
   };
   const double ratio_hi = (1.0 + o.cell_tolerance) * (1.0 + o.cell_tolerance), ratio_lo = 1.0 / ratio_hi;
   auto close = [&](const Metric& m, const Metric& approx) {  // radii within the tolerance in every direction
@@ -188,57 +196,77 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     std::vector<std::uint32_t> vertices;  // feature points inside the cell
   };
   std::size_t leaves = 1;
-  std::vector<Entry> stack(1);
-  stack[0].idx = 0;
-  for (std::uint32_t v = 0; v < features.size(); ++v) stack[0].vertices.push_back(v);
-  while (!stack.empty()) {
-    const Entry entry = std::move(stack.back());
-    stack.pop_back();
-    const std::int32_t idx = entry.idx;
-    const Cell c = qt.cells[idx];
-    if (c.level >= kMaxLevel || !touches_box(c)) continue;
-    const double s = qt.cell_size(c.level);
-    const std::int64_t step = std::int64_t{1} << (kMaxLevel - c.level);  // half a cell, in fine units
-    std::array<const Sample*, 9> at{};
-    double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0, r_max_min = r_min;
-    for (std::int64_t sj = 0; sj <= 2; ++sj)
-      for (std::int64_t si = 0; si <= 2; ++si) {
-        const Sample& x = sample((2 * c.i + si) * step, (2 * c.j + sj) * step);
-        at[static_cast<std::size_t>(3 * sj + si)] = &x;
-        r_min = std::min(r_min, x.r_min);
-        r_max = std::max(r_max, x.r_max);
-        r_max_min = std::min(r_max_min, x.r_max);
+  // Level by level (breadth first): the samples that a level's cells need are evaluated together,
+  // then the cells are decided in order. The cells, and so the background, are numbered in that
+  // order whatever the executor.
+  std::vector<Entry> level(1), next;
+  level[0].idx = 0;
+  for (std::uint32_t v = 0; v < features.size(); ++v) level[0].vertices.push_back(v);
+  std::vector<std::uint64_t> wanted;
+  while (!level.empty()) {
+    wanted.clear();
+    for (const Entry& entry : level) {
+      const Cell c = qt.cells[entry.idx];
+      if (c.level >= kMaxLevel || !touches_box(c)) continue;
+      const std::int64_t step = std::int64_t{1} << (kMaxLevel - c.level);
+      for (std::int64_t sj = 0; sj <= 2; ++sj)
+        for (std::int64_t si = 0; si <= 2; ++si) {
+          const std::uint64_t key = sample_key((2 * c.i + si) * step, (2 * c.j + sj) * step);
+          if (!sampled.count(key)) wanted.push_back(key);
+        }
+    }
+    std::sort(wanted.begin(), wanted.end());
+    wanted.erase(std::unique(wanted.begin(), wanted.end()), wanted.end());
+    sample_all(wanted);
+    next.clear();
+    for (Entry& entry : level) {
+      const std::int32_t idx = entry.idx;
+      const Cell c = qt.cells[idx];
+      if (c.level >= kMaxLevel || !touches_box(c)) continue;
+      const double s = qt.cell_size(c.level);
+      const std::int64_t step = std::int64_t{1} << (kMaxLevel - c.level);  // half a cell, in fine units
+      std::array<const Sample*, 9> at{};
+      double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0, r_max_min = r_min;
+      for (std::int64_t sj = 0; sj <= 2; ++sj)
+        for (std::int64_t si = 0; si <= 2; ++si) {
+          const Sample& x = sampled.find(sample_key((2 * c.i + si) * step, (2 * c.j + sj) * step))->second;
+          at[static_cast<std::size_t>(3 * sj + si)] = &x;
+          r_min = std::min(r_min, x.r_min);
+          r_max = std::max(r_max, x.r_max);
+          r_max_min = std::min(r_max_min, x.r_max);
+        }
+      double vertex_r = std::numeric_limits<double>::infinity();
+      for (const std::uint32_t v : entry.vertices) vertex_r = std::min(vertex_r, vertex_r_max[v]);
+      const bool for_vertex = s > o.cell_factor * vertex_r;
+      // A feature point that asks for less than every sample of its cell (a dip of the lfs at a
+      // corner or a sharply bent curve) is invisible to the interpolation: split down to its size.
+      const bool unresolved = s > vertex_r && vertex_r * (1.0 + o.cell_tolerance) < r_max_min;
+      if (s <= r_min && !for_vertex && !unresolved) continue;  // the floor
+      bool split = for_vertex || unresolved || s > o.cell_factor * r_max;
+      if (!split) {
+        const Metric &m00 = at[0]->m, &m20 = at[2]->m, &m02 = at[6]->m, &m22 = at[8]->m;
+        split = !close(at[1]->m, 0.5 * (m00 + m20)) || !close(at[3]->m, 0.5 * (m00 + m02)) ||
+                !close(at[5]->m, 0.5 * (m20 + m22)) || !close(at[7]->m, 0.5 * (m02 + m22)) ||
+                !close(at[4]->m, 0.25 * (m00 + m20 + m02 + m22));
       }
-    double vertex_r = std::numeric_limits<double>::infinity();
-    for (const std::uint32_t v : entry.vertices) vertex_r = std::min(vertex_r, vertex_r_max[v]);
-    const bool for_vertex = s > o.cell_factor * vertex_r;
-    // A feature point that asks for less than every sample of its cell (a dip of the lfs at a
-    // corner or a sharply bent curve) is invisible to the interpolation: split down to its size.
-    const bool unresolved = s > vertex_r && vertex_r * (1.0 + o.cell_tolerance) < r_max_min;
-    if (s <= r_min && !for_vertex && !unresolved) continue;  // the floor
-    bool split = for_vertex || unresolved || s > o.cell_factor * r_max;
-    if (!split) {
-      const Metric &m00 = at[0]->m, &m20 = at[2]->m, &m02 = at[6]->m, &m22 = at[8]->m;
-      split = !close(at[1]->m, 0.5 * (m00 + m20)) || !close(at[3]->m, 0.5 * (m00 + m02)) ||
-              !close(at[5]->m, 0.5 * (m20 + m22)) || !close(at[7]->m, 0.5 * (m02 + m22)) ||
-              !close(at[4]->m, 0.25 * (m00 + m20 + m02 + m22));
+      if (!split) continue;
+      qt.split(idx);
+      leaves += 3;
+      if (leaves > o.max_cells)
+        throw BudgetExceeded("the background quadtree needs more than " + std::to_string(o.max_cells) +
+                               " cells to resolve the metric: the sizes asked for are too small for this domain "
+                               "(raise hmin or the cell limit)",
+                           {domain.source, 0, ""});
+      const Vec2 mid = qt.corner(c) + Vec2(0.5 * s, 0.5 * s);
+      std::array<Entry, 4> children;
+      for (int k = 0; k < 4; ++k) children[static_cast<std::size_t>(k)].idx = qt.cells[idx].child + k;
+      for (const std::uint32_t v : entry.vertices) {
+        const Vec2& x = features[v];
+        children[static_cast<std::size_t>((x.x() >= mid.x() ? 1 : 0) + (x.y() >= mid.y() ? 2 : 0))].vertices.push_back(v);
+      }
+      for (Entry& child : children) next.push_back(std::move(child));
     }
-    if (!split) continue;
-    qt.split(idx);
-    leaves += 3;
-    if (leaves > o.max_cells)
-      throw BudgetExceeded("the background quadtree needs more than " + std::to_string(o.max_cells) +
-                             " cells to resolve the metric: the sizes asked for are too small for this domain "
-                             "(raise hmin or the cell limit)",
-                         {domain.source, 0, ""});
-    const Vec2 mid = qt.corner(c) + Vec2(0.5 * s, 0.5 * s);
-    std::array<Entry, 4> children;
-    for (int k = 0; k < 4; ++k) children[static_cast<std::size_t>(k)].idx = qt.cells[idx].child + k;
-    for (const std::uint32_t v : entry.vertices) {
-      const Vec2& x = features[v];
-      children[static_cast<std::size_t>((x.x() >= mid.x() ? 1 : 0) + (x.y() >= mid.y() ? 2 : 0))].vertices.push_back(v);
-    }
-    for (Entry& child : children) stack.push_back(std::move(child));
+    std::swap(level, next);
   }
 
   // 2:1 balance: a leaf's edge-neighbours are at most one level coarser.
@@ -338,7 +366,9 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
         missing.push_back(v);
       }
     }
-    for (const std::uint32_t v : missing) metrics[v] = demand(mesh.vertices[v]);
+    std::sort(missing.begin(), missing.end());  // node_of's order is the hash's
+    for_each_ordered_errors(executor, missing.size(), 64,
+                            [&](std::size_t k) { metrics[missing[k]] = demand(mesh.vertices[missing[k]]); });
   }
   if (o.alpha > 0) {
     std::vector<std::vector<std::uint32_t>> nbr(mesh.vertices.size());
@@ -427,16 +457,23 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
 
   // The size budget: integral of sqrt(det M) over the background triangles whose centroid is in
   // the domain (midpoint rule on the Def 4.12 value there).
+  // Chunks summed in order: the same bits with any executor.
   const DomainInterior interior(domain);
   const std::array<double, 3> third{1.0 / 3, 1.0 / 3, 1.0 / 3};
+  constexpr std::size_t kAreaChunk = 4096;
+  std::vector<double> partial(chunk_count(mesh.t2v.size(), kAreaChunk), 0.0);
+  for_chunks(executor, mesh.t2v.size(), kAreaChunk, [&](std::size_t chunk, std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const auto& t = mesh.t2v[k];
+      const Vec2 &pa = mesh.vertices[t[0]], &pb = mesh.vertices[t[1]], &pc = mesh.vertices[t[2]];
+      if (interior.classify((pa + pb + pc) / 3.0) != 1) continue;
+      const std::array<Metric, 3> m{metrics[t[0]], metrics[t[1]], metrics[t[2]]};
+      const double euclid = 0.5 * std::abs((pb - pa).x() * (pc - pa).y() - (pb - pa).y() * (pc - pa).x());
+      partial[chunk] += euclid * std::sqrt(metric_det(interpolate(m, third)));
+    }
+  });
   double area = 0.0;
-  for (const auto& t : mesh.t2v) {
-    const Vec2 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
-    if (interior.classify((a + b + c) / 3.0) != 1) continue;
-    const std::array<Metric, 3> m{metrics[t[0]], metrics[t[1]], metrics[t[2]]};
-    const double euclid = 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
-    area += euclid * std::sqrt(metric_det(interpolate(m, third)));
-  }
+  for (const double a : partial) area += a;
   report_.cells = used.size();
   report_.nodes = mesh.vertices.size();
   report_.triangles = mesh.t2v.size();

@@ -160,7 +160,7 @@ Result prepare_domain(const Domain& input, const MetricField* metric, const Opti
     if (first_report.applied) {
       // Again in the control spacing of that domain (numerical metric n its lfs, graded), which is
       // the spacing the mesh will follow.
-      const ControlSpacing provisional(first, metric, options.spacing);
+      const ControlSpacing provisional(first, metric, options.spacing, options.executor);
       r.curves = resample_curves(r.domain, provisional, co);
       // The sizes that the tolerance asked for on the first chords shaped the provisional spacing,
       // and so the final chords: the final spacing keeps them, or it would be coarser than the
@@ -218,7 +218,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   Result r = prepare_domain(input, metric, options);
   if (options.progress) options.progress("spacing", 0.0);
   const auto t0 = std::chrono::steady_clock::now();
-  const ControlSpacing spacing(r.domain, metric, options.spacing);
+  const ControlSpacing spacing(r.domain, metric, options.spacing, options.executor);
   r.timings.spacing = seconds_since(t0);
   mesh_prepared(r, spacing, options);
   if (options.progress) options.progress("done", 1.0);

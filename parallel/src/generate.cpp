@@ -394,10 +394,10 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   if (!with_arena.executor) with_arena.executor = &arena;
   ParallelReport rep;
   rep.threads = arena.threads();
-  Result r = prepare_domain(input, metric, options);
+  Result r = prepare_domain(input, metric, with_arena);
   progress("spacing", 0.0);
   auto t0 = clock::now();
-  const ControlSpacing spacing(r.domain, metric, options.spacing);
+  const ControlSpacing spacing(r.domain, metric, options.spacing, with_arena.executor);
   r.timings.spacing = seconds_since(t0);
 
   const bool wanted = po.partition.parts > 1 ||

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "bitemesh/core/metric_distance.hpp"
+#include "bitemesh/core/metric_presets.hpp"
 #include "core/test_util.hpp"
 
 namespace bitemesh {
@@ -27,6 +28,55 @@ std::vector<Metric> node_metrics(const ControlSpacing& s) {
   std::vector<Metric> m;
   for (const Vec2& p : s.background().mesh().vertices) m.push_back(s.at(p));
   return m;
+}
+
+// The executor runs the quadtree's samples, the missing nodes and the size integral: the spacing
+// must be the same bits whichever runs them (the mesh's determinism across thread counts rests on
+// it), on a case with curves, features and smoothing (the main job's).
+TEST(ControlSpacing, SameSpacingWithAnyExecutor) {
+  const Domain d = builtin_domain("naca0012");
+  const std::shared_ptr<const MetricField> wall = builtin_metric("wall", d);
+  const ControlSpacing serial(d, wall.get());
+  const test::ReverseExecutor reverse;
+  const test::ThreadExecutor threads;
+  for (const Executor* e : {static_cast<const Executor*>(&reverse), static_cast<const Executor*>(&threads)}) {
+    const ControlSpacing s(d, wall.get(), {}, e);
+    EXPECT_EQ(s.report().estimated_vertices, serial.report().estimated_vertices);
+    EXPECT_EQ(s.report().smoothed_nodes, serial.report().smoothed_nodes);
+    const Mesh& a = serial.background().mesh();
+    const Mesh& b = s.background().mesh();
+    ASSERT_EQ(a.vertices, b.vertices);
+    ASSERT_EQ(a.t2v, b.t2v);
+    const auto ma = node_metrics(serial), mb = node_metrics(s);
+    for (std::size_t v = 0; v < ma.size(); ++v) ASSERT_EQ(ma[v], mb[v]) << "node " << v;
+  }
+}
+
+// An invalid metric in two small discs around samples of the same level (the quadtree's third,
+// points 1/16 apart, none of them on a coarser level's grid), far apart in the order of that
+// level's samples, so in different chunks: the error names the first in that order whatever the
+// executor, not whichever a task reached first.
+TEST(ControlSpacing, FirstInvalidSampleNamedWhateverTheExecutor) {
+  const FunctionField bad([](const Vec2& p) {
+    Metric m = metric_isotropic(0.01);
+    if ((p - Vec2(3.0 / 16, 5.0 / 16)).norm() < 0.02 || (p - Vec2(13.0 / 16, 11.0 / 16)).norm() < 0.02) m(1, 1) = -1.0;
+    return m;
+  }, "two bad spots");
+  auto message = [&](const Executor* e) {
+    try {
+      const ControlSpacing s(unit_square(), &bad, {}, e);
+    } catch (const InvalidMetric& x) {
+      return std::string(x.what());
+    }
+    return std::string("no error");
+  };
+  const std::string serial = message(nullptr);
+  EXPECT_NE(serial.find("(0.1875"), std::string::npos) << serial;
+  EXPECT_NE(serial.find("two bad spots"), std::string::npos) << serial;
+  const test::ReverseExecutor reverse;
+  const test::ThreadExecutor threads;
+  EXPECT_EQ(message(&reverse), serial);
+  EXPECT_EQ(message(&threads), serial);
 }
 
 TEST(ControlSpacing, ClampKeepsTheSmallRadius) {

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "bitemesh/core/cdt.hpp"
+#include "core/test_util.hpp"
 
 namespace bitemesh {
 namespace {
@@ -103,6 +104,19 @@ TEST(Quality, UniqueEdgesMatchABruteForceSet) {
   const QualityReport r = measure_quality(t.vertices, t.t2v, aniso);
   EXPECT_EQ(r.edges, brute.size());
   EXPECT_NEAR(r.length_mean, sum / static_cast<double>(edges.size()), 1e-12 * r.length_mean);
+  // The same report, to the bit, whoever runs its loops (fixed chunks, combined in order).
+  const test::ReverseExecutor reverse;
+  const test::ThreadExecutor threads;
+  for (const Executor* e : {static_cast<const Executor*>(&reverse), static_cast<const Executor*>(&threads)}) {
+    const QualityReport q = measure_quality(t.vertices, t.t2v, aniso, e);
+    EXPECT_EQ(q.json(), r.json());
+    EXPECT_EQ(q.length_mean, r.length_mean);
+    EXPECT_EQ(q.efficiency_index, r.efficiency_index);
+    EXPECT_EQ(q.ideal_triangles, r.ideal_triangles);
+    EXPECT_EQ(q.q_mean, r.q_mean);
+    EXPECT_EQ(q.quality, r.quality);
+    EXPECT_EQ(q.nonconformity, r.nonconformity);
+  }
 }
 
 }  // namespace

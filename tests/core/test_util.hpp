@@ -1,6 +1,10 @@
 #pragma once
 // Helpers shared by the core tests: a structured background mesh, error capture, containment.
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <random>
 #include <string>
 
@@ -8,6 +12,7 @@
 #include "bitemesh/core/control_spacing.hpp"
 #include "bitemesh/core/domain.hpp"
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/core/executor.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/mesh.hpp"
 #include "bitemesh/core/mesh_validator.hpp"
@@ -28,6 +33,35 @@ inline double domain_area(const Domain& d) {
   }
   return area;
 }
+
+/// Executors for checking that a loop's result does not depend on how its tasks run: the tasks in
+/// reverse order on this thread, and on three std::threads taking indices from a counter (the
+/// first exception is kept and rethrown, as the Executor contract asks).
+class ReverseExecutor final : public Executor {
+ public:
+  void run(std::size_t n, const std::function<void(std::size_t)>& task) const override {
+    for (std::size_t i = n; i-- > 0;) task(i);
+  }
+};
+class ThreadExecutor final : public Executor {
+ public:
+  void run(std::size_t n, const std::function<void(std::size_t)>& task) const override {
+    std::atomic<std::size_t> next{0};
+    std::mutex m;
+    std::exception_ptr failed;
+    auto worker = [&] {
+      for (std::size_t i = next++; i < n; i = next++) try {
+          task(i);
+        } catch (...) {
+          const std::lock_guard<std::mutex> lock(m);
+          if (!failed) failed = std::current_exception();
+        }
+    };
+    std::thread a(worker), b(worker), c(worker);
+    a.join(), b.join(), c.join();
+    if (failed) std::rethrow_exception(failed);
+  }
+};
 
 /// One unique edge of a mesh, a < b, with its metric length.
 struct MeshEdge {

@@ -22,6 +22,7 @@
 
 #include "bitemesh/core/background_field.hpp"
 #include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/executor.hpp"
 #include "bitemesh/core/metric_field.hpp"
 
 namespace bitemesh {
@@ -76,7 +77,10 @@ class ControlSpacing final : public MetricField {
   /// \throws InvalidInput if the options are out of range, the background would exceed max_cells, or
   ///         the estimate exceeds max_vertices; InvalidMetric (naming the point) if the numerical
   ///         field is invalid anywhere it is sampled.
-  ControlSpacing(const Domain& domain, const MetricField* numerical, const SpacingOptions& options = {});
+  /// `executor` runs the metric evaluations (the quadtree's samples, a level at a time) and the
+  /// size integral; null: this thread. The spacing is the same with any executor.
+  ControlSpacing(const Domain& domain, const MetricField* numerical, const SpacingOptions& options = {},
+                 const Executor* executor = nullptr);
 
   Metric at(const Vec2& p) const override { return field_->at(p); }
   std::string describe() const override;

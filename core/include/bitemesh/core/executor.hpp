@@ -9,7 +9,9 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <exception>
 #include <functional>
+#include <vector>
 
 namespace bitemesh {
 
@@ -34,6 +36,24 @@ void for_chunks(const Executor* executor, std::size_t n, std::size_t chunk, Body
   } else {
     for (std::size_t c = 0; c < chunks; ++c) task(c);
   }
+}
+
+/// body(i) for every i in [0, n), in chunks of `chunk` on `executor` (if given). If some calls
+/// throw, the exception of the smallest such i reaches the caller, whatever the executor: a chunk
+/// stops at its first failure and the failures are looked at in chunk order. So an error message
+/// (the first invalid metric sample, say) does not depend on the thread count.
+template <class Body>
+void for_each_ordered_errors(const Executor* executor, std::size_t n, std::size_t chunk, Body&& body) {
+  std::vector<std::exception_ptr> failed(chunk_count(n, chunk));
+  for_chunks(executor, n, chunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+    try {
+      for (std::size_t i = b; i < e; ++i) body(i);
+    } catch (...) {
+      failed[c] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& f : failed)
+    if (f) std::rethrow_exception(f);
 }
 
 }  // namespace bitemesh
