@@ -145,10 +145,13 @@ void BM_Pipeline(benchmark::State& state) {
   state.counters["triangles"] = t;
   state.counters["triangles_per_s"] = benchmark::Counter(t, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["points_per_s"] = benchmark::Counter(static_cast<double>(r.mesh.vertices.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["s_boundary"] = r.timings.boundary;
   state.counters["s_spacing"] = r.timings.spacing;
   state.counters["s_biting"] = r.timings.biting;
   state.counters["s_triangulation"] = r.timings.triangulation;
   state.counters["s_flips"] = r.timings.flips;
+  state.counters["s_gaps"] = r.timings.gaps;
+  state.counters["s_smoothing"] = r.timings.smoothing;
   state.counters["s_quality"] = r.timings.quality;
   state.counters["edges_in_range"] = r.quality.edges_in_range;
   state.counters["q_min"] = r.quality.q_min;

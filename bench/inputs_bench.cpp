@@ -8,6 +8,7 @@
 
 #include "bitemesh/core/background_field.hpp"
 #include "bitemesh/core/control_spacing.hpp"
+#include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/lfs.hpp"
 #include "bitemesh/core/metric_field.hpp"
 #include "bitemesh/index/box_tree.hpp"
@@ -137,5 +138,31 @@ void BM_ControlSpacingAirfoilGeometry(benchmark::State& state) {
   state.counters["background_nodes"] = double(nodes);
 }
 BENCHMARK(BM_ControlSpacingAirfoilGeometry)->Unit(benchmark::kMillisecond);
+
+// The boundary stage (issue 10): validation, merging and the two resampling passes of a fine
+// polygon (an N-gon circle in a constant isotropic metric, h = 0.02 on radius 1), input vertices
+// per second.
+void BM_PrepareDomainCircle(benchmark::State& state) {
+  const auto n = static_cast<std::uint32_t>(state.range(0));
+  Domain d;
+  d.source = "circle";
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const double t = 2.0 * M_PI * i / n;
+    d.vertices.emplace_back(std::cos(t), std::sin(t));
+    d.segments.push_back({i, (i + 1) % n});
+  }
+  d.vertex_markers.assign(n, 1);
+  d.segment_markers.assign(n, 1);
+  const FunctionField h([](const Vec2&) { return metric_isotropic(0.02); });
+  const Options o;
+  std::size_t out = 0;
+  for (auto _ : state) {
+    const Result r = prepare_domain(d, &h, o);
+    out = r.domain.vertices.size();
+  }
+  state.counters["vertices_out"] = double(out);
+  state.counters["input_vertices_per_s"] = benchmark::Counter(double(n), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PrepareDomainCircle)->Arg(300)->Arg(3000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
