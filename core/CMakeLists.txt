@@ -26,7 +26,6 @@ add_library(bitemesh_core STATIC
   src/gap_filling.cpp
   src/metric_presets.cpp
   src/smoothing.cpp
-  src/c_api.cpp
   src/boundary_curves.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES

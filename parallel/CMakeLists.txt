@@ -1,10 +1,12 @@
-# parallel/: decomposition into subregions, seam protection, concurrent biting on oneTBB, stitching.
+# parallel/: decomposition into subregions, seam protection, concurrent biting on oneTBB, stitching,
+# and the C API (bitemesh.h), which meshes through the parallel pipeline as the command line does.
 # The only folder that includes TBB; it depends on core/ and index/, and nothing in the library
 # depends on it.
 find_package(TBB REQUIRED)
 add_library(bitemesh_parallel STATIC
   src/partition.cpp
-  src/generate.cpp)
+  src/generate.cpp
+  src/c_api.cpp)
 add_library(bitemesh::parallel ALIAS bitemesh_parallel)
 set_target_properties(bitemesh_parallel PROPERTIES
   EXPORT_NAME parallel

@@ -1,5 +1,5 @@
 /* The C API used from C (C11): a built-in domain with a preset, a domain from arrays with a
- * callback metric, and the failures (bad domain, bad metric, budget, NULL arguments) as status
+ * callback metric, a large one on several threads (the same mesh), and the failures (bad domain, bad metric, budget, NULL arguments) as status
  * codes with messages. Exits non-zero on the first failed check. */
 #include <math.h>
 #include <stdio.h>
@@ -23,6 +23,21 @@ static void anisotropic(void* user, double x, double y, double m[3]) {
   m[0] = 1.0 / (h1 * h1);
   m[1] = 0.0;
   m[2] = 1.0 / (h2 < h1 ? h2 * h2 : h1 * h1);
+}
+
+static void isotropic(void* user, double x, double y, double m[3]) {
+  const double h = *(const double*)user;
+  (void)x, (void)y;
+  m[0] = m[2] = 1.0 / (h * h);
+  m[1] = 0.0;
+}
+
+/* The vertices and triangles of a mesh, copied out (the caller frees both). */
+static void copy_out(const bitemesh_mesh* mesh, double** xy, uint32_t** tri) {
+  *xy = malloc(2 * bitemesh_mesh_vertex_count(mesh) * sizeof **xy);
+  *tri = malloc(3 * bitemesh_mesh_triangle_count(mesh) * sizeof **tri);
+  bitemesh_mesh_vertices(mesh, *xy);
+  bitemesh_mesh_triangles(mesh, *tri);
 }
 
 static void not_a_metric(void* user, double x, double y, double m[3]) {
@@ -96,6 +111,48 @@ int main(void) {
   bitemesh_mesh_quality(mesh, &q);
   CHECK(q.edges_in_range > 0.95 && q.length_min > 0.6);
   bitemesh_mesh_free(mesh);
+
+  /* Large enough for the parallel pipeline (about 128k estimated vertices, over its 100k
+   * threshold): the same mesh, to the byte, on 1 thread, 2 threads and all cores. */
+  {
+    double h = 0.003;
+    bitemesh_metric* fine = NULL;
+    CHECK(bitemesh_metric_callback(ctx, isotropic, &h, &fine) == BITEMESH_OK);
+    bitemesh_options p;
+    bitemesh_options_default(&p);
+    bitemesh_mesh* one = NULL;
+    CHECK(bitemesh_generate(ctx, sq, fine, &p, &one) == BITEMESH_OK);
+    const size_t nv1 = bitemesh_mesh_vertex_count(one), nt1 = bitemesh_mesh_triangle_count(one);
+    CHECK(nt1 > 200000);
+    double* xy1;
+    uint32_t* t1;
+    copy_out(one, &xy1, &t1);
+    for (int threads = 0; threads <= 2; threads += 2) {
+      p.threads = threads;
+      bitemesh_mesh* other = NULL;
+      CHECK(bitemesh_generate(ctx, sq, fine, &p, &other) == BITEMESH_OK);
+      CHECK(bitemesh_mesh_vertex_count(other) == nv1 && bitemesh_mesh_triangle_count(other) == nt1);
+      if (bitemesh_mesh_vertex_count(other) == nv1 && bitemesh_mesh_triangle_count(other) == nt1) {
+        double* xy2;
+        uint32_t* t2;
+        copy_out(other, &xy2, &t2);
+        CHECK(memcmp(xy2, xy1, 2 * nv1 * sizeof *xy2) == 0);
+        CHECK(memcmp(t2, t1, 3 * nt1 * sizeof *t2) == 0);
+        free(xy2);
+        free(t2);
+      }
+      bitemesh_mesh_free(other);
+    }
+    bitemesh_mesh_quality(one, &q);
+    CHECK(q.edges_in_range > 0.99);
+    free(xy1);
+    free(t1);
+    bitemesh_mesh_free(one);
+    p.threads = -1;
+    CHECK(bitemesh_generate(ctx, sq, fine, &p, &one) == BITEMESH_BAD_ARGUMENT);
+    CHECK(strstr(bitemesh_context_error(ctx), "threads") != NULL);
+    bitemesh_metric_free(fine);
+  }
 
   /* Failures: status codes and messages, never a crash. */
   const uint32_t crossing[] = {0, 2, 1, 3, 0, 1, 2, 3};

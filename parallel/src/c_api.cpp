@@ -14,6 +14,7 @@
 #include "bitemesh/core/mesh_formats.hpp"
 #include "bitemesh/core/metric_presets.hpp"
 #include "bitemesh/core/poly_io.hpp"
+#include "bitemesh/parallel/generate.hpp"
 
 struct bitemesh_context {
   std::string error;
@@ -209,8 +210,8 @@ bitemesh_status bitemesh_generate(bitemesh_context* ctx, const bitemesh_domain* 
   bitemesh_options c;
   bitemesh_options_default(&c);
   if (options) c = *options;
-  if (!(c.hgrad == 0.0 || c.hgrad >= 1.0) || c.threads < 1 || !(c.hmax >= 0.0))
-    return bad_argument(ctx, "options: hgrad must be 0 or >= 1, threads >= 1, hmax >= 0");
+  if (!(c.hgrad == 0.0 || c.hgrad >= 1.0) || c.threads < 0 || !(c.hmax >= 0.0))
+    return bad_argument(ctx, "options: hgrad must be 0 or >= 1, threads >= 0, hmax >= 0");
   return guarded(ctx, [&] {
     bitemesh::Options o;
     o.bite.c_b = c.c_b;
@@ -223,7 +224,10 @@ bitemesh_status bitemesh_generate(bitemesh_context* ctx, const bitemesh_domain* 
     o.threads = c.threads;
     if (c.keep_boundary) o.merge_collinear = o.resample_curves = false;
     auto m = std::make_unique<bitemesh_mesh>();
-    m->result = bitemesh::generate(domain->domain, metric ? metric->field.get() : nullptr, o);
+    // The parallel pipeline, as the command line runs it: large inputs are cut into subregions
+    // meshed on `threads` threads (the mesh is the same for any count), small ones go to core's
+    // sequential generate().
+    m->result = bitemesh::parallel::generate(domain->domain, metric ? metric->field.get() : nullptr, o);
     *out = m.release();
   });
 }

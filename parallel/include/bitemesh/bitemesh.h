@@ -42,7 +42,7 @@ typedef struct bitemesh_options {
   double hmin, hmax;     /* size clamps; 0 and 0 for none */
   double max_anisotropy; /* largest r1 / r2, default 1e4 */
   double max_vertices;   /* the size budget, default 1e8 */
-  int threads;           /* threads (the mesh does not depend on it), default 1 */
+  int threads;           /* threads, 0 for all cores; the mesh does not depend on it. Default 1 */
   int keep_boundary;     /* 1: protect every input boundary vertex (no collinear merging, no curve
                             resampling); default 0: boundaries are followed as curves */
 } bitemesh_options;
