@@ -56,10 +56,6 @@ void release_free_memory() {
 #endif
 }
 
-// The same for what this thread's allocator caches, at the end of a subregion's task: a part's
-// working memory (its R-trees, the Delaunay's sort keys) is freed there.
-void release_thread_memory() { scalable_allocation_command(TBBMALLOC_CLEAN_THREAD_BUFFERS, nullptr); }
-
 std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
   return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
 }
@@ -445,7 +441,6 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     const auto tp = clock::now();
     sub.bite_piece(p);
     pieces[p].bite_seconds = seconds_since(tp);
-    release_thread_memory();
   });
   rep.dropped = sub.resolve_conflicts();
   {
@@ -460,7 +455,6 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
     po_p.gaps.frozen_segments = sub.frozen(p);
     pc.mesh = mesh_packing(pc.domain, std::move(pc.packing), spacing, po_p);
     pc.seconds = pc.bite_seconds + seconds_since(tp);
-    release_thread_memory();
   });
   r.timings.parts = seconds_since(t0);
 
