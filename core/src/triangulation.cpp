@@ -114,7 +114,8 @@ class Builder {
     return q;
   }
 
-  Triangulation finish(std::span<const Vec2> points) const {
+  // The triangles in the input's numbering (vertex k of the builder is input point order[k]).
+  Triangulation finish(std::span<const Vec2> points, std::span<const std::uint32_t> order) const {
     Triangulation out;
     out.vertices.assign(points.begin(), points.end());
     std::vector<std::uint32_t> index(tv_.size(), kNone);
@@ -123,7 +124,7 @@ class Builder {
     for (std::uint32_t t = 0; t < tv_.size(); ++t)
       if (!dead[t] && !ghost(t)) {
         index[t] = static_cast<std::uint32_t>(out.t2v.size());
-        out.t2v.push_back(tv_[t]);
+        out.t2v.push_back({order[tv_[t][0]], order[tv_[t][1]], order[tv_[t][2]]});
       }
     out.t2t.resize(out.t2v.size());
     for (std::uint32_t t = 0; t < tv_.size(); ++t)
@@ -323,29 +324,35 @@ Triangulation delaunay(std::span<const Vec2> points, DelaunayStats* stats) {
   if (points.empty()) return out;
   const std::vector<std::uint32_t> order = insertion_order(points, out.merged_into, st.duplicates);
 
-  // The first three affinely independent points in insertion order start the triangulation.
-  Builder b(points, st);
-  std::size_t i1 = 1, i2 = 0;
+  // The Builder works on the points in insertion order (vertex k is order[k]): the walk and the
+  // predicates read the coordinates of vertices inserted close together, which are close in
+  // memory too; on the input's order they were a cache miss each on large random inputs.
   const std::size_t n = order.size();
-  while (i1 < n && points[order[i1]] == points[order[0]]) ++i1;
+  std::vector<Vec2> sorted(n);
+  for (std::size_t k = 0; k < n; ++k) sorted[k] = points[order[k]];
+  // The first three affinely independent points in insertion order start the triangulation.
+  Builder b(sorted, st);
+  std::size_t i1 = 1, i2 = 0;
+  while (i1 < n && sorted[i1] == sorted[0]) ++i1;
   ExactPredicates pred;
   for (i2 = i1 + 1; i2 < n; ++i2)
-    if (pred.orient(points[order[0]], points[order[i1]], points[order[i2]]) != 0) break;
+    if (pred.orient(sorted[0], sorted[i1], sorted[i2]) != 0) break;
   if (n < 3 || i1 >= n || i2 >= n) {
     out.vertices.assign(points.begin(), points.end());
     return out;  // collinear or too few distinct points: no triangle
   }
-  b.start(order[0], order[i1], order[i2]);
+  b.start(0, static_cast<std::uint32_t>(i1), static_cast<std::uint32_t>(i2));
   for (std::size_t k = 1; k < n; ++k) {
     if (k == i1 || k == i2) continue;
-    const std::uint32_t q = order[k];
+    const auto q = static_cast<std::uint32_t>(k);
     const std::uint32_t v = b.insert(q);
     if (v != q) {
-      out.merged_into[q] = v;
+      out.merged_into[order[q]] = order[v];
       ++st.duplicates;
     }
   }
-  Triangulation t = b.finish(points);
+  release_storage(sorted);
+  Triangulation t = b.finish(points, order);
   t.merged_into = std::move(out.merged_into);
   return t;
 }
