@@ -199,22 +199,26 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   // Level by level (breadth first): the samples that a level's cells need are evaluated together,
   // then the cells are decided in order. The cells, and so the background, are numbered in that
   // order whatever the executor.
+  auto refinable = [&](const Cell& c) { return c.level < kMaxLevel && touches_box(c); };
+  // A cell's 3 x 3 samples (corners, edge midpoints, centre), row by row from the lower left.
+  auto sample_keys = [&](const Cell& c) {
+    const std::int64_t step = std::int64_t{1} << (kMaxLevel - c.level);  // half a cell, in fine units
+    std::array<std::uint64_t, 9> keys{};
+    for (std::int64_t sj = 0; sj <= 2; ++sj)
+      for (std::int64_t si = 0; si <= 2; ++si)
+        keys[static_cast<std::size_t>(3 * sj + si)] = sample_key((2 * c.i + si) * step, (2 * c.j + sj) * step);
+    return keys;
+  };
   std::vector<Entry> level(1), next;
   level[0].idx = 0;
   for (std::uint32_t v = 0; v < features.size(); ++v) level[0].vertices.push_back(v);
   std::vector<std::uint64_t> wanted;
   while (!level.empty()) {
     wanted.clear();
-    for (const Entry& entry : level) {
-      const Cell c = qt.cells[entry.idx];
-      if (c.level >= kMaxLevel || !touches_box(c)) continue;
-      const std::int64_t step = std::int64_t{1} << (kMaxLevel - c.level);
-      for (std::int64_t sj = 0; sj <= 2; ++sj)
-        for (std::int64_t si = 0; si <= 2; ++si) {
-          const std::uint64_t key = sample_key((2 * c.i + si) * step, (2 * c.j + sj) * step);
+    for (const Entry& entry : level)
+      if (refinable(qt.cells[entry.idx]))
+        for (const std::uint64_t key : sample_keys(qt.cells[entry.idx]))
           if (!sampled.count(key)) wanted.push_back(key);
-        }
-    }
     std::sort(wanted.begin(), wanted.end());
     wanted.erase(std::unique(wanted.begin(), wanted.end()), wanted.end());
     sample_all(wanted);
@@ -222,19 +226,18 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     for (Entry& entry : level) {
       const std::int32_t idx = entry.idx;
       const Cell c = qt.cells[idx];
-      if (c.level >= kMaxLevel || !touches_box(c)) continue;
+      if (!refinable(c)) continue;
       const double s = qt.cell_size(c.level);
-      const std::int64_t step = std::int64_t{1} << (kMaxLevel - c.level);  // half a cell, in fine units
+      const std::array<std::uint64_t, 9> keys = sample_keys(c);
       std::array<const Sample*, 9> at{};
       double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0, r_max_min = r_min;
-      for (std::int64_t sj = 0; sj <= 2; ++sj)
-        for (std::int64_t si = 0; si <= 2; ++si) {
-          const Sample& x = sampled.find(sample_key((2 * c.i + si) * step, (2 * c.j + sj) * step))->second;
-          at[static_cast<std::size_t>(3 * sj + si)] = &x;
-          r_min = std::min(r_min, x.r_min);
-          r_max = std::max(r_max, x.r_max);
-          r_max_min = std::min(r_max_min, x.r_max);
-        }
+      for (std::size_t q = 0; q < 9; ++q) {
+        const Sample& x = sampled.find(keys[q])->second;
+        at[q] = &x;
+        r_min = std::min(r_min, x.r_min);
+        r_max = std::max(r_max, x.r_max);
+        r_max_min = std::min(r_max_min, x.r_max);
+      }
       double vertex_r = std::numeric_limits<double>::infinity();
       for (const std::uint32_t v : entry.vertices) vertex_r = std::min(vertex_r, vertex_r_max[v]);
       const bool for_vertex = s > o.cell_factor * vertex_r;

@@ -46,9 +46,10 @@ constexpr std::uint32_t kNone = Triangulation::kNone;
 double seconds_since(clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); }
 
 // Hands memory freed between stages back to the system, so that the next stage's arrays do not
-// add to the high-water mark: oneTBB's scalable allocator (linked into the command line) caches
-// freed blocks, and glibc keeps freed chunks of its thread arenas. At 1e6 triangles, 2 threads,
-// the peak RSS went 180 -> 157 MB (tbbmalloc) with it (docs/memory.md).
+// add to the high-water mark: glibc keeps freed chunks of its thread arenas, and oneTBB's scalable
+// allocator (when an executable links its proxy, BITEMESH_SCALABLE_MALLOC) caches freed blocks.
+// At 1e6 triangles on 2 threads, with the one-array-at-a-time merge, the peak RSS went 126 -> 115
+// MB (glibc) and 180 -> 156 MB (tbbmalloc) (docs/memory.md).
 void release_free_memory() {
   scalable_allocation_command(TBBMALLOC_CLEAN_ALL_BUFFERS, nullptr);
 #ifdef __GLIBC__
@@ -462,11 +463,17 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   progress("stitch", 0.0);
   t0 = clock::now();
   const auto ng = static_cast<std::uint32_t>(guard.size());
-  std::size_t nv = ng, nt = 0;
-  for (const Piece& pc : pieces) {
-    nv += pc.mesh.mesh.vertices.size() - pc.fixed_global.size();
-    nt += pc.mesh.mesh.t2v.size();
+  // Where each subregion's own vertices and its triangles go (its counts are kept for the report,
+  // as the merge frees its arrays).
+  std::vector<std::uint32_t> first_own(k + 1, ng), first_triangle(k + 1, 0);
+  for (std::size_t p = 0; p < k; ++p) {
+    Piece& pc = pieces[p];
+    pc.vertices = pc.mesh.mesh.vertices.size();
+    pc.triangles = pc.mesh.mesh.t2v.size();
+    first_own[p + 1] = first_own[p] + static_cast<std::uint32_t>(pc.vertices - pc.fixed_global.size());
+    first_triangle[p + 1] = first_triangle[p] + static_cast<std::uint32_t>(pc.triangles);
   }
+  const std::size_t nv = first_own[k], nt = first_triangle[k];
   ConstrainedTriangulation ct;
   std::vector<Metric> metrics;
   // Seam edges: consecutive points of a seam's chain.
@@ -484,16 +491,6 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   std::vector<std::array<std::uint32_t, 2>> boundary_e2v;
   std::vector<int> boundary_refs, own_refs(nv - ng, 0);
   std::vector<std::uint8_t> own_on_boundary(nv - ng, 0);  // own points a subregion put on a segment: they stay
-  // Where each subregion's own vertices and its triangles go.
-  std::vector<std::uint32_t> first_own(k + 1, ng), first_triangle(k + 1, 0);
-  for (std::size_t p = 0; p < k; ++p) {
-    first_own[p + 1] = first_own[p] + static_cast<std::uint32_t>(pieces[p].mesh.mesh.vertices.size() - pieces[p].fixed_global.size());
-    first_triangle[p + 1] = first_triangle[p] + static_cast<std::uint32_t>(pieces[p].mesh.mesh.t2v.size());
-  }
-  for (std::size_t p = 0; p < k; ++p) {
-    pieces[p].vertices = pieces[p].mesh.mesh.vertices.size();
-    pieces[p].triangles = pieces[p].mesh.mesh.t2v.size();
-  }
   auto global = [&](std::size_t p, std::uint32_t v) {
     const auto nfixed = static_cast<std::uint32_t>(pieces[p].fixed_global.size());
     return v < nfixed ? pieces[p].fixed_global[v] : first_own[p] + (v - nfixed);
