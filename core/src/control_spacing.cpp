@@ -1,9 +1,12 @@
 #include "bitemesh/core/control_spacing.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
+#include <exception>
+#include <span>
 #include <unordered_map>
 #include <vector>
 
@@ -118,17 +121,55 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     }
   };
 
-  // The metric demanded at p: numerical n geometry (the lfs, and the sizes above), clamped.
-  auto demand = [&](const Vec2& p) {
+  // The metric demanded at p: numerical n geometry (the lfs, and the sizes above), clamped; `num`
+  // is the numerical metric at p, if there is one.
+  auto demand_with = [&](const Vec2& p, const Metric* num) {
     Metric m;
     if (use_lfs) {
       const Metric g = metric_isotropic(lfs->at(p) / o.lfs_divisor);
-      m = numerical ? intersect(numerical->at(p), g) : g;
+      m = num ? intersect(*num, g) : g;
     } else {
-      m = numerical->at(p);
+      m = *num;
     }
     if (!sizes.empty()) m = intersect(m, metric_isotropic(size_at(p)));
     return clamp(m, o);
+  };
+  auto demand = [&](const Vec2& p) {
+    if (!numerical) return demand_with(p, nullptr);
+    const Metric m = numerical->at(p);
+    return demand_with(p, &m);
+  };
+  // out[k] = demand(at(k)) for k in [0, n), concurrently on the executor, the numerical field
+  // evaluated a chunk at a time (at_many): an ExpressionField then takes its evaluator once per
+  // chunk, not once per point, and two threads no longer queue on its lock (on the 1e6-triangle
+  // square the refinement took 0.08 s on 1 thread and 0.13 s on 2 before). The first error in
+  // index order reaches the caller whatever the executor: a chunk whose batch throws is redone
+  // point by point, so that an earlier point's own error is not hidden by the batch's.
+  constexpr std::size_t kDemandChunk = 64;
+  auto demand_all = [&](std::size_t n, auto&& at, std::span<Metric> out) {
+    std::vector<std::exception_ptr> failed(chunk_count(n, kDemandChunk));
+    for_chunks(executor, n, kDemandChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+      std::array<Vec2, kDemandChunk> points;
+      for (std::size_t k = b; k < e; ++k) points[k - b] = at(k);
+      const std::span<const Vec2> batch(points.data(), e - b);
+      try {
+        if (numerical) {
+          bool batched = true;
+          try {
+            numerical->at_many(batch, out.subspan(b, e - b));
+          } catch (...) {
+            batched = false;
+          }
+          for (std::size_t k = b; k < e; ++k) out[k] = batched ? demand_with(points[k - b], &out[k]) : demand(points[k - b]);
+        } else {
+          for (std::size_t k = b; k < e; ++k) out[k] = demand_with(points[k - b], nullptr);
+        }
+      } catch (...) {
+        failed[c] = std::current_exception();
+      }
+    });
+    for (const std::exception_ptr& f : failed)
+      if (f) std::rethrow_exception(f);
   };
 
   // Root: the bounding box of the domain, made square.
@@ -162,16 +203,21 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   // The samples at these keys (not sampled yet, no duplicates), evaluated concurrently on the
   // executor: the metric evaluations are most of the spacing's time (the wall preset scans every
   // wall segment per point, the lfs searches its features).
-  std::vector<Sample> evaluated;
+  std::vector<Metric> evaluated;
   auto sample_all = [&](const std::vector<std::uint64_t>& keys) {
     evaluated.resize(keys.size());
-    for_each_ordered_errors(executor, keys.size(), 64, [&](std::size_t k) {
-      const double ix = static_cast<double>(keys[k] >> 32), iy = static_cast<double>(keys[k] & 0xffffffffu);
-      const Metric m = demand(qt.origin + Vec2(ix * fine, iy * fine));
-      const SymEigen e = sym_eigen(m);
-      evaluated[k] = {m, 1.0 / std::sqrt(e.l_max), 1.0 / std::sqrt(e.l_min)};
-    });
-    for (std::size_t k = 0; k < keys.size(); ++k) sampled.emplace(keys[k], evaluated[k]);
+    demand_all(
+        keys.size(),
+        [&](std::size_t k) {
+          const double ix = static_cast<double>(keys[k] >> 32), iy = static_cast<double>(keys[k] & 0xffffffffu);
+          return Vec2(qt.origin + Vec2(ix * fine, iy * fine));
+        },
+        evaluated);
+    sampled.reserve(sampled.size() + keys.size());
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      const SymEigen e = sym_eigen(evaluated[k]);
+      sampled.emplace(keys[k], Sample{evaluated[k], 1.0 / std::sqrt(e.l_max), 1.0 / std::sqrt(e.l_min)});
+    }
   };
   const double ratio_hi = (1.0 + o.cell_tolerance) * (1.0 + o.cell_tolerance), ratio_lo = 1.0 / ratio_hi;
   auto close = [&](const Metric& m, const Metric& approx) {  // radii within the tolerance in every direction
@@ -370,8 +416,9 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       }
     }
     std::sort(missing.begin(), missing.end());  // node_of's order is the hash's
-    for_each_ordered_errors(executor, missing.size(), 64,
-                            [&](std::size_t k) { metrics[missing[k]] = demand(mesh.vertices[missing[k]]); });
+    std::vector<Metric> at_missing(missing.size());
+    demand_all(missing.size(), [&](std::size_t k) { return mesh.vertices[missing[k]]; }, at_missing);
+    for (std::size_t k = 0; k < missing.size(); ++k) metrics[missing[k]] = at_missing[k];
   }
   if (o.alpha > 0) {
     std::vector<std::vector<std::uint32_t>> nbr(mesh.vertices.size());

@@ -79,6 +79,27 @@ TEST(ControlSpacing, FirstInvalidSampleNamedWhateverTheExecutor) {
   EXPECT_EQ(message(&threads), serial);
 }
 
+// The same through a field that validates its own values and is evaluated a chunk at a time
+// (at_many): an expression negative in two corners. The error names the first bad sample in key
+// order whatever the executor, and what the expression gave there.
+TEST(ControlSpacing, FirstInvalidExpressionSampleNamedWhateverTheExecutor) {
+  const ExpressionField bad = ExpressionField::isotropic("0.02 - (x > 0.8) * (y > 0.7) - (x < 0.1) * (y > 0.9)");
+  auto message = [&](const Executor* e) {
+    try {
+      const ControlSpacing s(unit_square(), &bad, {}, e);
+    } catch (const InvalidMetric& x) {
+      return std::string(x.what());
+    }
+    return std::string("no error");
+  };
+  const std::string serial = message(nullptr);
+  EXPECT_NE(serial.find("h1 = -0.98"), std::string::npos) << serial;
+  const test::ReverseExecutor reverse;
+  const test::ThreadExecutor threads;
+  EXPECT_EQ(message(&reverse), serial);
+  EXPECT_EQ(message(&threads), serial);
+}
+
 TEST(ControlSpacing, ClampKeepsTheSmallRadius) {
   SpacingOptions o;
   o.hmin = 0.01;
