@@ -75,22 +75,32 @@ struct Piece {
 };
 
 // {unconstrained interior edges, of which rho-locally-Delaunay} among the edges of the triangles
-// of `band` (flags in_band), each once; as metric_flips counts them.
+// of `band` (flags in_band), each once; as metric_flips counts them. Chunks on the executor (the
+// counts are integers: any order gives the same sums).
 std::array<std::size_t, 2> count_band(const ConstrainedTriangulation& ct, std::span<const Metric> metrics,
-                                      std::span<const std::uint32_t> band, std::span<const std::uint8_t> in_band, double rho) {
-  std::array<std::size_t, 2> n{0, 0};
-  for (const std::uint32_t t : band)
-    for (int i = 0; i < 3; ++i) {
-      const std::uint32_t u = ct.tri.t2t[t][i];
-      if (u == kNone || ct.t2c[t][i] || (in_band[u] && u < t)) continue;
-      int j = 0;
-      while (ct.tri.t2t[u][j] != t) ++j;
-      const std::uint32_t r = ct.tri.t2v[t][i], p = ct.tri.t2v[t][(i + 1) % 3], q = ct.tri.t2v[t][(i + 2) % 3],
-                          s = ct.tri.t2v[u][j];
-      const Metric avg = 0.25 * (metrics[p] + metrics[q] + metrics[r] + metrics[s]);
-      ++n[0];
-      n[1] += rho_locally_delaunay(ct.tri.vertices[p], ct.tri.vertices[q], ct.tri.vertices[r], ct.tri.vertices[s], avg, rho);
+                                      std::span<const std::uint32_t> band, std::span<const std::uint8_t> in_band, double rho,
+                                      const Executor* executor) {
+  constexpr std::size_t kChunk = 2048;
+  std::vector<std::array<std::size_t, 2>> partial(chunk_count(band.size(), kChunk), {0, 0});
+  for_chunks(executor, band.size(), kChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+    std::array<std::size_t, 2>& n = partial[c];
+    for (std::size_t k = b; k < e; ++k) {
+      const std::uint32_t t = band[k];
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t u = ct.tri.t2t[t][i];
+        if (u == kNone || ct.t2c[t][i] || (in_band[u] && u < t)) continue;
+        int j = 0;
+        while (ct.tri.t2t[u][j] != t) ++j;
+        const std::uint32_t r = ct.tri.t2v[t][i], p = ct.tri.t2v[t][(i + 1) % 3], q = ct.tri.t2v[t][(i + 2) % 3],
+                            s = ct.tri.t2v[u][j];
+        const Metric avg = 0.25 * (metrics[p] + metrics[q] + metrics[r] + metrics[s]);
+        ++n[0];
+        n[1] += rho_locally_delaunay(ct.tri.vertices[p], ct.tri.vertices[q], ct.tri.vertices[r], ct.tri.vertices[s], avg, rho);
+      }
     }
+  });
+  std::array<std::size_t, 2> n{0, 0};
+  for (const auto& c : partial) n[0] += c[0], n[1] += c[1];
   return n;
 }
 
@@ -596,6 +606,18 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   r.biting.rejected_boundary = guard.stats.rejected_boundary;
   r.biting.shrunk_boundary = guard.stats.shrunk_boundary;
 
+  // The passes over every triangle below run one task per subregion, over its own range of the
+  // merged triangles; each task only reads what the others may read and writes its own list (or
+  // its own triangles' slots), and the lists are joined in subregion order: the result is that of
+  // one pass in triangle order, with any thread count. (Serial, the stitch's passes took 0.13 s
+  // of the 1e6-triangle square's 2.7 s on 2 threads.)
+  auto collect = [&](auto&& body) {
+    std::vector<std::vector<std::uint32_t>> lists(k);
+    arena.run(k, [&](std::size_t p) { body(first_triangle[p], first_triangle[p + 1], lists[p]); });
+    std::vector<std::uint32_t> all;
+    for (const auto& l : lists) all.insert(all.end(), l.begin(), l.end());
+    return all;
+  };
   // The band: vertices within two rings of a seam point; its triangles are those touching it.
   std::vector<std::uint8_t> ring(ct.tri.vertices.size(), 0);  // 1: seam point, 2/3: first/second ring
   for (std::size_t s = 0; s < pd.segments.size(); ++s) {
@@ -604,49 +626,61 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
       ring[guard.chain_points[c]] = 1;
     }
   }
-  for (std::uint8_t level = 1; level <= 2; ++level)
-    for (const auto& t : ct.tri.t2v) {
-      bool touches = false;
-      for (const std::uint32_t v : t) touches |= ring[v] == level;
-      if (touches)
-        for (const std::uint32_t v : t)
-          if (ring[v] == 0) ring[v] = static_cast<std::uint8_t>(level + 1);
-    }
-  std::vector<std::uint32_t> band_triangles;
-  std::vector<std::uint8_t> in_band(ct.tri.t2v.size(), 0);
-  for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t) {
-    const auto& tv = ct.tri.t2v[t];
-    if (!ring[tv[0]] && !ring[tv[1]] && !ring[tv[2]]) continue;
-    band_triangles.push_back(t);
-    in_band[t] = 1;
+  for (std::uint8_t level = 1; level <= 2; ++level) {
+    const std::vector<std::uint32_t> reached = collect([&](std::uint32_t b, std::uint32_t e, std::vector<std::uint32_t>& out) {
+      for (std::uint32_t t = b; t < e; ++t) {
+        const auto& tv = ct.tri.t2v[t];
+        if (ring[tv[0]] != level && ring[tv[1]] != level && ring[tv[2]] != level) continue;
+        for (const std::uint32_t v : tv)
+          if (ring[v] == 0) out.push_back(v);
+      }
+    });
+    for (const std::uint32_t v : reached) ring[v] = static_cast<std::uint8_t>(level + 1);
   }
+  std::vector<std::uint8_t> in_band(ct.tri.t2v.size(), 0);
+  std::vector<std::uint32_t> band_triangles = collect([&](std::uint32_t b, std::uint32_t e, std::vector<std::uint32_t>& out) {
+    for (std::uint32_t t = b; t < e; ++t) {
+      const auto& tv = ct.tri.t2v[t];
+      if (!ring[tv[0]] && !ring[tv[1]] && !ring[tv[2]]) continue;
+      out.push_back(t);
+      in_band[t] = 1;
+    }
+  });
   // The parts counted their rho-Delaunay edges; only the band's can change (its flips stay in it,
   // checked below): take its edges' count out now and put it back after the stitch.
-  const std::array<std::size_t, 2> band_before = count_band(ct, metrics, band_triangles, in_band, options.flips.rho);
+  const std::array<std::size_t, 2> band_before = count_band(ct, metrics, band_triangles, in_band, options.flips.rho, &arena);
 
   // Each seam edge is on the boundary of the two subregions beside it: join them across it and
   // lift the constraint.
   rep.seam_edges = open.size();
   std::vector<std::uint32_t> seam_triangles;
-  for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t)
-    for (int i = 0; i < 3; ++i) {
-      if (ct.tri.t2t[t][i] != kNone) continue;
-      const std::uint32_t a = ct.tri.t2v[t][(i + 1) % 3], b = ct.tri.t2v[t][(i + 2) % 3];
-      if (a >= ng || b >= ng || !is_seam_edge_point[a] || !is_seam_edge_point[b]) continue;
-      const auto it = open.find(edge_key(a, b));
-      if (it == open.end()) continue;
-      if (it->second.first == kNone) {
-        it->second = {t, i};
-        continue;
+  // Open sides whose two ends are seam points, in triangle order: (t, i) pairs, flat.
+  const std::vector<std::uint32_t> open_sides = collect([&](std::uint32_t b, std::uint32_t e, std::vector<std::uint32_t>& out) {
+    for (std::uint32_t t = b; t < e; ++t)
+      for (std::uint32_t i = 0; i < 3; ++i) {
+        if (ct.tri.t2t[t][i] != kNone) continue;
+        const std::uint32_t va = ct.tri.t2v[t][(i + 1) % 3], vb = ct.tri.t2v[t][(i + 2) % 3];
+        if (va < ng && vb < ng && is_seam_edge_point[va] && is_seam_edge_point[vb]) out.insert(out.end(), {t, i});
       }
-      const auto [u, j] = it->second;
-      ct.tri.t2t[t][i] = u;
-      ct.tri.t2t[u][j] = t;
-      ct.t2c[t][i] = ct.t2c[u][j] = 0;
-      it->second.second = -1;  // joined
-      seam_triangles.push_back(t);
-      seam_triangles.push_back(u);
+  });
+  for (std::size_t side = 0; side < open_sides.size(); side += 2) {
+    const std::uint32_t t = open_sides[side];
+    const int i = static_cast<int>(open_sides[side + 1]);
+    const std::uint32_t a = ct.tri.t2v[t][(i + 1) % 3], b = ct.tri.t2v[t][(i + 2) % 3];
+    const auto it = open.find(edge_key(a, b));
+    if (it == open.end()) continue;
+    if (it->second.first == kNone) {
+      it->second = {t, i};
+      continue;
     }
+    const auto [u, j] = it->second;
+    ct.tri.t2t[t][i] = u;
+    ct.tri.t2t[u][j] = t;
+    ct.t2c[t][i] = ct.t2c[u][j] = 0;
+    it->second.second = -1;  // joined
+    seam_triangles.push_back(t);
+    seam_triangles.push_back(u);
+  }
   for (const auto& [key, side] : open)
     if (side.second != -1)
       throw InternalError("parallel stitch: seam edge (" + std::to_string(key >> 32) + ", " + std::to_string(key & 0xffffffffu) +
@@ -713,7 +747,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   r.flips.flips += rep.stitch_flips;
   r.flips.converged = f1.converged && f2.converged;
   if (!escaped()) {
-    const std::array<std::size_t, 2> band_after = count_band(ct, metrics, band_triangles, in_band, options.flips.rho);
+    const std::array<std::size_t, 2> band_after = count_band(ct, metrics, band_triangles, in_band, options.flips.rho, &arena);
     r.flips.interior_edges += band_after[0] - band_before[0];
     r.flips.rho_delaunay_edges += band_after[1] - band_before[1];
   } else {  // the count of the whole mesh, on the arena
