@@ -259,6 +259,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   level[0].idx = 0;
   for (std::uint32_t v = 0; v < features.size(); ++v) level[0].vertices.push_back(v);
   std::vector<std::uint64_t> wanted;
+  std::vector<std::uint8_t> split_cell;
   while (!level.empty()) {
     wanted.clear();
     for (const Entry& entry : level)
@@ -268,11 +269,12 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     std::sort(wanted.begin(), wanted.end());
     wanted.erase(std::unique(wanted.begin(), wanted.end()), wanted.end());
     sample_all(wanted);
-    next.clear();
-    for (Entry& entry : level) {
-      const std::int32_t idx = entry.idx;
-      const Cell c = qt.cells[idx];
-      if (!refinable(c)) continue;
+    // Whether each cell of the level is split: its samples are all in `sampled` now, so the
+    // decisions (five eigen-decompositions per cell) run concurrently; the splits are then made
+    // in order, so the cells are numbered as by one serial pass.
+    auto must_split = [&](const Entry& entry) {
+      const Cell c = qt.cells[entry.idx];
+      if (!refinable(c)) return false;
       const double s = qt.cell_size(c.level);
       const std::array<std::uint64_t, 9> keys = sample_keys(c);
       std::array<const Sample*, 9> at{};
@@ -290,15 +292,24 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       // A feature point that asks for less than every sample of its cell (a dip of the lfs at a
       // corner or a sharply bent curve) is invisible to the interpolation: split down to its size.
       const bool unresolved = s > vertex_r && vertex_r * (1.0 + o.cell_tolerance) < r_max_min;
-      if (s <= r_min && !for_vertex && !unresolved) continue;  // the floor
-      bool split = for_vertex || unresolved || s > o.cell_factor * r_max;
-      if (!split) {
-        const Metric &m00 = at[0]->m, &m20 = at[2]->m, &m02 = at[6]->m, &m22 = at[8]->m;
-        split = !close(at[1]->m, 0.5 * (m00 + m20)) || !close(at[3]->m, 0.5 * (m00 + m02)) ||
-                !close(at[5]->m, 0.5 * (m20 + m22)) || !close(at[7]->m, 0.5 * (m02 + m22)) ||
-                !close(at[4]->m, 0.25 * (m00 + m20 + m02 + m22));
-      }
-      if (!split) continue;
+      if (s <= r_min && !for_vertex && !unresolved) return false;  // the floor
+      if (for_vertex || unresolved || s > o.cell_factor * r_max) return true;
+      const Metric &m00 = at[0]->m, &m20 = at[2]->m, &m02 = at[6]->m, &m22 = at[8]->m;
+      return !close(at[1]->m, 0.5 * (m00 + m20)) || !close(at[3]->m, 0.5 * (m00 + m02)) ||
+             !close(at[5]->m, 0.5 * (m20 + m22)) || !close(at[7]->m, 0.5 * (m02 + m22)) ||
+             !close(at[4]->m, 0.25 * (m00 + m20 + m02 + m22));
+    };
+    split_cell.assign(level.size(), 0);
+    for_chunks(executor, level.size(), 256, [&](std::size_t, std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) split_cell[k] = must_split(level[k]) ? 1 : 0;
+    });
+    next.clear();
+    for (std::size_t li = 0; li < level.size(); ++li) {
+      if (!split_cell[li]) continue;
+      Entry& entry = level[li];
+      const std::int32_t idx = entry.idx;
+      const Cell c = qt.cells[idx];
+      const double s = qt.cell_size(c.level);
       qt.split(idx);
       leaves += 3;
       if (leaves > o.max_cells)
