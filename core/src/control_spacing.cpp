@@ -432,16 +432,34 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     for (std::size_t k = 0; k < missing.size(); ++k) metrics[missing[k]] = at_missing[k];
   }
   if (o.alpha > 0) {
-    std::vector<std::vector<std::uint32_t>> nbr(mesh.vertices.size());
-    for (const auto& t : mesh.t2v)
-      for (int e = 0; e < 3; ++e) {
-        nbr[t[e]].push_back(t[(e + 1) % 3]);
-        nbr[t[(e + 1) % 3]].push_back(t[e]);
+    // The neighbours of each node (flat: nbr[first[v] .. first[v + 1])), sorted, each once.
+    const std::size_t nn = metrics.size();
+    std::vector<std::uint32_t> first(nn + 1, 0), nbr;
+    {
+      std::vector<std::uint32_t> fill(nn + 1, 0);
+      for (const auto& t : mesh.t2v)
+        for (const std::uint32_t v : t) fill[v + 1] += 2;
+      for (std::size_t v = 0; v < nn; ++v) fill[v + 1] += fill[v];
+      std::vector<std::uint32_t> all(fill[nn]);
+      for (const auto& t : mesh.t2v)
+        for (int e = 0; e < 3; ++e) {
+          const std::uint32_t a = t[e], b = t[(e + 1) % 3];
+          all[fill[a]++] = b;
+          all[fill[b]++] = a;
+        }
+      std::uint32_t begin = 0;
+      for (std::size_t v = 0; v < nn; ++v) {
+        const std::uint32_t end = fill[v];  // each slot range now ends where the next begins
+        std::sort(all.begin() + begin, all.begin() + end);
+        const auto last = std::unique(all.begin() + begin, all.begin() + end);
+        nbr.insert(nbr.end(), all.begin() + begin, last);
+        first[v + 1] = static_cast<std::uint32_t>(nbr.size());
+        begin = end;
       }
-    for (auto& l : nbr) {
-      std::sort(l.begin(), l.end());
-      l.erase(std::unique(l.begin(), l.end()), l.end());
     }
+    auto neighbours = [&](std::uint32_t v) {
+      return std::span<const std::uint32_t>(nbr.data() + first[v], first[v + 1] - first[v]);
+    };
     std::vector<std::uint8_t> reduced(metrics.size(), 0);
     // e <= m (e's ellipse holds m's: m - e positive semi-definite) leaves intersect(m, e) = m; the
     // test is a few flops, against an eigen-decomposition for the intersection.
@@ -471,9 +489,9 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       e(0, 1) = e(1, 0) = (along - across) * a.v.x() * a.v.y();
       return e;
     };
-    auto relax = [&](std::size_t v) {
+    auto relax = [&](std::uint32_t v) {
       Metric m = metrics[v];
-      for (std::uint32_t u : nbr[v]) {
+      for (const std::uint32_t u : neighbours(v)) {
         const Metric e = expanded(u, o.alpha * (mesh.vertices[v] - mesh.vertices[u]).norm());
         if (!holds(e, m)) m = intersect(m, e);
       }
@@ -489,8 +507,9 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     // Gauss-Seidel on a worklist: every node once in index order, then the neighbours of each node
     // that changed, first in first out, until nothing changes. The work follows the changes rather
     // than sweeping every node per pass (annulus/wall: 36 sweeps of 24k nodes before). The bound:
-    // max_smoothing_passes relaxations per node on average.
-    const std::size_t nn = metrics.size();
+    // max_smoothing_passes relaxations per node on average. (Tried and dropped in session 7: a
+    // colored worklist, whose colors relax concurrently; on lshape/rotated it took 21 passes
+    // against 15 and gave 96.69 % of edges in range against 97.87 %: docs/parallel.md.)
     std::vector<std::uint32_t> work(nn);
     for (std::size_t v = 0; v < nn; ++v) work[v] = static_cast<std::uint32_t>(v);
     std::vector<std::uint8_t> queued(nn, 1);
@@ -501,7 +520,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       queued[v] = 0;
       ++relaxations;
       if (relax(v))
-        for (const std::uint32_t u : nbr[v])
+        for (const std::uint32_t u : neighbours(v))
           if (!queued[u]) {
             queued[u] = 1;
             work.push_back(u);
@@ -511,8 +530,9 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
         head = 0;
       }
     }
+    const bool pending = head < work.size();
     report_.smoothing_passes = static_cast<int>((relaxations + nn - 1) / std::max<std::size_t>(nn, 1));
-    report_.smoothing_converged = head >= work.size();
+    report_.smoothing_converged = !pending;
     report_.smoothed_nodes = static_cast<std::size_t>(std::count(reduced.begin(), reduced.end(), 1));
   }
 
