@@ -12,6 +12,7 @@ option(BITEMESH_BUILD_TOOLS "Build the bitemesh command line" ${PROJECT_IS_TOP_L
 option(BITEMESH_WERROR "Treat warnings on bitemesh's own targets as errors (CI)" OFF)
 option(BITEMESH_SCALABLE_MALLOC
   "Link oneTBB's scalable allocator (tbbmalloc_proxy) into the command line and the parallel benchmark (off: it costs 60 % more peak memory for no measured speed; docs/memory.md)" OFF)
+option(BITEMESH_MPI "Build the MPI driver (bitemesh::parallel_mpi and bitemesh-mpi) when CMake finds MPI" ON)
 option(BITEMESH_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments every target)" OFF)
 set(BITEMESH_SANITIZE "" CACHE STRING
   "Comma-separated sanitizers for every target of this build, e.g. address,undefined")

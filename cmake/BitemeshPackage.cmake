@@ -13,6 +13,12 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/ ${PROJECT_SOURCE_DIR}/inde
 
 set(BITEMESH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/bitemesh)
 install(EXPORT bitemeshTargets NAMESPACE bitemesh:: DESTINATION ${BITEMESH_CMAKE_DIR})
+# The MPI driver, when built, in an export set of its own: find_package(bitemesh) then needs MPI
+# only where the driver was installed (bitemeshConfig.cmake includes it if present).
+if(TARGET bitemesh_parallel_mpi)
+  install(TARGETS bitemesh_parallel_mpi EXPORT bitemeshMpiTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT bitemeshMpiTargets NAMESPACE bitemesh:: DESTINATION ${BITEMESH_CMAKE_DIR})
+endif()
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/bitemeshConfig.cmake.in
   ${PROJECT_BINARY_DIR}/bitemeshConfig.cmake INSTALL_DESTINATION ${BITEMESH_CMAKE_DIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/bitemeshConfigVersion.cmake

@@ -18,3 +18,27 @@ target_include_directories(bitemesh_parallel PUBLIC
 target_compile_features(bitemesh_parallel PUBLIC cxx_std_20)
 target_link_libraries(bitemesh_parallel PUBLIC bitemesh_core bitemesh_index PRIVATE TBB::tbb TBB::tbbmalloc)
 bitemesh_warnings(bitemesh_parallel)
+
+# The MPI driver (bitemesh/parallel/mpi.hpp): the same pipeline with its subregions spread over the
+# processes of a communicator. A library of its own, so that bitemesh::parallel never needs MPI;
+# the only file that includes <mpi.h> is src/mpi.cpp.
+if(BITEMESH_MPI)
+  # MPI's C API, called from C++ (the C++ bindings were removed from MPI 3).
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    add_library(bitemesh_parallel_mpi STATIC src/mpi.cpp)
+    add_library(bitemesh::parallel_mpi ALIAS bitemesh_parallel_mpi)
+    set_target_properties(bitemesh_parallel_mpi PROPERTIES
+      EXPORT_NAME parallel_mpi
+      OUTPUT_NAME bitemesh_parallel_mpi
+      POSITION_INDEPENDENT_CODE ON)
+    target_link_libraries(bitemesh_parallel_mpi PUBLIC bitemesh_parallel MPI::MPI_CXX)
+    # <mpi.h> from C++ pulls in the C++ bindings unless told not to.
+    target_compile_definitions(bitemesh_parallel_mpi PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+    bitemesh_warnings(bitemesh_parallel_mpi)
+    message(STATUS "bitemesh: MPI driver on (MPI ${MPI_CXX_VERSION})")
+  else()
+    message(STATUS "bitemesh: MPI not found; no MPI driver (install libopenmpi-dev)")
+  endif()
+endif()

@@ -38,6 +38,9 @@ bitemesh_test(index_box_tree_test index/box_tree_test.cpp)
 bitemesh_test(parallel_test parallel/parallel_test.cpp)
 find_package(TBB REQUIRED)
 target_link_libraries(parallel_test PRIVATE TBB::tbb)  # tbb::global_control in the determinism test
+# The MPI driver's logic with threads for processes: it includes parallel/'s private transport header.
+bitemesh_test(parallel_distributed_test parallel/distributed_test.cpp)
+target_include_directories(parallel_distributed_test PRIVATE ${PROJECT_SOURCE_DIR}/parallel/src)
 target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 
 # The command line's main job and its errors, end to end.
@@ -56,6 +59,12 @@ if(BITEMESH_BUILD_TOOLS)
   # bitemesh spacing: a good file, then bad input that must fail with a message naming file and line.
   set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
   # The parallel path: parts bitten concurrently and stitched; the report lists them.
+  # The MPI driver under mpirun: the same file as one process, byte for byte.
+  if(TARGET bitemesh_mpi AND MPIEXEC_EXECUTABLE)
+    add_test(NAME mpi_same_mesh_as_one_process
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/parallel/mpi_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:bitemesh_cli>
+                     $<TARGET_FILE:bitemesh_mpi> ${CMAKE_CURRENT_BINARY_DIR}/mpi_out)
+  endif()
   add_test(NAME cli_mesh_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts 4 --threads 2)
   set_tests_properties(cli_mesh_parts PROPERTIES PASS_REGULAR_EXPRESSION "4 parts on 2 threads")
   add_test(NAME cli_mesh_bad_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts -2)

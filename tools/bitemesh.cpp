@@ -31,6 +31,9 @@
 #include "bitemesh/core/mesh_formats.hpp"
 #include "bitemesh/core/metric_presets.hpp"
 #include "bitemesh/parallel/generate.hpp"
+#ifdef BITEMESH_MPI_DRIVER
+#include "bitemesh/parallel/mpi.hpp"
+#endif
 
 #include <csignal>
 #include <signal.h>
@@ -323,7 +326,7 @@ std::string report_json(const std::string& domain, const std::string& metric, co
   out += "  \"domain\": " + quoted(domain) + ",\n  \"metric\": " + quoted(metric) + ",\n";
   const Timings& t = r.timings;
   std::snprintf(buf, sizeof buf,
-                "  \"threads\": %d,\n  \"vertices\": %zu,\n  \"triangles\": %zu,\n  \"boundary_edges\": %zu,\n"
+                "  \"threads\": %d,\n  \"processes\": %d,\n  \"vertices\": %zu,\n  \"triangles\": %zu,\n  \"boundary_edges\": %zu,\n"
                 "  \"gap_points\": %zu,\n  \"estimated_vertices\": %.1f,\n"
                 "  \"timings\": {\"boundary\": %.6f, \"spacing\": %.6f, \"biting\": %.6f, \"triangulation\": %.6f, \"flips\": %.6f, "
                 "\"gaps\": %.6f, \"smoothing\": %.6f, \"quality\": %.6f, \"total\": %.6f, "
@@ -331,7 +334,7 @@ std::string report_json(const std::string& domain, const std::string& metric, co
                 "  \"biting\": {\"vertices\": %zu, \"segment_points\": %zu, \"interior\": %zu, \"rejected_boundary\": %zu, "
                 "\"candidates\": %zu, \"stale\": %zu, \"tree_queries\": %zu, \"intersections\": %zu},\n"
                 "  \"flips\": {\"flips\": %zu, \"passes\": %d, \"converged\": %s, \"rho_delaunay_edges\": %zu, \"interior_edges\": %zu},\n",
-                pr.threads, r.mesh.vertices.size(), r.mesh.t2v.size(), r.mesh.e2v.size(), r.gap_points,
+                pr.threads, pr.processes, r.mesh.vertices.size(), r.mesh.t2v.size(), r.mesh.e2v.size(), r.gap_points,
                 r.spacing.estimated_vertices, t.boundary, t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality, t.total,
                 t.decompose, t.seams, t.parts, t.stitch,
                 r.biting.vertices, r.biting.segment_points, r.biting.interior, r.biting.rejected_boundary,
@@ -486,11 +489,24 @@ int run_mesh(const std::vector<std::string>& args) {
   Domain domain = load_domain(domain_spec);
   for (const int m : required_markers) require_vertices_with_marker(domain, m);
   const std::unique_ptr<MetricField> metric = load_metric(mc, domain, domain_spec);
-  ProgressBar bar(!quiet);
+  // bitemesh-mpi: every process meshes its share; rank 0 gets the mesh, reports and writes.
+#ifdef BITEMESH_MPI_DRIVER
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  const bool root = rank == 0;
+#else
+  const bool root = true;
+#endif
+  ProgressBar bar(!quiet && root);
   o.progress = [&](std::string_view stage, double f) { bar.update(stage, f); };
   parallel::ParallelReport pr;
+#ifdef BITEMESH_MPI_DRIVER
+  const Result r = parallel::generate_mpi(MPI_COMM_WORLD, domain, metric.get(), o, par, &pr);
+#else
   const Result r = parallel::generate(domain, metric.get(), o, par, &pr);
+#endif
   bar.finish();
+  if (!root) return kExitOk;
 
   if (!r.spacing.smoothing_converged)  // the mesh is valid, but the gradation asked for does not hold everywhere
     std::fprintf(stderr,
@@ -534,7 +550,11 @@ int run_mesh(const std::vector<std::string>& args) {
   std::printf("  time       boundary %.3f s, spacing %.3f s, biting %.3f s, triangulation %.3f s, flips %.3f s, gaps %.3f s,\n"
               "             smoothing %.3f s, quality %.3f s\n",
               t.boundary, t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality);
-  if (pr.parts > 1)
+  if (pr.parts > 1 && pr.processes > 1)
+    std::printf("  parallel   %d parts on %d processes x %d threads, %zu seam points; decompose %.3f s, seams %.3f s, "
+                "parts %.3f s, stitch %.3f s\n",
+                pr.parts, pr.processes, pr.threads, pr.seam_points, t.decompose, t.seams, t.parts, t.stitch);
+  else if (pr.parts > 1)
     std::printf("  parallel   %d parts on %d threads, %zu seam points; decompose %.3f s, seams %.3f s, parts %.3f s, "
                 "stitch %.3f s\n",
                 pr.parts, pr.threads, pr.seam_points, t.decompose, t.seams, t.parts, t.stitch);
@@ -635,7 +655,26 @@ void install_signal_cleanup() {
 
 }  // namespace
 
+#ifdef BITEMESH_MPI_DRIVER
+// MPI for the whole run; only rank 0 speaks: the others' messages would repeat its own (every
+// error in a process's share reaches rank 0, see parallel/mpi.hpp).
+struct MpiSession {
+  MpiSession(int* argc, char*** argv) {
+    MPI_Init(argc, argv);
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank != 0) std::cerr.setstate(std::ios::badbit);
+  }
+  ~MpiSession() { MPI_Finalize(); }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+#endif
+
 int main(int argc, char** argv) {
+#ifdef BITEMESH_MPI_DRIVER
+  const MpiSession mpi(&argc, &argv);
+#endif
   install_signal_cleanup();
   if (argc < 2) {
     usage(std::cerr);

@@ -24,6 +24,8 @@
 #include "bitemesh/core/metric_flips.hpp"
 #include "bitemesh/core/storage.hpp"
 #include "bitemesh/index/box_tree.hpp"
+#include "distributed.hpp"
+#include "wire.hpp"
 
 // Built with ThreadSanitizer (gcc defines the first, clang answers the second): see Arena.
 #if defined(__SANITIZE_THREAD__)
@@ -55,6 +57,73 @@ void release_free_memory() {
 #ifdef __GLIBC__
   malloc_trim(0);
 #endif
+}
+
+// An exception of one process's share of the subregions, carried to the others (the MPI driver):
+// its kind and what rebuilds it there as the same type with the same message.
+struct Failure {
+  enum Kind : std::uint8_t { kNone, kInvalidMetric, kBudget, kInvalidInput, kInternal, kUndefined, kOther, kMemory };
+  std::uint8_t kind = kNone;
+  std::string what, reason, file, entity;
+  std::uint64_t line = 0;
+};
+Failure capture(const std::exception_ptr& e) {
+  Failure f;
+  try {
+    std::rethrow_exception(e);
+  } catch (const InvalidInput& x) {
+    f.kind = dynamic_cast<const InvalidMetric*>(&x)    ? Failure::kInvalidMetric
+             : dynamic_cast<const BudgetExceeded*>(&x) ? Failure::kBudget
+                                                       : Failure::kInvalidInput;
+    f.what = x.what();
+    f.reason = x.reason();
+    f.file = x.where().file;
+    f.line = x.where().line;
+    f.entity = x.where().entity;
+  } catch (const InternalError& x) {
+    f = {Failure::kInternal, x.what(), {}, {}, {}, 0};
+  } catch (const UndefinedOperation& x) {
+    f = {Failure::kUndefined, x.what(), {}, {}, {}, 0};
+  } catch (const std::bad_alloc&) {
+    f = {Failure::kMemory, "out of memory", {}, {}, {}, 0};
+  } catch (const std::exception& x) {
+    f = {Failure::kOther, x.what(), {}, {}, {}, 0};
+  } catch (...) {
+    f = {Failure::kOther, "unknown exception", {}, {}, {}, 0};
+  }
+  return f;
+}
+[[noreturn]] void rethrow(const Failure& f) {
+  const InputLocation where{f.file, static_cast<std::size_t>(f.line), f.entity};
+  switch (f.kind) {
+    case Failure::kInvalidMetric: throw InvalidMetric(f.reason, where);
+    case Failure::kBudget: throw BudgetExceeded(f.reason, where);
+    case Failure::kInvalidInput: throw InvalidInput(f.reason, where);
+    case Failure::kInternal: throw InternalError(f.what);
+    case Failure::kUndefined: throw UndefinedOperation(f.what);
+    case Failure::kMemory: throw std::bad_alloc();
+    default: throw Error(f.what);
+  }
+}
+void write(wire::Writer& w, const Failure& f) {
+  w.value(f.kind);
+  if (f.kind == Failure::kNone) return;
+  w.text(f.what);
+  w.text(f.reason);
+  w.text(f.file);
+  w.value(f.line);
+  w.text(f.entity);
+}
+Failure read_failure(wire::Reader& r) {
+  Failure f;
+  f.kind = r.value<std::uint8_t>();
+  if (f.kind == Failure::kNone) return f;
+  f.what = r.text();
+  f.reason = r.text();
+  f.file = r.text();
+  f.line = r.value<std::uint64_t>();
+  f.entity = r.text();
+  return f;
 }
 
 std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
@@ -368,6 +437,118 @@ class Arena final : public Executor {
   mutable tbb::task_arena arena_;
 };
 
+// The subregions of process `rank` when they are spread over `ranks` processes: contiguous runs,
+// in subregion order (the parts have about equal estimated counts), the same on every process.
+std::vector<std::size_t> share(std::size_t k, int ranks, int rank) {
+  std::vector<std::size_t> out;
+  for (std::size_t p = 0; p < k; ++p)
+    if (static_cast<int>(p * static_cast<std::size_t>(ranks) / k) == rank) out.push_back(p);
+  return out;
+}
+
+// Step 4's biting, spread over processes: this one bites its share on `arena`, then every process
+// receives every other's packings, so that each holds all of them for resolve_conflicts(). A
+// failure anywhere is thrown on every process as the error of the lowest failing rank.
+template <class Task>
+void exchange_packings(const Arena& arena, const PartTransport& t, Subregions& sub, Task&& bite_one) {
+  const std::size_t k = sub.pieces.size();
+  const std::vector<std::size_t> mine = share(k, t.size(), t.rank());
+  Failure failed;
+  try {
+    arena.run(mine.size(), [&](std::size_t i) { bite_one(mine[i]); });
+  } catch (...) {
+    failed = capture(std::current_exception());
+  }
+  std::vector<std::byte> message;
+  wire::Writer w(message);
+  write(w, failed);
+  if (failed.kind == Failure::kNone)
+    for (const std::size_t p : mine) {
+      const Piece& pc = sub.pieces[p];
+      w.value<std::uint64_t>(p);
+      w.array(pc.fixed_global);
+      wire::write(w, pc.packing);
+      w.array(pc.near_seam);
+      w.value(pc.stats);
+      w.value(pc.bite_seconds);
+    }
+  const std::vector<std::vector<std::byte>> all = t.all_gather(std::move(message));
+  for (const auto& m : all) {
+    wire::Reader rd(m);
+    const Failure f = read_failure(rd);
+    if (f.kind != Failure::kNone) rethrow(f);
+  }
+  for (int rank = 0; rank < t.size(); ++rank) {
+    if (rank == t.rank()) continue;
+    wire::Reader rd(all[static_cast<std::size_t>(rank)]);
+    read_failure(rd);
+    for (const std::size_t p : share(k, t.size(), rank)) {
+      if (rd.value<std::uint64_t>() != p) throw InternalError("parallel transport: subregions arrived out of order");
+      Piece& pc = sub.pieces[p];
+      rd.array(pc.fixed_global);
+      wire::read(rd, pc.packing);
+      rd.array(pc.near_seam);
+      pc.stats = rd.value<BiteStats>();
+      pc.bite_seconds = rd.value<double>();
+    }
+    if (!rd.done()) throw InternalError("parallel transport: a packing message is longer than its subregions");
+  }
+}
+
+// Step 4's meshing, spread over processes: this one meshes its share and sends it to rank 0.
+// True on rank 0, which then holds every subregion's mesh; false elsewhere. A failure is thrown
+// on rank 0 as the lowest failing rank's, and on the process where it happened.
+template <class Task>
+bool gather_meshes(const Arena& arena, const PartTransport& t, Subregions& sub, Task&& mesh_one) {
+  const std::size_t k = sub.pieces.size();
+  const std::vector<std::size_t> mine = share(k, t.size(), t.rank());
+  for (std::size_t p = 0, i = 0; p < k; ++p) {  // resolve_conflicts() has run: others' packings are spent
+    if (i < mine.size() && mine[i] == p) {
+      ++i;
+      continue;
+    }
+    sub.pieces[p].packing = Packing{};
+  }
+  Failure failed;
+  try {
+    arena.run(mine.size(), [&](std::size_t i) { mesh_one(mine[i]); });
+  } catch (...) {
+    failed = capture(std::current_exception());
+  }
+  std::vector<std::byte> message;
+  if (t.rank() != 0) {
+    wire::Writer w(message);
+    write(w, failed);
+    if (failed.kind == Failure::kNone)
+      for (const std::size_t p : mine) {
+        Piece& pc = sub.pieces[p];
+        w.value<std::uint64_t>(p);
+        wire::write(w, pc.mesh);
+        w.value(pc.seconds);
+        pc.mesh = PackingMesh{};
+      }
+  }
+  const std::vector<std::vector<std::byte>> all = t.gather(std::move(message));
+  if (t.rank() != 0) {
+    if (failed.kind != Failure::kNone) rethrow(failed);
+    return false;
+  }
+  if (failed.kind != Failure::kNone) rethrow(failed);
+  for (int rank = 1; rank < t.size(); ++rank) {
+    wire::Reader rd(all[static_cast<std::size_t>(rank)]);
+    const Failure f = read_failure(rd);
+    if (f.kind != Failure::kNone) rethrow(f);
+    for (const std::size_t p : share(k, t.size(), rank)) {
+      if (rd.value<std::uint64_t>() != p) throw InternalError("parallel transport: subregion meshes arrived out of order");
+      Piece& pc = sub.pieces[p];
+      wire::read(rd, pc.mesh);
+      pc.seconds = rd.value<double>();
+    }
+    if (!rd.done()) throw InternalError("parallel transport: a mesh message is longer than its subregions");
+  }
+  return true;
+}
+
 }  // namespace
 
 PartitionedPacking bite_partitioned(const Domain& prepared, const ControlSpacing& spacing, const Options& options,
@@ -391,6 +572,11 @@ PartitionedPacking bite_partitioned(const Domain& prepared, const ControlSpacing
 
 Result generate(const Domain& input, const MetricField* metric, const Options& options, const ParallelOptions& po,
                 ParallelReport* report_out) {
+  return generate_distributed(input, metric, options, po, report_out, nullptr);
+}
+
+Result generate_distributed(const Domain& input, const MetricField* metric, const Options& options, const ParallelOptions& po,
+                            ParallelReport* report_out, const PartTransport* transport) {
   const auto start = clock::now();
   auto progress = [&](std::string_view stage, double f) {
     if (options.progress) options.progress(stage, f);
@@ -401,6 +587,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   if (!with_arena.executor) with_arena.executor = &arena;
   ParallelReport rep;
   rep.threads = arena.threads();
+  rep.processes = transport ? transport->size() : 1;
   Result r = prepare_domain(input, metric, with_arena);
   progress("spacing", 0.0);
   auto t0 = clock::now();
@@ -448,25 +635,40 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   t0 = clock::now();
   Options part_options = options;
   part_options.progress = nullptr;
-  arena.run(k, [&](std::size_t p) {
+  auto bite_one = [&](std::size_t p) {
     const auto tp = clock::now();
     sub.bite_piece(p);
     pieces[p].bite_seconds = seconds_since(tp);
-  });
-  rep.dropped = sub.resolve_conflicts();
-  {
-    std::size_t own = 0;
-    for (const Piece& pc : pieces) own += pc.packing.size() - pc.fixed_global.size();
-    sub.check_total(own);
-  }
-  arena.run(k, [&](std::size_t p) {
+  };
+  auto mesh_one = [&](std::size_t p) {
     const auto tp = clock::now();
     Piece& pc = pieces[p];
     Options po_p = part_options;
     po_p.gaps.frozen_segments = sub.frozen(p);
     pc.mesh = mesh_packing(pc.domain, std::move(pc.packing), spacing, po_p);
     pc.seconds = pc.bite_seconds + seconds_since(tp);
-  });
+  };
+  if (!transport) {
+    arena.run(k, bite_one);
+  } else {
+    exchange_packings(arena, *transport, sub, bite_one);
+  }
+  rep.dropped = sub.resolve_conflicts();
+  {
+    std::size_t own = 0;
+    for (const Piece& pc : pieces) own += pc.packing.size() - pc.fixed_global.size();
+    sub.check_total(own);
+  }
+  if (!transport) {
+    arena.run(k, mesh_one);
+  } else if (!gather_meshes(arena, *transport, sub, mesh_one)) {  // not rank 0: its share is sent
+    r.timings.parts = seconds_since(t0);
+    r.spacing = spacing.report();
+    rep.part.clear();
+    if (report_out) *report_out = std::move(rep);
+    r.timings.total = seconds_since(start);
+    return r;
+  }
   r.timings.parts = seconds_since(t0);
 
   // Stitch: merge in subregion order. Vertices: the protection points, then each subregion's own.

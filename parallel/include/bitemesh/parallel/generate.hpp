@@ -44,7 +44,8 @@ struct PartReport {
 
 struct ParallelReport {
   int parts = 1;
-  int threads = 1;                     ///< threads the arena had
+  int threads = 1;                     ///< threads the arena had (on each process)
+  int processes = 1;                   ///< processes the subregions were spread over (the MPI driver)
   std::size_t seam_segments = 0, seam_points = 0;
   std::size_t seam_edges = 0;          ///< edges on seams, unconstrained by the stitch
   std::size_t stitch_flips = 0, stitch_moves = 0;

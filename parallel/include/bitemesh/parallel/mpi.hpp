@@ -1,0 +1,28 @@
+#pragma once
+/// \file
+/// The MPI driver: parallel::generate() with its subregions spread over the processes of an MPI
+/// communicator, each process meshing its share on its own threads (options.threads, 0: all its
+/// cores). Built when CMake finds MPI (target bitemesh::parallel_mpi, option BITEMESH_MPI).
+///
+/// Every process builds the same control spacing, partition and seam protection: they depend on
+/// the input alone, so neighbours agree on the seam points without talking. Each process bites a
+/// contiguous run of the subregions; the packings are exchanged so that every process resolves the
+/// conflicts across seams identically; each meshes its run and sends it to rank 0, which stitches
+/// and measures. The mesh on rank 0 is the one generate() makes on one process, byte for byte,
+/// for any number of processes and threads (tests/parallel/mpi_test.sh).
+///
+/// Call it on every process of `comm` with the same arguments. Rank 0 returns the mesh and its
+/// report; the other ranks return a Result with an empty mesh. An error in any process's share is
+/// thrown on every process still waiting for it, as the same exception type and message, so no
+/// process is left in a collective. What every process does alone (reading the input, the
+/// spacing) fails the same way on all of them.
+#include <mpi.h>
+
+#include "bitemesh/parallel/generate.hpp"
+
+namespace bitemesh::parallel {
+
+Result generate_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metric, const Options& options,
+                    const ParallelOptions& parallel = {}, ParallelReport* report = nullptr);
+
+}  // namespace bitemesh::parallel

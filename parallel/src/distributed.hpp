@@ -1,0 +1,35 @@
+#pragma once
+// How generate() spreads its subregions over processes (the MPI driver, parallel/src/mpi.cpp).
+// Private to parallel/: generate.cpp knows only this interface, so the library builds and runs
+// without MPI, and mpi.cpp is the only file that includes <mpi.h>.
+#include <cstddef>
+#include <vector>
+
+#include "bitemesh/parallel/generate.hpp"
+
+namespace bitemesh::parallel {
+
+class PartTransport {
+ public:
+  virtual ~PartTransport() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  /// Every process's message, in rank order, on every process (`mine` is this one's).
+  virtual std::vector<std::vector<std::byte>> all_gather(std::vector<std::byte> mine) const = 0;
+  /// Every process's message, in rank order, on rank 0; an empty list elsewhere.
+  virtual std::vector<std::vector<std::byte>> gather(std::vector<std::byte> mine) const = 0;
+};
+
+/// generate(), with the subregions spread over the processes of `transport` (null: this process
+/// holds them all, as generate() does): each process builds the same spacing, partition and seam
+/// protection (they depend on the input alone), bites its share of the subregions (contiguous
+/// runs, in subregion order) on its own threads, receives every other process's packings so that
+/// each resolves the conflicts across seams identically, meshes its share, and sends the meshes to
+/// rank 0, which stitches and measures as generate() does. The mesh on rank 0 is therefore the
+/// one generate() makes, byte for byte. Other ranks return a Result whose mesh is empty.
+/// A failure in any process's share reaches every process that waits for it as the same error
+/// (the one of the lowest failing rank), so no process is left waiting.
+Result generate_distributed(const Domain& input, const MetricField* metric, const Options& options,
+                            const ParallelOptions& po, ParallelReport* report_out, const PartTransport* transport);
+
+}  // namespace bitemesh::parallel

@@ -1,0 +1,92 @@
+#include "bitemesh/parallel/mpi.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <cstdint>
+#include <string>
+
+#include "bitemesh/core/error.hpp"
+#include "distributed.hpp"
+
+namespace bitemesh::parallel {
+namespace {
+
+void check(int rc, const char* what) {
+  if (rc != MPI_SUCCESS) {
+    char text[MPI_MAX_ERROR_STRING];
+    int n = 0;
+    MPI_Error_string(rc, text, &n);
+    throw Error(std::string("MPI: ") + what + " failed: " + std::string(text, static_cast<std::size_t>(n)));
+  }
+}
+
+// Messages go in pieces of at most 1 GiB: MPI counts are int, and a subregion's mesh of 10^7
+// triangles is about 0.9 GB.
+constexpr std::size_t kPiece = std::size_t{1} << 30;
+
+class MpiTransport final : public PartTransport {
+ public:
+  explicit MpiTransport(MPI_Comm comm) : comm_(comm) {
+    check(MPI_Comm_rank(comm_, &rank_), "MPI_Comm_rank");
+    check(MPI_Comm_size(comm_, &size_), "MPI_Comm_size");
+  }
+  int rank() const override { return rank_; }
+  int size() const override { return size_; }
+
+  // Each rank in turn broadcasts its message (size first, then the bytes in pieces).
+  std::vector<std::vector<std::byte>> all_gather(std::vector<std::byte> mine) const override {
+    std::vector<std::vector<std::byte>> all(static_cast<std::size_t>(size_));
+    for (int root = 0; root < size_; ++root) {
+      std::vector<std::byte>& m = all[static_cast<std::size_t>(root)];
+      if (root == rank_) m = std::move(mine);
+      std::uint64_t n = m.size();
+      check(MPI_Bcast(&n, 1, MPI_UINT64_T, root, comm_), "MPI_Bcast");
+      m.resize(n);
+      for (std::size_t at = 0; at < n; at += kPiece) {
+        const int count = static_cast<int>(std::min<std::size_t>(kPiece, n - at));
+        check(MPI_Bcast(m.data() + at, count, MPI_BYTE, root, comm_), "MPI_Bcast");
+      }
+    }
+    return all;
+  }
+
+  // Rank 0 receives from rank 1, 2, ... in order.
+  std::vector<std::vector<std::byte>> gather(std::vector<std::byte> mine) const override {
+    constexpr int kSizeTag = 1, kDataTag = 2;
+    if (rank_ != 0) {
+      const std::uint64_t n = mine.size();
+      check(MPI_Send(&n, 1, MPI_UINT64_T, 0, kSizeTag, comm_), "MPI_Send");
+      for (std::size_t at = 0; at < n; at += kPiece)
+        check(MPI_Send(mine.data() + at, static_cast<int>(std::min<std::size_t>(kPiece, n - at)), MPI_BYTE, 0, kDataTag, comm_),
+              "MPI_Send");
+      return {};
+    }
+    std::vector<std::vector<std::byte>> all(static_cast<std::size_t>(size_));
+    all[0] = std::move(mine);
+    for (int from = 1; from < size_; ++from) {
+      std::uint64_t n = 0;
+      check(MPI_Recv(&n, 1, MPI_UINT64_T, from, kSizeTag, comm_, MPI_STATUS_IGNORE), "MPI_Recv");
+      std::vector<std::byte>& m = all[static_cast<std::size_t>(from)];
+      m.resize(n);
+      for (std::size_t at = 0; at < n; at += kPiece)
+        check(MPI_Recv(m.data() + at, static_cast<int>(std::min<std::size_t>(kPiece, n - at)), MPI_BYTE, from, kDataTag, comm_,
+                       MPI_STATUS_IGNORE),
+              "MPI_Recv");
+    }
+    return all;
+  }
+
+ private:
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1;
+};
+
+}  // namespace
+
+Result generate_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metric, const Options& options,
+                    const ParallelOptions& parallel, ParallelReport* report) {
+  const MpiTransport transport(comm);
+  return generate_distributed(domain, metric, options, parallel, report, &transport);
+}
+
+}  // namespace bitemesh::parallel

@@ -1,0 +1,178 @@
+// Tests of the subregions spread over processes (parallel/src/distributed.hpp, the MPI driver's
+// logic) without MPI: each "process" is a thread, and a transport over shared memory stands in
+// for MPI's. The mesh on rank 0 must be generate()'s, byte for byte, for 1, 2 and 3 processes; the
+// other ranks get no mesh; an error in one process's share must reach every process as the same
+// exception, so that none is left waiting. (tests/parallel/mpi_test.sh runs the real driver.)
+#include <gtest/gtest.h>
+
+#include <barrier>
+#include <exception>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bitemesh/core/error.hpp"
+#include "bitemesh/core/metric_presets.hpp"
+#include "bitemesh/parallel/generate.hpp"
+#include "distributed.hpp"
+
+namespace bitemesh::parallel {
+namespace {
+
+// `ranks` threads exchanging through slots; a barrier before and after each exchange.
+class SharedMemory {
+ public:
+  explicit SharedMemory(int ranks) : ranks_(ranks), slots_(static_cast<std::size_t>(ranks)), sync_(ranks) {}
+  int ranks() const { return ranks_; }
+  std::vector<std::vector<std::byte>> exchange(int rank, std::vector<std::byte> mine, bool everyone) {
+    slots_[static_cast<std::size_t>(rank)] = std::move(mine);
+    sync_.arrive_and_wait();
+    std::vector<std::vector<std::byte>> all;
+    if (everyone || rank == 0) all = slots_;
+    sync_.arrive_and_wait();
+    return all;
+  }
+
+ private:
+  int ranks_;
+  std::vector<std::vector<std::byte>> slots_;
+  std::barrier<> sync_;
+};
+
+class ThreadTransport final : public PartTransport {
+ public:
+  ThreadTransport(SharedMemory& shared, int rank) : shared_(shared), rank_(rank) {}
+  int rank() const override { return rank_; }
+  int size() const override { return shared_.ranks(); }
+  std::vector<std::vector<std::byte>> all_gather(std::vector<std::byte> mine) const override {
+    return shared_.exchange(rank_, std::move(mine), true);
+  }
+  std::vector<std::vector<std::byte>> gather(std::vector<std::byte> mine) const override {
+    return shared_.exchange(rank_, std::move(mine), false);
+  }
+
+ private:
+  SharedMemory& shared_;
+  int rank_;
+};
+
+std::string bytes_of(const Mesh& m) {
+  std::string b;
+  auto put = [&](const void* p, std::size_t n) { b.append(static_cast<const char*>(p), n); };
+  for (const Vec2& v : m.vertices) put(v.data(), 2 * sizeof(double));
+  for (const int r : m.vertex_refs) put(&r, sizeof r);
+  for (const auto& t : m.t2v) put(t.data(), sizeof t);
+  for (const auto& e : m.e2v) put(e.data(), sizeof e);
+  for (const int r : m.edge_refs) put(&r, sizeof r);
+  for (const std::uint32_t c : m.corners) put(&c, sizeof c);
+  return b;
+}
+
+struct Ranks {
+  std::vector<Result> results;
+  std::vector<ParallelReport> reports;
+  std::vector<std::exception_ptr> errors;
+};
+
+Ranks run_ranks(int ranks, const Domain& d, const MetricField* metric, const Options& o, const ParallelOptions& po) {
+  SharedMemory shared(ranks);
+  Ranks run;
+  run.results.resize(static_cast<std::size_t>(ranks));
+  run.reports.resize(static_cast<std::size_t>(ranks));
+  run.errors.resize(static_cast<std::size_t>(ranks));
+  std::vector<std::thread> threads;
+  for (int rank = 0; rank < ranks; ++rank)
+    threads.emplace_back([&, rank] {
+      const auto i = static_cast<std::size_t>(rank);
+      try {
+        const ThreadTransport transport(shared, rank);
+        run.results[i] = generate_distributed(d, metric, o, po, &run.reports[i], &transport);
+      } catch (...) {
+        run.errors[i] = std::current_exception();
+      }
+    });
+  for (std::thread& t : threads) t.join();
+  return run;
+}
+
+std::string message_of(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const BudgetExceeded& x) {
+    return std::string("BudgetExceeded: ") + x.what();
+  } catch (const std::exception& x) {
+    return std::string("other: ") + x.what();
+  }
+}
+
+struct Case {
+  const char* domain;
+  const char* metric;
+  int parts;
+};
+
+TEST(Distributed, RankZeroHasTheSingleProcessMesh) {
+  for (const Case& c : {Case{"square", "aniso", 5}, Case{"naca0012", "wall", 6}, Case{"annulus", "wall", 4}}) {
+    SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
+    const Domain d = builtin_domain(c.domain);
+    const auto metric = builtin_metric(c.metric, d);
+    Options o;
+    o.threads = 1;
+    ParallelOptions po;
+    po.partition.parts = c.parts;
+    ParallelReport single_report;
+    const Result single = generate(d, metric.get(), o, po, &single_report);
+    ASSERT_EQ(single_report.parts, c.parts);
+    const std::string reference = bytes_of(single.mesh);
+    for (const int ranks : {1, 2, 3}) {
+      SCOPED_TRACE(std::to_string(ranks) + " processes");
+      const Ranks run = run_ranks(ranks, d, metric.get(), o, po);
+      for (const auto& e : run.errors) ASSERT_FALSE(e) << message_of(e);
+      EXPECT_TRUE(bytes_of(run.results[0].mesh) == reference) << "rank 0 has another mesh";
+      EXPECT_EQ(run.results[0].quality.q_min, single.quality.q_min);
+      EXPECT_EQ(run.results[0].quality.edges_in_range, single.quality.edges_in_range);
+      EXPECT_EQ(run.reports[0].processes, ranks);
+      ASSERT_EQ(run.reports[0].part.size(), single_report.part.size());
+      for (std::size_t p = 0; p < single_report.part.size(); ++p) {
+        EXPECT_EQ(run.reports[0].part[p].points, single_report.part[p].points) << "part " << p;
+        EXPECT_EQ(run.reports[0].part[p].triangles, single_report.part[p].triangles) << "part " << p;
+      }
+      EXPECT_EQ(run.results[0].biting.interior, single.biting.interior);  // the parts' stats travel too
+      for (int rank = 1; rank < ranks; ++rank) EXPECT_TRUE(run.results[static_cast<std::size_t>(rank)].mesh.t2v.empty());
+    }
+  }
+}
+
+TEST(Distributed, AFailureInOneShareReachesEveryProcess) {
+  // The point budget runs out in the largest subregions only: some processes' shares fail and
+  // others do not. Every process must throw, the same type with the same message.
+  const Domain d = builtin_domain("naca0012");
+  const auto metric = builtin_metric("wall", d);
+  Options o;
+  o.threads = 1;
+  ParallelOptions po;
+  po.partition.parts = 8;
+  const Result prepared = prepare_domain(d, metric.get(), o);
+  const ControlSpacing spacing(prepared.domain, metric.get(), o.spacing);
+  const PartitionedPacking pp = bite_partitioned(prepared.domain, spacing, o, po);
+  std::size_t largest = 0;
+  for (std::size_t k = 0; k < pp.parts.size(); ++k) largest = std::max(largest, pp.parts[k].size() - pp.fixed[k].size());
+  o.bite.max_points = pp.protection.size() + largest * 9 / 10;
+  std::size_t failing = 0;
+  for (std::size_t k = 0; k < pp.parts.size(); ++k) failing += pp.parts[k].size() - pp.fixed[k].size() > largest * 9 / 10;
+  ASSERT_GE(failing, 1u);
+  ASSERT_LT(failing, pp.parts.size());  // so that some shares succeed
+  for (const int ranks : {2, 3}) {
+    SCOPED_TRACE(std::to_string(ranks) + " processes");
+    const Ranks run = run_ranks(ranks, d, metric.get(), o, po);
+    for (int rank = 0; rank < ranks; ++rank) {
+      const auto& e = run.errors[static_cast<std::size_t>(rank)];
+      ASSERT_TRUE(e) << "rank " << rank << " did not fail";
+      EXPECT_EQ(message_of(e), message_of(run.errors[0])) << "rank " << rank;
+    }
+    EXPECT_EQ(message_of(run.errors[0]).rfind("BudgetExceeded: ", 0), 0u) << message_of(run.errors[0]);
+  }
+}
+
+}  // namespace
+}  // namespace bitemesh::parallel
