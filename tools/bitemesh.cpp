@@ -414,7 +414,7 @@ int run_mesh(const std::vector<std::string>& args) {
       "report", po::value(&report), "write the quality report and the timings as JSON")(
       "threads", po::value(&o.threads)->default_value(o.threads), "threads, 0: all cores (the mesh does not depend on it)")(
       "parts", po::value(&par.partition.parts)->default_value(0),
-      "subregions bitten concurrently; 0: from the size (one per ~60k vertices, none below 100k)")(
+      "subregions bitten concurrently; 0: from the size (one per ~20k vertices, none below 100k)")(
       "hmin", po::value(&o.spacing.hmin)->default_value(o.spacing.hmin), "smallest edge length")(
       "hmax", po::value(&o.spacing.hmax), "largest edge length (default: none)")(
       "hgrad", po::value(&hgrad)->default_value(hgrad), "gradation g >= 1 (alpha = g - 1); 'off' or -1: none")(
