@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/lfs.hpp"
 #include "bitemesh/core/metric_field.hpp"
+#include "bitemesh/core/metric_presets.hpp"
 #include "bitemesh/index/box_tree.hpp"
 
 namespace {
@@ -138,6 +140,26 @@ void BM_ControlSpacingAirfoilGeometry(benchmark::State& state) {
   state.counters["background_nodes"] = double(nodes);
 }
 BENCHMARK(BM_ControlSpacingAirfoilGeometry)->Unit(benchmark::kMillisecond);
+
+// The spacing of bench_parallel's wall case (naca0012, the wall preset 10x finer: ~95k background
+// nodes), serially: its Def 4.19 smoothing is the serial part of the parallel pipeline's spacing
+// stage (docs/parallel.md), so this tracks it.
+void BM_ControlSpacingWall(benchmark::State& state) {
+  const Domain d = builtin_domain("naca0012");
+  std::shared_ptr<const MetricField> preset = builtin_metric("wall", d);
+  const FunctionField fine([preset](const Vec2& p) -> Metric { return 100.0 * preset->at(p); }, "wall / 10");
+  const Options o;
+  const Result prepared = prepare_domain(d, &fine, o);
+  SpacingReport rep;
+  for (auto _ : state) {
+    const ControlSpacing s(prepared.domain, &fine, o.spacing);
+    rep = s.report();
+  }
+  state.counters["background_nodes"] = double(rep.nodes);
+  state.counters["smoothing_passes"] = double(rep.smoothing_passes);
+  state.counters["nodes_per_second"] = benchmark::Counter(double(rep.nodes) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ControlSpacingWall)->Unit(benchmark::kMillisecond);
 
 // The boundary stage (issue 10): validation, merging and the two resampling passes of a fine
 // polygon (an N-gon circle in a constant isotropic metric, h = 0.02 on radius 1), input vertices
