@@ -11,6 +11,7 @@
 #endif
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <exception>
 #include <mutex>
 #include <optional>
@@ -449,8 +450,29 @@ std::vector<std::size_t> share(std::size_t k, int ranks, int rank) {
 // Step 4's biting, spread over processes: this one bites its share on `arena`, then every process
 // receives every other's packings, so that each holds all of them for resolve_conflicts(). A
 // failure anywhere is thrown on every process as the error of the lowest failing rank.
+//
+// Every process also sends a hash of what it computed alone: the partitioned domain's vertices and
+// the protection points with their metrics. On one machine (one CPU model, one libm) they agree to
+// the bit. Across unlike machines glibc's libm can take other code paths for sin, cos and atan2
+// (the CPU's features pick them), and then the seams may differ: the processes would stitch
+// subregions bitten around different seam points. That is refused with a message, not meshed.
+std::uint64_t shared_state_hash(const Partition& part, const Packing& guard) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bits
+  auto add = [&](const double* v, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint64_t b;
+      std::memcpy(&b, v + i, sizeof b);
+      for (int byte = 0; byte < 8; ++byte) h = (h ^ ((b >> (8 * byte)) & 0xffu)) * 1099511628211ull;
+    }
+  };
+  for (const Vec2& v : part.domain.vertices) add(v.data(), 2);
+  for (const Vec2& x : guard.points) add(x.data(), 2);
+  for (const Metric& m : guard.metrics) add(m.data(), 4);
+  return h;
+}
+
 template <class Task>
-void exchange_packings(const Arena& arena, const PartTransport& t, Subregions& sub, Task&& bite_one) {
+void exchange_packings(const Arena& arena, const PartTransport& t, const Partition& part, Subregions& sub, Task&& bite_one) {
   const std::size_t k = sub.pieces.size();
   const std::vector<std::size_t> mine = share(k, t.size(), t.rank());
   Failure failed;
@@ -461,6 +483,7 @@ void exchange_packings(const Arena& arena, const PartTransport& t, Subregions& s
   }
   std::vector<std::byte> message;
   wire::Writer w(message);
+  w.value(shared_state_hash(part, sub.guard));
   write(w, failed);
   if (failed.kind == Failure::kNone)
     for (const std::size_t p : mine) {
@@ -473,14 +496,25 @@ void exchange_packings(const Arena& arena, const PartTransport& t, Subregions& s
       w.value(pc.bite_seconds);
     }
   const std::vector<std::vector<std::byte>> all = t.all_gather(std::move(message));
+  std::uint64_t first_hash = 0;
+  for (std::size_t rank = 0; rank < all.size(); ++rank) {
+    wire::Reader rd(all[rank]);
+    const auto hash = rd.value<std::uint64_t>();
+    if (rank == 0) first_hash = hash;
+    if (hash != first_hash)
+      throw Error("the MPI processes computed different seams (process " + std::to_string(rank) +
+                  " differs from process 0): run them on machines with the same CPU model and the same build");
+  }
   for (const auto& m : all) {
     wire::Reader rd(m);
+    rd.value<std::uint64_t>();
     const Failure f = read_failure(rd);
     if (f.kind != Failure::kNone) rethrow(f);
   }
   for (int rank = 0; rank < t.size(); ++rank) {
     if (rank == t.rank()) continue;
     wire::Reader rd(all[static_cast<std::size_t>(rank)]);
+    rd.value<std::uint64_t>();
     read_failure(rd);
     for (const std::size_t p : share(k, t.size(), rank)) {
       if (rd.value<std::uint64_t>() != p) throw InternalError("parallel transport: subregions arrived out of order");
@@ -651,7 +685,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
   if (!transport) {
     arena.run(k, bite_one);
   } else {
-    exchange_packings(arena, *transport, sub, bite_one);
+    exchange_packings(arena, *transport, part, sub, bite_one);
   }
   rep.dropped = sub.resolve_conflicts();
   {

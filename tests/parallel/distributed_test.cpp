@@ -74,7 +74,9 @@ struct Ranks {
   std::vector<std::exception_ptr> errors;
 };
 
-Ranks run_ranks(int ranks, const Domain& d, const MetricField* metric, const Options& o, const ParallelOptions& po) {
+// Rank r meshes domains[r] (the same domain for all, but in the test of disagreeing processes).
+Ranks run_ranks(const std::vector<Domain>& domains, const MetricField* metric, const Options& o, const ParallelOptions& po) {
+  const auto ranks = static_cast<int>(domains.size());
   SharedMemory shared(ranks);
   Ranks run;
   run.results.resize(static_cast<std::size_t>(ranks));
@@ -86,7 +88,7 @@ Ranks run_ranks(int ranks, const Domain& d, const MetricField* metric, const Opt
       const auto i = static_cast<std::size_t>(rank);
       try {
         const ThreadTransport transport(shared, rank);
-        run.results[i] = generate_distributed(d, metric, o, po, &run.reports[i], &transport);
+        run.results[i] = generate_distributed(domains[i], metric, o, po, &run.reports[i], &transport);
       } catch (...) {
         run.errors[i] = std::current_exception();
       }
@@ -94,12 +96,17 @@ Ranks run_ranks(int ranks, const Domain& d, const MetricField* metric, const Opt
   for (std::thread& t : threads) t.join();
   return run;
 }
+Ranks run_ranks(int ranks, const Domain& d, const MetricField* metric, const Options& o, const ParallelOptions& po) {
+  return run_ranks(std::vector<Domain>(static_cast<std::size_t>(ranks), d), metric, o, po);
+}
 
 std::string message_of(const std::exception_ptr& e) {
   try {
     std::rethrow_exception(e);
   } catch (const BudgetExceeded& x) {
     return std::string("BudgetExceeded: ") + x.what();
+  } catch (const InvalidInput& x) {
+    return std::string("InvalidInput: ") + x.what();
   } catch (const std::exception& x) {
     return std::string("other: ") + x.what();
   }
@@ -171,6 +178,25 @@ TEST(Distributed, AFailureInOneShareReachesEveryProcess) {
       EXPECT_EQ(message_of(e), message_of(run.errors[0])) << "rank " << rank;
     }
     EXPECT_EQ(message_of(run.errors[0]).rfind("BudgetExceeded: ", 0), 0u) << message_of(run.errors[0]);
+  }
+}
+
+// Processes that computed different seams (here: one was given an airfoil vertex moved by 1e-9,
+// as a machine whose libm rounds otherwise might compute) must refuse together, not stitch
+// subregions bitten around different points, and not leave one waiting.
+TEST(Distributed, ProcessesThatDisagreeOnTheSeamsRefuse) {
+  const Domain d = builtin_domain("naca0012");
+  const auto metric = builtin_metric("wall", d);
+  Options o;
+  o.threads = 1;
+  ParallelOptions po;
+  po.partition.parts = 4;
+  Domain moved = d;
+  moved.vertices[moved.vertices.size() - 3] += Vec2(1e-9, 0.0);
+  const Ranks run = run_ranks({d, moved}, metric.get(), o, po);
+  for (std::size_t rank = 0; rank < 2; ++rank) {
+    ASSERT_TRUE(run.errors[rank]) << "rank " << rank << " did not refuse";
+    EXPECT_NE(message_of(run.errors[rank]).find("computed different seams"), std::string::npos) << message_of(run.errors[rank]);
   }
 }
 
