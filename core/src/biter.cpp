@@ -78,7 +78,9 @@ class Biter {
  private:
   // --- the packing and the front ---
   std::size_t add_point(const Vec2& x, const Metric& m, double scale, PointKind kind, std::int32_t entity);
-  void insert(std::uint32_t n);  // bites ellipse n: clips the front, builds n's arcs
+  // Bites ellipse n: clips the front, builds n's arcs. near_ready: near_ already holds the
+  // ellipses whose boxes meet n's (the candidate's coverage query made it).
+  void insert(std::uint32_t n, bool near_ready = false);
   void clip(std::uint32_t k, std::uint32_t n, const EllipseIntersection& cut);
   void set_arcs(std::uint32_t k, std::span<const Arc> arcs);
   void push_ends(std::uint32_t k);
@@ -89,7 +91,8 @@ class Biter {
   index::Box box_of(std::uint32_t k) const;
   double key(std::uint32_t e, std::int32_t other) const;
   Metric metric_at(const Vec2& p);
-  bool covered(const Vec2& x);
+  // Whether x is inside an ellipse of `near`, which must hold every ellipse whose box contains x.
+  bool covered(const Vec2& x, std::span<const std::uint32_t> near) const;
 
   // --- protection ---
   void check_options() const;
@@ -117,7 +120,7 @@ class Biter {
   bool pushing_ = false;
   std::vector<std::int32_t> vertex_point_;
   // Scratch buffers, reused so that a bite allocates nothing once they have grown.
-  std::vector<std::uint32_t> near_, near_segments_, hits_;
+  std::vector<std::uint32_t> near_, near_segments_;
   std::vector<Break> breaks_;
   std::vector<Arc> scratch_arcs_;
   std::vector<double> cuts_;
@@ -127,11 +130,8 @@ index::Box Biter::box_of(std::uint32_t k) const {
   return box_around(centre(k), ellipse_half_extents(a_[k]));
 }
 
-bool Biter::covered(const Vec2& x) {
-  hits_.clear();
-  tree_.query_point(x.x(), x.y(), hits_);
-  ++pack_.stats.tree_queries;
-  for (const std::uint32_t k : hits_)
+bool Biter::covered(const Vec2& x, std::span<const std::uint32_t> near) const {
+  for (const std::uint32_t k : near)
     if (level(centre(k), a_[k], x) < 1.0 - kPackingTolerance) return true;
   return false;
 }
@@ -242,13 +242,15 @@ void Biter::clip(std::uint32_t k, std::uint32_t n, const EllipseIntersection& cu
   set_arcs(k, scratch_arcs_);
 }
 
-void Biter::insert(std::uint32_t n) {
+void Biter::insert(std::uint32_t n, bool near_ready) {
   const Vec2 cn = centre(n);
   const Metric& an = a_[n];
   const Metric sn = metric_sqrt(an);
   const index::Box box = box_of(n);
-  near_.clear();
-  tree_.query_box(box, near_);
+  if (!near_ready) {
+    near_.clear();
+    tree_.query_box(box, near_);
+  }
   pack_.stats.tree_queries += 2;
   pack_.stats.neighbours += near_.size();
   breaks_.clear();
@@ -555,17 +557,24 @@ Packing Biter::run(std::span<const FixedPoint> fixed) {
     }
     // The coverage query: the arcs say x is uncovered, but their ends come from rounded
     // intersections; the R-tree of ellipses has the last word, so the packing property holds
-    // whatever the rounding did.
-    if (covered(x)) {
+    // whatever the rounding did. It is the query insert() needs anyway: an ellipse that holds x
+    // has a box that holds x, which is the centre of the new ellipse's box, so the ellipses whose
+    // boxes meet the new one's include every one that could cover x. (It was a point query of its
+    // own, 9 % of the biter's instructions: callgrind, 10^5 points on a constant metric.)
+    const Metric m = metric_at(x);
+    const Metric a = m / (o_.c_b * o_.c_b);
+    near_.clear();
+    tree_.query_box(box_around(x, ellipse_half_extents(a)), near_);
+    if (covered(x, near_)) {
       ++pack_.stats.covered;
+      ++pack_.stats.tree_queries;  // insert() counts the query otherwise
       continue;
     }
-    const Metric m = metric_at(x);
     const auto n = static_cast<std::uint32_t>(add_point(x, m, o_.c_b, kind, entity));
     grow(n + 1);
-    a_[n] = m / (o_.c_b * o_.c_b);
+    a_[n] = a;
     w_[n] = metric_inv_sqrt(a_[n]);
-    insert(n);
+    insert(n, true);
     ++(kind == PointKind::kSegment ? pack_.stats.segment_points : pack_.stats.interior);
     if (o_.progress && (n & 4095u) == 0) o_.progress(n);
   }
