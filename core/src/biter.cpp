@@ -19,10 +19,6 @@ constexpr double kTwoPi = 2.0 * M_PI;
 constexpr double kPackingTolerance = 1e-10;
 constexpr std::int32_t kNoEnd = std::numeric_limits<std::int32_t>::min();
 
-double wrap(double t) {
-  t = std::fmod(t, kTwoPi);
-  return t < 0 ? t + kTwoPi : t;
-}
 
 // A live arc of an ellipse boundary: angles t0 < t1 <= t0 + 2 pi (t0 in [0, 2 pi)). An end is the
 // ellipse whose boundary cuts it there (>= 0), a segment (-1 - id), or kNoEnd (a whole ellipse).
@@ -235,7 +231,7 @@ void Biter::clip(std::uint32_t k, std::uint32_t n, const EllipseIntersection& cu
   }
   if (!changed) return;
   for (Arc& arc : scratch_arcs_) {  // keep t0 in [0, 2 pi)
-    const double t0 = wrap(arc.t0);
+    const double t0 = wrap_angle(arc.t0);
     arc.t1 += t0 - arc.t0;
     arc.t0 = t0;
   }
@@ -271,7 +267,7 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
     for (std::size_t c = 0; c < cut.count; ++c) {
       if (cut.tangent[c]) continue;
       const Vec2 u = sn * (cut.points[c] - cn);
-      breaks_.push_back({wrap(std::atan2(u.y(), u.x())), static_cast<std::int32_t>(k)});
+      breaks_.push_back({wrap_angle(std::atan2(u.y(), u.x())), static_cast<std::int32_t>(k)});
     }
   }
   near_segments_.clear();
@@ -282,7 +278,7 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
     if (hit.count == 1 && level(cn, an, p) >= 1.0 && level(cn, an, q) >= 1.0) continue;  // tangent
     for (std::size_t c = 0; c < hit.count; ++c) {
       const Vec2 u = sn * (p + hit.s[c] * (q - p) - cn);
-      breaks_.push_back({wrap(std::atan2(u.y(), u.x())), -1 - static_cast<std::int32_t>(s)});
+      breaks_.push_back({wrap_angle(std::atan2(u.y(), u.x())), -1 - static_cast<std::int32_t>(s)});
     }
   }
   // n's own arcs: the pieces between breakpoints that are outside every neighbour and in the domain.
@@ -320,7 +316,7 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
       scratch_arcs_.back().end1 = scratch_arcs_.front().end1;
       scratch_arcs_.erase(scratch_arcs_.begin());
       for (Arc& arc : scratch_arcs_) {
-        const double t0 = wrap(arc.t0);
+        const double t0 = wrap_angle(arc.t0);
         arc.t1 += t0 - arc.t0;
         arc.t0 = t0;
       }

@@ -61,10 +61,6 @@ double solve_bracketed(const FD& fd, double lo, double hi, double flo) {
   return t;
 }
 
-double wrap(double t) {
-  t = std::fmod(t, kTwoPi);
-  return t < 0 ? t + kTwoPi : t;
-}
 
 }  // namespace
 
@@ -105,11 +101,11 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
     const double c = -g.a0 / r;
     if (std::abs(std::abs(g.a0) - r) <= tol) {  // touching circles
       out.count = 1;
-      out.angle_first[0] = wrap(c > 0 ? phi : phi + M_PI);
+      out.angle_first[0] = wrap_angle(c > 0 ? phi : phi + M_PI);
       out.tangent[0] = true;
     } else if (std::abs(c) < 1.0) {
       const double h = std::acos(c);
-      double t0 = wrap(phi - h), t1 = wrap(phi + h);
+      double t0 = wrap_angle(phi - h), t1 = wrap_angle(phi + h);
       if (t1 < t0) std::swap(t0, t1);
       out.count = 2;
       out.angle_first[0] = t0;
@@ -140,7 +136,7 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
     s_prev = s;
   }
   if (m == 0) return out;
-  for (int i = 0; i < m; ++i) ext[i] = wrap(ext[i]);
+  for (int i = 0; i < m; ++i) ext[i] = wrap_angle(ext[i]);
   std::sort(ext.begin(), ext.begin() + m);
   // Roots: one per monotone piece between consecutive extrema with a sign change; tangency at an
   // extremum where g vanishes to rounding.
@@ -163,7 +159,7 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
         const auto e = g.at(t);
         return std::pair{e.g, e.d1};
       };
-      roots[r] = wrap(solve_bracketed(value_fd, lo, hi, gext[i]));
+      roots[r] = wrap_angle(solve_bracketed(value_fd, lo, hi, gext[i]));
       touch[r++] = false;
     }
   }

@@ -26,6 +26,17 @@
 
 namespace bitemesh {
 
+/// t modulo 2 pi, in [0, 2 pi): the angles of ellipse boundaries. Exact: t in [0, 4 pi) takes no
+/// division (t - 2 pi is exact there, by Sterbenz's lemma, and it is what fmod returns), other
+/// values go through fmod.
+inline double wrap_angle(double t) {
+  constexpr double kTwoPi = 2.0 * M_PI;
+  if (t >= 0.0 && t < kTwoPi) return t;
+  if (t >= kTwoPi && t < 2.0 * kTwoPi) return t - kTwoPi;
+  t = std::fmod(t, kTwoPi);
+  return t < 0.0 ? t + kTwoPi : t;
+}
+
 struct Ellipse {
   Vec2 centre{0.0, 0.0};
   Metric a = Metric::Identity();  ///< SPD: the ellipse is (p - c)^T a (p - c) <= 1
