@@ -5,6 +5,8 @@
 #include <oneapi/tbb/scalable_allocator.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #ifdef __GLIBC__
 #include <malloc.h>
@@ -53,8 +55,15 @@ double seconds_since(clock::time_point t0) { return std::chrono::duration<double
 // allocator (when an executable links its proxy, BITEMESH_SCALABLE_MALLOC) caches freed blocks.
 // At 1e6 triangles on 2 threads, with the one-array-at-a-time merge, the peak RSS went 126 -> 115
 // MB (glibc) and 180 -> 156 MB (tbbmalloc) (docs/memory.md).
+//
+// oneTBB's allocator is cleaned only when its proxy has replaced malloc (the proxy library
+// defines __TBB_malloc_proxy): otherwise it holds nothing of ours. Unconditionally, the call
+// crashed inside libtbbmalloc under ThreadSanitizer when several threads meshed at once (the
+// MPI driver's tests run one pipeline per thread), and a program calling generate() from two
+// threads would have raced the same way.
 void release_free_memory() {
-  scalable_allocation_command(TBBMALLOC_CLEAN_ALL_BUFFERS, nullptr);
+  static const bool tbb_is_malloc = dlsym(RTLD_DEFAULT, "__TBB_malloc_proxy") != nullptr;
+  if (tbb_is_malloc) scalable_allocation_command(TBBMALLOC_CLEAN_ALL_BUFFERS, nullptr);
 #ifdef __GLIBC__
   malloc_trim(0);
 #endif
