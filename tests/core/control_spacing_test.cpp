@@ -52,6 +52,17 @@ TEST(ControlSpacing, SameSpacingWithAnyExecutor) {
   }
 }
 
+// The message of the InvalidMetric that building the spacing of the unit square for `field` on
+// `executor` throws.
+std::string spacing_error(const MetricField& field, const Executor* executor) {
+  try {
+    const ControlSpacing s(unit_square(), &field, {}, executor);
+  } catch (const InvalidMetric& x) {
+    return std::string(x.what());
+  }
+  return std::string("no error");
+}
+
 // An invalid metric in two small discs around samples of the same level (the quadtree's third,
 // points 1/16 apart, none of them on a coarser level's grid), far apart in the order of that
 // level's samples, so in different chunks: the error names the first in that order whatever the
@@ -62,42 +73,28 @@ TEST(ControlSpacing, FirstInvalidSampleNamedWhateverTheExecutor) {
     if ((p - Vec2(3.0 / 16, 5.0 / 16)).norm() < 0.02 || (p - Vec2(13.0 / 16, 11.0 / 16)).norm() < 0.02) m(1, 1) = -1.0;
     return m;
   }, "two bad spots");
-  auto message = [&](const Executor* e) {
-    try {
-      const ControlSpacing s(unit_square(), &bad, {}, e);
-    } catch (const InvalidMetric& x) {
-      return std::string(x.what());
-    }
-    return std::string("no error");
-  };
-  const std::string serial = message(nullptr);
+  const std::string serial = spacing_error(bad, nullptr);
   EXPECT_NE(serial.find("(0.1875"), std::string::npos) << serial;
   EXPECT_NE(serial.find("two bad spots"), std::string::npos) << serial;
   const test::ReverseExecutor reverse;
   const test::ThreadExecutor threads;
-  EXPECT_EQ(message(&reverse), serial);
-  EXPECT_EQ(message(&threads), serial);
+  EXPECT_EQ(spacing_error(bad, &reverse), serial);
+  EXPECT_EQ(spacing_error(bad, &threads), serial);
 }
 
-// The same through a field that validates its own values and is evaluated a chunk at a time
-// (at_many): an expression negative in two corners. The error names the first bad sample in key
-// order whatever the executor, and what the expression gave there.
+// The same spots through a field that validates its own values and is evaluated a chunk at a
+// time (at_many): an expression negative in the two discs. The error names the first bad sample
+// in key order whatever the executor, and what the expression gave there.
 TEST(ControlSpacing, FirstInvalidExpressionSampleNamedWhateverTheExecutor) {
-  const ExpressionField bad = ExpressionField::isotropic("0.02 - (x > 0.8) * (y > 0.7) - (x < 0.1) * (y > 0.9)");
-  auto message = [&](const Executor* e) {
-    try {
-      const ControlSpacing s(unit_square(), &bad, {}, e);
-    } catch (const InvalidMetric& x) {
-      return std::string(x.what());
-    }
-    return std::string("no error");
-  };
-  const std::string serial = message(nullptr);
-  EXPECT_NE(serial.find("h1 = -0.98"), std::string::npos) << serial;
+  const ExpressionField bad = ExpressionField::isotropic(
+      "0.01 - ((x - 0.1875)^2 + (y - 0.3125)^2 < 0.0004) - ((x - 0.8125)^2 + (y - 0.6875)^2 < 0.0004)");
+  const std::string serial = spacing_error(bad, nullptr);
+  EXPECT_NE(serial.find("at (0.1875, 0.3125)"), std::string::npos) << serial;
+  EXPECT_NE(serial.find("h1 = -0.99"), std::string::npos) << serial;
   const test::ReverseExecutor reverse;
   const test::ThreadExecutor threads;
-  EXPECT_EQ(message(&reverse), serial);
-  EXPECT_EQ(message(&threads), serial);
+  EXPECT_EQ(spacing_error(bad, &reverse), serial);
+  EXPECT_EQ(spacing_error(bad, &threads), serial);
 }
 
 TEST(ControlSpacing, ClampKeepsTheSmallRadius) {
