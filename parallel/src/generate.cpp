@@ -72,8 +72,8 @@ void release_free_memory() {
 // An exception of one process's share of the subregions, carried to the others (the MPI driver):
 // its kind and what rebuilds it there as the same type with the same message.
 struct Failure {
-  enum Kind : std::uint8_t { kNone, kInvalidMetric, kBudget, kInvalidInput, kInternal, kUndefined, kOther, kMemory };
-  std::uint8_t kind = kNone;
+  enum Kind : std::uint8_t { kOk, kInvalidMetric, kBudget, kInvalidInput, kInternal, kUndefined, kOther, kMemory };
+  std::uint8_t kind = kOk;
   std::string what, reason, file, entity;
   std::uint64_t line = 0;
 };
@@ -117,7 +117,7 @@ Failure capture(const std::exception_ptr& e) {
 }
 void write(wire::Writer& w, const Failure& f) {
   w.value(f.kind);
-  if (f.kind == Failure::kNone) return;
+  if (f.kind == Failure::kOk) return;
   w.text(f.what);
   w.text(f.reason);
   w.text(f.file);
@@ -127,7 +127,7 @@ void write(wire::Writer& w, const Failure& f) {
 Failure read_failure(wire::Reader& r) {
   Failure f;
   f.kind = r.value<std::uint8_t>();
-  if (f.kind == Failure::kNone) return f;
+  if (f.kind == Failure::kOk) return f;
   f.what = r.text();
   f.reason = r.text();
   f.file = r.text();
@@ -494,7 +494,7 @@ void exchange_packings(const Arena& arena, const PartTransport& t, const Partiti
   wire::Writer w(message);
   w.value(shared_state_hash(part, sub.guard));
   write(w, failed);
-  if (failed.kind == Failure::kNone)
+  if (failed.kind == Failure::kOk)
     for (const std::size_t p : mine) {
       const Piece& pc = sub.pieces[p];
       w.value<std::uint64_t>(p);
@@ -518,7 +518,7 @@ void exchange_packings(const Arena& arena, const PartTransport& t, const Partiti
     wire::Reader rd(m);
     rd.value<std::uint64_t>();
     const Failure f = read_failure(rd);
-    if (f.kind != Failure::kNone) rethrow(f);
+    if (f.kind != Failure::kOk) rethrow(f);
   }
   for (int rank = 0; rank < t.size(); ++rank) {
     if (rank == t.rank()) continue;
@@ -562,7 +562,7 @@ bool gather_meshes(const Arena& arena, const PartTransport& t, Subregions& sub, 
   if (t.rank() != 0) {
     wire::Writer w(message);
     write(w, failed);
-    if (failed.kind == Failure::kNone)
+    if (failed.kind == Failure::kOk)
       for (const std::size_t p : mine) {
         Piece& pc = sub.pieces[p];
         w.value<std::uint64_t>(p);
@@ -573,14 +573,14 @@ bool gather_meshes(const Arena& arena, const PartTransport& t, Subregions& sub, 
   }
   const std::vector<std::vector<std::byte>> all = t.gather(std::move(message));
   if (t.rank() != 0) {
-    if (failed.kind != Failure::kNone) rethrow(failed);
+    if (failed.kind != Failure::kOk) rethrow(failed);
     return false;
   }
-  if (failed.kind != Failure::kNone) rethrow(failed);
+  if (failed.kind != Failure::kOk) rethrow(failed);
   for (int rank = 1; rank < t.size(); ++rank) {
     wire::Reader rd(all[static_cast<std::size_t>(rank)]);
     const Failure f = read_failure(rd);
-    if (f.kind != Failure::kNone) rethrow(f);
+    if (f.kind != Failure::kOk) rethrow(f);
     for (const std::size_t p : share(k, t.size(), rank)) {
       if (rd.value<std::uint64_t>() != p) throw InternalError("parallel transport: subregion meshes arrived out of order");
       Piece& pc = sub.pieces[p];
