@@ -449,11 +449,23 @@ class Arena final : public Executor {
 
 // The subregions of process `rank` when they are spread over `ranks` processes: contiguous runs,
 // in subregion order (the parts have about equal estimated counts), the same on every process.
+int owner(std::size_t p, std::size_t k, int ranks) { return static_cast<int>(p * static_cast<std::size_t>(ranks) / k); }
 std::vector<std::size_t> share(std::size_t k, int ranks, int rank) {
   std::vector<std::size_t> out;
   for (std::size_t p = 0; p < k; ++p)
-    if (static_cast<int>(p * static_cast<std::size_t>(ranks) / k) == rank) out.push_back(p);
+    if (owner(p, k, ranks) == rank) out.push_back(p);
   return out;
+}
+
+// Runs task(p) for this process's share on the arena; what it threw, captured for the others.
+template <class Task>
+Failure run_share(const Arena& arena, const std::vector<std::size_t>& mine, Task&& task) {
+  try {
+    arena.run(mine.size(), [&](std::size_t i) { task(mine[i]); });
+  } catch (...) {
+    return capture(std::current_exception());
+  }
+  return {};
 }
 
 // Step 4's biting, spread over processes: this one bites its share on `arena`, then every process
@@ -484,15 +496,11 @@ template <class Task>
 void exchange_packings(const Arena& arena, const PartTransport& t, const Partition& part, Subregions& sub, Task&& bite_one) {
   const std::size_t k = sub.pieces.size();
   const std::vector<std::size_t> mine = share(k, t.size(), t.rank());
-  Failure failed;
-  try {
-    arena.run(mine.size(), [&](std::size_t i) { bite_one(mine[i]); });
-  } catch (...) {
-    failed = capture(std::current_exception());
-  }
+  const Failure failed = run_share(arena, mine, bite_one);
   std::vector<std::byte> message;
   wire::Writer w(message);
-  w.value(shared_state_hash(part, sub.guard));
+  const std::uint64_t own_hash = shared_state_hash(part, sub.guard);
+  w.value(own_hash);
   write(w, failed);
   if (failed.kind == Failure::kOk)
     for (const std::size_t p : mine) {
@@ -505,26 +513,21 @@ void exchange_packings(const Arena& arena, const PartTransport& t, const Partiti
       w.value(pc.bite_seconds);
     }
   const std::vector<std::vector<std::byte>> all = t.all_gather(std::move(message));
-  std::uint64_t first_hash = 0;
-  for (std::size_t rank = 0; rank < all.size(); ++rank) {
-    wire::Reader rd(all[rank]);
-    const auto hash = rd.value<std::uint64_t>();
-    if (rank == 0) first_hash = hash;
-    if (hash != first_hash)
+  // Each message's header (hash, failure) once, in rank order: a disagreement first, then the
+  // lowest failing rank's error, the same on every process.
+  std::vector<wire::Reader> readers(all.begin(), all.end());
+  std::vector<Failure> failures;
+  for (std::size_t rank = 0; rank < readers.size(); ++rank)
+    if (readers[rank].value<std::uint64_t>() != own_hash)
       throw Error("the MPI processes computed different seams (process " + std::to_string(rank) +
-                  " differs from process 0): run them on machines with the same CPU model and the same build");
-  }
-  for (const auto& m : all) {
-    wire::Reader rd(m);
-    rd.value<std::uint64_t>();
-    const Failure f = read_failure(rd);
+                  " differs from process " + std::to_string(t.rank()) +
+                  "): run them on machines with the same CPU model and the same build");
+  for (wire::Reader& rd : readers) failures.push_back(read_failure(rd));
+  for (const Failure& f : failures)
     if (f.kind != Failure::kOk) rethrow(f);
-  }
   for (int rank = 0; rank < t.size(); ++rank) {
     if (rank == t.rank()) continue;
-    wire::Reader rd(all[static_cast<std::size_t>(rank)]);
-    rd.value<std::uint64_t>();
-    read_failure(rd);
+    wire::Reader& rd = readers[static_cast<std::size_t>(rank)];
     for (const std::size_t p : share(k, t.size(), rank)) {
       if (rd.value<std::uint64_t>() != p) throw InternalError("parallel transport: subregions arrived out of order");
       Piece& pc = sub.pieces[p];
@@ -545,19 +548,9 @@ template <class Task>
 bool gather_meshes(const Arena& arena, const PartTransport& t, Subregions& sub, Task&& mesh_one) {
   const std::size_t k = sub.pieces.size();
   const std::vector<std::size_t> mine = share(k, t.size(), t.rank());
-  for (std::size_t p = 0, i = 0; p < k; ++p) {  // resolve_conflicts() has run: others' packings are spent
-    if (i < mine.size() && mine[i] == p) {
-      ++i;
-      continue;
-    }
-    sub.pieces[p].packing = Packing{};
-  }
-  Failure failed;
-  try {
-    arena.run(mine.size(), [&](std::size_t i) { mesh_one(mine[i]); });
-  } catch (...) {
-    failed = capture(std::current_exception());
-  }
+  for (std::size_t p = 0; p < k; ++p)  // resolve_conflicts() has run: others' packings are spent
+    if (owner(p, k, t.size()) != t.rank()) sub.pieces[p].packing = Packing{};
+  const Failure failed = run_share(arena, mine, mesh_one);
   std::vector<std::byte> message;
   if (t.rank() != 0) {
     wire::Writer w(message);
