@@ -13,21 +13,22 @@
 namespace bitemesh {
 namespace {
 
-constexpr double kTwoPi = 2.0 * M_PI;
+constexpr double kTurn = 4.0;  // a full turn of pseudo-angle (ellipse.hpp)
 // A candidate this deep inside an earlier ellipse (in level, 1 on the boundary) is covered. Front
 // vertices sit on two boundaries, so their level is 1 to rounding.
 constexpr double kPackingTolerance = 1e-10;
 constexpr std::int32_t kNoEnd = std::numeric_limits<std::int32_t>::min();
 
 
-// A live arc of an ellipse boundary: angles t0 < t1 <= t0 + 2 pi (t0 in [0, 2 pi)). An end is the
+// A live arc of an ellipse boundary: pseudo-angles t0 < t1 <= t0 + 4 (t0 in [0, 4)) of the unit
+// circle the ellipse comes from (see ellipse.hpp: the angles' order without trigonometry). An end is the
 // ellipse whose boundary cuts it there (>= 0), a segment (-1 - id), or kNoEnd (a whole ellipse).
 struct Arc {
   double t0, t1;
   std::int32_t end0, end1;
 };
 
-// A breakpoint on an ellipse boundary: its angle and what cuts there.
+// A breakpoint on an ellipse boundary: its pseudo-angle and what cuts there.
 struct Break {
   double t;
   std::int32_t other;
@@ -81,7 +82,7 @@ class Biter {
   void set_arcs(std::uint32_t k, std::span<const Arc> arcs);
   void push_ends(std::uint32_t k);
   Vec2 arc_point(std::uint32_t k, double t) const {
-    return centre(k) + w_[k] * Vec2(std::cos(t), std::sin(t));
+    return centre(k) + w_[k] * pseudo_angle_direction(t);
   }
   const Vec2& centre(std::uint32_t k) const { return pack_.points[k]; }
   index::Box box_of(std::uint32_t k) const;
@@ -197,14 +198,14 @@ void Biter::clip(std::uint32_t k, std::uint32_t n, const EllipseIntersection& cu
     cuts_.clear();
     for (std::size_t c = 0; c < cut.count; ++c) {
       if (cut.tangent[c]) continue;
-      double t = cut.angle_first[c];
-      if (t < arc.t0) t += kTwoPi;
+      double t = pseudo_angle(cut.frame[c]);
+      if (t < arc.t0) t += kTurn;
       if (t > arc.t0 && t < arc.t1) cuts_.push_back(t);
     }
     if (arc.end0 == kNoEnd && !cuts_.empty()) {  // a whole ellipse: start it at the first cut
       std::sort(cuts_.begin(), cuts_.end());
       const double start = cuts_.front();
-      arc = {start, start + kTwoPi, static_cast<std::int32_t>(n), static_cast<std::int32_t>(n)};
+      arc = {start, start + kTurn, static_cast<std::int32_t>(n), static_cast<std::int32_t>(n)};
       cuts_.erase(cuts_.begin());
       changed = true;
     }
@@ -230,8 +231,8 @@ void Biter::clip(std::uint32_t k, std::uint32_t n, const EllipseIntersection& cu
     }
   }
   if (!changed) return;
-  for (Arc& arc : scratch_arcs_) {  // keep t0 in [0, 2 pi)
-    const double t0 = wrap_angle(arc.t0);
+  for (Arc& arc : scratch_arcs_) {  // keep t0 in [0, 4)
+    const double t0 = wrap_pseudo_angle(arc.t0);
     arc.t1 += t0 - arc.t0;
     arc.t0 = t0;
   }
@@ -267,7 +268,7 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
     for (std::size_t c = 0; c < cut.count; ++c) {
       if (cut.tangent[c]) continue;
       const Vec2 u = sn * (cut.points[c] - cn);
-      breaks_.push_back({wrap_angle(std::atan2(u.y(), u.x())), static_cast<std::int32_t>(k)});
+      breaks_.push_back({pseudo_angle(u), static_cast<std::int32_t>(k)});
     }
   }
   near_segments_.clear();
@@ -278,20 +279,20 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
     if (hit.count == 1 && level(cn, an, p) >= 1.0 && level(cn, an, q) >= 1.0) continue;  // tangent
     for (std::size_t c = 0; c < hit.count; ++c) {
       const Vec2 u = sn * (p + hit.s[c] * (q - p) - cn);
-      breaks_.push_back({wrap_angle(std::atan2(u.y(), u.x())), -1 - static_cast<std::int32_t>(s)});
+      breaks_.push_back({pseudo_angle(u), -1 - static_cast<std::int32_t>(s)});
     }
   }
   // n's own arcs: the pieces between breakpoints that are outside every neighbour and in the domain.
   const Metric& wn = w_[n];
   auto live = [&](double t) {
-    const Vec2 p = cn + wn * Vec2(std::cos(t), std::sin(t));
+    const Vec2 p = cn + wn * pseudo_angle_direction(t);
     for (const std::uint32_t k : near_)
       if (k != n && level(centre(k), a_[k], p) < 1.0) return false;
     return near_segments_.empty() || interior_.classify(p) != 0;
   };
   scratch_arcs_.clear();
   if (breaks_.empty()) {
-    if (live(0.0)) scratch_arcs_.push_back({0.0, kTwoPi, kNoEnd, kNoEnd});
+    if (live(0.0)) scratch_arcs_.push_back({0.0, kTurn, kNoEnd, kNoEnd});
   } else {
     std::sort(breaks_.begin(), breaks_.end(), [](const Break& x, const Break& y) {
       return x.t != y.t ? x.t < y.t : x.other < y.other;
@@ -300,7 +301,7 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
     for (std::size_t i = 0; i < m; ++i) {
       const Break& b0 = breaks_[i];
       const Break& b1 = breaks_[(i + 1) % m];
-      const double t0 = b0.t, t1 = i + 1 < m ? b1.t : b1.t + kTwoPi;
+      const double t0 = b0.t, t1 = i + 1 < m ? b1.t : b1.t + kTurn;
       if (!(t1 - t0 > 1e-13) || !live(0.5 * (t0 + t1))) continue;
       if (!scratch_arcs_.empty() && scratch_arcs_.back().t1 == t0 && b0.other >= 0) {
         scratch_arcs_.back().t1 = t1;  // a crossing with both sides live: rounding; join
@@ -310,13 +311,13 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
       }
     }
     // Join the last piece to the first across angle 0 when they meet at an ellipse crossing.
-    if (scratch_arcs_.size() > 1 && scratch_arcs_.back().t1 == scratch_arcs_.front().t0 + kTwoPi &&
+    if (scratch_arcs_.size() > 1 && scratch_arcs_.back().t1 == scratch_arcs_.front().t0 + kTurn &&
         scratch_arcs_.front().end0 >= 0) {
-      scratch_arcs_.back().t1 = scratch_arcs_.front().t1 + kTwoPi;
+      scratch_arcs_.back().t1 = scratch_arcs_.front().t1 + kTurn;
       scratch_arcs_.back().end1 = scratch_arcs_.front().end1;
       scratch_arcs_.erase(scratch_arcs_.begin());
       for (Arc& arc : scratch_arcs_) {
-        const double t0 = wrap_angle(arc.t0);
+        const double t0 = wrap_pseudo_angle(arc.t0);
         arc.t1 += t0 - arc.t0;
         arc.t0 = t0;
       }

@@ -96,23 +96,25 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
   }
   if (std::abs(g.a2) + std::abs(g.b2) <= tol) {
     // Proportional matrices (a constant metric, or an isotropic one): two circles in this frame and
-    // g = a0 + R cos(t - phi), solved in closed form.
-    const double r = std::hypot(g.a1, g.b1), phi = std::atan2(g.b1, g.a1);
+    // g = a0 + r cos(t - phi), solved in closed form without trigonometry: the crossings are the
+    // unit vector of phi turned by +-h, cos h = -a0 / r.
+    const double r = std::sqrt(g.a1 * g.a1 + g.b1 * g.b1);
+    const Vec2 dir(g.a1 / r, g.b1 / r);  // phi
     const double c = -g.a0 / r;
     if (std::abs(std::abs(g.a0) - r) <= tol) {  // touching circles
       out.count = 1;
-      out.angle_first[0] = wrap_angle(c > 0 ? phi : phi + M_PI);
+      out.frame[0] = c > 0 ? dir : Vec2(-dir);
       out.tangent[0] = true;
     } else if (std::abs(c) < 1.0) {
-      const double h = std::acos(c);
-      double t0 = wrap_angle(phi - h), t1 = wrap_angle(phi + h);
-      if (t1 < t0) std::swap(t0, t1);
+      const double s = std::sqrt((1.0 - c) * (1.0 + c));
+      Vec2 u0(dir.x() * c + dir.y() * s, dir.y() * c - dir.x() * s);  // phi - h
+      Vec2 u1(dir.x() * c - dir.y() * s, dir.y() * c + dir.x() * s);  // phi + h
+      if (pseudo_angle(u1) < pseudo_angle(u0)) std::swap(u0, u1);
       out.count = 2;
-      out.angle_first[0] = t0;
-      out.angle_first[1] = t1;
+      out.frame[0] = u0;
+      out.frame[1] = u1;
     }
-    for (std::size_t i = 0; i < out.count; ++i)
-      out.points[i] = e1.centre + w * Vec2(std::cos(out.angle_first[i]), std::sin(out.angle_first[i]));
+    for (std::size_t i = 0; i < out.count; ++i) out.points[i] = e1.centre + w * out.frame[i];
     return out;
   }
   // Extrema of g: sign changes of g' on the grid, refined by safeguarded Newton on g'.
@@ -168,8 +170,8 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
   std::sort(order.begin(), order.begin() + r, [&](int x, int y) { return roots[x] < roots[y]; });
   for (int i = 0; i < r; ++i) {
     const double t = roots[order[i]];
-    out.angle_first[i] = t;
-    out.points[i] = e1.centre + w * Vec2(std::cos(t), std::sin(t));
+    out.frame[i] = Vec2(std::cos(t), std::sin(t));
+    out.points[i] = e1.centre + w * out.frame[i];
     out.tangent[i] = touch[order[i]];
   }
   out.count = static_cast<std::size_t>(r);

@@ -150,6 +150,15 @@ SymEigen sym_eigen(const Metric& m) noexcept {
 Metric from_sym_eigen(const SymEigen& e) noexcept { return from_axes(e.l_max, e.l_min, e.v_max); }
 
 bool is_valid_metric(const Metric& m) noexcept {
+  // The common case without an eigen-decomposition (the biter validates every spacing sample):
+  // symmetric, diagonal within [1e-100, 1e100], and det * 1e13 >= tr^2. Then l_max <= tr and
+  // l_min >= det / tr give a ratio l_max / l_min <= tr^2 / det <= 1e13 and l_min >= 1e-113:
+  // inside every limit of classify() by a factor of 10 or more, so it would say kNone too.
+  const double a = m(0, 0), c = m(1, 1), b = m(0, 1);
+  if (b == m(1, 0) && a > 1e-100 && a < 1e100 && c > 1e-100 && c < 1e100) {
+    const double tr = a + c;
+    if (diff_of_products(a, c, b, b) * 1e13 >= tr * tr) return true;
+  }
   SymEigen eig;
   return classify(m, eig) == MetricProblem::kNone;
 }
@@ -223,14 +232,24 @@ EllipseShape ellipse_shape(const Metric& m) noexcept {
   return {1.0 / std::sqrt(e.l_min), 1.0 / std::sqrt(e.l_max), phi};
 }
 
+// The square roots of a 2x2 SPD matrix in closed form (Cayley-Hamilton): with s = sqrt(det M) and
+// t = sqrt(tr M + 2 s), M^{1/2} = (M + s I) / t, and since det(M + s I) = s t^2,
+// M^{-1/2} = adj(M + s I) / (s t). Every sum is of positive terms, so an anisotropy of 1e6 in
+// eigenvalues loses nothing, and there is no eigen-decomposition (hypot, a normalisation): the
+// biter takes both roots of every ellipse (three sym_eigen per point with validation, 6 % of its
+// instructions, callgrind).
 Metric metric_sqrt(const Metric& m) noexcept {
-  const SymEigen e = sym_eigen(m);
-  return from_axes(std::sqrt(e.l_max), std::sqrt(e.l_min), e.v_max);
+  const double b = 0.5 * (m(0, 1) + m(1, 0));
+  const double s = std::sqrt(diff_of_products(m(0, 0), m(1, 1), b, b));
+  const double t = std::sqrt(m(0, 0) + m(1, 1) + 2.0 * s);
+  return symmetric((m(0, 0) + s) / t, b / t, (m(1, 1) + s) / t);
 }
 
 Metric metric_inv_sqrt(const Metric& m) noexcept {
-  const SymEigen e = sym_eigen(m);
-  return from_axes(1.0 / std::sqrt(e.l_max), 1.0 / std::sqrt(e.l_min), e.v_max);
+  const double b = 0.5 * (m(0, 1) + m(1, 0));
+  const double s = std::sqrt(diff_of_products(m(0, 0), m(1, 1), b, b));
+  const double u = 1.0 / (s * std::sqrt(m(0, 0) + m(1, 1) + 2.0 * s));
+  return symmetric((m(1, 1) + s) * u, -b * u, (m(0, 0) + s) * u);
 }
 
 Metric metric_log(const Metric& m) noexcept {

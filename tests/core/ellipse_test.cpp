@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <random>
+#include <utility>
+#include <vector>
 
 namespace bitemesh {
 namespace {
@@ -50,6 +53,35 @@ TEST(Ellipse, PointAndAngleRoundTrip) {
   EXPECT_FALSE(ellipse_contains(bite, Vec2(0.0501, 0)));
 }
 
+// The pseudo-angle orders directions as the angle in [0, 2 pi) does, hits the quarter turns
+// exactly, and its inverse gives the direction back.
+TEST(Ellipse, PseudoAngleOrdersAsTheAngle) {
+  EXPECT_EQ(pseudo_angle(Vec2(2, 0)), 0.0);
+  EXPECT_EQ(pseudo_angle(Vec2(0, 3)), 1.0);
+  EXPECT_EQ(pseudo_angle(Vec2(-1, 0)), 2.0);
+  EXPECT_EQ(pseudo_angle(Vec2(0, -0.5)), 3.0);
+  EXPECT_EQ(pseudo_angle(Vec2(1, 1)), 0.5);
+  EXPECT_EQ(pseudo_angle(Vec2(1, -1)), 3.5);
+  std::mt19937_64 g(3);
+  std::uniform_real_distribution<double> u(0, 2 * M_PI);
+  std::vector<std::pair<double, double>> seen;  // (angle, pseudo-angle)
+  for (int k = 0; k < 20000; ++k) {
+    const double t = u(g);
+    const Vec2 d(std::cos(t), std::sin(t));
+    const double p = pseudo_angle(3.7 * d);
+    ASSERT_GE(p, 0.0);
+    ASSERT_LT(p, 4.0);
+    ASSERT_LT((pseudo_angle_direction(p) - d).norm(), 1e-15) << t;  // a few ulps
+    ASSERT_LT((pseudo_angle_direction(p + 4.0) - d).norm(), 2e-15) << t;  // p + 4 rounds p to 8.9e-16
+    seen.push_back({wrap_angle(std::atan2(d.y(), d.x())), p});
+  }
+  std::sort(seen.begin(), seen.end());
+  for (std::size_t i = 1; i < seen.size(); ++i) ASSERT_LE(seen[i - 1].second, seen[i].second) << seen[i].first;
+  EXPECT_EQ(wrap_pseudo_angle(4.0), 0.0);
+  EXPECT_EQ(wrap_pseudo_angle(7.5), 3.5);
+  EXPECT_EQ(wrap_pseudo_angle(-0.5), 3.5);
+}
+
 TEST(EllipseIntersection, KnownConfigurations) {
   const Ellipse unit{Vec2(0, 0), Metric::Identity()};
   // Two unit circles one apart: (1/2, +-sqrt3/2).
@@ -65,7 +97,7 @@ TEST(EllipseIntersection, KnownConfigurations) {
     EXPECT_NEAR(std::abs(four.points[i].x()), 1 / std::sqrt(4.25), 1e-12);
     EXPECT_NEAR(std::abs(four.points[i].y()), 1 / std::sqrt(4.25), 1e-12);
   }
-  for (std::size_t i = 1; i < 4; ++i) EXPECT_LT(four.angle_first[i - 1], four.angle_first[i]);
+  for (std::size_t i = 1; i < 4; ++i) EXPECT_LT(pseudo_angle(four.frame[i - 1]), pseudo_angle(four.frame[i]));
   // Nested and apart: none.
   EXPECT_EQ(intersect_ellipses(unit, {Vec2(0.1, 0), metric_isotropic(0.5)}).count, 0u);
   EXPECT_EQ(intersect_ellipses(unit, {Vec2(5, 0), Metric::Identity()}).count, 0u);
@@ -118,8 +150,11 @@ TEST(EllipseIntersection, ProportionalPairsMatchBruteForce) {
     for (std::size_t i = 0; i < r.count; ++i) {
       ASSERT_NEAR(ellipse_level(a, r.points[i]), 1.0, 1e-12);
       ASSERT_NEAR(ellipse_level(b, r.points[i]), 1.0, 1e-11);
+      ASSERT_NEAR(r.frame[i].norm(), 1.0, 1e-15);
+      ASSERT_LT((a.centre + metric_inv_sqrt(a.a) * r.frame[i] - r.points[i]).norm(), 1e-14);
       if (i > 0) {
-        ASSERT_LT(r.angle_first[i - 1], r.angle_first[i]);
+        ASSERT_LT(wrap_angle(std::atan2(r.frame[i - 1].y(), r.frame[i - 1].x())),
+                  wrap_angle(std::atan2(r.frame[i].y(), r.frame[i].x())));
       }
     }
   }

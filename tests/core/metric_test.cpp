@@ -88,6 +88,18 @@ TEST(Metric, SqrtLogExpAreInverses) {
     ASSERT_LT((h * w - Metric::Identity()).norm(), 1e-12);
     ASSERT_LT(rel_err(metric_exp(metric_log(m)), m), 1e-12);
   }
+  // The closed-form roots at radii 1 : 1000, turned (eigenvalues 1e6 apart), and tiny radii.
+  for (const double phi : {0.0, 0.3, 1.2, 2.9})
+    for (const double scale : {1.0, 1e-4}) {
+      const Metric m = metric_from_radii(scale, 1e-3 * scale, phi);
+      const Metric h = metric_sqrt(m), w = metric_inv_sqrt(m);
+      ASSERT_LT(rel_err(h * h, m), 1e-13);
+      // The product itself rounds at cond(m) eps: the eigen-decomposition's roots read 1e-15 to
+      // 1.7e-11 on these cases, the closed form 0 to 1.4e-11.
+      ASSERT_LT(rel_err(w * m * w, Metric::Identity()), 1e-10);
+      ASSERT_GT(h(0, 0), 0.0);  // the SPD root (h * h = m fixes it up to sign per axis)
+      ASSERT_GT(metric_det(h), 0.0);
+    }
 }
 
 // --- validity: typed errors ---------------------------------------------------------------
@@ -136,6 +148,35 @@ TEST(MetricValidity, BadMatricesAreTypedErrors) {
   EXPECT_TRUE(is_valid_metric(Metric::Identity() * kMaxMetricEigenvalue));
   EXPECT_TRUE(is_valid_metric(Metric::Identity() * kMinMetricEigenvalue));
   EXPECT_GT((Metric::Identity() * kMinMetricEigenvalue).determinant(), std::numeric_limits<double>::min());
+}
+
+// is_valid_metric's shortcut (no eigen-decomposition) agrees with validate_metric's full check, on
+// matrices at every scale, around the anisotropy limit, near singular and slightly asymmetric.
+TEST(MetricValidity, ShortcutAgreesWithTheFullCheck) {
+  std::mt19937_64 g(17);
+  std::uniform_real_distribution<double> u(0, 1);
+  int valid = 0, invalid = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const double scale = std::pow(10.0, -160 + 320 * u(g));
+    const double ratio = std::pow(10.0, 16 * u(g));  // eigenvalue ratio 1 to 1e16
+    const double phi = M_PI * u(g), c = std::cos(phi), s = std::sin(phi);
+    const double l1 = scale, l2 = k % 7 == 0 ? -scale / ratio : scale / ratio;
+    Metric m;
+    m(0, 0) = l1 * c * c + l2 * s * s;
+    m(1, 1) = l1 * s * s + l2 * c * c;
+    m(0, 1) = m(1, 0) = (l1 - l2) * c * s;
+    if (k % 11 == 0) m(1, 0) *= 1 + 1e-9;
+    bool full = true;
+    try {
+      validate_metric(m, {});
+    } catch (const InvalidMetric&) {
+      full = false;
+    }
+    ASSERT_EQ(is_valid_metric(m), full) << m;
+    ++(full ? valid : invalid);
+  }
+  EXPECT_GT(valid, 5000);
+  EXPECT_GT(invalid, 5000);
 }
 
 TEST(MetricValidity, ConstructorsRejectBadNumbers) {

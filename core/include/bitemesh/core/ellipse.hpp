@@ -8,7 +8,8 @@
 /// point x, A = M(x) / c_b^2 (Def 4.4: scaling the radii by c_b).
 ///
 /// The boundary is parametrised by the angle t of the unit circle it comes from:
-/// p(t) = c + A^{-1/2} (cos t, sin t). Arcs of the front are intervals of t.
+/// p(t) = c + A^{-1/2} (cos t, sin t). Arcs of the front are intervals of the pseudo-angle of
+/// (cos t, sin t) (pseudo_angle below), which orders the boundary as t does without trigonometry.
 ///
 /// Intersections of ellipses E1 and E2 are found in the frame where E1 is the unit circle. There
 /// the condition on the angle t of E1 is g(t) = (u(t) - c')^T N (u(t) - c') - 1 = 0, a trigonometric
@@ -35,6 +36,41 @@ inline double wrap_angle(double t) {
   if (t >= kTwoPi && t < 2.0 * kTwoPi) return t - kTwoPi;
   t = std::fmod(t, kTwoPi);
   return t < 0.0 ? t + kTwoPi : t;
+}
+
+/// The pseudo-angle of direction u != 0, in [0, 4): the diamond angle, a quarter turn per unit
+/// (0 along +x, 1 along +y, 2 along -x, 3 along -y), strictly increasing with the true angle in
+/// [0, 2 pi) and within a factor 2 of it in slope (1 on the axes, 1/2 on the diagonals). It orders
+/// and cuts arcs as angles do, with one division instead of atan2: the biter's arcs are intervals
+/// of it (callgrind, 10^5 points on a constant metric: atan2 and sincos were 23 % of bite()).
+inline double pseudo_angle(const Vec2& u) noexcept {
+  const double x = u.x(), y = u.y();
+  if (y >= 0.0) return x > 0.0 ? y / (x + y) : 1.0 - x / (y - x);
+  return x < 0.0 ? 2.0 + y / (x + y) : 3.0 + x / (x - y);
+}
+
+/// The unit vector of pseudo-angle p in [0, 8) (values past 4 wrap once): pseudo_angle's inverse.
+inline Vec2 pseudo_angle_direction(double p) noexcept {
+  if (p >= 4.0) p -= 4.0;  // exact on [4, 8) (Sterbenz)
+  Vec2 d;
+  if (p < 1.0) {
+    d = {1.0 - p, p};
+  } else if (p < 2.0) {
+    d = {1.0 - p, 2.0 - p};
+  } else if (p < 3.0) {
+    d = {p - 3.0, 2.0 - p};
+  } else {
+    d = {p - 3.0, p - 4.0};
+  }
+  return d / std::sqrt(d.x() * d.x() + d.y() * d.y());
+}
+
+/// p modulo 4, in [0, 4), for pseudo-angles: exact on [0, 8).
+inline double wrap_pseudo_angle(double p) noexcept {
+  if (p >= 0.0 && p < 4.0) return p;
+  if (p >= 4.0 && p < 8.0) return p - 4.0;
+  p = std::fmod(p, 4.0);
+  return p < 0.0 ? p + 4.0 : p;
 }
 
 struct Ellipse {
@@ -72,7 +108,9 @@ double ellipse_angle(const Ellipse& e, const Vec2& p) noexcept;
 struct EllipseIntersection {
   std::size_t count = 0;                 ///< 0 to 4 distinct points
   std::array<Vec2, 4> points{};          ///< the points, by increasing angle on the first ellipse
-  std::array<double, 4> angle_first{};   ///< their angles on the first ellipse
+  /// Where they are on the first ellipse's unit circle: points[i] = c1 + a1^{-1/2} frame[i], frame[i]
+  /// a unit vector (its angle is the t of ellipse_point; pseudo_angle orders them the same way).
+  std::array<Vec2, 4> frame{};
   std::array<bool, 4> tangent{};         ///< a double root: the boundaries touch there
   bool coincident = false;               ///< the two ellipses are the same (to rounding): no finite answer
 };

@@ -108,7 +108,7 @@ Metric from_sym_eigen(const SymEigen& e) noexcept;
 EllipseShape ellipse_shape(const Metric& m) noexcept;
 
 /// M^{1/2}, M^{-1/2} (the paper's M-tilde: its eigenvalues are the radii), log M and exp S for a
-/// symmetric S, by the eigen-decomposition.
+/// symmetric S (the roots in closed form, the others by the eigen-decomposition).
 Metric metric_sqrt(const Metric& m) noexcept;
 Metric metric_inv_sqrt(const Metric& m) noexcept;
 Metric metric_log(const Metric& m) noexcept;
