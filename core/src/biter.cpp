@@ -9,9 +9,13 @@
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/metric.hpp"
 #include "bitemesh/index/box_tree.hpp"
+#include "candidate_queue.hpp"
 
 namespace bitemesh {
 namespace {
+
+using detail::Candidate;
+using detail::CandidateQueue;
 
 constexpr double kTurn = 4.0;  // a full turn of pseudo-angle (ellipse.hpp)
 // A candidate this deep inside an earlier ellipse (in level, 1 on the boundary) is covered. Front
@@ -32,16 +36,6 @@ struct Arc {
 struct Break {
   double t;
   std::int32_t other;
-};
-
-// A front vertex: the end of a live arc of ellipse `e`, valid while e's arcs are unchanged.
-struct Candidate {
-  double key;
-  std::uint64_t seq;
-  std::uint32_t e, version;
-  std::int32_t other;
-  double t;
-  bool operator>(const Candidate& o) const { return key != o.key ? key > o.key : seq > o.seq; }
 };
 
 // The box around x with half extents h.
@@ -112,7 +106,7 @@ class Biter {
   std::vector<std::uint32_t> arc_begin_, version_;
   std::vector<std::uint16_t> arc_count_;
   std::vector<Arc> arcs_;
-  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<>> queue_;
+  CandidateQueue queue_{o_.rule == CandidateRule::kLayer};
   std::uint64_t seq_ = 0;
   bool pushing_ = false;
   std::vector<std::int32_t> vertex_point_;
@@ -531,8 +525,7 @@ Packing Biter::run(std::span<const FixedPoint> fixed) {
   for (std::uint32_t i = 0; i < pack_.points.size(); ++i) push_ends(i);
   // Step 5: interior biting.
   while (!queue_.empty()) {
-    const Candidate c = queue_.top();
-    queue_.pop();
+    const Candidate c = queue_.pop();
     if (version_[c.e] != c.version) {
       ++pack_.stats.stale;
       continue;
