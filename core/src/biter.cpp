@@ -278,15 +278,21 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
   }
   // n's own arcs: the pieces between breakpoints that are outside every neighbour and in the domain.
   const Metric& wn = w_[n];
-  auto live = [&](double t) {
+  // A piece between the crossings of k0 and k1 that is covered is most often covered by one of
+  // them, so they are asked first (ids < 0 are segments or none): the answer is the same, in a
+  // fraction of the level tests (16.6 neighbours per point on a constant metric, most of them dead).
+  auto live = [&](double t, std::int32_t k0, std::int32_t k1) {
     const Vec2 p = cn + wn * pseudo_angle_direction(t);
+    for (const std::int32_t k : {k0, k1})
+      if (k >= 0 && static_cast<std::uint32_t>(k) != n && level(centre(static_cast<std::uint32_t>(k)), a_[static_cast<std::uint32_t>(k)], p) < 1.0)
+        return false;
     for (const std::uint32_t k : near_)
       if (k != n && level(centre(k), a_[k], p) < 1.0) return false;
     return near_segments_.empty() || interior_.classify(p) != 0;
   };
   scratch_arcs_.clear();
   if (breaks_.empty()) {
-    if (live(0.0)) scratch_arcs_.push_back({0.0, kTurn, kNoEnd, kNoEnd});
+    if (live(0.0, -1, -1)) scratch_arcs_.push_back({0.0, kTurn, kNoEnd, kNoEnd});
   } else {
     std::sort(breaks_.begin(), breaks_.end(), [](const Break& x, const Break& y) {
       return x.t != y.t ? x.t < y.t : x.other < y.other;
@@ -296,7 +302,7 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
       const Break& b0 = breaks_[i];
       const Break& b1 = breaks_[(i + 1) % m];
       const double t0 = b0.t, t1 = i + 1 < m ? b1.t : b1.t + kTurn;
-      if (!(t1 - t0 > 1e-13) || !live(0.5 * (t0 + t1))) continue;
+      if (!(t1 - t0 > 1e-13) || !live(0.5 * (t0 + t1), b0.other, b1.other)) continue;
       if (!scratch_arcs_.empty() && scratch_arcs_.back().t1 == t0 && b0.other >= 0) {
         scratch_arcs_.back().t1 = t1;  // a crossing with both sides live: rounding; join
         scratch_arcs_.back().end1 = b1.other;
