@@ -973,13 +973,26 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
   band_smooth.passes = std::max(1, options.smooth.passes);
   SmoothReport sr;
   if (options.smooth.passes > 0) sr = smooth_vertices(bx, bm, band_t2v, movable, spacing, band_smooth);
+  std::vector<std::uint8_t> moved(band_vertices.size(), 0);
   for (std::size_t i = 0; i < band_vertices.size(); ++i) {
+    moved[i] = bx[i] != ct.tri.vertices[band_vertices[i]];
     ct.tri.vertices[band_vertices[i]] = bx[i];
     metrics[band_vertices[i]] = bm[i];
   }
+  // After the first flips the band is rho-Delaunay; the smoothing can only have spoilt the edges
+  // of triangles with a moved vertex (an edge's test reads the four points of its two triangles,
+  // and their metrics), so those are the seeds (412 moves on the 1e6-triangle square: the flips
+  // from every band triangle took 13.6 ms, serial, at the end of the stitch).
+  std::vector<std::uint32_t> touched;
+  for (std::size_t b = 0; b < band_triangles.size(); ++b) {
+    const auto& lt = band_t2v[b];
+    if (moved[lt[0]] || moved[lt[1]] || moved[lt[2]]) touched.push_back(band_triangles[b]);
+  }
   FlipOptions final_flips = options.flips;
   final_flips.count_edges = false;
-  const FlipReport f2 = metric_flips(ct, metrics, final_flips, band_triangles, nullptr, &flipped);
+  FlipReport f2;  // nothing moved: nothing to flip (an empty start would mean every triangle)
+  f2.converged = true;
+  if (!touched.empty()) f2 = metric_flips(ct, metrics, final_flips, touched, nullptr, &flipped);
   rep.stitch_flips = f1.flips + f2.flips;
   rep.stitch_moves = sr.moves;
   r.flips.flips += rep.stitch_flips;
