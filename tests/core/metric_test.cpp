@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "core/random_metrics.hpp"
 #include "core/test_util.hpp"
@@ -531,6 +532,35 @@ TEST(Interpolation, TwoVerticesInterpolateRadiiAlongReducedDirections) {
     const SimultaneousReduction r = simultaneous_reduction(m[0], m[1]);
     const double want1 = (1 - t) / std::sqrt(r.lambda1) + t / std::sqrt(r.mu1);
     ASSERT_NEAR(radius_along(mt, r.e1), want1, 1e-10 * want1);
+  }
+}
+
+// Isotropic and equal metrics take a closed form (radii add): it must give the exact answer, and
+// agree with the pairwise Def 4.7 sums that the general case computes (which round at cond(M) eps:
+// up to 1.4e-11 here).
+TEST(Interpolation, ProportionalMetricsMatchThePairwiseSums) {
+  MetricSampler rng(21);
+  for (int k = 0; k < kCases; ++k) {
+    const double a = rng.uniform(0.0, 1.0), b = rng.uniform(0.0, 1.0 - a);
+    const std::array<double, 3> w{a, b, 1.0 - a - b};
+    const Metric any = rng.metric(1e3);
+    const std::array<double, 3> h{rng.uniform(1e-3, 1.0), rng.uniform(1e-3, 1.0), rng.uniform(1e-3, 1.0)};
+    const std::array<Metric, 3> iso{metric_isotropic(h[0]), metric_isotropic(h[1]), metric_isotropic(h[2])};
+    const std::array<Metric, 3> same{any, any, any};
+    const double hw = w[0] * h[0] + w[1] * h[1] + w[2] * h[2];
+    const std::array<std::pair<std::array<Metric, 3>, Metric>, 2> cases{{{iso, metric_isotropic(hw)}, {same, any}}};
+    for (const auto& [m, exact] : cases) {
+      Metric ref;
+      bool have = false;
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (w[i] == 0.0) continue;
+        const Metric term = m[i] / (w[i] * w[i]);
+        ref = have ? sum(ref, term) : term;
+        have = true;
+      }
+      ASSERT_LT(rel_err(interpolate(m, w), exact), 1e-14);
+      ASSERT_LT(rel_err(interpolate(m, w), ref), 1e-10);
+    }
   }
 }
 
