@@ -11,14 +11,16 @@
 namespace bitemesh {
 namespace {
 
-// alpha_K(x) = |x - c| / r for the circumcircle (c, r) of triangle abc; +inf if abc is flat.
-double alpha(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& x) {
+// alpha_K(x)^2 = |x - c|^2 / r^2 for the circumcircle (c, r) of triangle abc; +inf if abc is flat.
+// Squared, so that the test alpha >= rho takes no square root (rho_locally_delaunay was 12 % of
+// the 1e6-triangle square's pipeline with two norms per alpha, perf).
+double alpha_squared(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& x) {
   const Vec2 ab = b - a, ac = c - a;
   const double d = 2.0 * (ab.x() * ac.y() - ab.y() * ac.x());
   if (d == 0.0) return std::numeric_limits<double>::infinity();
   const double ab2 = ab.squaredNorm(), ac2 = ac.squaredNorm();
   const Vec2 centre = a + Vec2(ac.y() * ab2 - ab.y() * ac2, ab.x() * ac2 - ac.x() * ab2) / d;
-  return (x - centre).norm() / (a - centre).norm();
+  return (x - centre).squaredNorm() / (a - centre).squaredNorm();
 }
 
 }  // namespace
@@ -32,7 +34,8 @@ bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec
   Metric h;
   h << l11, l12, 0.0, l22;
   const Vec2 P = h * p, Q = h * q, R = h * r, S = h * s;
-  return alpha(P, Q, S, R) >= rho && alpha(P, Q, R, S) >= rho;
+  const double rho2 = rho * rho;
+  return alpha_squared(P, Q, S, R) >= rho2 && alpha_squared(P, Q, R, S) >= rho2;
 }
 
 FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, const FlipOptions& o,
