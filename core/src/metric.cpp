@@ -127,7 +127,10 @@ double metric_det(const Metric& m) noexcept {
 SymEigen sym_eigen(const Metric& m) noexcept {
   const double a = m(0, 0), c = m(1, 1), b = 0.5 * (m(0, 1) + m(1, 0));
   const double h = 0.5 * (a - c);
-  const double d = std::hypot(h, b);
+  // sqrt(h^2 + b^2) without hypot's care where the squares cannot overflow or underflow: glibc's
+  // hypot (with its scalbn) was 13 % of the wall spacing's smoothing, perf.
+  const double big = std::max(std::abs(h), std::abs(b));
+  const double d = big < 1e140 && (big > 1e-140 || big == 0.0) ? std::sqrt(h * h + b * b) : std::hypot(h, b);
   const double mean = 0.5 * (a + c);
   const double det = diff_of_products(a, c, b, b);
   SymEigen out;
