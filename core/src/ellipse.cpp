@@ -12,8 +12,8 @@ namespace {
 constexpr double kTwoPi = 2.0 * M_PI;
 constexpr int kGrid = 64;  // samples of g' per turn: g' has at most 4 roots
 
-// g(t) = a0 + a1 cos t + b1 sin t + a2 cos 2t + b2 sin 2t, with its first two derivatives from one
-// sin/cos pair (cos 2t and sin 2t by the double-angle formulas).
+// g(t) = a0 + a1 cos t + b1 sin t + a2 cos 2t + b2 sin 2t, with its first two derivatives, from
+// (cos t, sin t) (cos 2t and sin 2t by the double-angle formulas).
 struct TrigPoly {
   double a0, a1, b1, a2, b2;
   struct Eval {
@@ -24,43 +24,75 @@ struct TrigPoly {
     return {a0 + a1 * c + b1 * s + a2 * c2 + b2 * s2, -a1 * s + b1 * c - 2 * a2 * s2 + 2 * b2 * c2,
             -a1 * c - b1 * s - 4 * a2 * c2 - 4 * b2 * s2};
   }
-  Eval at(double t) const { return eval(std::cos(t), std::sin(t)); }
-  double value(double t) const { return at(t).g; }
 };
 
 // The sample angles of the grid, computed once (immutable data, not state).
 const std::array<std::array<double, 2>, 64 + 1>& grid() {
   static const auto table = [] {
     std::array<std::array<double, 2>, 64 + 1> t{};
-    for (int i = 0; i < 64; ++i) t[i] = {std::cos(2.0 * M_PI * i / 64), std::sin(2.0 * M_PI * i / 64)};
+    for (int i = 0; i < 32; ++i) {
+      t[i] = {std::cos(2.0 * M_PI * i / 64), std::sin(2.0 * M_PI * i / 64)};
+      t[i + 32] = {-t[i][0], -t[i][1]};  // exactly opposite: the scan below uses g's symmetry
+    }
     t[64] = t[0];  // exactly: an extremum at angle 0 must be seen at the end of the turn
     return t;
   }();
   return table;
 }
 
-// Root of f on [lo, hi] where f(lo) and f(hi) have opposite signs: Newton steps kept inside the
-// bracket, bisection when a step would leave it or stalls (a safeguarded Newton). `fd` returns
-// {f, f'} at t.
-template <class FD>
-double solve_bracketed(const FD& fd, double lo, double hi, double flo) {
-  double t = 0.5 * (lo + hi);
-  for (int i = 0; i < 80; ++i) {
-    const auto [f, d] = fd(t);
-    if (f == 0.0) return t;
-    if ((f < 0) == (flo < 0)) {
-      lo = t;
-      flo = f;
-    } else {
-      hi = t;
-    }
-    if (!(hi - lo > 4 * std::numeric_limits<double>::epsilon() * (std::abs(lo) + std::abs(hi) + 1.0))) break;
-    const double newton = d != 0.0 ? t - f / d : lo - 1.0;
-    t = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
-  }
-  return t;
+// An angle with its cosine and sine, so that the solver below never calls sincos: every angle it
+// tries is a turn of at most one grid step (2 pi / 64) from a known one.
+struct Dir {
+  double t, c, s;
+};
+
+// base turned by d, |d| <= 0.2: the Taylor series of sin d and cos d to rounding (their next
+// terms are below 1e-17 there). (The general path took ~50 sincos per intersection with angles:
+// 30 % of the wall case's pipeline, perf.)
+Dir turned(const Dir& base, double d) {
+  const double d2 = d * d;
+  const double sn = d * (1 - d2 / 6 * (1 - d2 / 20 * (1 - d2 / 42 * (1 - d2 / 72 * (1 - d2 / 110)))));
+  const double cs = 1 - d2 / 2 * (1 - d2 / 12 * (1 - d2 / 30 * (1 - d2 / 56 * (1 - d2 / 90))));
+  return {base.t + d, base.c * cs - base.s * sn, base.s * cs + base.c * sn};
 }
 
+// Sorts a[0 .. n) (n <= 8) by key(a[i]): an insertion sort, since std::sort on these small arrays
+// trips a false -Warray-bounds in GCC 12 (its 16-element threshold).
+template <class T, class Key>
+void by_angle(T* a, int n, const Key& key) {
+  for (int i = 1; i < n; ++i)
+    for (int j = i; j > 0 && key(a[j]) < key(a[j - 1]); --j) std::swap(a[j], a[j - 1]);
+}
+
+// Root of f on [lo, lo + width] (width <= one grid step) where f(lo) = flo and f(lo + width) = fhi
+// have opposite signs: from the secant's guess, Newton steps kept inside the bracket, bisection
+// when a step would leave it (a safeguarded Newton), in the offset from lo, until the step is at
+// the rounding level. `fd` returns {f, f'} at a Dir. (Stopping on the bracket's width alone ran to
+// the iteration cap whenever Newton closed in from one side.)
+template <class FD>
+Dir solve_bracketed(const FD& fd, const Dir& lo_dir, double width, double flo, double fhi) {
+  double lo = 0.0, hi = width;
+  const double eps = 4 * std::numeric_limits<double>::epsilon() * (2 * std::abs(lo_dir.t) + width + 1.0);
+  double d = flo != fhi ? width * flo / (flo - fhi) : 0.5 * width;
+  if (!(d > lo && d < hi)) d = 0.5 * width;
+  for (int i = 0; i < 80; ++i) {
+    const Dir at = turned(lo_dir, d);
+    const auto [f, slope] = fd(at);
+    if (f == 0.0) return at;
+    if ((f < 0) == (flo < 0)) {
+      lo = d;
+      flo = f;
+    } else {
+      hi = d;
+    }
+    if (!(hi - lo > eps)) return at;
+    const double newton = slope != 0.0 ? d - f / slope : lo - 1.0;
+    const double next = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
+    if (std::abs(next - d) <= eps) return turned(lo_dir, next);
+    d = next;
+  }
+  return turned(lo_dir, d);
+}
 
 }  // namespace
 
@@ -118,61 +150,94 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
     return out;
   }
   // Extrema of g: sign changes of g' on the grid, refined by safeguarded Newton on g'.
-  std::array<double, 8> ext{};
-  int m = 0;
   const auto& table = grid();
-  auto slope_fd = [&](double t) {
-    const auto e = g.at(t);
+  constexpr double kStep = kTwoPi / kGrid;
+  auto grid_dir = [&](int i) { return Dir{kTwoPi * i / kGrid, table[i][0], table[i][1]}; };
+  std::array<Dir, 8> ext{};
+  int m = 0;
+  auto slope_fd = [&](const Dir& x) {
+    const auto e = g.eval(x.c, x.s);
     return std::pair{e.d1, e.d2};
   };
-  double t_prev = 0.0, s_prev = g.eval(table[0][0], table[0][1]).d1;
+  // g and g' on the grid (g also for the roots' brackets below). Opposite points share their
+  // double-angle terms and negate the others, so half the grid gives the whole.
+  std::array<double, kGrid + 1> g_at{}, d_at{};
+  for (std::size_t i = 0; i < kGrid / 2; ++i) {
+    const double c = table[i][0], sn = table[i][1], c2 = c * c - sn * sn, s2 = 2.0 * c * sn;
+    const double even = g.a0 + g.a2 * c2 + g.b2 * s2, odd = g.a1 * c + g.b1 * sn;
+    const double even_d = 2.0 * (g.b2 * c2 - g.a2 * s2), odd_d = g.b1 * c - g.a1 * sn;
+    g_at[i] = even + odd;
+    g_at[i + kGrid / 2] = even - odd;
+    d_at[i] = even_d + odd_d;
+    d_at[i + kGrid / 2] = even_d - odd_d;
+  }
+  g_at[kGrid] = g_at[0];
+  d_at[kGrid] = d_at[0];
+  double s_prev = d_at[0];
   for (int i = 1; i <= kGrid && m < 8; ++i) {
-    const double t = kTwoPi * i / kGrid;
-    const double s = g.eval(table[i][0], table[i][1]).d1;
-    if (s == 0.0) {
-      ext[m++] = t;
-    } else if ((s < 0) != (s_prev < 0) && s_prev != 0.0) {
-      ext[m++] = solve_bracketed(slope_fd, t_prev, t, s_prev);
+    const double sl = d_at[static_cast<std::size_t>(i)];
+    if (sl == 0.0) {
+      ext[m++] = grid_dir(i);
+    } else if ((sl < 0) != (s_prev < 0) && s_prev != 0.0) {
+      ext[m++] = solve_bracketed(slope_fd, grid_dir(i - 1), kStep, s_prev, sl);
     }
-    t_prev = t;
-    s_prev = s;
+    s_prev = sl;
   }
   if (m == 0) return out;
-  for (int i = 0; i < m; ++i) ext[i] = wrap_angle(ext[i]);
-  std::sort(ext.begin(), ext.begin() + m);
+  for (int i = 0; i < m; ++i) ext[i].t = wrap_angle(ext[i].t);
+  by_angle(ext.data(), m, [](const Dir& x) { return x.t; });
   // Roots: one per monotone piece between consecutive extrema with a sign change; tangency at an
-  // extremum where g vanishes to rounding.
+  // extremum where g vanishes to rounding. The root is bracketed within one grid step first (g on
+  // the grid points inside the piece), so that the solver only turns by small angles.
   std::array<double, 8> gext{};
-  for (int i = 0; i < m; ++i) gext[i] = g.value(ext[i]);
-  std::array<double, 8> roots{};
-  std::array<bool, 8> touch{};
+  for (int i = 0; i < m; ++i) gext[i] = g.eval(ext[i].c, ext[i].s).g;
+  auto value_fd = [&](const Dir& x) {
+    const auto e = g.eval(x.c, x.s);
+    return std::pair{e.g, e.d1};
+  };
+  struct Root {
+    Dir at;
+    bool tangent;
+  };
+  std::array<Root, 4> roots{};
   int r = 0;
   for (int i = 0; i < m && r < 4; ++i) {
     if (std::abs(gext[i]) <= tol) {
-      roots[r] = ext[i];
-      touch[r++] = true;
+      roots[r++] = {ext[i], true};
       continue;
     }
     const int j = (i + 1) % m;
-    const double lo = ext[i], hi = j == 0 ? ext[0] + kTwoPi : ext[j];
     if (std::abs(gext[j]) <= tol) continue;  // the next extremum is itself the (tangent) root
-    if ((gext[i] < 0) != (gext[j] < 0)) {
-      auto value_fd = [&](double t) {
-        const auto e = g.at(t);
-        return std::pair{e.g, e.d1};
-      };
-      roots[r] = wrap_angle(solve_bracketed(value_fd, lo, hi, gext[i]));
-      touch[r++] = false;
+    if ((gext[i] < 0) == (gext[j] < 0)) continue;
+    const double hi = j == 0 ? ext[0].t + kTwoPi : ext[j].t;
+    // The grid points strictly inside (lo, hi), in order: the first where g has the far end's sign
+    // closes the bracket, the one before opens it. Either way it is at most one grid step wide.
+    Dir lo = ext[i];
+    double flo = gext[i], width = hi - lo.t, fhi = gext[j];
+    for (int gk = static_cast<int>(std::floor(lo.t / kStep)) + 1; kStep * gk < hi; ++gk) {
+      const auto q = static_cast<std::size_t>(gk % kGrid);
+      const double gq = g_at[q];
+      const double tq = kStep * gk;
+      if ((gq < 0) != (flo < 0)) {
+        width = tq - lo.t;
+        fhi = gq;
+        break;
+      }
+      lo = {tq, table[q][0], table[q][1]};
+      flo = gq;
+      width = hi - tq;
     }
+    Dir root = solve_bracketed(value_fd, lo, width, flo, fhi);
+    root.t = wrap_angle(root.t);
+    roots[r++] = {root, false};
   }
-  std::array<int, 8> order{};
-  for (int i = 0; i < r; ++i) order[i] = i;
-  std::sort(order.begin(), order.begin() + r, [&](int x, int y) { return roots[x] < roots[y]; });
+  by_angle(roots.data(), r, [](const Root& x) { return x.at.t; });
   for (int i = 0; i < r; ++i) {
-    const double t = roots[order[i]];
-    out.frame[i] = Vec2(std::cos(t), std::sin(t));
+    const Dir& at = roots[i].at;
+    const double len = std::sqrt(at.c * at.c + at.s * at.s);  // 1 to rounding after a turn
+    out.frame[i] = Vec2(at.c / len, at.s / len);
     out.points[i] = e1.centre + w * out.frame[i];
-    out.tangent[i] = touch[order[i]];
+    out.tangent[i] = roots[i].tangent;
   }
   out.count = static_cast<std::size_t>(r);
   return out;

@@ -18,6 +18,8 @@
 /// consecutive ones and each piece holds at most one root, found by bisection: no quartic solver,
 /// no missed root unless two extrema of g are closer than the grid (a near-triple root). A tangency
 /// is an extremum where |g| is below the rounding level; it is reported once, flagged tangent.
+/// Every root is bracketed within one grid step before it is refined, and the refinement turns
+/// (cos t, sin t) by Taylor series from the bracket's end: the solver calls no sin or cos.
 
 #include <array>
 #include <cmath>
