@@ -1,9 +1,11 @@
 #include "bitemesh/core/ellipse.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <array>
 #include <utility>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace bitemesh {
@@ -161,7 +163,7 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
   };
   // g and g' on the grid (g also for the roots' brackets below). Opposite points share their
   // double-angle terms and negate the others, so half the grid gives the whole.
-  std::array<double, kGrid + 1> g_at{}, d_at{};
+  std::array<double, kGrid + 1> g_at, d_at;  // every entry is written below
   for (std::size_t i = 0; i < kGrid / 2; ++i) {
     const double c = table[i][0], sn = table[i][1], c2 = c * c - sn * sn, s2 = 2.0 * c * sn;
     const double even = g.a0 + g.a2 * c2 + g.b2 * s2, odd = g.a1 * c + g.b1 * sn;
@@ -173,15 +175,34 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
   }
   g_at[kGrid] = g_at[0];
   d_at[kGrid] = d_at[0];
-  double s_prev = d_at[0];
-  for (int i = 1; i <= kGrid && m < 8; ++i) {
-    const double sl = d_at[static_cast<std::size_t>(i)];
-    if (sl == 0.0) {
-      ext[m++] = grid_dir(i);
-    } else if ((sl < 0) != (s_prev < 0) && s_prev != 0.0) {
-      ext[m++] = solve_bracketed(slope_fd, grid_dir(i - 1), kStep, s_prev, sl);
+  // The sign changes of g' as bits: bit i of `change` (1 <= i < 64) is set when g' changes sign
+  // from grid point i - 1 to i, bit 0 from 63 to 64 (= 0). Usually two or four bits, visited in
+  // order; a grid point where g' is exactly 0 takes the point-by-point scan instead.
+  std::uint64_t negative = 0, zero = 0;
+  for (std::size_t i = 0; i < kGrid; ++i) {
+    negative |= static_cast<std::uint64_t>(d_at[i] < 0.0) << i;
+    zero |= static_cast<std::uint64_t>(d_at[i] == 0.0) << i;
+  }
+  if (zero == 0) {
+    const std::uint64_t change = negative ^ ((negative << 1) | (negative >> 63));
+    for (std::uint64_t rest = change; rest != 0 && m < 8;) {
+      const int bit = std::countr_zero(rest);
+      rest &= rest - 1;
+      const int i = bit == 0 ? kGrid : bit;  // the interval ending at grid point i
+      ext[m++] = solve_bracketed(slope_fd, grid_dir(i - 1), kStep, d_at[static_cast<std::size_t>(i - 1)],
+                                 d_at[static_cast<std::size_t>(i)]);
     }
-    s_prev = sl;
+  } else {
+    double s_prev = d_at[0];
+    for (int i = 1; i <= kGrid && m < 8; ++i) {
+      const double sl = d_at[static_cast<std::size_t>(i)];
+      if (sl == 0.0) {
+        ext[m++] = grid_dir(i);
+      } else if ((sl < 0) != (s_prev < 0) && s_prev != 0.0) {
+        ext[m++] = solve_bracketed(slope_fd, grid_dir(i - 1), kStep, s_prev, sl);
+      }
+      s_prev = sl;
+    }
   }
   if (m == 0) return out;
   for (int i = 0; i < m; ++i) ext[i].t = wrap_angle(ext[i].t);
@@ -215,7 +236,7 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
     Dir lo = ext[i];
     double flo = gext[i], width = hi - lo.t, fhi = gext[j];
     for (int gk = static_cast<int>(std::floor(lo.t / kStep)) + 1; kStep * gk < hi; ++gk) {
-      const auto q = static_cast<std::size_t>(gk % kGrid);
+      const auto q = static_cast<std::size_t>(gk < kGrid ? gk : gk - kGrid);  // gk < 2 kGrid
       const double gq = g_at[q];
       const double tq = kStep * gk;
       if ((gq < 0) != (flo < 0)) {
