@@ -72,13 +72,13 @@ void by_angle(T* a, int n, const Key& key) {
 // the rounding level. `fd` returns {f, f'} at a Dir. (Stopping on the bracket's width alone ran to
 // the iteration cap whenever Newton closed in from one side.)
 template <class FD>
-Dir solve_bracketed(const FD& fd, const Dir& lo_dir, double width, double flo, double fhi) {
-  double lo = 0.0, hi = width;
-  const double eps = 4 * std::numeric_limits<double>::epsilon() * (2 * std::abs(lo_dir.t) + width + 1.0);
-  double d = flo != fhi ? width * flo / (flo - fhi) : 0.5 * width;
-  if (!(d > lo && d < hi)) d = 0.5 * width;
+Dir solve_bracketed(const FD& fd, const Dir& base, double dlo, double dhi, double flo, double fhi) {
+  double lo = dlo, hi = dhi;
+  const double eps = 4 * std::numeric_limits<double>::epsilon() * (2 * std::abs(base.t) + std::abs(dlo) + std::abs(dhi) + 1.0);
+  double d = flo != fhi ? lo + (hi - lo) * flo / (flo - fhi) : 0.5 * (lo + hi);
+  if (!(d > lo && d < hi)) d = 0.5 * (lo + hi);
   for (int i = 0; i < 80; ++i) {
-    const Dir at = turned(lo_dir, d);
+    const Dir at = turned(base, d);
     const auto [f, slope] = fd(at);
     if (f == 0.0) return at;
     if ((f < 0) == (flo < 0)) {
@@ -90,10 +90,14 @@ Dir solve_bracketed(const FD& fd, const Dir& lo_dir, double width, double flo, d
     if (!(hi - lo > eps)) return at;
     const double newton = slope != 0.0 ? d - f / slope : lo - 1.0;
     const double next = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
-    if (std::abs(next - d) <= eps) return turned(lo_dir, next);
+    if (std::abs(next - d) <= eps) return turned(base, next);
     d = next;
   }
-  return turned(lo_dir, d);
+  return turned(base, d);
+}
+template <class FD>
+Dir solve_bracketed(const FD& fd, const Dir& lo_dir, double width, double flo, double fhi) {
+  return solve_bracketed(fd, lo_dir, 0.0, width, flo, fhi);
 }
 
 }  // namespace
@@ -110,6 +114,90 @@ double ellipse_angle(const Ellipse& e, const Vec2& p) noexcept {
 EllipseIntersection intersect_ellipses(const Ellipse& e1, const Ellipse& e2) noexcept {
   return intersect_ellipses(e1, metric_inv_sqrt(e1.a), e2);
 }
+
+namespace {
+
+// Two ellipses whose matrices are nearly proportional (a smooth spacing: 93 % of the general
+// intersections of the wall case, 45-82 % on the coarse presets): in e1's frame g = a0 +
+// r cos(t - phi) + r2 cos(2t - psi) with r > 12 r2. Then g' = -r sin(t - phi) - 2 r2 sin(2t - psi)
+// is nonzero wherever |sin(t - phi)| > 2 r2 / r, and strictly monotone within the two windows
+// left around phi and phi + pi (there |r cos| >= 0.98 r > 4 r2 >= |g''s second term|): g has
+// exactly one maximum, near phi, one minimum, near phi + pi, and at most one root on each arc
+// between them. Each window is narrower than 0.17, each root is bracketed by steps of 0.15 from
+// the first harmonic's own root, so the solver turns by small angles only. Fills `out` and
+// returns true, or returns false (not this case) and the grid search below takes it.
+template <class SlopeFD, class ValueFD>
+bool nearly_circles(const TrigPoly& g, double tol, const Ellipse& e1, const Metric& w, EllipseIntersection& out,
+                    const SlopeFD& slope_fd, const ValueFD& value_fd) {
+  const double r = std::sqrt(g.a1 * g.a1 + g.b1 * g.b1), r2 = std::sqrt(g.a2 * g.a2 + g.b2 * g.b2);
+  if (!(r > 12.0 * r2)) return false;
+  // The directions carry a dummy angle of 2 pi: the solver reads it only as a size, for its
+  // tolerance; the results are ordered by pseudo-angle at the end.
+  constexpr double kT = kTwoPi;
+  const Dir up{kT, g.a1 / r, g.b1 / r}, down{kT, -g.a1 / r, -g.b1 / r};
+  // The sine of the windows' half width: above 2 r2 / r with room for g''s rounding at the window's
+  // ends (relative 1e-6 of r2, or 1e-5 of r when r2 is tiny), below 1/6 + a hair.
+  const double sw = std::max(2.0 * r2 / r * (1.0 + 1e-6), 1e-5);
+  const double hw = sw * (1.0 + 0.5 * sw * sw);  // >= asin(sw) for sw <= 1/6
+  auto extremum = [&](const Dir& centre) {
+    return solve_bracketed(slope_fd, centre, -hw, hw, slope_fd(turned(centre, -hw)).first, slope_fd(turned(centre, hw)).first);
+  };
+  const Dir top = extremum(up), bottom = extremum(down);
+  const double g_top = g.eval(top.c, top.s).g, g_bottom = g.eval(bottom.c, bottom.s).g;
+  std::array<Dir, 2> at{};
+  std::array<bool, 2> tangent{};
+  std::size_t n = 0;
+  if (std::abs(g_top) <= tol) {
+    at[n] = top;
+    tangent[n++] = true;
+  } else if (std::abs(g_bottom) <= tol) {
+    at[n] = bottom;
+    tangent[n++] = true;
+  } else if (g_top > 0.0 && g_bottom < 0.0) {
+    // The first harmonic's roots, phi +- h with cos h = -a0 / r, kept inside [hw, pi - hw] so that
+    // each guess lies on its arc (the extrema are within hw of phi and phi + pi).
+    const double d2 = hw * hw;
+    const double cos_hw = 1 - d2 / 2 * (1 - d2 / 12 * (1 - d2 / 30 * (1 - d2 / 56)));
+    const double ch = std::clamp(-g.a0 / r, -cos_hw, cos_hw), sh = std::sqrt((1.0 - ch) * (1.0 + ch));
+    for (const double side : {1.0, -1.0}) {
+      // side +1: the arc from the maximum to the minimum (g falls); -1: from the minimum back up.
+      Dir guess{kT, up.c * ch - side * up.s * sh, up.s * ch + side * up.c * sh};
+      double f = g.eval(guess.c, guess.s).g;
+      // Walk towards the sign change: along t while g still has the sign of the arc's start.
+      const bool start_positive = side > 0;
+      const double step = (f > 0.0) == start_positive ? 0.15 : -0.15;
+      int k = 0;
+      for (; k < 25; ++k) {
+        const Dir next = turned(guess, step);
+        const double fn = g.eval(next.c, next.s).g;
+        if (f == 0.0 || (fn < 0.0) != (f < 0.0)) {
+          const Dir& lo = step > 0 ? guess : next;
+          const double flo = step > 0 ? f : fn, fhi = step > 0 ? fn : f;
+          at[n] = f == 0.0 ? guess : solve_bracketed(value_fd, Dir{kT, lo.c, lo.s}, 0.0, 0.15, flo, fhi);
+          tangent[n++] = false;
+          break;
+        }
+        guess = {kT, next.c, next.s};
+        f = fn;
+      }
+      if (k == 25) return false;  // not reached for these arcs; the grid search decides
+    }
+  }
+  if (n == 2 && pseudo_angle(Vec2(at[1].c, at[1].s)) < pseudo_angle(Vec2(at[0].c, at[0].s))) {
+    std::swap(at[0], at[1]);
+    std::swap(tangent[0], tangent[1]);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double len = std::sqrt(at[i].c * at[i].c + at[i].s * at[i].s);
+    out.frame[i] = Vec2(at[i].c / len, at[i].s / len);
+    out.points[i] = e1.centre + w * out.frame[i];
+    out.tangent[i] = tangent[i];
+  }
+  out.count = n;
+  return true;
+}
+
+}  // namespace
 
 EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const Ellipse& e2) noexcept {
   EllipseIntersection out;
@@ -151,16 +239,21 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
     for (std::size_t i = 0; i < out.count; ++i) out.points[i] = e1.centre + w * out.frame[i];
     return out;
   }
+  auto slope_fd = [&](const Dir& x) {
+    const auto e = g.eval(x.c, x.s);
+    return std::pair{e.d1, e.d2};
+  };
+  auto value_fd = [&](const Dir& x) {
+    const auto e = g.eval(x.c, x.s);
+    return std::pair{e.g, e.d1};
+  };
+  if (nearly_circles(g, tol, e1, w, out, slope_fd, value_fd)) return out;
   // Extrema of g: sign changes of g' on the grid, refined by safeguarded Newton on g'.
   const auto& table = grid();
   constexpr double kStep = kTwoPi / kGrid;
   auto grid_dir = [&](int i) { return Dir{kTwoPi * i / kGrid, table[i][0], table[i][1]}; };
   std::array<Dir, 8> ext{};
   int m = 0;
-  auto slope_fd = [&](const Dir& x) {
-    const auto e = g.eval(x.c, x.s);
-    return std::pair{e.d1, e.d2};
-  };
   // g and g' on the grid (g also for the roots' brackets below). Opposite points share their
   // double-angle terms and negate the others, so half the grid gives the whole.
   std::array<double, kGrid + 1> g_at, d_at;  // every entry is written below
@@ -212,10 +305,6 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
   // the grid points inside the piece), so that the solver only turns by small angles.
   std::array<double, 8> gext{};
   for (int i = 0; i < m; ++i) gext[i] = g.eval(ext[i].c, ext[i].s).g;
-  auto value_fd = [&](const Dir& x) {
-    const auto e = g.eval(x.c, x.s);
-    return std::pair{e.g, e.d1};
-  };
   struct Root {
     Dir at;
     bool tangent;

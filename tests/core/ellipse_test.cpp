@@ -162,6 +162,47 @@ TEST(EllipseIntersection, ProportionalPairsMatchBruteForce) {
   EXPECT_GT(seen[2], 30);
 }
 
+// Nearly proportional pairs (a smooth spacing's neighbours): radii within 10 %, axes within 0.05
+// rad, centres up to 2.5 of a's radii apart. Most take the path for a dominant first harmonic
+// (r > 12 r2 in the notation of ellipse.cpp); counted here from the same coefficients.
+TEST(EllipseIntersection, NearlyProportionalPairsMatchBruteForce) {
+  std::mt19937_64 g(13);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::array<int, 5> seen{};
+  int dominant = 0;
+  const int pairs = 1500;
+  for (int k = 0; k < pairs; ++k) {
+    const Ellipse a = random_ellipse(g);
+    const EllipseShape sh = ellipse_shape(a.a);
+    const double scale = k % 3 == 0 ? 1.0 : 0.5 + 1.5 * u(g);
+    Ellipse b;
+    b.a = metric_from_radii(scale * sh.r1 * (0.9 + 0.2 * u(g)), scale * sh.r2 * (0.9 + 0.2 * u(g)), sh.phi + 0.1 * (u(g) - 0.5));
+    const double len = 2.5 * u(g), ang = 2 * M_PI * u(g);
+    const Metric w = metric_inv_sqrt(a.a);
+    b.centre = a.centre + w * Vec2(len * std::cos(ang), len * std::sin(ang));
+    {
+      const Metric n = w * b.a * w;
+      const Vec2 bv = w * (b.a * (b.centre - a.centre));
+      dominant += 2.0 * bv.norm() > 12.0 * std::hypot(0.5 * (n(0, 0) - n(1, 1)), n(0, 1));
+    }
+    const auto r = intersect_ellipses(a, b);
+    ASSERT_FALSE(r.coincident);
+    ASSERT_EQ(static_cast<int>(r.count), brute_force_crossings(a, b, 20000)) << "pair " << k;
+    ++seen[r.count];
+    for (std::size_t i = 0; i < r.count; ++i) {
+      ASSERT_NEAR(ellipse_level(a, r.points[i]), 1.0, 1e-12);
+      ASSERT_NEAR(ellipse_level(b, r.points[i]), 1.0, 1e-10);
+      ASSERT_NEAR(r.frame[i].norm(), 1.0, 1e-15);
+      if (i > 0) {
+        ASSERT_LT(pseudo_angle(r.frame[i - 1]), pseudo_angle(r.frame[i]));
+      }
+    }
+  }
+  EXPECT_GT(dominant, pairs / 2);
+  EXPECT_GT(seen[0], 100);
+  EXPECT_GT(seen[2], 300);
+}
+
 // Two equal circles touching from outside: one tangent point, midway.
 TEST(EllipseIntersection, TouchingCirclesClosedForm) {
   const Ellipse a{Vec2(0, 0), Metric::Identity()}, b{Vec2(2, 0), Metric::Identity()};
