@@ -139,10 +139,12 @@ bool nearly_circles(const TrigPoly& g, double tol, const Ellipse& e1, const Metr
   // ends (relative 1e-6 of r2, or 1e-5 of r when r2 is tiny), below 1/6 + a hair.
   const double sw = std::max(2.0 * r2 / r * (1.0 + 1e-6), 1e-5);
   const double hw = sw * (1.0 + 0.5 * sw * sw);  // >= asin(sw) for sw <= 1/6
-  auto extremum = [&](const Dir& centre) {
-    return solve_bracketed(slope_fd, centre, -hw, hw, slope_fd(turned(centre, -hw)).first, slope_fd(turned(centre, hw)).first);
+  // g' is positive at the maximum's window's start and negative at its end, the other way round
+  // at the minimum's: the signs are known, so the search starts at the window's centre.
+  auto extremum = [&](const Dir& centre, double sign_at_start) {
+    return solve_bracketed(slope_fd, centre, -hw, hw, sign_at_start, -sign_at_start);
   };
-  const Dir top = extremum(up), bottom = extremum(down);
+  const Dir top = extremum(up, 1.0), bottom = extremum(down, -1.0);
   const double g_top = g.eval(top.c, top.s).g, g_bottom = g.eval(bottom.c, bottom.s).g;
   std::array<Dir, 2> at{};
   std::array<bool, 2> tangent{};
@@ -162,18 +164,23 @@ bool nearly_circles(const TrigPoly& g, double tol, const Ellipse& e1, const Metr
     for (const double side : {1.0, -1.0}) {
       // side +1: the arc from the maximum to the minimum (g falls); -1: from the minimum back up.
       Dir guess{kT, up.c * ch - side * up.s * sh, up.s * ch + side * up.c * sh};
-      double f = g.eval(guess.c, guess.s).g;
-      // Walk towards the sign change: along t while g still has the sign of the arc's start.
+      const auto e0 = g.eval(guess.c, guess.s);
+      double f = e0.g;
+      // Walk towards the sign change: along t while g still has the sign of the arc's start. The
+      // first step is the Newton step from the guess, 1.25 times over so as to cross the root,
+      // when that is shorter than the walk's 0.15 (nearly always: the guess is close).
       const bool start_positive = side > 0;
-      const double step = (f > 0.0) == start_positive ? 0.15 : -0.15;
+      const double dir_sign = (f > 0.0) == start_positive ? 1.0 : -1.0;
+      const double newton = e0.d1 != 0.0 ? -1.25 * f / e0.d1 : 0.0;
+      double step = newton * dir_sign > 1e-12 && newton * dir_sign < 0.15 ? newton : 0.15 * dir_sign;
       int k = 0;
-      for (; k < 25; ++k) {
+      for (; k < 25; ++k, step = 0.15 * dir_sign) {
         const Dir next = turned(guess, step);
         const double fn = g.eval(next.c, next.s).g;
         if (f == 0.0 || (fn < 0.0) != (f < 0.0)) {
           const Dir& lo = step > 0 ? guess : next;
           const double flo = step > 0 ? f : fn, fhi = step > 0 ? fn : f;
-          at[n] = f == 0.0 ? guess : solve_bracketed(value_fd, Dir{kT, lo.c, lo.s}, 0.0, 0.15, flo, fhi);
+          at[n] = f == 0.0 ? guess : solve_bracketed(value_fd, Dir{kT, lo.c, lo.s}, 0.0, std::abs(step), flo, fhi);
           tangent[n++] = false;
           break;
         }
