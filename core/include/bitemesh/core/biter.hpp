@@ -5,8 +5,8 @@
 ///
 /// Every bitten point x owns the biting ellipse c (x) M(x) (Def 4.4), where c is c_b, or less for a
 /// boundary point whose boundary neighbour is closer than c_b (see below). The front is kept
-/// exactly: for each ellipse, the angle intervals of its boundary that are inside the domain and
-/// outside every other ellipse (its live arcs). Arcs are cut where they cross a segment of the
+/// exactly: for each ellipse, the intervals of its boundary (in pseudo-angle, ellipse.hpp) that are
+/// inside the domain and outside every other ellipse (its live arcs). Arcs are cut where they cross a segment of the
 /// domain, so that every front vertex is where two arcs meet or where an arc meets a segment.
 ///
 /// 1. Fixed points (pre-bitten, e.g. along a seam of the parallel layer) are inserted as given.
