@@ -203,12 +203,13 @@ void mesh_prepared(Result& r, const ControlSpacing& spacing, const Options& opti
   r.timings.smoothing = pm.smoothing.seconds;
   r.timings.gaps = pm.gap_seconds;
   r.timings.triangulation = pm.triangulation_seconds;
+  std::vector<Metric> vertex_metrics = std::move(pm.metrics);  // the spacing at every vertex
   pm = PackingMesh{};  // free the adjacency before the quality pass
 
   if (options.measure) {
     progress("quality", 0.0);
     t0 = clock::now();
-    r.quality = measure_quality(r.mesh.vertices, r.mesh.t2v, spacing, options.executor);
+    r.quality = measure_quality(r.mesh.vertices, r.mesh.t2v, spacing, options.executor, vertex_metrics);
     r.timings.quality = seconds_since(t0);
   }
 }

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 
+#include "bitemesh/core/error.hpp"
 #include "bitemesh/core/metric_distance.hpp"
 
 namespace bitemesh {
@@ -92,15 +94,25 @@ double nonconformity(const Vec2& a, const Vec2& b, const Vec2& c, const Metric& 
 }
 
 QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::array<std::uint32_t, 3>> t2v,
-                              const MetricField& field, const Executor* executor) {
+                              const MetricField& field, const Executor* executor, std::span<const Metric> given) {
   constexpr std::size_t kChunk = 16384;  // fixed: the sums do not depend on the executor
   QualityReport r;
   r.vertices = v.size();
   r.triangles = t2v.size();
-  std::vector<Metric> vm(v.size());
-  for_chunks(executor, v.size(), kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
-    field.at_many(v.subspan(b, e - b), std::span<Metric>(vm).subspan(b, e - b));
-  });
+  if (!given.empty() && given.size() != v.size())
+    throw InvalidInput("quality: " + std::to_string(given.size()) + " vertex metrics for " + std::to_string(v.size()) +
+                           " vertices",
+                       {{}, 0, "measure_quality"});
+  // The metric at each vertex: the caller's, or evaluated here (0.15 s of the 1e6-triangle square's
+  // 0.65 s of quality on 1 thread, before Def 4.12's closed form for isotropic metrics).
+  std::vector<Metric> evaluated;
+  if (given.empty()) {
+    evaluated.resize(v.size());
+    for_chunks(executor, v.size(), kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
+      field.at_many(v.subspan(b, e - b), std::span<Metric>(evaluated).subspan(b, e - b));
+    });
+  }
+  const std::span<const Metric> vm = given.empty() ? std::span<const Metric>(evaluated) : given;
   // The edges are visited from their smaller end (EdgeStars), never stored: at 1e6 triangles a
   // stored edge list with its lengths was 24 bytes per triangle of the peak (docs/memory.md).
   const EdgeStars stars(v.size(), t2v, executor);

@@ -1042,16 +1042,18 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
   for (const std::uint32_t v : r.domain.required_vertices)
     if (v < input_vertices && point_of_input[v] != kNone) mesh.required_vertices.push_back(point_of_input[v]);
   r.timings.stitch = seconds_since(t0);
-  ct = ConstrainedTriangulation{};  // the adjacency and the metrics are not needed past the stitch
-  metrics = std::vector<Metric>{};
+  ct = ConstrainedTriangulation{};  // the adjacency is not needed past the stitch
   release_free_memory();
 
   if (options.measure) {
     progress("quality", 0.0);
     t0 = clock::now();
-    r.quality = measure_quality(mesh.vertices, mesh.t2v, spacing, with_arena.executor);
+    // The metrics are the spacing at the final positions (the band's smoothing updated its own),
+    // so the report does not evaluate them again; they take the place of its own array.
+    r.quality = measure_quality(mesh.vertices, mesh.t2v, spacing, with_arena.executor, metrics);
     r.timings.quality = seconds_since(t0);
   }
+  metrics = std::vector<Metric>{};
   r.spacing = spacing.report();
   if (report_out) *report_out = std::move(rep);
   progress("done", 1.0);

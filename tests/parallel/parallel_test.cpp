@@ -20,6 +20,7 @@
 #include "bitemesh/core/mesh_validator.hpp"
 #include "bitemesh/core/metric_flips.hpp"
 #include "bitemesh/core/metric_presets.hpp"
+#include "bitemesh/core/quality.hpp"
 #include "core/test_util.hpp"
 
 namespace bitemesh::parallel {
@@ -331,6 +332,31 @@ TEST(Parallel, RhoDelaunayCountIsExact) {
     EXPECT_EQ(r.flips.rho_delaunay_edges, full.rho_delaunay_edges);
     EXPECT_GT(full.rho_delaunay_edges, full.interior_edges * 9 / 10);
   }
+}
+
+// The quality report reads the metrics the pipeline kept with its vertices instead of evaluating
+// the spacing again: they must be the spacing at the final positions (biting, gap filling, both
+// smoothings, the stitch), or the report would drift. Checked against a report that evaluates the
+// spacing itself, to the bit, on the parallel path and on the sequential one.
+TEST(Parallel, QualityReportReadsTheSpacingAtTheFinalVertices) {
+  for (const Case& c : kCases)
+    for (const int parts : {c.parts, 1}) {
+      SCOPED_TRACE(std::string(c.domain) + " / " + c.metric + ", parts " + std::to_string(parts));
+      Problem s = problem(c);
+      s.po.partition.parts = parts;
+      const Result r = generate(s.domain, s.metric.get(), s.options, s.po);
+      const QualityReport q = measure_quality(r.mesh.vertices, r.mesh.t2v, *s.spacing);
+      EXPECT_EQ(r.quality.edges, q.edges);
+      EXPECT_EQ(r.quality.length_mean, q.length_mean);
+      EXPECT_EQ(r.quality.length_min, q.length_min);
+      EXPECT_EQ(r.quality.edges_in_range, q.edges_in_range);
+      EXPECT_EQ(r.quality.efficiency_index, q.efficiency_index);
+      EXPECT_EQ(r.quality.q_mean, q.q_mean);
+      EXPECT_EQ(r.quality.q_min, q.q_min);
+      EXPECT_EQ(r.quality.min_angle_deg, q.min_angle_deg);
+      EXPECT_TRUE(r.quality.quality == q.quality);
+      EXPECT_TRUE(r.quality.length_histogram == q.length_histogram);
+    }
 }
 
 TEST(Parallel, SameMeshForAnyThreadCount) {

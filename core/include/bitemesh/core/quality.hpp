@@ -86,7 +86,11 @@ std::vector<std::array<std::uint32_t, 2>> unique_edges(std::size_t vertex_count,
 /// \param executor  runs the per-vertex, per-edge and per-triangle loops (null: this thread); the
 ///                  metric must then be safe to evaluate concurrently. The report is the same with
 ///                  any executor (fixed chunks, sums combined in chunk order).
+/// \param vertex_metrics  metric.at(vertices[i]) for every i, if the caller has them (the pipeline
+///                  keeps them with its vertices); empty: evaluated here. The report is the same
+///                  either way. \throws InvalidInput if it is neither empty nor of #V metrics.
 QualityReport measure_quality(std::span<const Vec2> vertices, std::span<const std::array<std::uint32_t, 3>> t2v,
-                              const MetricField& metric, const Executor* executor = nullptr);
+                              const MetricField& metric, const Executor* executor = nullptr,
+                              std::span<const Metric> vertex_metrics = {});
 
 }  // namespace bitemesh
