@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 #include <string>
 
 #include "bitemesh/core/error.hpp"
@@ -283,9 +282,10 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
   // fraction of the level tests (16.6 neighbours per point on a constant metric, most of them dead).
   auto live = [&](double t, std::int32_t k0, std::int32_t k1) {
     const Vec2 p = cn + wn * pseudo_angle_direction(t);
-    for (const std::int32_t k : {k0, k1})
-      if (k >= 0 && static_cast<std::uint32_t>(k) != n && level(centre(static_cast<std::uint32_t>(k)), a_[static_cast<std::uint32_t>(k)], p) < 1.0)
-        return false;
+    for (const std::int32_t end : {k0, k1}) {
+      const auto k = static_cast<std::uint32_t>(end);
+      if (end >= 0 && k != n && level(centre(k), a_[k], p) < 1.0) return false;
+    }
     for (const std::uint32_t k : near_)
       if (k != n && level(centre(k), a_[k], p) < 1.0) return false;
     return near_segments_.empty() || interior_.classify(p) != 0;

@@ -158,8 +158,7 @@ bool nearly_circles(const TrigPoly& g, double tol, const Ellipse& e1, const Metr
   } else if (g_top > 0.0 && g_bottom < 0.0) {
     // The first harmonic's roots, phi +- h with cos h = -a0 / r, kept inside [hw, pi - hw] so that
     // each guess lies on its arc (the extrema are within hw of phi and phi + pi).
-    const double d2 = hw * hw;
-    const double cos_hw = 1 - d2 / 2 * (1 - d2 / 12 * (1 - d2 / 30 * (1 - d2 / 56)));
+    const double cos_hw = turned(Dir{0.0, 1.0, 0.0}, hw).c;
     const double ch = std::clamp(-g.a0 / r, -cos_hw, cos_hw), sh = std::sqrt((1.0 - ch) * (1.0 + ch));
     for (const double side : {1.0, -1.0}) {
       // side +1: the arc from the maximum to the minimum (g falls); -1: from the minimum back up.

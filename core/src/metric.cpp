@@ -241,17 +241,25 @@ EllipseShape ellipse_shape(const Metric& m) noexcept {
 // eigenvalues loses nothing, and there is no eigen-decomposition (hypot, a normalisation): the
 // biter takes both roots of every ellipse (three sym_eigen per point with validation, 6 % of its
 // instructions, callgrind).
-Metric metric_sqrt(const Metric& m) noexcept {
+namespace {
+struct RootTerms {
+  double b, s, t;  // the off-diagonal, sqrt(det M), sqrt(tr M + 2 s)
+};
+RootTerms root_terms(const Metric& m) noexcept {
   const double b = 0.5 * (m(0, 1) + m(1, 0));
   const double s = std::sqrt(diff_of_products(m(0, 0), m(1, 1), b, b));
-  const double t = std::sqrt(m(0, 0) + m(1, 1) + 2.0 * s);
+  return {b, s, std::sqrt(m(0, 0) + m(1, 1) + 2.0 * s)};
+}
+}  // namespace
+
+Metric metric_sqrt(const Metric& m) noexcept {
+  const auto [b, s, t] = root_terms(m);
   return symmetric((m(0, 0) + s) / t, b / t, (m(1, 1) + s) / t);
 }
 
 Metric metric_inv_sqrt(const Metric& m) noexcept {
-  const double b = 0.5 * (m(0, 1) + m(1, 0));
-  const double s = std::sqrt(diff_of_products(m(0, 0), m(1, 1), b, b));
-  const double u = 1.0 / (s * std::sqrt(m(0, 0) + m(1, 1) + 2.0 * s));
+  const auto [b, s, t] = root_terms(m);
+  const double u = 1.0 / (s * t);
   return symmetric((m(1, 1) + s) * u, -b * u, (m(0, 0) + s) * u);
 }
 

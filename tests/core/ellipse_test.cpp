@@ -38,6 +38,25 @@ Ellipse random_ellipse(std::mt19937_64& g) {
   return {Vec2(2 * u(g) - 1, 2 * u(g) - 1), metric_from_radii(r1, r2, 2 * M_PI * u(g))};
 }
 
+// What every intersection must satisfy: as many points as brute force finds crossings, each on
+// both boundaries (to tol_a, tol_b in level), each at c1 + a1^{-1/2} frame with a unit frame, in
+// increasing angle on the first ellipse.
+void expect_crossings(const Ellipse& a, const Ellipse& b, const EllipseIntersection& r, double tol_a, double tol_b) {
+  ASSERT_FALSE(r.coincident);
+  ASSERT_EQ(static_cast<int>(r.count), brute_force_crossings(a, b, 20000));
+  const Metric w = metric_inv_sqrt(a.a);
+  for (std::size_t i = 0; i < r.count; ++i) {
+    ASSERT_NEAR(ellipse_level(a, r.points[i]), 1.0, tol_a);
+    ASSERT_NEAR(ellipse_level(b, r.points[i]), 1.0, tol_b);
+    ASSERT_NEAR(r.frame[i].norm(), 1.0, 1e-15);
+    ASSERT_LT((a.centre + w * r.frame[i] - r.points[i]).norm(), 1e-14 * (1.0 + a.centre.norm()));
+    if (i > 0) {
+      ASSERT_LT(wrap_angle(std::atan2(r.frame[i - 1].y(), r.frame[i - 1].x())),
+                wrap_angle(std::atan2(r.frame[i].y(), r.frame[i].x())));
+    }
+  }
+}
+
 TEST(Ellipse, PointAndAngleRoundTrip) {
   std::mt19937_64 g(1);
   for (int k = 0; k < 1000; ++k) {
@@ -122,13 +141,8 @@ TEST(EllipseIntersection, RandomPairsMatchBruteForce) {
   for (int k = 0; k < 600; ++k) {
     const Ellipse a = random_ellipse(g), b = random_ellipse(g);
     const auto r = intersect_ellipses(a, b);
-    ASSERT_FALSE(r.coincident);
-    ASSERT_EQ(static_cast<int>(r.count), brute_force_crossings(a, b, 20000)) << "pair " << k;
+    ASSERT_NO_FATAL_FAILURE(expect_crossings(a, b, r, 1e-10, 1e-9)) << "pair " << k;
     ++seen[r.count];
-    for (std::size_t i = 0; i < r.count; ++i) {
-      ASSERT_NEAR(ellipse_level(a, r.points[i]), 1.0, 1e-10);
-      ASSERT_NEAR(ellipse_level(b, r.points[i]), 1.0, 1e-9);
-    }
   }
   EXPECT_GT(seen[0], 30);
   EXPECT_GT(seen[2], 30);
@@ -144,19 +158,8 @@ TEST(EllipseIntersection, ProportionalPairsMatchBruteForce) {
     Ellipse a = random_ellipse(g), b = random_ellipse(g);
     b.a = a.a * (k % 2 == 0 ? 1.0 : 0.25 + 3 * u(g));
     const auto r = intersect_ellipses(a, b);
-    ASSERT_FALSE(r.coincident);
-    ASSERT_EQ(static_cast<int>(r.count), brute_force_crossings(a, b, 20000)) << "pair " << k;
+    ASSERT_NO_FATAL_FAILURE(expect_crossings(a, b, r, 1e-12, 1e-11)) << "pair " << k;
     ++seen[r.count];
-    for (std::size_t i = 0; i < r.count; ++i) {
-      ASSERT_NEAR(ellipse_level(a, r.points[i]), 1.0, 1e-12);
-      ASSERT_NEAR(ellipse_level(b, r.points[i]), 1.0, 1e-11);
-      ASSERT_NEAR(r.frame[i].norm(), 1.0, 1e-15);
-      ASSERT_LT((a.centre + metric_inv_sqrt(a.a) * r.frame[i] - r.points[i]).norm(), 1e-14);
-      if (i > 0) {
-        ASSERT_LT(wrap_angle(std::atan2(r.frame[i - 1].y(), r.frame[i - 1].x())),
-                  wrap_angle(std::atan2(r.frame[i].y(), r.frame[i].x())));
-      }
-    }
   }
   EXPECT_GT(seen[0], 30);
   EXPECT_GT(seen[2], 30);
@@ -186,17 +189,8 @@ TEST(EllipseIntersection, NearlyProportionalPairsMatchBruteForce) {
       dominant += 2.0 * bv.norm() > 12.0 * std::hypot(0.5 * (n(0, 0) - n(1, 1)), n(0, 1));
     }
     const auto r = intersect_ellipses(a, b);
-    ASSERT_FALSE(r.coincident);
-    ASSERT_EQ(static_cast<int>(r.count), brute_force_crossings(a, b, 20000)) << "pair " << k;
+    ASSERT_NO_FATAL_FAILURE(expect_crossings(a, b, r, 1e-12, 1e-10)) << "pair " << k;
     ++seen[r.count];
-    for (std::size_t i = 0; i < r.count; ++i) {
-      ASSERT_NEAR(ellipse_level(a, r.points[i]), 1.0, 1e-12);
-      ASSERT_NEAR(ellipse_level(b, r.points[i]), 1.0, 1e-10);
-      ASSERT_NEAR(r.frame[i].norm(), 1.0, 1e-15);
-      if (i > 0) {
-        ASSERT_LT(pseudo_angle(r.frame[i - 1]), pseudo_angle(r.frame[i]));
-      }
-    }
   }
   EXPECT_GT(dominant, pairs / 2);
   EXPECT_GT(seen[0], 100);
