@@ -7,9 +7,11 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/metric_distance.hpp"
+#include "bitemesh/core/storage.hpp"
 
 namespace bitemesh {
 namespace {
@@ -59,19 +61,43 @@ EdgeStars::EdgeStars(std::size_t vertex_count, std::span<const std::array<std::u
                      const Executor* executor)
     : offset_(vertex_count + 1, 0), count_(vertex_count, 0), larger_(3 * t2v.size()) {
   // A counting sort of the 3 T directed sides by their smaller end, then each vertex's few larger
-  // ends sorted and deduplicated in place (chunks of vertices).
-  for (const auto& t : t2v)
-    for (int i = 0; i < 3; ++i) ++offset_[std::min(t[i], t[(i + 1) % 3]) + 1];
-  for (std::size_t i = 0; i < vertex_count; ++i) offset_[i + 1] += offset_[i];
-  {
-    std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
-    for (const auto& t : t2v)
-      for (int i = 0; i < 3; ++i) {
-        const std::uint32_t a = t[i], b = t[(i + 1) % 3];
-        larger_[fill[std::min(a, b)]++] = std::max(a, b);
-      }
+  // ends sorted and deduplicated in place (chunks of vertices). The counting runs over four
+  // chunks of the triangles, each with counts of its own (4 bytes per vertex) that then become its
+  // write cursors (chunk c writes after chunks 0..c-1 in each vertex's range), so both passes over
+  // the sides run on the executor; each vertex's list is sorted at the end, so it is the same
+  // whatever ran them. (Serial, the two passes were 0.035 s of the 1e6-triangle square's 0.18 s
+  // of quality on 2 threads. Relaxed atomic counts were slower: 0.045 -> 0.077 s on 1 thread.)
+  const std::size_t triangle_chunk = std::max<std::size_t>(chunk_count(t2v.size(), 4), 1);
+  constexpr std::size_t kVertexChunk = 16384;
+  const auto lo = [](const std::array<std::uint32_t, 3>& t, std::size_t i) { return std::min(t[i], t[(i + 1) % 3]); };
+  std::vector<std::vector<std::uint32_t>> cursor(chunk_count(t2v.size(), triangle_chunk));
+  for_chunks(executor, t2v.size(), triangle_chunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+    std::vector<std::uint32_t>& n = cursor[c];
+    n.assign(vertex_count, 0);
+    for (std::size_t k = b; k < e; ++k)
+      for (std::size_t i = 0; i < 3; ++i) ++n[lo(t2v[k], i)];
+  });
+  for (std::size_t x = 0; x < vertex_count; ++x) {
+    std::uint32_t n = offset_[x];
+    for (const auto& cc : cursor) n += cc[x];
+    offset_[x + 1] = n;
   }
-  for_chunks(executor, vertex_count, 16384, [&](std::size_t, std::size_t b, std::size_t e) {
+  for_chunks(executor, vertex_count, kVertexChunk, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t x = b; x < e; ++x) {
+      std::uint32_t at = offset_[x];
+      for (auto& cc : cursor) at += std::exchange(cc[x], at);
+    }
+  });
+  for_chunks(executor, t2v.size(), triangle_chunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+    std::vector<std::uint32_t>& at = cursor[c];
+    for (std::size_t k = b; k < e; ++k)
+      for (std::size_t i = 0; i < 3; ++i) {
+        const std::uint32_t x = t2v[k][i], y = t2v[k][(i + 1) % 3];
+        larger_[at[std::min(x, y)]++] = std::max(x, y);
+      }
+    release_storage(at);
+  });
+  for_chunks(executor, vertex_count, kVertexChunk, [&](std::size_t, std::size_t b, std::size_t e) {
     for (std::size_t x = b; x < e; ++x) {
       const auto first = larger_.begin() + offset_[x], last = larger_.begin() + offset_[x + 1];
       std::sort(first, last);

@@ -97,6 +97,17 @@ TEST(Quality, UniqueEdgesMatchABruteForceSet) {
   const auto edges = unique_edges(t.vertices.size(), t.t2v);
   const std::vector<std::array<std::uint32_t, 2>> expected(brute.begin(), brute.end());
   EXPECT_EQ(expected, edges);
+  {  // the edge stars' counting runs in chunks of the triangles: the same lists on any executor
+    const test::ReverseExecutor reverse;
+    const test::ThreadExecutor threads;
+    for (const Executor* e : {static_cast<const Executor*>(&reverse), static_cast<const Executor*>(&threads)}) {
+      const EdgeStars stars(t.vertices.size(), t.t2v, e);
+      std::vector<std::array<std::uint32_t, 2>> listed;
+      for (std::uint32_t x = 0; x < t.vertices.size(); ++x)
+        for (const std::uint32_t y : stars.larger(x)) listed.push_back({x, y});
+      EXPECT_EQ(expected, listed);
+    }
+  }
   const FunctionField aniso([](const Vec2& p) { return metric_from_radii(0.02 + 0.05 * p.x(), 0.01, 0.3); });
   double sum = 0.0;
   for (const auto& [a, b] : edges)
