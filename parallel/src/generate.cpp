@@ -4,6 +4,7 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/scalable_allocator.h>
 #include <oneapi/tbb/task_arena.h>
+#include <oneapi/tbb/task_group.h>
 
 #include <dlfcn.h>
 
@@ -13,7 +14,9 @@
 #endif
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
+#include <deque>
 #include <exception>
 #include <mutex>
 #include <optional>
@@ -289,80 +292,86 @@ class Subregions {
   // The union of the subregions' packings must be a packing in the order protection, part 0,
   // part 1, ...: a point of part B inside the ellipse of a point of an earlier part A (possible
   // where a seam's protection leaves a gap, so that both fronts reach it) is dropped, B's biting
-  // having placed it without knowing A's. Sequential, over the points near seams only; depends on
-  // the packings alone, so it is deterministic. Returns the number dropped.
-  std::size_t resolve_conflicts() {
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> near;  // (part, point)
-    std::vector<index::Box> boxes;
-    for (std::uint32_t p = 0; p < pieces.size(); ++p)
-      for (const std::uint32_t i : pieces[p].near_seam) {
-        near.push_back({p, i});
-        const Packing& pk = pieces[p].packing;
-        boxes.push_back(box_of(pk.points[i], pk.metrics[i], pk.scale[i]));
-      }
-    if (near.empty()) return 0;
-    const index::BoxTree tree(boxes);
-    std::vector<std::uint8_t> dropped(near.size(), 0);
+  // having placed it without knowing A's. Only points near seams can conflict. resolve_part(p)
+  // takes part p, once it is bitten and parts 0..p-1 are resolved: its points near seams are
+  // looked up among the kept ones of the earlier parts (copies: an earlier part's packing may be
+  // in its meshing task by then), dropped or kept, and its packing compacted. Depends on the
+  // packings alone, so it is deterministic. Returns the number of points dropped from part p.
+  std::size_t resolve_part(std::size_t p) {
+    if (p != resolved_parts_) throw InternalError("subregions resolved out of order");
+    ++resolved_parts_;
+    Piece& pc = pieces[p];
+    Packing& pk = pc.packing;
+    pc.drop.clear();
     std::vector<std::uint32_t> hits;
-    std::size_t count = 0;
-    for (std::size_t n = 0; n < near.size(); ++n) {
-      const auto [p, j] = near[n];
-      const Vec2& x = pieces[p].packing.points[j];
+    for (const std::uint32_t j : pc.near_seam) {
+      const Vec2& x = pk.points[j];
       hits.clear();
-      tree.query_point(x.x(), x.y(), hits);
-      for (const std::uint32_t m : hits) {
-        const auto [q, i] = near[m];
-        if (q >= p || dropped[m]) continue;
-        if (ellipse_level(pieces[q].packing.ellipse(i), x) < 1.0 - 1e-10) {
-          dropped[n] = 1;
-          break;
-        }
-      }
-      if (!dropped[n]) continue;
-      ++count;
-      pieces[p].drop.push_back(j);
+      kept_near_.query_point(x.x(), x.y(), hits);
+      const bool conflict = std::any_of(hits.begin(), hits.end(),
+                                        [&](std::uint32_t m) { return ellipse_level(kept_ellipses_[m], x) < 1.0 - 1e-10; });
+      if (conflict) pc.drop.push_back(j);
     }
-    for (Piece& pc : pieces) {  // compact: the dropped points are own points, after the fixed ones
-      if (pc.drop.empty()) continue;
-      std::sort(pc.drop.begin(), pc.drop.end());
-      Packing& pk = pc.packing;
-      // Old index -> new, kDropped for a dropped point. The segment chains hold indices too: a dropped
-      // point on a segment leaves its chain, and every later index moves down (the pipeline fuzzer
-      // found a mesh that lost part of a boundary segment when the chains kept the old indices).
-      constexpr std::uint32_t kDropped = 0xffffffffu;
-      std::vector<std::uint32_t> renumber(pk.size());
-      std::size_t w = pc.drop.front(), d = 0;
-      for (std::size_t i = 0; i < w; ++i) renumber[i] = static_cast<std::uint32_t>(i);
-      for (std::size_t i = w; i < pk.size(); ++i) {
-        if (d < pc.drop.size() && pc.drop[d] == i) {
-          ++d;
-          renumber[i] = kDropped;
-          continue;
-        }
-        renumber[i] = static_cast<std::uint32_t>(w);
-        pk.points[w] = pk.points[i];
-        pk.metrics[w] = pk.metrics[i];
-        pk.scale[w] = pk.scale[i];
-        pk.kind[w] = pk.kind[i];
-        pk.entity[w] = pk.entity[i];
-        ++w;
+    // Part p's kept points near seams, for the later parts (within p they are a packing).
+    std::size_t d = 0;
+    for (const std::uint32_t j : pc.near_seam) {
+      if (d < pc.drop.size() && pc.drop[d] == j) {
+        ++d;
+        continue;
       }
-      pk.points.resize(w);
-      pk.metrics.resize(w);
-      pk.scale.resize(w);
-      pk.kind.resize(w);
-      pk.entity.resize(w);
-      std::size_t c = 0;
-      for (std::size_t seg = 0; seg + 1 < pk.chain_offsets.size(); ++seg) {
-        const std::uint32_t begin = pk.chain_offsets[seg], end = pk.chain_offsets[seg + 1];
-        pk.chain_offsets[seg] = static_cast<std::uint32_t>(c);
-        for (std::uint32_t k = begin; k < end; ++k)
-          if (renumber[pk.chain_points[k]] != kDropped) pk.chain_points[c++] = renumber[pk.chain_points[k]];
-      }
-      if (!pk.chain_offsets.empty()) pk.chain_offsets.back() = static_cast<std::uint32_t>(c);
-      pk.chain_points.resize(c);
+      const auto id = static_cast<std::uint32_t>(kept_ellipses_.size());
+      kept_ellipses_.push_back(pk.ellipse(j));
+      kept_near_.insert(id, box_of(pk.points[j], pk.metrics[j], pk.scale[j]));
     }
+    if (!pc.drop.empty()) compact(pc);
+    return pc.drop.size();
+  }
+
+  // resolve_part() for every part in order (all of them bitten).
+  std::size_t resolve_conflicts() {
+    std::size_t count = 0;
+    for (std::size_t p = resolved_parts_; p < pieces.size(); ++p) count += resolve_part(p);
     return count;
+  }
+
+  // Removes pc.drop (own points, after the fixed ones) from pc's packing.
+  static void compact(Piece& pc) {
+    Packing& pk = pc.packing;
+    // Old index -> new, kDropped for a dropped point. The segment chains hold indices too: a dropped
+    // point on a segment leaves its chain, and every later index moves down (the pipeline fuzzer
+    // found a mesh that lost part of a boundary segment when the chains kept the old indices).
+    constexpr std::uint32_t kDropped = 0xffffffffu;
+    std::vector<std::uint32_t> renumber(pk.size());
+    std::size_t w = pc.drop.front(), d = 0;
+    for (std::size_t i = 0; i < w; ++i) renumber[i] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = w; i < pk.size(); ++i) {
+      if (d < pc.drop.size() && pc.drop[d] == i) {
+        ++d;
+        renumber[i] = kDropped;
+        continue;
+      }
+      renumber[i] = static_cast<std::uint32_t>(w);
+      pk.points[w] = pk.points[i];
+      pk.metrics[w] = pk.metrics[i];
+      pk.scale[w] = pk.scale[i];
+      pk.kind[w] = pk.kind[i];
+      pk.entity[w] = pk.entity[i];
+      ++w;
+    }
+    pk.points.resize(w);
+    pk.metrics.resize(w);
+    pk.scale.resize(w);
+    pk.kind.resize(w);
+    pk.entity.resize(w);
+    std::size_t c = 0;
+    for (std::size_t seg = 0; seg + 1 < pk.chain_offsets.size(); ++seg) {
+      const std::uint32_t begin = pk.chain_offsets[seg], end = pk.chain_offsets[seg + 1];
+      pk.chain_offsets[seg] = static_cast<std::uint32_t>(c);
+      for (std::uint32_t k = begin; k < end; ++k)
+        if (renumber[pk.chain_points[k]] != kDropped) pk.chain_points[c++] = renumber[pk.chain_points[k]];
+    }
+    if (!pk.chain_offsets.empty()) pk.chain_offsets.back() = static_cast<std::uint32_t>(c);
+    pk.chain_points.resize(c);
   }
 
   // Per segment of subregion p: 1 for a seam, on which it may add no point.
@@ -388,6 +397,9 @@ class Subregions {
   BiteOptions bite_;
   std::vector<std::uint32_t> point_of_vertex_;
   std::vector<std::vector<std::uint32_t>> halo_;
+  std::size_t resolved_parts_ = 0;
+  index::BoxTree kept_near_;             // the kept points near seams of the resolved parts
+  std::vector<Ellipse> kept_ellipses_;  // their biting ellipses, by id in kept_near_
 };
 
 // A TBB arena of `threads` threads (0: all cores), as core's Executor too.
@@ -408,6 +420,30 @@ class Arena final : public Executor {
     run_on_threads(k, task);
 #else
     arena_.execute([&] { tbb::parallel_for(std::size_t{0}, k, std::size_t{1}, [&](std::size_t p) { task(p); }); });
+#endif
+  }
+
+  // Tasks that may start further tasks: start(spawn) runs here, spawn(f) queues f, which may call
+  // spawn too; returns when every task has returned. The first exception reaches the caller and
+  // the tasks not started by then are skipped. (A graph whose edges are the spawns: a task starts
+  // what its result makes ready, with no barrier between stages.)
+  using Spawn = std::function<void(std::function<void()>)>;
+  void run_graph(const std::function<void(const Spawn&)>& start) const {
+#if BITEMESH_TSAN
+    graph_on_threads(start);
+#else
+    arena_.execute([&] {
+      tbb::task_group group;
+      const Spawn spawn = [&group](std::function<void()> f) { group.run(std::move(f)); };
+      try {
+        start(spawn);
+      } catch (...) {
+        group.cancel();
+        group.wait();
+        throw;
+      }
+      group.wait();
+    });
 #endif
   }
 
@@ -437,6 +473,61 @@ class Arena final : public Executor {
     };
     std::vector<std::thread> pool;
     for (std::size_t i = 1; i < std::min<std::size_t>(static_cast<std::size_t>(n_), k); ++i) pool.emplace_back(worker);
+    worker();
+    for (std::thread& t : pool) t.join();
+    if (failed) std::rethrow_exception(failed);
+  }
+
+  // run_graph() under TSan: a queue of tasks, served by n_ std::threads (this one included)
+  // until it is empty and no task is running.
+  void graph_on_threads(const std::function<void(const Spawn&)>& start) const {
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::deque<std::function<void()>> queue;
+    std::size_t unfinished = 0;  // queued or running
+    std::exception_ptr failed;
+    const Spawn spawn = [&](std::function<void()> f) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      ++unfinished;
+      queue.push_back(std::move(f));
+      changed.notify_one();
+    };
+    auto worker = [&] {
+      std::unique_lock<std::mutex> lock(mutex);
+      for (;;) {
+        changed.wait(lock, [&] { return !queue.empty() || unfinished == 0; });
+        if (queue.empty()) return;
+        std::function<void()> f = std::move(queue.front());
+        queue.pop_front();
+        const bool skip = failed != nullptr;
+        lock.unlock();
+        std::exception_ptr thrown;
+        if (!skip) try {
+            f();
+          } catch (...) {
+            thrown = std::current_exception();
+          }
+        lock.lock();
+        if (thrown && !failed) failed = thrown;
+        if (--unfinished == 0) changed.notify_all();
+      }
+    };
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      ++unfinished;  // start() itself, so that no worker leaves before it has spawned
+    }
+    std::vector<std::thread> pool;
+    for (int i = 1; i < n_; ++i) pool.emplace_back(worker);
+    try {
+      start(spawn);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (!failed) failed = std::current_exception();
+    }
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (--unfinished == 0) changed.notify_all();
+    }
     worker();
     for (std::thread& t : pool) t.join();
     if (failed) std::rethrow_exception(failed);
@@ -685,19 +776,41 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
     pc.seconds = pc.bite_seconds + seconds_since(tp);
   };
   if (!transport) {
-    arena.run(k, bite_one);
+    // A subregion is meshed as soon as it is resolved, i.e. once it and every earlier one are
+    // bitten: no barrier between biting and meshing, so the tail of one overlaps the other (two
+    // barriers left a thread idle for 0.044 s of the 1e6-triangle square's 1.03 s of parts on
+    // 2 threads). The tasks take the subregions to bite in order, whichever of them runs.
+    std::mutex resolving;
+    std::vector<std::uint8_t> bitten(k, 0);
+    std::size_t resolved = 0, own = 0;
+    std::atomic<std::size_t> next_bite{0};
+    arena.run_graph([&](const Arena::Spawn& spawn) {
+      for (std::size_t i = 0; i < k; ++i)
+        spawn([&] {
+          const std::size_t p = next_bite++;
+          bite_one(p);
+          std::vector<std::size_t> ready;
+          {
+            const std::lock_guard<std::mutex> lock(resolving);
+            bitten[p] = 1;
+            for (; resolved < k && bitten[resolved]; ++resolved) {
+              rep.dropped += sub.resolve_part(resolved);
+              own += pieces[resolved].packing.size() - pieces[resolved].fixed_global.size();
+              sub.check_total(own);  // a prefix of the subregions is over the limit iff all are
+              ready.push_back(resolved);
+            }
+          }
+          for (const std::size_t q : ready) spawn([&mesh_one, q] { mesh_one(q); });
+        });
+    });
   } else {
     exchange_packings(arena, *transport, part, sub, bite_one);
-  }
-  rep.dropped = sub.resolve_conflicts();
-  {
+    rep.dropped = sub.resolve_conflicts();
     std::size_t own = 0;
     for (const Piece& pc : pieces) own += pc.packing.size() - pc.fixed_global.size();
     sub.check_total(own);
   }
-  if (!transport) {
-    arena.run(k, mesh_one);
-  } else if (!gather_meshes(arena, *transport, sub, mesh_one)) {  // not rank 0: its share is sent
+  if (transport && !gather_meshes(arena, *transport, sub, mesh_one)) {  // not rank 0: its share is sent
     r.timings.parts = seconds_since(t0);
     r.spacing = spacing.report();
     rep.part.clear();

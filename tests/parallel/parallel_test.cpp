@@ -397,6 +397,26 @@ TEST(Parallel, AFailureInsideATaskReachesTheCaller) {
   EXPECT_THROW(bite_partitioned(s.prepared.domain, *s.spacing, s.options, s.po), BudgetExceeded);
   s.options.bite.max_points = 100;  // less than the protection itself
   EXPECT_THROW(generate(s.domain, s.metric.get(), s.options, s.po), BudgetExceeded);
+  // Every subregion fits the budget, their sum is one point over it: the check of the running
+  // sum (subregions are meshed as they are resolved) throws, on any thread count; at exactly the
+  // sum it meshes.
+  std::size_t own = 0;
+  for (std::size_t k = 0; k < pp.parts.size(); ++k) own += pp.parts[k].size() - pp.fixed[k].size();
+  ASSERT_GT(own - 1, largest);
+  for (const int threads : {1, 2}) {
+    s.options.threads = threads;
+    s.options.bite.max_points = pp.protection.size() + own - 1;
+    try {
+      generate(s.domain, s.metric.get(), s.options, s.po);
+      ADD_FAILURE() << "a budget one point short was accepted on " << threads << " threads";
+    } catch (const BudgetExceeded& x) {
+      EXPECT_NE(std::string(x.what()).find("biting needs more than " + std::to_string(pp.protection.size() + own - 1)),
+                std::string::npos)
+          << x.what();
+    }
+    s.options.bite.max_points = pp.protection.size() + own;
+    EXPECT_NO_THROW(generate(s.domain, s.metric.get(), s.options, s.po));
+  }
   s.options.threads = -1;
   EXPECT_THROW(generate(s.domain, s.metric.get(), s.options, s.po), InvalidInput);
 }
