@@ -204,6 +204,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   // executor: the metric evaluations are most of the spacing's time (the wall preset scans every
   // wall segment per point, the lfs searches its features).
   std::vector<Metric> evaluated;
+  std::vector<std::array<double, 2>> radii;
   auto sample_all = [&](const std::vector<std::uint64_t>& keys) {
     evaluated.resize(keys.size());
     demand_all(
@@ -213,11 +214,16 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
           return Vec2(qt.origin + Vec2(ix * fine, iy * fine));
         },
         evaluated);
+    // Their radii on the executor too (one eigen-decomposition each), the map's inserts in order.
+    radii.resize(keys.size());
+    for_chunks(executor, keys.size(), 1024, [&](std::size_t, std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) {
+        const SymEigen se = sym_eigen(evaluated[k]);
+        radii[k] = {1.0 / std::sqrt(se.l_max), 1.0 / std::sqrt(se.l_min)};
+      }
+    });
     sampled.reserve(sampled.size() + keys.size());
-    for (std::size_t k = 0; k < keys.size(); ++k) {
-      const SymEigen e = sym_eigen(evaluated[k]);
-      sampled.emplace(keys[k], Sample{evaluated[k], 1.0 / std::sqrt(e.l_max), 1.0 / std::sqrt(e.l_min)});
-    }
+    for (std::size_t k = 0; k < keys.size(); ++k) sampled.emplace(keys[k], Sample{evaluated[k], radii[k][0], radii[k][1]});
   };
   const double ratio_hi = (1.0 + o.cell_tolerance) * (1.0 + o.cell_tolerance), ratio_lo = 1.0 / ratio_hi;
   auto close = [&](const Metric& m, const Metric& approx) {  // radii within the tolerance in every direction
@@ -329,20 +335,38 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     std::swap(level, next);
   }
 
-  // 2:1 balance: a leaf's edge-neighbours are at most one level coarser.
+  // 2:1 balance: a leaf's edge-neighbours are at most one level coarser. The probes of a cell:
+  // points just across its four edges.
+  auto probes_of = [&](const Cell& c) {
+    const double s = qt.cell_size(c.level);
+    const Vec2 a = qt.corner(c);
+    return std::array<Vec2, 4>{a + Vec2(0.25 * s, -0.25 * s), a + Vec2(1.25 * s, 0.25 * s), a + Vec2(0.25 * s, 1.25 * s),
+                               a + Vec2(-0.25 * s, 0.25 * s)};
+  };
+  // The worklist starts from the leaves that violate it now, found on the executor: the others
+  // never will (splits only make their neighbours finer), so the splits are those of a worklist of
+  // every leaf, in the same order (the same cells, numbered alike).
   std::vector<std::int32_t> queue;
-  for (std::int32_t k = 0; k < static_cast<std::int32_t>(qt.cells.size()); ++k)
-    if (qt.cells[k].child < 0) queue.push_back(k);
+  {
+    const auto n = static_cast<std::int32_t>(qt.cells.size());
+    std::vector<std::uint8_t> violates(qt.cells.size(), 0);
+    for_chunks(executor, qt.cells.size(), 1024, [&](std::size_t, std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) {
+        const Cell& c = qt.cells[k];
+        if (c.child >= 0) continue;
+        for (const Vec2& p : probes_of(c))
+          if (qt.contains(p) && qt.cells[qt.locate(p)].level < c.level - 1) violates[k] = 1;
+      }
+    });
+    for (std::int32_t k = 0; k < n; ++k)
+      if (violates[k]) queue.push_back(k);
+  }
   while (!queue.empty()) {
     const std::int32_t idx = queue.back();
     queue.pop_back();
     const Cell c = qt.cells[idx];
     if (c.child >= 0) continue;
-    const double s = qt.cell_size(c.level);
-    const Vec2 a = qt.corner(c);
-    const Vec2 probes[4] = {a + Vec2(0.25 * s, -0.25 * s), a + Vec2(1.25 * s, 0.25 * s), a + Vec2(0.25 * s, 1.25 * s),
-                            a + Vec2(-0.25 * s, 0.25 * s)};
-    for (const Vec2& p : probes) {
+    for (const Vec2& p : probes_of(c)) {
       if (!qt.contains(p)) continue;
       const std::int32_t n = qt.locate(p);
       if (qt.cells[n].level < c.level - 1) {
@@ -378,15 +402,21 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     }
     return it->second;
   };
-  for (std::int32_t k : used) {
-    const Cell& c = qt.cells[k];
+  // Which edges of each leaf have a finer neighbour across (a node at their midpoint), on the
+  // executor; the nodes are then numbered in leaf order.
+  std::vector<std::array<bool, 4>> finer(used.size());
+  for_chunks(executor, used.size(), 1024, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t u = b; u < e; ++u) {
+      const Cell& c = qt.cells[used[u]];
+      const std::array<Vec2, 4> p = probes_of(c);
+      for (std::size_t q = 0; q < 4; ++q) finer[u][q] = qt.contains(p[q]) && qt.cells[qt.locate(p[q])].level > c.level;
+    }
+  });
+  for (std::size_t u = 0; u < used.size(); ++u) {
+    const Cell& c = qt.cells[used[u]];
     const std::int64_t n = std::int64_t{1} << (deepest + 1 - c.level), h = n / 2;
     const std::int64_t i0 = c.i * n, j0 = c.j * n;
-    const double s = qt.cell_size(c.level);
-    const Vec2 a = qt.corner(c);
-    auto finer_across = [&](const Vec2& p) { return qt.contains(p) && qt.cells[qt.locate(p)].level > c.level; };
-    const bool mid[4] = {finer_across(a + Vec2(0.25 * s, -0.25 * s)), finer_across(a + Vec2(1.25 * s, 0.25 * s)),
-                         finer_across(a + Vec2(0.25 * s, 1.25 * s)), finer_across(a + Vec2(-0.25 * s, 0.25 * s))};
+    const std::array<bool, 4>& mid = finer[u];
     // Boundary nodes counter-clockwise from the lower-left corner.
     std::uint32_t ring[8];
     int m = 0;
