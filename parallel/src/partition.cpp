@@ -19,6 +19,12 @@ struct Sample {
   Vec2 x;
   double w;  // estimated vertices in it
   Metric m;  // mean of its corner metrics
+  // Its terms of coherence(): w * anisotropy, the doubled angle of the major axis as a unit
+  // complex number, and w * (1 - anisotropy). Computed once (an eigen-decomposition, an atan2 and
+  // a sincos each), not once for each candidate cut that it is on a side of.
+  double w_aniso = 0;
+  std::complex<double> doubled{1, 0};
+  double w_iso = 0;
 };
 
 struct Cell {
@@ -84,7 +90,14 @@ class Partitioner {
       const double area = 0.5 * std::abs(cross(b - a, c - a));
       double root = 0;
       for (const std::uint32_t v : t) root += std::sqrt(metric_det(bm[v]));
-      samples_.push_back({g, area * root / 3.0 * per_area, (bm[t[0]] + bm[t[1]] + bm[t[2]]) / 3.0});
+      Sample sm{g, area * root / 3.0 * per_area, (bm[t[0]] + bm[t[1]] + bm[t[2]]) / 3.0};
+      const SymEigen e = sym_eigen(sm.m);
+      const double aniso = 1.0 - std::sqrt(e.l_min / e.l_max);
+      const Vec2 major = perp(e.v_max);
+      sm.w_aniso = sm.w * aniso;
+      sm.doubled = std::polar(1.0, 2.0 * std::atan2(major.y(), major.x()));
+      sm.w_iso = sm.w * (1.0 - aniso);
+      samples_.push_back(sm);
     }
   }
 
@@ -136,12 +149,8 @@ class Partitioner {
     double w = 0, iso = 0;
     for (const std::uint32_t i : ids) {
       const Sample& s = samples_[i];
-      const SymEigen e = sym_eigen(s.m);
-      const double aniso = 1.0 - std::sqrt(e.l_min / e.l_max);
-      const Vec2 major = perp(e.v_max);
-      const double theta = std::atan2(major.y(), major.x());
-      dir += s.w * aniso * std::polar(1.0, 2.0 * theta);
-      iso += s.w * (1.0 - aniso);
+      dir += s.w_aniso * s.doubled;
+      iso += s.w_iso;
       w += s.w;
     }
     return w > 0 ? (std::abs(dir) + iso) / w : 1.0;
