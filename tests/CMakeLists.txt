@@ -34,6 +34,8 @@ bitemesh_test(core_biter_test core/biter_test.cpp)
 # The biter's private candidate queue, held against a binary heap: it includes core/'s private header.
 bitemesh_test(core_candidate_queue_test core/candidate_queue_test.cpp)
 target_include_directories(core_candidate_queue_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+bitemesh_test(core_flat_map_test core/flat_map_test.cpp)
+target_include_directories(core_flat_map_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 bitemesh_test(core_generate_test core/generate_test.cpp)
 bitemesh_test(core_boundary_curves_test core/boundary_curves_test.cpp)
 bitemesh_test(core_curves_pipeline_test core/curves_pipeline_test.cpp)

@@ -7,11 +7,11 @@
 #include <cstdint>
 #include <exception>
 #include <span>
-#include <unordered_map>
 #include <vector>
 
 #include "bitemesh/core/lfs.hpp"
 #include "bitemesh/index/box_tree.hpp"
+#include "flat_map.hpp"
 
 namespace bitemesh {
 namespace {
@@ -196,7 +196,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     Metric m;
     double r_min, r_max;
   };
-  std::unordered_map<std::uint64_t, Sample> sampled;
+  detail::FlatMap<Sample> sampled;
   auto sample_key = [](std::int64_t ix, std::int64_t iy) {
     return (static_cast<std::uint64_t>(ix) << 32) | static_cast<std::uint64_t>(iy);
   };
@@ -223,7 +223,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       }
     });
     sampled.reserve(sampled.size() + keys.size());
-    for (std::size_t k = 0; k < keys.size(); ++k) sampled.emplace(keys[k], Sample{evaluated[k], radii[k][0], radii[k][1]});
+    for (std::size_t k = 0; k < keys.size(); ++k) sampled.try_emplace(keys[k], Sample{evaluated[k], radii[k][0], radii[k][1]});
   };
   const double ratio_hi = (1.0 + o.cell_tolerance) * (1.0 + o.cell_tolerance), ratio_lo = 1.0 / ratio_hi;
   auto close = [&](const Metric& m, const Metric& approx) {  // radii within the tolerance in every direction
@@ -271,7 +271,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     for (const Entry& entry : level)
       if (refinable(qt.cells[entry.idx]))
         for (const std::uint64_t key : sample_keys(qt.cells[entry.idx]))
-          if (!sampled.count(key)) wanted.push_back(key);
+          if (!sampled.contains(key)) wanted.push_back(key);
     std::sort(wanted.begin(), wanted.end());
     wanted.erase(std::unique(wanted.begin(), wanted.end()), wanted.end());
     sample_all(wanted);
@@ -286,7 +286,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       std::array<const Sample*, 9> at{};
       double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0, r_max_min = r_min;
       for (std::size_t q = 0; q < 9; ++q) {
-        const Sample& x = sampled.find(keys[q])->second;
+        const Sample& x = *sampled.find(keys[q]);
         at[q] = &x;
         r_min = std::min(r_min, x.r_min);
         r_max = std::max(r_max, x.r_max);
@@ -392,15 +392,18 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   const double unit = std::ldexp(qt.size, -(deepest + 1));
   Mesh mesh;
   mesh.source = "control spacing background of " + domain.source;
-  std::unordered_map<std::uint64_t, std::uint32_t> node_of;
+  detail::FlatMap<std::uint32_t> node_of;
+  std::vector<std::uint64_t> node_key;  // of each node, in node order
+  node_of.reserve(used.size() + used.size() / 2);
   auto node = [&](std::int64_t ix, std::int64_t iy) {
     const std::uint64_t key = (static_cast<std::uint64_t>(ix) << 32) | static_cast<std::uint64_t>(iy);
     const auto [it, fresh] = node_of.try_emplace(key, static_cast<std::uint32_t>(mesh.vertices.size()));
     if (fresh) {
       mesh.vertices.push_back(qt.origin + Vec2(static_cast<double>(ix) * unit, static_cast<double>(iy) * unit));
       mesh.vertex_refs.push_back(0);
+      node_key.push_back(key);
     }
-    return it->second;
+    return *it;
   };
   // Which edges of each leaf have a finer neighbour across (a node at their midpoint), on the
   // executor; the nodes are then numbered in leaf order.
@@ -447,16 +450,14 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   {
     const int shift = kMaxLevel - deepest;
     std::vector<std::uint32_t> missing;
-    for (const auto& [key, v] : node_of) {
-      const std::uint64_t ix = key >> 32, iy = key & 0xffffffffu;
-      const auto it = sampled.find(((ix << shift) << 32) | (iy << shift));
-      if (it != sampled.end()) {
-        metrics[v] = it->second.m;
+    for (std::uint32_t v = 0; v < node_key.size(); ++v) {
+      const std::uint64_t ix = node_key[v] >> 32, iy = node_key[v] & 0xffffffffu;
+      if (const Sample* at = sampled.find(((ix << shift) << 32) | (iy << shift))) {
+        metrics[v] = at->m;
       } else {
         missing.push_back(v);
       }
     }
-    std::sort(missing.begin(), missing.end());  // node_of's order is the hash's
     std::vector<Metric> at_missing(missing.size());
     demand_all(missing.size(), [&](std::size_t k) { return mesh.vertices[missing[k]]; }, at_missing);
     for (std::size_t k = 0; k < missing.size(); ++k) metrics[missing[k]] = at_missing[k];
