@@ -61,42 +61,40 @@ EdgeStars::EdgeStars(std::size_t vertex_count, std::span<const std::array<std::u
                      const Executor* executor)
     : offset_(vertex_count + 1, 0), count_(vertex_count, 0), larger_(3 * t2v.size()) {
   // A counting sort of the 3 T directed sides by their smaller end, then each vertex's few larger
-  // ends sorted and deduplicated in place (chunks of vertices). The counting runs over four
-  // chunks of the triangles, each with counts of its own (4 bytes per vertex) that then become its
-  // write cursors (chunk c writes after chunks 0..c-1 in each vertex's range), so both passes over
-  // the sides run on the executor; each vertex's list is sorted at the end, so it is the same
-  // whatever ran them. (Serial, the two passes were 0.035 s of the 1e6-triangle square's 0.18 s
-  // of quality on 2 threads. Relaxed atomic counts were slower: 0.045 -> 0.077 s on 1 thread.)
-  const std::size_t triangle_chunk = std::max<std::size_t>(chunk_count(t2v.size(), 4), 1);
+  // ends sorted and deduplicated in place (chunks of vertices). The counting runs over the two
+  // halves of the triangles, each with counts of its own that then become its write cursors (the
+  // second half writes after the first in each vertex's range), so both passes over the sides run
+  // on the executor; each vertex's list is sorted at the end, so it is the same whatever ran them.
+  // The first half counts in count_, whose final values come last: 4 bytes per vertex more than
+  // a serial sort. (Serial, the two passes were 0.035 s of the 1e6-triangle square's 0.18 s of
+  // quality on 2 threads. Relaxed atomic counts were slower: 0.045 -> 0.077 s on 1 thread.)
+  const std::size_t half = std::max<std::size_t>(chunk_count(t2v.size(), 2), 1);
   constexpr std::size_t kVertexChunk = 16384;
-  const auto lo = [](const std::array<std::uint32_t, 3>& t, std::size_t i) { return std::min(t[i], t[(i + 1) % 3]); };
-  std::vector<std::vector<std::uint32_t>> cursor(chunk_count(t2v.size(), triangle_chunk));
-  for_chunks(executor, t2v.size(), triangle_chunk, [&](std::size_t c, std::size_t b, std::size_t e) {
-    std::vector<std::uint32_t>& n = cursor[c];
+  std::vector<std::uint32_t> second;
+  auto counts = [&](std::size_t c) -> std::vector<std::uint32_t>& { return c == 0 ? count_ : second; };
+  for_chunks(executor, t2v.size(), half, [&](std::size_t c, std::size_t b, std::size_t e) {
+    std::vector<std::uint32_t>& n = counts(c);
     n.assign(vertex_count, 0);
     for (std::size_t k = b; k < e; ++k)
-      for (std::size_t i = 0; i < 3; ++i) ++n[lo(t2v[k], i)];
+      for (std::size_t i = 0; i < 3; ++i) ++n[std::min(t2v[k][i], t2v[k][(i + 1) % 3])];
   });
-  for (std::size_t x = 0; x < vertex_count; ++x) {
-    std::uint32_t n = offset_[x];
-    for (const auto& cc : cursor) n += cc[x];
-    offset_[x + 1] = n;
-  }
+  second.resize(vertex_count, 0);  // empty when there is one chunk
+  for (std::size_t x = 0; x < vertex_count; ++x) offset_[x + 1] = offset_[x] + count_[x] + second[x];
   for_chunks(executor, vertex_count, kVertexChunk, [&](std::size_t, std::size_t b, std::size_t e) {
     for (std::size_t x = b; x < e; ++x) {
-      std::uint32_t at = offset_[x];
-      for (auto& cc : cursor) at += std::exchange(cc[x], at);
+      second[x] = offset_[x] + count_[x];
+      count_[x] = offset_[x];
     }
   });
-  for_chunks(executor, t2v.size(), triangle_chunk, [&](std::size_t c, std::size_t b, std::size_t e) {
-    std::vector<std::uint32_t>& at = cursor[c];
+  for_chunks(executor, t2v.size(), half, [&](std::size_t c, std::size_t b, std::size_t e) {
+    std::vector<std::uint32_t>& at = counts(c);
     for (std::size_t k = b; k < e; ++k)
       for (std::size_t i = 0; i < 3; ++i) {
         const std::uint32_t x = t2v[k][i], y = t2v[k][(i + 1) % 3];
         larger_[at[std::min(x, y)]++] = std::max(x, y);
       }
-    release_storage(at);
   });
+  release_storage(second);
   for_chunks(executor, vertex_count, kVertexChunk, [&](std::size_t, std::size_t b, std::size_t e) {
     for (std::size_t x = b; x < e; ++x) {
       const auto first = larger_.begin() + offset_[x], last = larger_.begin() + offset_[x + 1];
@@ -140,8 +138,8 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
   }
   const std::span<const Metric> vm = given.empty() ? std::span<const Metric>(evaluated) : given;
   // The edges are visited from their smaller end (EdgeStars), never stored: at 1e6 triangles a
-  // stored edge list with its lengths was 24 bytes per triangle of the peak (docs/memory.md).
-  const EdgeStars stars(v.size(), t2v, executor);
+  // stored edge list with its lengths was 24 bytes per triangle of the peak (docs/memory.md). The
+  // stars (12 bytes per triangle) are freed before the per-triangle arrays below are allocated.
   struct EdgeSums {
     double lsum = 0, esum = 0, lmin = std::numeric_limits<double>::infinity(), lmax = 0;
     std::size_t in_range = 0, count = 0;
@@ -149,24 +147,27 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
   };
   constexpr std::size_t kVertexChunk = 8192;  // fixed, as kChunk: about 24k edges per chunk
   std::vector<EdgeSums> es(chunk_count(v.size(), kVertexChunk));
-  for_chunks(executor, v.size(), kVertexChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
-    EdgeSums& p = es[c];
-    for (std::size_t x = b; x < e; ++x)
-      for (const std::uint32_t y : stars.larger(x)) {
-        const double l = edge_length(v[x], vm[x], v[y], vm[y]);
-        ++p.count;
-        p.lsum += l;
-        p.esum += l < 1.0 ? l - 1.0 : 1.0 / l - 1.0;
-        p.in_range += (l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0));
-        p.lmin = std::min(p.lmin, l);
-        p.lmax = std::max(p.lmax, l);
-        for (std::size_t k = 0; k + 1 < QualityReport::kLengthBins.size(); ++k)
-          if (l < QualityReport::kLengthBins[k + 1]) {
-            ++p.hist[k];
-            break;
-          }
-      }
-  });
+  {
+    const EdgeStars stars(v.size(), t2v, executor);
+    for_chunks(executor, v.size(), kVertexChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+      EdgeSums& p = es[c];
+      for (std::size_t x = b; x < e; ++x)
+        for (const std::uint32_t y : stars.larger(x)) {
+          const double l = edge_length(v[x], vm[x], v[y], vm[y]);
+          ++p.count;
+          p.lsum += l;
+          p.esum += l < 1.0 ? l - 1.0 : 1.0 / l - 1.0;
+          p.in_range += (l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0));
+          p.lmin = std::min(p.lmin, l);
+          p.lmax = std::max(p.lmax, l);
+          for (std::size_t k = 0; k + 1 < QualityReport::kLengthBins.size(); ++k)
+            if (l < QualityReport::kLengthBins[k + 1]) {
+              ++p.hist[k];
+              break;
+            }
+        }
+    });
+  }
   double lsum = 0, esum = 0;
   std::size_t in_range = 0;
   r.length_min = std::numeric_limits<double>::infinity();
