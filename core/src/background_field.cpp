@@ -29,8 +29,9 @@ double closest_on_segment(const Vec2& a, const Vec2& b, const Vec2& p) {
 
 }  // namespace
 
-BackgroundMeshField::BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics, MetricInterpolation interpolation)
-    : mesh_(std::move(mesh)), metrics_(std::move(metrics)), interpolation_(interpolation) {
+BackgroundMeshField::BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics, MetricInterpolation interpolation,
+                                         bool conforming)
+    : mesh_(std::move(mesh)), metrics_(std::move(metrics)), interpolation_(interpolation), conforming_(conforming) {
   if (mesh_.t2v.empty()) throw InvalidInput("the background mesh has no triangles", {mesh_.source, 0, ""});
   if (metrics_.size() != mesh_.vertices.size())
     throw InvalidInput("the background mesh has " + std::to_string(mesh_.vertices.size()) + " vertices but " +
@@ -50,6 +51,26 @@ BackgroundMeshField::BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics,
       }
   }
   tree_ = index::BoxTree(boxes);
+  if (conforming_) {
+    // Neighbours across each edge (opposite vertex i), for at_many()'s walk: the sides sorted by
+    // their ends; a side shared by two triangles joins them.
+    std::vector<std::array<std::uint64_t, 2>> sides;  // (key, 3 t + i)
+    sides.reserve(3 * mesh_.t2v.size());
+    for (std::size_t t = 0; t < mesh_.t2v.size(); ++t)
+      for (std::size_t i = 0; i < 3; ++i) {
+        const std::uint64_t a = mesh_.t2v[t][(i + 1) % 3], b = mesh_.t2v[t][(i + 2) % 3];
+        sides.push_back({std::min(a, b) << 32 | std::max(a, b), 3 * t + i});
+      }
+    std::sort(sides.begin(), sides.end());
+    t2t_.assign(mesh_.t2v.size(), {kNoTriangle, kNoTriangle, kNoTriangle});
+    for (std::size_t k = 0; k + 1 < sides.size(); ++k)
+      if (sides[k][0] == sides[k + 1][0]) {
+        const std::uint64_t x = sides[k][1], y = sides[k + 1][1];
+        t2t_[x / 3][x % 3] = static_cast<std::uint32_t>(y / 3);
+        t2t_[y / 3][y % 3] = static_cast<std::uint32_t>(x / 3);
+        ++k;
+      }
+  }
 }
 
 BackgroundMeshField::Location BackgroundMeshField::locate(const Vec2& p) const {
@@ -114,12 +135,51 @@ BackgroundMeshField::Location BackgroundMeshField::locate(const Vec2& p) const {
   return best;
 }
 
-Metric BackgroundMeshField::at(const Vec2& p) const {
-  const Location loc = locate(p);
+Metric BackgroundMeshField::interpolated(const Location& loc) const {
   const auto& tri = mesh_.t2v[loc.triangle];
   const std::array<Metric, 3> m{metrics_[tri[0]], metrics_[tri[1]], metrics_[tri[2]]};
   return interpolation_ == MetricInterpolation::kPaper ? interpolate(m, loc.weights)
                                                         : interpolate_log_euclidean(m, loc.weights);
+}
+
+Metric BackgroundMeshField::at(const Vec2& p) const { return interpolated(locate(p)); }
+
+void BackgroundMeshField::at_many(std::span<const Vec2> points, std::span<Metric> out) const {
+  if (!conforming_) {
+    MetricField::at_many(points, out);
+    return;
+  }
+  // locate() keeps the candidate with the largest smallest weight. Where a triangle holds p with
+  // every weight above 1e-9, every other triangle of a conforming mesh has p outside or on its
+  // boundary (a smallest weight of 0 up to rounding, far below 1e-9): locate() would choose it,
+  // with the weights computed and normalised as below. So each point walks from the previous
+  // one's triangle across the edge of its most negative weight, a few steps at most, and asks
+  // the tree only if that does not end well inside a triangle.
+  constexpr double kInside = 1e-9;
+  constexpr int kSteps = 8;
+  std::uint32_t last = kNoTriangle;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec2& p = points[i];
+    Location loc;
+    bool found = false;
+    for (int step = 0; step < kSteps && last != kNoTriangle; ++step) {
+      const auto& tri = mesh_.t2v[last];
+      double w[3];
+      if (!barycentric(mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]], p, w)) break;
+      const std::size_t low = w[0] <= w[1] ? (w[0] <= w[2] ? 0 : 2) : (w[1] <= w[2] ? 1 : 2);
+      if (w[low] > kInside) {
+        loc.triangle = last;
+        const double s = w[0] + w[1] + w[2];
+        for (int k = 0; k < 3; ++k) loc.weights[k] = w[k] / s;
+        found = true;
+        break;
+      }
+      last = t2t_[last][low];
+    }
+    if (!found) loc = locate(p);
+    last = loc.triangle;
+    out[i] = interpolated(loc);
+  }
 }
 
 std::string BackgroundMeshField::describe() const {

@@ -596,7 +596,8 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
                            " vertices, over the limit of " + std::to_string(static_cast<long long>(o.max_vertices)) +
                            " (raise the vertex limit, or coarsen the metric or hmin)",
                        {domain.source, 0, ""});
-  field_ = std::make_unique<BackgroundMeshField>(std::move(mesh), std::move(metrics));
+  field_ = std::make_unique<BackgroundMeshField>(std::move(mesh), std::move(metrics), MetricInterpolation::kPaper,
+                                                 /*conforming=*/true);
 }
 
 std::string ControlSpacing::describe() const {

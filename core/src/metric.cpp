@@ -419,12 +419,17 @@ Metric interpolate_log_euclidean(std::span<const Metric> metrics, std::span<cons
 
 // --- Section 4.1: angles and areas ------------------------------------------------------------
 
-double metric_angle(const Vec2& r, const Vec2& p, const Vec2& q, const Metric& m_r) noexcept {
+std::array<double, 2> metric_angle_coordinates(const Vec2& r, const Vec2& p, const Vec2& q, const Metric& m_r) noexcept {
   const Vec2 u = p - r, v = q - r;
-  if (u.isZero(0.0) || v.isZero(0.0)) return 0.0;
+  if (u.isZero(0.0) || v.isZero(0.0)) return {0.0, 1.0};
   const double dot = u.dot(m_r * v);
   const double cross = diff_of_products(u.x(), v.y(), u.y(), v.x());
-  return std::atan2(std::sqrt(metric_det(m_r)) * std::abs(cross), dot);
+  return {std::sqrt(metric_det(m_r)) * std::abs(cross), dot};
+}
+
+double metric_angle(const Vec2& r, const Vec2& p, const Vec2& q, const Metric& m_r) noexcept {
+  const std::array<double, 2> yx = metric_angle_coordinates(r, p, q, m_r);
+  return std::atan2(yx[0], yx[1]);
 }
 
 double metric_triangle_area(const Vec2& p, const Vec2& q, const Vec2& r, const Metric& mp,

@@ -113,6 +113,24 @@ std::vector<std::array<std::uint32_t, 2>> unique_edges(std::size_t vertex_count,
   return edges;
 }
 
+namespace {
+
+// The smallest of many metric angles, given as metric_angle_coordinates(), with an atan2 only for
+// those that may be smaller than the smallest so far: an angle whose cross product with it shows
+// it larger by more than rounding (1e-14 relative) is passed over. The result is the minimum of
+// the atan2 of every one, to the bit. (Three atan2 per triangle were 15 % of the report.)
+struct SmallestAngle {
+  double y = 0.0, x = -1.0, angle = M_PI;  // the angle pi, larger than any but its equal
+  void offer(const std::array<double, 2>& yx) {
+    const double a = x * yx[0], b = y * yx[1];  // angle(yx) > angle(y, x) iff a - b > 0
+    if (a - b > 1e-14 * (std::abs(a) + std::abs(b))) return;
+    const double t = std::atan2(yx[0], yx[1]);
+    if (t < angle) y = yx[0], x = yx[1], angle = t;
+  }
+};
+
+}  // namespace
+
 double nonconformity(const Vec2& a, const Vec2& b, const Vec2& c, const Metric& m_centre) noexcept {
   return f_distance(unit_metric_of_triangle(a, b, c), m_centre) / f_norm(m_centre);
 }
@@ -201,7 +219,22 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
   std::vector<TriangleSums> ts(chunk_count(t2v.size(), kChunk));
   for_chunks(executor, t2v.size(), kChunk, [&](std::size_t ci, std::size_t b, std::size_t e) {
     TriangleSums& p = ts[ci];
+    SmallestAngle smallest;
+    // The metric at the centroids, a batch at a time: a background field then starts each point's
+    // location from the last one's triangle (the spacing's at_many()).
+    constexpr std::size_t kBatch = 256;
+    std::array<Vec2, kBatch> centres;
+    std::array<Metric, kBatch> at_centre;
     for (std::size_t k = b; k < e; ++k) {
+      const std::size_t slot = (k - b) % kBatch;
+      if (slot == 0) {
+        const std::size_t n = std::min(kBatch, e - k);
+        for (std::size_t j = 0; j < n; ++j) {
+          const auto& t = t2v[k + j];
+          centres[j] = (v[t[0]] + v[t[1]] + v[t[2]]) / 3.0;
+        }
+        field.at_many(std::span<const Vec2>(centres.data(), n), std::span<Metric>(at_centre.data(), n));
+      }
       const auto& t = t2v[k];
       const Vec2 &a = v[t[0]], &bb = v[t[1]], &c = v[t[2]];
       const Metric avg = (vm[t[0]] + vm[t[1]] + vm[t[2]]) / 3.0;
@@ -212,16 +245,17 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
       p.qmin = std::min(p.qmin, q);
       p.qmax = std::max(p.qmax, q);
       ++p.hist[static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor(q * 10.0)), 0, 9))];
-      const double ang = std::min({metric_angle(a, bb, c, vm[t[0]]), metric_angle(bb, c, a, vm[t[1]]), metric_angle(c, a, bb, vm[t[2]])});
-      p.min_angle = std::min(p.min_angle, ang * 180.0 / M_PI);
-      const Vec2 centre = (a + bb + c) / 3.0;
-      const Metric mc = field.at(centre);
+      for (const auto& yx : {metric_angle_coordinates(a, bb, c, vm[t[0]]), metric_angle_coordinates(bb, c, a, vm[t[1]]),
+                             metric_angle_coordinates(c, a, bb, vm[t[2]])})
+        smallest.offer(yx);
+      const Metric& mc = at_centre[slot];
       const double nc = std::abs(cross(bb - a, c - a)) > 0 ? nonconformity(a, bb, c, mc) : std::numeric_limits<double>::infinity();
       r.nonconformity[k] = nc;
       p.nsum += nc;
       p.nc_max = std::max(p.nc_max, nc);
       p.ideal += 0.5 * std::abs(cross(bb - a, c - a)) * std::sqrt(metric_det(mc)) / (std::sqrt(3.0) / 4.0);
     }
+    p.min_angle = std::min(p.min_angle, smallest.angle * 180.0 / M_PI);
   });
   double qsum = 0, nsum = 0;
   std::size_t bad = 0;

@@ -3,9 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
+#include "bitemesh/core/control_spacing.hpp"
+#include "bitemesh/core/metric_presets.hpp"
 #include "core/test_util.hpp"
 
 namespace bitemesh {
@@ -68,6 +71,55 @@ TEST(BackgroundField, BadInput) {
   Mesh empty = m;
   empty.t2v.clear();
   EXPECT_THROW(BackgroundMeshField(empty, std::vector<Metric>(m.vertices.size(), Metric::Identity())), InvalidInput);
+}
+
+}  // namespace
+}  // namespace bitemesh
+
+namespace bitemesh {
+namespace {
+
+// The control spacing's at_many() walks from point to point through its (conforming) background;
+// each answer must be the bits of at(), for points in a walking order and in a random one, on
+// vertices and edge midpoints of the background (where two triangles tie), and outside it.
+TEST(BackgroundField, WalkingAtManyGivesTheBitsOfAt) {
+  const Domain d = builtin_domain("annulus");
+  const FunctionField f([](const Vec2& p) { return metric_from_radii(0.02 + 0.1 * std::abs(p.x()), 0.01, 3.0 * p.y()); });
+  const ControlSpacing spacing(d, &f);
+  const Mesh& bg = spacing.background().mesh();
+  std::vector<Vec2> pts;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.3, 1.3);
+  for (int i = 0; i < 20000; ++i) pts.emplace_back(u(rng), u(rng));
+  std::vector<Vec2> walk(pts);
+  std::sort(walk.begin(), walk.end(), [](const Vec2& a, const Vec2& b) { return a.x() < b.x(); });
+  pts.insert(pts.end(), walk.begin(), walk.end());
+  for (const auto& t : bg.t2v)
+    for (int i = 0; i < 3; ++i) {
+      pts.push_back(bg.vertices[t[i]]);
+      pts.push_back(0.5 * (bg.vertices[t[i]] + bg.vertices[t[(i + 1) % 3]]));
+      pts.push_back((bg.vertices[t[0]] + bg.vertices[t[1]] + bg.vertices[t[2]]) / 3.0);
+    }
+  std::vector<Metric> many(pts.size());
+  spacing.at_many(pts, many);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Metric one = spacing.at(pts[i]);
+    differ += !(one == many[i]);
+  }
+  EXPECT_EQ(differ, 0u) << "of " << pts.size() << " points";
+  // A grid declared conforming, with the other interpolation.
+  const Mesh m = test::grid_mesh(12);
+  std::vector<Metric> metrics;
+  for (const Vec2& p : m.vertices) metrics.push_back(metric_from_radii(0.1 + p.x(), 0.02 + 0.01 * p.y(), 3 * p.x()));
+  const BackgroundMeshField conforming(m, metrics, MetricInterpolation::kLogEuclidean, true);
+  std::vector<Vec2> grid_pts;
+  std::uniform_real_distribution<double> g(-0.2, 1.2);
+  for (int i = 0; i < 5000; ++i) grid_pts.emplace_back(g(rng), g(rng));
+  for (const Vec2& p : m.vertices) grid_pts.push_back(p);
+  std::vector<Metric> grid_many(grid_pts.size());
+  conforming.at_many(grid_pts, grid_many);
+  for (std::size_t i = 0; i < grid_pts.size(); ++i) ASSERT_TRUE(conforming.at(grid_pts[i]) == grid_many[i]) << i;
 }
 
 }  // namespace

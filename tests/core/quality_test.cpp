@@ -114,6 +114,15 @@ TEST(Quality, UniqueEdgesMatchABruteForceSet) {
     sum += edge_length(t.vertices[a], aniso.at(t.vertices[a]), t.vertices[b], aniso.at(t.vertices[b]));
   const QualityReport r = measure_quality(t.vertices, t.t2v, aniso);
   EXPECT_EQ(r.edges, brute.size());
+  // The smallest metric angle, found without an atan2 per corner, is the minimum of metric_angle()
+  // over every corner, to the bit.
+  double smallest = M_PI;
+  for (const auto& k : t.t2v)
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t x = k[i], y = k[(i + 1) % 3], z = k[(i + 2) % 3];
+      smallest = std::min(smallest, metric_angle(t.vertices[x], t.vertices[y], t.vertices[z], aniso.at(t.vertices[x])));
+    }
+  EXPECT_EQ(r.min_angle_deg, smallest * 180.0 / M_PI);
   EXPECT_NEAR(r.length_mean, sum / static_cast<double>(edges.size()), 1e-12 * r.length_mean);
   // The same report, to the bit, whoever runs its loops (fixed chunks, combined in order).
   const test::ReverseExecutor reverse;

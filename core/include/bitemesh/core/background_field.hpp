@@ -26,10 +26,16 @@ class BackgroundMeshField final : public MetricField {
   /// \param metrics  one metric per mesh vertex (e.g. from read_medit_sol)
   /// \throws InvalidInput if the mesh has no triangles or the counts differ; InvalidMetric naming
   ///         the vertex if a metric is not valid.
+  /// \param conforming  the triangles do not overlap (the control spacing's quadtree triangulation
+  ///                    is built so); lets at_many() try the previous point's triangle first.
   BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics,
-                      MetricInterpolation interpolation = MetricInterpolation::kPaper);
+                      MetricInterpolation interpolation = MetricInterpolation::kPaper, bool conforming = false);
 
   Metric at(const Vec2& p) const override;
+  /// The same bits as at() for each point. On a conforming mesh each point walks from the previous
+  /// point's triangle to one that holds it well inside (every weight above 1e-9), without a tree
+  /// query: no other triangle can then hold it, so locate() would choose it too.
+  void at_many(std::span<const Vec2> points, std::span<Metric> out) const override;
   std::string describe() const override;
   std::span<const Vec2> feature_points() const override { return mesh_.vertices; }
 
@@ -48,8 +54,13 @@ class BackgroundMeshField final : public MetricField {
  private:
   Mesh mesh_;
   std::vector<Metric> metrics_;
+  Metric interpolated(const Location& loc) const;
+  static constexpr std::uint32_t kNoTriangle = 0xffffffffu;
+
   MetricInterpolation interpolation_;
+  bool conforming_;
   index::BoxTree tree_;
+  std::vector<std::array<std::uint32_t, 3>> t2t_;  // conforming only: the neighbour opposite vertex i
 };
 
 }  // namespace bitemesh

@@ -221,6 +221,9 @@ inline double edge_length(const Vec2& x0, const Metric& m0, const Vec2& x1, cons
 /// Computed as atan2(sqrt(det M) |u x v|, u^T M v), which equals the paper's arccos form but keeps
 /// full accuracy near 0 and pi. Returns 0 if p or q coincides with r.
 double metric_angle(const Vec2& r, const Vec2& p, const Vec2& q, const Metric& m_r) noexcept;
+/// The pair {y, x} whose atan2 is metric_angle(): y = sqrt(det M) |u x v| >= 0, x = u^T M v
+/// ({0, 1} if p or q coincides with r). For comparing angles without computing them.
+std::array<double, 2> metric_angle_coordinates(const Vec2& r, const Vec2& p, const Vec2& q, const Metric& m_r) noexcept;
 
 /// Def 4.3, formula (3): signed area of the triangle pqr in the metric M_avg = (Mp + Mq + Mr)/3:
 /// (1/2) sqrt(det M_avg) (p - r) x (q - r). Positive for a counter-clockwise triangle.
