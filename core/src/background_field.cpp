@@ -52,24 +52,31 @@ BackgroundMeshField::BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics,
   }
   tree_ = index::BoxTree(boxes);
   if (conforming_) {
-    // Neighbours across each edge (opposite vertex i), for at_many()'s walk: the sides sorted by
-    // their ends; a side shared by two triangles joins them.
-    std::vector<std::array<std::uint64_t, 2>> sides;  // (key, 3 t + i)
-    sides.reserve(3 * mesh_.t2v.size());
-    for (std::size_t t = 0; t < mesh_.t2v.size(); ++t)
-      for (std::size_t i = 0; i < 3; ++i) {
-        const std::uint64_t a = mesh_.t2v[t][(i + 1) % 3], b = mesh_.t2v[t][(i + 2) % 3];
-        sides.push_back({std::min(a, b) << 32 | std::max(a, b), 3 * t + i});
-      }
-    std::sort(sides.begin(), sides.end());
-    t2t_.assign(mesh_.t2v.size(), {kNoTriangle, kNoTriangle, kNoTriangle});
-    for (std::size_t k = 0; k + 1 < sides.size(); ++k)
-      if (sides[k][0] == sides[k + 1][0]) {
-        const std::uint64_t x = sides[k][1], y = sides[k + 1][1];
-        t2t_[x / 3][x % 3] = static_cast<std::uint32_t>(y / 3);
-        t2t_[y / 3][y % 3] = static_cast<std::uint32_t>(x / 3);
-        ++k;
-      }
+    // Neighbours across each edge (opposite vertex i), for at_many()'s walk: the sides bucketed by
+    // their smaller end (a counting sort), and the two sides with the same larger end in a bucket
+    // joined.
+    const std::size_t nv = mesh_.vertices.size(), nt = mesh_.t2v.size();
+    auto side_ends = [&](std::size_t side) {
+      const auto& tri = mesh_.t2v[side / 3];
+      const std::uint32_t a = tri[(side % 3 + 1) % 3], b = tri[(side % 3 + 2) % 3];
+      return std::array<std::uint32_t, 2>{std::min(a, b), std::max(a, b)};
+    };
+    std::vector<std::uint32_t> first(nv + 1, 0), bucket(3 * nt);
+    for (std::size_t side = 0; side < 3 * nt; ++side) ++first[side_ends(side)[0] + 1];
+    for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+    {
+      std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+      for (std::size_t side = 0; side < 3 * nt; ++side) bucket[fill[side_ends(side)[0]]++] = static_cast<std::uint32_t>(side);
+    }
+    t2t_.assign(nt, {kNoTriangle, kNoTriangle, kNoTriangle});
+    for (std::size_t v = 0; v < nv; ++v)
+      for (std::uint32_t i = first[v]; i < first[v + 1]; ++i)
+        for (std::uint32_t j = i + 1; j < first[v + 1]; ++j) {
+          const std::uint32_t x = bucket[i], y = bucket[j];
+          if (side_ends(x)[1] != side_ends(y)[1]) continue;
+          t2t_[x / 3][x % 3] = y / 3;
+          t2t_[y / 3][y % 3] = x / 3;
+        }
   }
 }
 
