@@ -185,7 +185,7 @@ TEST(Biter, PointCountMatchesTheEstimate) {
     o.c_b = 1.0;
     const Packing p = bite(d, spacing, o);
     const double expected = spacing.report().estimated_vertices;
-    // Measured: 0.938 (annulus, isotropic) to 1.052 (square, anisotropic); see docs/biting.md.
+    // Measured: 0.958 (annulus, isotropic) to 1.052 (square, anisotropic); see docs/biting.md.
     EXPECT_NEAR(double(p.size()) / expected, 1.0, 0.07) << p.size() << " points, expected " << expected;
   }
 }
