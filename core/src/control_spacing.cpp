@@ -30,7 +30,15 @@ struct Quadtree {
   double size = 1.0;
   std::vector<Cell> cells{Cell{}};
 
-  double cell_size(int level) const { return std::ldexp(size, -level); }
+  // size * 2^-level, exactly ldexp(size, -level) (a power of two scales without rounding), by a
+  // table: glibc's ldexp was 8 % of the wall case's spacing, through locate() and the probes.
+  double cell_size(int level) const { return size * kHalves[static_cast<std::size_t>(level)]; }
+  static constexpr std::array<double, 64> kHalves = [] {
+    std::array<double, 64> h{};
+    double x = 1.0;
+    for (double& v : h) v = x, x *= 0.5;
+    return h;
+  }();
   Vec2 corner(const Cell& c) const {
     const double s = cell_size(c.level);
     return origin + Vec2(static_cast<double>(c.i) * s, static_cast<double>(c.j) * s);
