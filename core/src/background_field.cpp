@@ -68,7 +68,7 @@ BackgroundMeshField::BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics,
       std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
       for (std::size_t side = 0; side < 3 * nt; ++side) bucket[fill[side_ends(side)[0]]++] = static_cast<std::uint32_t>(side);
     }
-    t2t_.assign(nt, {kNoTriangle, kNoTriangle, kNoTriangle});
+    t2t_.assign(nt, {kNoHint, kNoHint, kNoHint});
     for (std::size_t v = 0; v < nv; ++v)
       for (std::uint32_t i = first[v]; i < first[v + 1]; ++i)
         for (std::uint32_t j = i + 1; j < first[v + 1]; ++j) {
@@ -156,37 +156,39 @@ void BackgroundMeshField::at_many(std::span<const Vec2> points, std::span<Metric
     MetricField::at_many(points, out);
     return;
   }
+  std::uint32_t hint = kNoHint;
+  for (std::size_t i = 0; i < points.size(); ++i) out[i] = at_near(points[i], hint);
+}
+
+Metric BackgroundMeshField::at_near(const Vec2& p, std::uint32_t& hint) const {
+  if (!conforming_) return at(p);
   // locate() keeps the candidate with the largest smallest weight. Where a triangle holds p with
   // every weight above 1e-9, every other triangle of a conforming mesh has p outside or on its
   // boundary (a smallest weight of 0 up to rounding, far below 1e-9): locate() would choose it,
-  // with the weights computed and normalised as below. So each point walks from the previous
-  // one's triangle across the edge of its most negative weight, a few steps at most, and asks
-  // the tree only if that does not end well inside a triangle.
+  // with the weights computed and normalised as below. So p walks from the hint's triangle
+  // across the edge of its most negative weight, a few steps at most, and asks the tree only if
+  // that does not end well inside a triangle.
   constexpr double kInside = 1e-9;
   constexpr int kSteps = 8;
-  std::uint32_t last = kNoTriangle;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Vec2& p = points[i];
-    Location loc;
-    bool found = false;
-    for (int step = 0; step < kSteps && last != kNoTriangle; ++step) {
-      const auto& tri = mesh_.t2v[last];
-      double w[3];
-      if (!barycentric(mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]], p, w)) break;
-      const std::size_t low = w[0] <= w[1] ? (w[0] <= w[2] ? 0 : 2) : (w[1] <= w[2] ? 1 : 2);
-      if (w[low] > kInside) {
-        loc.triangle = last;
-        const double s = w[0] + w[1] + w[2];
-        for (int k = 0; k < 3; ++k) loc.weights[k] = w[k] / s;
-        found = true;
-        break;
-      }
-      last = t2t_[last][low];
+  std::uint32_t t = hint < mesh_.t2v.size() ? hint : kNoHint;
+  for (int step = 0; step < kSteps && t != kNoHint; ++step) {
+    const auto& tri = mesh_.t2v[t];
+    double w[3];
+    if (!barycentric(mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]], p, w)) break;
+    const std::size_t low = w[0] <= w[1] ? (w[0] <= w[2] ? 0 : 2) : (w[1] <= w[2] ? 1 : 2);
+    if (w[low] > kInside) {
+      Location loc;
+      loc.triangle = t;
+      const double s = w[0] + w[1] + w[2];
+      for (int k = 0; k < 3; ++k) loc.weights[k] = w[k] / s;
+      hint = t;
+      return interpolated(loc);
     }
-    if (!found) loc = locate(p);
-    last = loc.triangle;
-    out[i] = interpolated(loc);
+    t = t2t_[t][low];
   }
+  const Location loc = locate(p);
+  hint = loc.triangle;
+  return interpolated(loc);
 }
 
 std::string BackgroundMeshField::describe() const {

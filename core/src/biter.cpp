@@ -109,6 +109,7 @@ class Biter {
   std::uint64_t seq_ = 0;
   bool pushing_ = false;
   std::vector<std::int32_t> vertex_point_;
+  std::uint32_t metric_hint_ = MetricField::kNoHint;  // consecutive evaluations are near (at_near)
   // Scratch buffers, reused so that a bite allocates nothing once they have grown.
   std::vector<std::uint32_t> near_, near_segments_;
   std::vector<Break> breaks_;
@@ -128,7 +129,7 @@ bool Biter::covered(const Vec2& x, std::span<const std::uint32_t> near) const {
 
 Metric Biter::metric_at(const Vec2& p) {
   ++pack_.stats.metric_evaluations;
-  const Metric m = spacing_.at(p);
+  const Metric m = spacing_.at_near(p, metric_hint_);
   if (!is_valid_metric(m))
     validate_metric(m, {domain_.source, 0, "spacing at (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ")"});
   return m;

@@ -37,6 +37,7 @@ SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
     }
     return worst;
   };
+  std::uint32_t hint = MetricField::kNoHint;  // the trial points of a vertex are near each other
   for (int pass = 0; pass < options.passes; ++pass) {
     ++report.passes;
     // The vertices to try: those of every triangle worse than `below`, so that a bad triangle's
@@ -80,7 +81,7 @@ SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
       for (const Vec2& target : {unit, equilateral})
         for (const double step : {1.0, 0.5, 0.25}) {
           const Vec2 p = x[v] + step * (target - x[v]);
-          const Metric mp = spacing.at(p);
+          const Metric mp = spacing.at_near(p, hint);
           if (!is_valid_metric(mp)) continue;
           const double q = star_quality(v, p, mp);
           if (q > best) {

@@ -160,7 +160,8 @@ class Partitioner {
   double metric_length_of(const Vec2& a, const Vec2& b) const {
     const int n = 16;
     double l = 0;
-    for (int i = 0; i < n; ++i) l += metric_length(spacing_.at(a + (i + 0.5) / n * (b - a)), (b - a) / n);
+    std::uint32_t hint = MetricField::kNoHint;
+    for (int i = 0; i < n; ++i) l += metric_length(spacing_.at_near(a + (i + 0.5) / n * (b - a), hint), (b - a) / n);
     return l;
   }
 

@@ -108,6 +108,18 @@ TEST(BackgroundField, WalkingAtManyGivesTheBitsOfAt) {
     differ += !(one == many[i]);
   }
   EXPECT_EQ(differ, 0u) << "of " << pts.size() << " points";
+  // at_near() from the previous point's triangle, from a random triangle, and from a hint that is
+  // no triangle at all.
+  std::uint32_t walking = MetricField::kNoHint;
+  std::uniform_int_distribution<std::uint32_t> any_triangle(0, static_cast<std::uint32_t>(bg.t2v.size() - 1));
+  differ = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    std::uint32_t random = any_triangle(rng), garbage = static_cast<std::uint32_t>(bg.t2v.size()) + 7;
+    const Metric one = spacing.at(pts[i]);
+    differ += !(spacing.at_near(pts[i], walking) == one) + !(spacing.at_near(pts[i], random) == one) +
+              !(spacing.at_near(pts[i], garbage) == one);
+  }
+  EXPECT_EQ(differ, 0u) << "of " << 3 * pts.size() << " evaluations";
   // A grid declared conforming, with the other interpolation.
   const Mesh m = test::grid_mesh(12);
   std::vector<Metric> metrics;

@@ -36,6 +36,8 @@ class BackgroundMeshField final : public MetricField {
   /// point's triangle to one that holds it well inside (every weight above 1e-9), without a tree
   /// query: no other triangle can then hold it, so locate() would choose it too.
   void at_many(std::span<const Vec2> points, std::span<Metric> out) const override;
+  /// On a conforming mesh: the walk of at_many() from the hint's triangle.
+  Metric at_near(const Vec2& p, std::uint32_t& hint) const override;
   std::string describe() const override;
   std::span<const Vec2> feature_points() const override { return mesh_.vertices; }
 
@@ -55,12 +57,11 @@ class BackgroundMeshField final : public MetricField {
   Mesh mesh_;
   std::vector<Metric> metrics_;
   Metric interpolated(const Location& loc) const;
-  static constexpr std::uint32_t kNoTriangle = 0xffffffffu;
 
   MetricInterpolation interpolation_;
   bool conforming_;
   index::BoxTree tree_;
-  std::vector<std::array<std::uint32_t, 3>> t2t_;  // conforming only: the neighbour opposite vertex i
+  std::vector<std::array<std::uint32_t, 3>> t2t_;  // conforming only: the neighbour opposite vertex i (or kNoHint)
 };
 
 }  // namespace bitemesh

@@ -85,6 +85,7 @@ class ControlSpacing final : public MetricField {
   Metric at(const Vec2& p) const override { return field_->at(p); }
   /// The same bits as at(), faster for runs of nearby points (BackgroundMeshField::at_many).
   void at_many(std::span<const Vec2> points, std::span<Metric> out) const override { field_->at_many(points, out); }
+  Metric at_near(const Vec2& p, std::uint32_t& hint) const override { return field_->at_near(p, hint); }
   std::string describe() const override;
 
   const SpacingReport& report() const { return report_; }

@@ -7,6 +7,7 @@
 /// Evaluation is one virtual call per point. That is cheap next to what a point costs (an expression
 /// evaluation, a point location), and at_many() lets a field amortise it over a batch.
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <span>
@@ -28,6 +29,15 @@ class MetricField {
 
   /// out[i] = at(points[i]) for every i. \pre out.size() == points.size().
   virtual void at_many(std::span<const Vec2> points, std::span<Metric> out) const;
+
+  /// at(p), to the bit, for callers that evaluate point after nearby point: `hint` is the caller's
+  /// (start it at kNoHint, keep one per thread), and a field may read and update it (a background
+  /// mesh keeps the last point's triangle there and walks from it). Any value is safe.
+  virtual Metric at_near(const Vec2& p, std::uint32_t& hint) const {
+    (void)hint;
+    return at(p);
+  }
+  static constexpr std::uint32_t kNoHint = 0xffffffffu;
 
   /// One line that says what the field is, e.g. "expression h1=..., h2=..., theta=...".
   virtual std::string describe() const = 0;
