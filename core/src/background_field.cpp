@@ -32,6 +32,27 @@ double closest_on_segment(const Vec2& a, const Vec2& b, const Vec2& p) {
 BackgroundMeshField::BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics, MetricInterpolation interpolation,
                                          bool conforming)
     : mesh_(std::move(mesh)), metrics_(std::move(metrics)), interpolation_(interpolation), conforming_(conforming) {
+  check();
+  Index index = make_index(mesh_, conforming_);
+  tree_ = std::move(index.tree);
+  t2t_ = std::move(index.t2t);
+}
+
+BackgroundMeshField::BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics, MetricInterpolation interpolation,
+                                         Index index)
+    : mesh_(std::move(mesh)),
+      metrics_(std::move(metrics)),
+      interpolation_(interpolation),
+      conforming_(index.conforming),
+      tree_(std::move(index.tree)),
+      t2t_(std::move(index.t2t)) {
+  check();
+  if (tree_.size() != mesh_.t2v.size() || (conforming_ && t2t_.size() != mesh_.t2v.size()))
+    throw InvalidInput("the background mesh's index is not of its " + std::to_string(mesh_.t2v.size()) + " triangles",
+                       {mesh_.source, 0, ""});
+}
+
+void BackgroundMeshField::check() const {
   if (mesh_.t2v.empty()) throw InvalidInput("the background mesh has no triangles", {mesh_.source, 0, ""});
   if (metrics_.size() != mesh_.vertices.size())
     throw InvalidInput("the background mesh has " + std::to_string(mesh_.vertices.size()) + " vertices but " +
@@ -39,45 +60,50 @@ BackgroundMeshField::BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics,
                        {mesh_.source, 0, ""});
   for (std::size_t v = 0; v < metrics_.size(); ++v)
     if (!is_valid_metric(metrics_[v])) validate_metric(metrics_[v], {mesh_.source, 0, "metric at vertex " + std::to_string(v + 1)});
-  std::vector<index::Box> boxes(mesh_.t2v.size());
-  for (std::size_t t = 0; t < mesh_.t2v.size(); ++t) {
+}
+
+BackgroundMeshField::Index BackgroundMeshField::make_index(const Mesh& mesh, bool conforming) {
+  Index out;
+  out.conforming = conforming;
+  std::vector<index::Box> boxes(mesh.t2v.size());
+  for (std::size_t t = 0; t < mesh.t2v.size(); ++t) {
     index::Box& b = boxes[t];
     b.lo[0] = b.lo[1] = std::numeric_limits<double>::infinity();
     b.hi[0] = b.hi[1] = -std::numeric_limits<double>::infinity();
-    for (std::uint32_t v : mesh_.t2v[t])
+    for (std::uint32_t v : mesh.t2v[t])
       for (int k = 0; k < 2; ++k) {
-        b.lo[k] = std::min(b.lo[k], mesh_.vertices[v][k]);
-        b.hi[k] = std::max(b.hi[k], mesh_.vertices[v][k]);
+        b.lo[k] = std::min(b.lo[k], mesh.vertices[v][k]);
+        b.hi[k] = std::max(b.hi[k], mesh.vertices[v][k]);
       }
   }
-  tree_ = index::BoxTree(boxes);
-  if (conforming_) {
-    // Neighbours across each edge (opposite vertex i), for at_many()'s walk: the sides bucketed by
-    // their smaller end (a counting sort), and the two sides with the same larger end in a bucket
-    // joined.
-    const std::size_t nv = mesh_.vertices.size(), nt = mesh_.t2v.size();
-    auto side_ends = [&](std::size_t side) {
-      const auto& tri = mesh_.t2v[side / 3];
-      const std::uint32_t a = tri[(side % 3 + 1) % 3], b = tri[(side % 3 + 2) % 3];
-      return std::array<std::uint32_t, 2>{std::min(a, b), std::max(a, b)};
-    };
-    std::vector<std::uint32_t> first(nv + 1, 0), bucket(3 * nt);
-    for (std::size_t side = 0; side < 3 * nt; ++side) ++first[side_ends(side)[0] + 1];
-    for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
-    {
-      std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-      for (std::size_t side = 0; side < 3 * nt; ++side) bucket[fill[side_ends(side)[0]]++] = static_cast<std::uint32_t>(side);
-    }
-    t2t_.assign(nt, {kNoHint, kNoHint, kNoHint});
-    for (std::size_t v = 0; v < nv; ++v)
-      for (std::uint32_t i = first[v]; i < first[v + 1]; ++i)
-        for (std::uint32_t j = i + 1; j < first[v + 1]; ++j) {
-          const std::uint32_t x = bucket[i], y = bucket[j];
-          if (side_ends(x)[1] != side_ends(y)[1]) continue;
-          t2t_[x / 3][x % 3] = y / 3;
-          t2t_[y / 3][y % 3] = x / 3;
-        }
+  out.tree = index::BoxTree(boxes);
+  if (!conforming) return out;
+  // Neighbours across each edge (opposite vertex i), for at_near()'s walk: the sides bucketed by
+  // their smaller end (a counting sort), and the two sides with the same larger end in a bucket
+  // joined.
+  const std::size_t nv = mesh.vertices.size(), nt = mesh.t2v.size();
+  auto side_ends = [&](std::size_t side) {
+    const auto& tri = mesh.t2v[side / 3];
+    const std::uint32_t a = tri[(side % 3 + 1) % 3], b = tri[(side % 3 + 2) % 3];
+    return std::array<std::uint32_t, 2>{std::min(a, b), std::max(a, b)};
+  };
+  std::vector<std::uint32_t> first(nv + 1, 0), bucket(3 * nt);
+  for (std::size_t side = 0; side < 3 * nt; ++side) ++first[side_ends(side)[0] + 1];
+  for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  {
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t side = 0; side < 3 * nt; ++side) bucket[fill[side_ends(side)[0]]++] = static_cast<std::uint32_t>(side);
   }
+  out.t2t.assign(nt, {kNoHint, kNoHint, kNoHint});
+  for (std::size_t v = 0; v < nv; ++v)
+    for (std::uint32_t i = first[v]; i < first[v + 1]; ++i)
+      for (std::uint32_t j = i + 1; j < first[v + 1]; ++j) {
+        const std::uint32_t x = bucket[i], y = bucket[j];
+        if (side_ends(x)[1] != side_ends(y)[1]) continue;
+        out.t2t[x / 3][x % 3] = y / 3;
+        out.t2t[y / 3][y % 3] = x / 3;
+      }
+  return out;
 }
 
 BackgroundMeshField::Location BackgroundMeshField::locate(const Vec2& p) const {

@@ -470,109 +470,122 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     demand_all(missing.size(), [&](std::size_t k) { return mesh.vertices[missing[k]]; }, at_missing);
     for (std::size_t k = 0; k < missing.size(); ++k) metrics[missing[k]] = at_missing[k];
   }
-  if (o.alpha > 0) {
-    // The neighbours of each node (flat: nbr[first[v] .. first[v + 1])), sorted, each once.
-    const std::size_t nn = metrics.size();
-    std::vector<std::uint32_t> first(nn + 1, 0), nbr;
-    {
-      std::vector<std::uint32_t> fill(nn + 1, 0);
-      for (const auto& t : mesh.t2v)
-        for (const std::uint32_t v : t) fill[v + 1] += 2;
-      for (std::size_t v = 0; v < nn; ++v) fill[v + 1] += fill[v];
-      std::vector<std::uint32_t> all(fill[nn]);
-      for (const auto& t : mesh.t2v)
-        for (int e = 0; e < 3; ++e) {
-          const std::uint32_t a = t[e], b = t[(e + 1) % 3];
-          all[fill[a]++] = b;
-          all[fill[b]++] = a;
-        }
-      std::uint32_t begin = 0;
-      for (std::size_t v = 0; v < nn; ++v) {
-        const std::uint32_t end = fill[v];  // each slot range now ends where the next begins
-        std::sort(all.begin() + begin, all.begin() + end);
-        const auto last = std::unique(all.begin() + begin, all.begin() + end);
-        nbr.insert(nbr.end(), all.begin() + begin, last);
-        first[v + 1] = static_cast<std::uint32_t>(nbr.size());
-        begin = end;
-      }
-    }
-    auto neighbours = [&](std::uint32_t v) {
-      return std::span<const std::uint32_t>(nbr.data() + first[v], first[v + 1] - first[v]);
-    };
-    std::vector<std::uint8_t> reduced(metrics.size(), 0);
-    // e <= m (e's ellipse holds m's: m - e positive semi-definite) leaves intersect(m, e) = m; the
-    // test is a few flops, against an eigen-decomposition for the intersection.
-    auto holds = [](const Metric& e, const Metric& m) {
-      const Metric d = m - e;
-      const double tol = 1e-12 * (std::abs(m(0, 0)) + std::abs(m(1, 1)));
-      return d(0, 0) >= -tol && d(1, 1) >= -tol && d(0, 0) * d(1, 1) - d(0, 1) * d(0, 1) >= -tol * tol;
-    };
-    // Each node's radii and axis, kept with its metric, so that Def 4.5's expansion of a neighbour
-    // costs a few flops instead of an eigen-decomposition per edge.
-    struct Axes {
-      double r_major, r_minor;
-      Vec2 v;  // the axis of r_minor (the eigenvector of the larger eigenvalue)
-    };
-    auto axes_of = [](const Metric& m) {
-      const SymEigen e = sym_eigen(m);
-      return Axes{1.0 / std::sqrt(e.l_min), 1.0 / std::sqrt(e.l_max), e.v_max};
-    };
-    std::vector<Axes> axes(metrics.size());
-    for (std::size_t v = 0; v < metrics.size(); ++v) axes[v] = axes_of(metrics[v]);
-    auto expanded = [&](std::uint32_t u, double c) {  // expand(metrics[u], c)
-      const Axes& a = axes[u];
-      const double along = 1.0 / ((a.r_minor + c) * (a.r_minor + c)), across = 1.0 / ((a.r_major + c) * (a.r_major + c));
-      Metric e;
-      e(0, 0) = along * a.v.x() * a.v.x() + across * a.v.y() * a.v.y();
-      e(1, 1) = along * a.v.y() * a.v.y() + across * a.v.x() * a.v.x();
-      e(0, 1) = e(1, 0) = (along - across) * a.v.x() * a.v.y();
-      return e;
-    };
-    auto relax = [&](std::uint32_t v) {
-      Metric m = metrics[v];
-      for (const std::uint32_t u : neighbours(v)) {
-        const Metric e = expanded(u, o.alpha * (mesh.vertices[v] - mesh.vertices[u]).norm());
-        if (!holds(e, m)) m = intersect(m, e);
-      }
-      // Changes at the rounding level of the intersection are not changes: it keeps passes finite.
-      if ((m - metrics[v]).norm() > 1e-10 * metrics[v].norm()) {
-        metrics[v] = m;
-        axes[v] = axes_of(m);
-        reduced[v] = 1;
-        return true;
-      }
-      return false;
-    };
-    // Gauss-Seidel on a worklist: every node once in index order, then the neighbours of each node
-    // that changed, first in first out, until nothing changes. The work follows the changes rather
-    // than sweeping every node per pass (annulus/wall: 36 sweeps of 24k nodes before). The bound:
-    // max_smoothing_passes relaxations per node on average. (Tried and dropped in session 7: a
-    // colored worklist, whose colors relax concurrently; on lshape/rotated it took 21 passes
-    // against 15 and gave 96.69 % of edges in range against 97.87 %: docs/parallel.md.)
-    std::vector<std::uint32_t> work(nn);
-    for (std::size_t v = 0; v < nn; ++v) work[v] = static_cast<std::uint32_t>(v);
-    std::vector<std::uint8_t> queued(nn, 1);
-    std::size_t head = 0, relaxations = 0;
-    const std::size_t cap = static_cast<std::size_t>(std::max(o.max_smoothing_passes, 1)) * nn;
-    while (head < work.size() && relaxations < cap) {
-      const std::uint32_t v = work[head++];
-      queued[v] = 0;
-      ++relaxations;
-      if (relax(v))
-        for (const std::uint32_t u : neighbours(v))
-          if (!queued[u]) {
-            queued[u] = 1;
-            work.push_back(u);
+  // Def 4.19 needs the metrics and is serial; the background's point-location index needs its
+  // geometry alone: the two run side by side on the executor (the smoothing is 0.8 s of the wall
+  // x100 case's spacing, the index of its 190k triangles tens of milliseconds).
+  auto smooth = [&] {
+    if (o.alpha > 0) {
+      // The neighbours of each node (flat: nbr[first[v] .. first[v + 1])), sorted, each once.
+      const std::size_t nn = metrics.size();
+      std::vector<std::uint32_t> first(nn + 1, 0), nbr;
+      {
+        std::vector<std::uint32_t> fill(nn + 1, 0);
+        for (const auto& t : mesh.t2v)
+          for (const std::uint32_t v : t) fill[v + 1] += 2;
+        for (std::size_t v = 0; v < nn; ++v) fill[v + 1] += fill[v];
+        std::vector<std::uint32_t> all(fill[nn]);
+        for (const auto& t : mesh.t2v)
+          for (int e = 0; e < 3; ++e) {
+            const std::uint32_t a = t[e], b = t[(e + 1) % 3];
+            all[fill[a]++] = b;
+            all[fill[b]++] = a;
           }
-      if (head > 4096 && 2 * head > work.size()) {  // drop the consumed front
-        work.erase(work.begin(), work.begin() + static_cast<std::ptrdiff_t>(head));
-        head = 0;
+        std::uint32_t begin = 0;
+        for (std::size_t v = 0; v < nn; ++v) {
+          const std::uint32_t end = fill[v];  // each slot range now ends where the next begins
+          std::sort(all.begin() + begin, all.begin() + end);
+          const auto last = std::unique(all.begin() + begin, all.begin() + end);
+          nbr.insert(nbr.end(), all.begin() + begin, last);
+          first[v + 1] = static_cast<std::uint32_t>(nbr.size());
+          begin = end;
+        }
       }
+      auto neighbours = [&](std::uint32_t v) {
+        return std::span<const std::uint32_t>(nbr.data() + first[v], first[v + 1] - first[v]);
+      };
+      std::vector<std::uint8_t> reduced(metrics.size(), 0);
+      // e <= m (e's ellipse holds m's: m - e positive semi-definite) leaves intersect(m, e) = m; the
+      // test is a few flops, against an eigen-decomposition for the intersection.
+      auto holds = [](const Metric& e, const Metric& m) {
+        const Metric d = m - e;
+        const double tol = 1e-12 * (std::abs(m(0, 0)) + std::abs(m(1, 1)));
+        return d(0, 0) >= -tol && d(1, 1) >= -tol && d(0, 0) * d(1, 1) - d(0, 1) * d(0, 1) >= -tol * tol;
+      };
+      // Each node's radii and axis, kept with its metric, so that Def 4.5's expansion of a neighbour
+      // costs a few flops instead of an eigen-decomposition per edge.
+      struct Axes {
+        double r_major, r_minor;
+        Vec2 v;  // the axis of r_minor (the eigenvector of the larger eigenvalue)
+      };
+      auto axes_of = [](const Metric& m) {
+        const SymEigen e = sym_eigen(m);
+        return Axes{1.0 / std::sqrt(e.l_min), 1.0 / std::sqrt(e.l_max), e.v_max};
+      };
+      std::vector<Axes> axes(metrics.size());
+      for (std::size_t v = 0; v < metrics.size(); ++v) axes[v] = axes_of(metrics[v]);
+      auto expanded = [&](std::uint32_t u, double c) {  // expand(metrics[u], c)
+        const Axes& a = axes[u];
+        const double along = 1.0 / ((a.r_minor + c) * (a.r_minor + c)), across = 1.0 / ((a.r_major + c) * (a.r_major + c));
+        Metric e;
+        e(0, 0) = along * a.v.x() * a.v.x() + across * a.v.y() * a.v.y();
+        e(1, 1) = along * a.v.y() * a.v.y() + across * a.v.x() * a.v.x();
+        e(0, 1) = e(1, 0) = (along - across) * a.v.x() * a.v.y();
+        return e;
+      };
+      auto relax = [&](std::uint32_t v) {
+        Metric m = metrics[v];
+        for (const std::uint32_t u : neighbours(v)) {
+          const Metric e = expanded(u, o.alpha * (mesh.vertices[v] - mesh.vertices[u]).norm());
+          if (!holds(e, m)) m = intersect(m, e);
+        }
+        // Changes at the rounding level of the intersection are not changes: it keeps passes finite.
+        if ((m - metrics[v]).norm() > 1e-10 * metrics[v].norm()) {
+          metrics[v] = m;
+          axes[v] = axes_of(m);
+          reduced[v] = 1;
+          return true;
+        }
+        return false;
+      };
+      // Gauss-Seidel on a worklist: every node once in index order, then the neighbours of each node
+      // that changed, first in first out, until nothing changes. The work follows the changes rather
+      // than sweeping every node per pass (annulus/wall: 36 sweeps of 24k nodes before). The bound:
+      // max_smoothing_passes relaxations per node on average. (Tried and dropped in session 7: a
+      // colored worklist, whose colors relax concurrently; on lshape/rotated it took 21 passes
+      // against 15 and gave 96.69 % of edges in range against 97.87 %: docs/parallel.md.)
+      std::vector<std::uint32_t> work(nn);
+      for (std::size_t v = 0; v < nn; ++v) work[v] = static_cast<std::uint32_t>(v);
+      std::vector<std::uint8_t> queued(nn, 1);
+      std::size_t head = 0, relaxations = 0;
+      const std::size_t cap = static_cast<std::size_t>(std::max(o.max_smoothing_passes, 1)) * nn;
+      while (head < work.size() && relaxations < cap) {
+        const std::uint32_t v = work[head++];
+        queued[v] = 0;
+        ++relaxations;
+        if (relax(v))
+          for (const std::uint32_t u : neighbours(v))
+            if (!queued[u]) {
+              queued[u] = 1;
+              work.push_back(u);
+            }
+        if (head > 4096 && 2 * head > work.size()) {  // drop the consumed front
+          work.erase(work.begin(), work.begin() + static_cast<std::ptrdiff_t>(head));
+          head = 0;
+        }
+      }
+      const bool pending = head < work.size();
+      report_.smoothing_passes = static_cast<int>((relaxations + nn - 1) / std::max<std::size_t>(nn, 1));
+      report_.smoothing_converged = !pending;
+      report_.smoothed_nodes = static_cast<std::size_t>(std::count(reduced.begin(), reduced.end(), 1));
     }
-    const bool pending = head < work.size();
-    report_.smoothing_passes = static_cast<int>((relaxations + nn - 1) / std::max<std::size_t>(nn, 1));
-    report_.smoothing_converged = !pending;
-    report_.smoothed_nodes = static_cast<std::size_t>(std::count(reduced.begin(), reduced.end(), 1));
+  };
+  BackgroundMeshField::Index index;
+  auto build_index = [&] { index = BackgroundMeshField::make_index(mesh, /*conforming=*/true); };
+  if (executor) {
+    executor->run(2, [&](std::size_t task) { task == 0 ? smooth() : build_index(); });
+  } else {
+    smooth();
+    build_index();
   }
 
   // The size budget: integral of sqrt(det M) over the background triangles whose centroid is in
@@ -605,7 +618,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
                            " (raise the vertex limit, or coarsen the metric or hmin)",
                        {domain.source, 0, ""});
   field_ = std::make_unique<BackgroundMeshField>(std::move(mesh), std::move(metrics), MetricInterpolation::kPaper,
-                                                 /*conforming=*/true);
+                                                 std::move(index));
 }
 
 std::string ControlSpacing::describe() const {

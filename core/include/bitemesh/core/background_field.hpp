@@ -6,6 +6,8 @@
 /// mesh snaps to the nearest point of the nearest triangle, so the field is defined everywhere and
 /// continuous (the domain may stick out of the background mesh by rounding, or more).
 
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "bitemesh/core/mesh.hpp"
@@ -30,6 +32,18 @@ class BackgroundMeshField final : public MetricField {
   ///                    is built so); lets at_many() try the previous point's triangle first.
   BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics,
                       MetricInterpolation interpolation = MetricInterpolation::kPaper, bool conforming = false);
+
+  /// What locates points in a mesh: it depends on the geometry alone, so a caller can build it
+  /// while it computes the metrics (the control spacing does, during its Def 4.19 smoothing).
+  struct Index {
+    index::BoxTree tree;                             ///< the triangles' boxes
+    std::vector<std::array<std::uint32_t, 3>> t2t;  ///< conforming only: neighbour opposite vertex i
+    bool conforming = false;
+  };
+  static Index make_index(const Mesh& mesh, bool conforming);
+  /// As above, with `index` = make_index(mesh, ...) made beforehand.
+  /// \throws InvalidInput as above, or if the index is not of as many triangles as the mesh.
+  BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics, MetricInterpolation interpolation, Index index);
 
   Metric at(const Vec2& p) const override;
   /// The same bits as at() for each point. On a conforming mesh each point walks from the previous
@@ -57,6 +71,8 @@ class BackgroundMeshField final : public MetricField {
   Mesh mesh_;
   std::vector<Metric> metrics_;
   Metric interpolated(const Location& loc) const;
+
+  void check() const;
 
   MetricInterpolation interpolation_;
   bool conforming_;
