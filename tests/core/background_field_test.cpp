@@ -71,6 +71,16 @@ TEST(BackgroundField, BadInput) {
   Mesh empty = m;
   empty.t2v.clear();
   EXPECT_THROW(BackgroundMeshField(empty, std::vector<Metric>(m.vertices.size(), Metric::Identity())), InvalidInput);
+  // An index made beforehand must be of this mesh's triangles; one of another mesh is refused.
+  const Mesh other = grid(3);
+  const std::vector<Metric> ones(m.vertices.size(), Metric::Identity());
+  EXPECT_THROW(BackgroundMeshField(m, ones, MetricInterpolation::kPaper, BackgroundMeshField::make_index(other, true)), InvalidInput);
+  const BackgroundMeshField given(m, ones, MetricInterpolation::kPaper, BackgroundMeshField::make_index(m, true));
+  const BackgroundMeshField built(m, ones, MetricInterpolation::kPaper, true);
+  for (const Vec2& p : {Vec2(0.3, 0.7), Vec2(0.5, 0.5), Vec2(1.5, -0.2)}) {
+    std::uint32_t hint = MetricField::kNoHint;
+    EXPECT_TRUE(given.at_near(p, hint) == built.at(p));
+  }
 }
 
 }  // namespace
