@@ -149,7 +149,7 @@ struct Piece {
   std::vector<std::uint32_t> vertex_map, segment_map;
   std::vector<std::uint32_t> fixed_global;  // protection point (of the whole packing) of each fixed point
   Packing packing;
-  std::vector<std::uint32_t> near_seam, drop;  // own points near a seam; those dropped by resolve_conflicts
+  std::vector<std::uint32_t> near_seam, drop;  // own points near a seam; those dropped by resolve_part()
   PackingMesh mesh;
   BiteStats stats;
   double seconds = 0, bite_seconds = 0;

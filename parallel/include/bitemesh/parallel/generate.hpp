@@ -11,10 +11,11 @@
 /// 4. concurrently, for each subregion: bite its interior around its protection points
 ///    (BiteOptions::boundary_given), triangulate, flip, fill gaps (not on its segments, which may be
 ///    seams) and smooth (its boundary and seam points stay put), as the sequential path does.
-///    Between biting and triangulation, one sequential step keeps the union a packing in the order
-///    protection, part 0, part 1, ...: a point inside the ellipse of an earlier part's point is
-///    dropped. Each subregion also bites around the protection points of its neighbours that
-///    reach it (its halo), as the sequential biter would;
+///    Between biting and triangulation, a step taken in subregion order keeps the union a packing
+///    in the order protection, part 0, part 1, ...: a point inside the ellipse of an earlier part's
+///    point is dropped. A subregion is triangulated as soon as it and every earlier one are bitten
+///    (a task graph, no barrier between the stages). Each subregion also bites around the
+///    protection points of its neighbours that reach it (its halo), as the sequential biter would;
 /// 5. stitch, in order: merge the subregion meshes (the seam points are shared, so the merge is
 ///    exact), make the seam edges ordinary edges, flip from the seams outward, smooth the band two
 ///    rings wide around the seams and flip it again, so that the seams leave no constraint and no
