@@ -178,10 +178,6 @@ Metric BackgroundMeshField::interpolated(const Location& loc) const {
 Metric BackgroundMeshField::at(const Vec2& p) const { return interpolated(locate(p)); }
 
 void BackgroundMeshField::at_many(std::span<const Vec2> points, std::span<Metric> out) const {
-  if (!conforming_) {
-    MetricField::at_many(points, out);
-    return;
-  }
   std::uint32_t hint = kNoHint;
   for (std::size_t i = 0; i < points.size(); ++i) out[i] = at_near(points[i], hint);
 }

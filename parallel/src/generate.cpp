@@ -154,6 +154,8 @@ struct Piece {
   BiteStats stats;
   double seconds = 0, bite_seconds = 0;
   std::size_t vertices = 0, triangles = 0;  // of its mesh, kept when the merge frees it
+
+  std::size_t own_points() const { return packing.size() - fixed_global.size(); }  // bitten here
 };
 
 // {unconstrained interior edges, of which rho-locally-Delaunay} among the edges of the triangles
@@ -417,7 +419,9 @@ class Arena final : public Executor {
   int threads() const { return n_; }
   void run(std::size_t k, const std::function<void(std::size_t)>& task) const override {
 #if BITEMESH_TSAN
-    run_on_threads(k, task);
+    graph_on_threads([&](const Spawn& spawn) {
+      for (std::size_t p = 0; p < k; ++p) spawn([&task, p] { task(p); });
+    });
 #else
     arena_.execute([&] { tbb::parallel_for(std::size_t{0}, k, std::size_t{1}, [&](std::size_t p) { task(p); }); });
 #endif
@@ -450,36 +454,12 @@ class Arena final : public Executor {
  private:
   // ThreadSanitizer cannot see the synchronisation inside libtbb, which Debian builds without it:
   // every hand-off of data to a TBB worker shows up as a race (630 reports on the parallel tests,
-  // all in TBB's own partitioner and in whatever the tasks read). Under TSan the same tasks run on
-  // n_ std::threads that take indices from an atomic counter instead: the tasks interleave as
-  // freely as under TBB, and every happens-before edge is one TSan sees (thread start and join,
-  // the counter, the mutex). What TSan then checks is bitemesh's own sharing between tasks. The
-  // first exception is kept and rethrown after the join; the remaining indices are skipped, as
-  // TBB cancels its group.
-  void run_on_threads(std::size_t k, const std::function<void(std::size_t)>& task) const {
-    std::atomic<std::size_t> next{0};
-    std::mutex failed_mutex;
-    std::exception_ptr failed;
-    auto worker = [&] {
-      for (std::size_t p = next++; p < k; p = next++) {
-        try {
-          task(p);
-        } catch (...) {
-          const std::lock_guard<std::mutex> lock(failed_mutex);
-          if (!failed) failed = std::current_exception();
-          next = k;
-        }
-      }
-    };
-    std::vector<std::thread> pool;
-    for (std::size_t i = 1; i < std::min<std::size_t>(static_cast<std::size_t>(n_), k); ++i) pool.emplace_back(worker);
-    worker();
-    for (std::thread& t : pool) t.join();
-    if (failed) std::rethrow_exception(failed);
-  }
-
-  // run_graph() under TSan: a queue of tasks, served by n_ std::threads (this one included)
-  // until it is empty and no task is running.
+  // all in TBB's own partitioner and in whatever the tasks read). Under TSan run() and run_graph()
+  // run the same tasks from a queue served by n_ std::threads (this one included) until it is
+  // empty and no task is running: the tasks interleave as freely as under TBB, and every
+  // happens-before edge is one TSan sees (thread start and join, the mutex). What TSan then checks
+  // is bitemesh's own sharing between tasks. The first exception is kept and rethrown after the
+  // join; the tasks not started by then are skipped, as TBB cancels its group.
   void graph_on_threads(const std::function<void(const Spawn&)>& start) const {
     std::mutex mutex;
     std::condition_variable changed;
@@ -689,7 +669,7 @@ PartitionedPacking bite_partitioned(const Domain& prepared, const ControlSpacing
   std::size_t own = 0;
   for (Piece& pc : sub.pieces) {
     out.fixed.push_back(pc.fixed_global);
-    own += pc.packing.size() - pc.fixed_global.size();
+    own += pc.own_points();
     out.parts.push_back(std::move(pc.packing));
   }
   sub.check_total(own);
@@ -795,7 +775,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
             bitten[p] = 1;
             for (; resolved < k && bitten[resolved]; ++resolved) {
               rep.dropped += sub.resolve_part(resolved);
-              own += pieces[resolved].packing.size() - pieces[resolved].fixed_global.size();
+              own += pieces[resolved].own_points();
               sub.check_total(own);  // a prefix of the subregions is over the limit iff all are
               ready.push_back(resolved);
             }
@@ -807,7 +787,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
     exchange_packings(arena, *transport, part, sub, bite_one);
     rep.dropped = sub.resolve_conflicts();
     std::size_t own = 0;
-    for (const Piece& pc : pieces) own += pc.packing.size() - pc.fixed_global.size();
+    for (const Piece& pc : pieces) own += pc.own_points();
     sub.check_total(own);
   }
   if (transport && !gather_meshes(arena, *transport, sub, mesh_one)) {  // not rank 0: its share is sent

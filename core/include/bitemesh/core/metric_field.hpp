@@ -33,10 +33,7 @@ class MetricField {
   /// at(p), to the bit, for callers that evaluate point after nearby point: `hint` is the caller's
   /// (start it at kNoHint, keep one per thread), and a field may read and update it (a background
   /// mesh keeps the last point's triangle there and walks from it). Any value is safe.
-  virtual Metric at_near(const Vec2& p, std::uint32_t& hint) const {
-    (void)hint;
-    return at(p);
-  }
+  virtual Metric at_near(const Vec2& p, std::uint32_t& /*hint*/) const { return at(p); }
   static constexpr std::uint32_t kNoHint = 0xffffffffu;
 
   /// One line that says what the field is, e.g. "expression h1=..., h2=..., theta=...".
