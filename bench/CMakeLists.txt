@@ -1,5 +1,8 @@
 # bench/: Google Benchmark suites. Run with --benchmark_format=json for a comparable record.
 find_package(benchmark REQUIRED)
+# Found here, not only in index/: imported targets are visible in the directory that finds them
+# (a configure without CGAL, whose find_package brought Boost in by accident, failed here).
+find_package(Boost 1.74 REQUIRED)
 
 # The revision and build type go into the JSON context of every run (AddCustomContext). The
 # revision is taken at build time (a configure-time value went stale with every commit).
