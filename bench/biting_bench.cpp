@@ -22,6 +22,7 @@
 
 #include "bitemesh/core/biter.hpp"
 #include "bitemesh/core/generate.hpp"
+#include "mesh_hash.hpp"
 #include "bitemesh/core/metric_presets.hpp"
 #include "peak_rss.hpp"
 
@@ -133,7 +134,6 @@ constexpr Case kCases[] = {
 
 void BM_Pipeline(benchmark::State& state) {
   const Case& c = kCases[state.range(0)];
-  state.SetLabel(c.name);
   const Domain d = builtin_domain(c.domain);
   const auto metric = builtin_metric(c.metric, d);
   Result r;
@@ -141,6 +141,7 @@ void BM_Pipeline(benchmark::State& state) {
     r = generate(d, metric.get());
     benchmark::DoNotOptimize(r.mesh.t2v.data());
   }
+  state.SetLabel(std::string(c.name) + " " + bench::mesh_hash(r.mesh));
   const double t = static_cast<double>(r.mesh.t2v.size());
   state.counters["triangles"] = t;
   state.counters["triangles_per_s"] = benchmark::Counter(t, benchmark::Counter::kIsIterationInvariantRate);
@@ -178,6 +179,7 @@ void BM_PipelineSize(benchmark::State& state) {
   }
   const double t = static_cast<double>(r.mesh.t2v.size());
   state.SetComplexityN(static_cast<benchmark::IterationCount>(t));
+  state.SetLabel(bench::mesh_hash(r.mesh));
   state.counters["triangles"] = t;
   state.counters["triangles_per_s"] = benchmark::Counter(t, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["peak_bytes_per_triangle"] = peak / t;
