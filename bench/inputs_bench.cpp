@@ -9,7 +9,7 @@
 
 #include "bitemesh/core/background_field.hpp"
 #include "bitemesh/core/control_spacing.hpp"
-#include "bitemesh/core/generate.hpp"
+#include "bitemesh/core/pipeline.hpp"
 #include "bitemesh/core/lfs.hpp"
 #include "bitemesh/core/metric_field.hpp"
 #include "bitemesh/core/metric_presets.hpp"
@@ -149,7 +149,7 @@ void BM_ControlSpacingWall(benchmark::State& state) {
   std::shared_ptr<const MetricField> preset = builtin_metric("wall", d);
   const FunctionField fine([preset](const Vec2& p) -> Metric { return 100.0 * preset->at(p); }, "wall / 10");
   const Options o;
-  const Result prepared = prepare_domain(d, &fine, o);
+  const PreparedDomain prepared = prepare(d, &fine, o.prepare, o.spacing, o.bite.boundary_length);
   SpacingReport rep;
   for (auto _ : state) {
     const ControlSpacing s(prepared.domain, &fine, o.spacing);
@@ -179,7 +179,7 @@ void BM_PrepareDomainCircle(benchmark::State& state) {
   const Options o;
   std::size_t out = 0;
   for (auto _ : state) {
-    const Result r = prepare_domain(d, &h, o);
+    const PreparedDomain r = prepare(d, &h, o.prepare, o.spacing, o.bite.boundary_length);
     out = r.domain.vertices.size();
   }
   state.counters["vertices_out"] = double(out);

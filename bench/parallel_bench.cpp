@@ -16,6 +16,7 @@
 
 #include "bitemesh/core/metric_presets.hpp"
 #include "bitemesh/parallel/generate.hpp"
+#include "mesh_hash.hpp"
 #include "peak_rss.hpp"
 
 namespace bitemesh {
@@ -62,19 +63,21 @@ Problem wall() {
 
 // threads < 0: core's sequential generate(); else parallel::generate() on that many threads.
 void run(benchmark::State& state, const Problem& pb, int threads) {
-  Options o;
-  o.threads = std::max(threads, 0);
+  const Options o;
+  parallel::ParallelOptions po;
+  po.threads = std::max(threads, 0);
   Result r;
   parallel::ParallelReport rep;
   double peak = 0.0;
   for (auto _ : state) {
     r = Result{};
     peak = std::max(peak, bench::peak_added_bytes([&] {
-      r = threads < 0 ? generate(pb.domain, pb.metric.get(), o) : parallel::generate(pb.domain, pb.metric.get(), o, {}, &rep);
+      r = threads < 0 ? generate(pb.domain, pb.metric.get(), o) : parallel::generate(pb.domain, pb.metric.get(), o, po, &rep);
     }));
     benchmark::DoNotOptimize(r.mesh.t2v.data());
   }
   counters(state, r, threads < 0 ? nullptr : &rep);
+  state.SetLabel(bench::mesh_hash(r.mesh));
   state.counters["peak_bytes_per_triangle"] = peak / static_cast<double>(r.mesh.t2v.size());
 }
 

@@ -22,6 +22,7 @@ add_library(bitemesh_core STATIC
   src/mesh_formats.cpp
   src/ellipse.cpp
   src/biter.cpp
+  src/pipeline.cpp
   src/generate.cpp
   src/gap_filling.cpp
   src/metric_presets.cpp
@@ -38,5 +39,6 @@ target_include_directories(bitemesh_core PUBLIC
 target_compile_features(bitemesh_core PUBLIC cxx_std_20)
 # Eigen's fixed-size types are part of the public API; muparser is an implementation detail.
 find_package(muparser REQUIRED)
-target_link_libraries(bitemesh_core PUBLIC Eigen3::Eigen PRIVATE muparser::muparser bitemesh_index)
+# index's header is in public ones (lfs.hpp, background_field.hpp): linked PUBLIC.
+target_link_libraries(bitemesh_core PUBLIC Eigen3::Eigen bitemesh_index PRIVATE muparser::muparser)
 bitemesh_warnings(bitemesh_core)

@@ -5,6 +5,10 @@
 find_package(TBB REQUIRED)
 add_library(bitemesh_parallel STATIC
   src/partition.cpp
+  src/arena.cpp
+  src/subregions.cpp
+  src/exchange.cpp
+  src/stitch.cpp
   src/generate.cpp
   src/c_api.cpp)
 add_library(bitemesh::parallel ALIAS bitemesh_parallel)

@@ -49,9 +49,6 @@ namespace {
 
 constexpr int kExitOk = 0;
 constexpr int kExitUsage = 1;     // the command line itself is wrong
-constexpr int kExitInput = 2;     // a file, metric or option value that cannot be used
-constexpr int kExitBudget = 3;    // the size budget refused the request
-constexpr int kExitInternal = 4;  // a bug: an invariant broke
 
 double deg(double rad) { return rad * 180.0 / M_PI; }
 double rad(double deg) { return deg * M_PI / 180.0; }
@@ -394,8 +391,8 @@ int run_mesh(const std::vector<std::string>& args) {
   MetricChoice mc;
   std::vector<std::string> outputs;
   Options o;
-  o.threads = 0;
   parallel::ParallelOptions par;
+  par.threads = 0;
   bool quiet = false, keep_boundary = false;
   std::vector<int> required_markers;
   opts.add_options()("help,h", "show this help")(
@@ -412,7 +409,7 @@ int run_mesh(const std::vector<std::string>& args) {
       "output,o", po::value(&outputs)->composing(), "output file, repeatable; format by extension: .mesh .msh .vtu .node .svg")(
       "out", po::value(&outputs)->composing(), "the same as -o (mmg2d)")(
       "report", po::value(&report), "write the quality report and the timings as JSON")(
-      "threads", po::value(&o.threads)->default_value(o.threads), "threads, 0: all cores (the mesh does not depend on it)")(
+      "threads", po::value(&par.threads)->default_value(par.threads), "threads, 0: all cores (the mesh does not depend on it)")(
       "parts", po::value(&par.partition.parts)->default_value(0),
       "subregions bitten concurrently; 0: from the size (one per ~20k vertices, none below 100k)")(
       "hmin", po::value(&o.spacing.hmin)->default_value(o.spacing.hmin), "smallest edge length")(
@@ -422,13 +419,13 @@ int run_mesh(const std::vector<std::string>& args) {
       "max-anisotropy", po::value(&o.spacing.max_anisotropy)->default_value(o.spacing.max_anisotropy), "largest r1/r2")(
       "c-b", po::value(&o.bite.c_b)->default_value(o.bite.c_b), "biting radius c_b (Section 5.2)")(
       "rule", po::value(&rule)->default_value(rule), "candidate rule: layer or closest")(
-      "rho", po::value(&o.flips.rho)->default_value(o.flips.rho), "rho of the rho-Delaunay flips (Def 4.21)")(
+      "rho", po::value(&o.triangulation.flips.rho)->default_value(o.triangulation.flips.rho), "rho of the rho-Delaunay flips (Def 4.21)")(
       "required-marker", po::value(&required_markers),
       "vertices with this boundary marker are kept as corners (repeatable; .poly's RequiredVertices)")(
       "keep-boundary", po::bool_switch(&keep_boundary),
       "protect every input boundary vertex (no collinear merging, no curve resampling)")(
       "ar", po::value(&feature_deg)->default_value(45.0), "corner angle in degrees: a sharper turn is a corner (mmg2d)")(
-      "hausd", po::value(&o.curves.hausdorff),
+      "hausd", po::value(&o.prepare.curves.hausdorff),
       "largest distance between a boundary edge and the input polyline (default 1e-3 x diagonal)")(
       "svg-window", po::value(&svg_window), "draw only x0,x1,y0,y1 in .svg outputs (zoom on a layer)")(
       "quiet,q", po::bool_switch(&quiet), "print nothing but errors");
@@ -465,13 +462,13 @@ int run_mesh(const std::vector<std::string>& args) {
   } else {
     throw InvalidInput("unknown rule '" + rule + "' (layer or closest)", {{}, 0, "--rule"});
   }
-  if (o.threads < 0) throw InvalidInput("the thread count must be >= 0 (0: all cores)", {{}, 0, "--threads"});
+  if (par.threads < 0) throw InvalidInput("the thread count must be >= 0 (0: all cores)", {{}, 0, "--threads"});
   if (par.partition.parts < 0 || par.partition.parts > 4096)
     throw InvalidInput("the part count must be in [0, 4096] (0: automatic)", {{}, 0, "--parts"});
   if (!(feature_deg >= 0.0 && feature_deg <= 180.0)) throw InvalidInput("give an angle in [0, 180] degrees", {{}, 0, "-ar"});
-  o.curves.feature_angle = rad(feature_deg);
-  if (keep_boundary) o.merge_collinear = o.resample_curves = false;
-  if (vm.count("hausd") && !(o.curves.hausdorff > 0.0 && std::isfinite(o.curves.hausdorff)))
+  o.prepare.curves.feature_angle = rad(feature_deg);
+  if (keep_boundary) o.prepare.merge_collinear = o.prepare.resample_curves = false;
+  if (vm.count("hausd") && !(o.prepare.curves.hausdorff > 0.0 && std::isfinite(o.prepare.curves.hausdorff)))
     throw InvalidInput("the Hausdorff tolerance must be a positive length", {{}, 0, "-hausd"});
   std::vector<double> window;
   if (!svg_window.empty()) {
@@ -698,25 +695,10 @@ int main(int argc, char** argv) {
   } catch (const po::error& e) {
     std::cerr << "bitemesh " << command << ": " << e.what() << "\n";
     return kExitUsage;
-  } catch (const BudgetExceeded& e) {
-    std::cerr << "bitemesh " << command << ": " << e.what() << "\n";
-    return kExitBudget;
-  } catch (const InvalidInput& e) {
-    std::cerr << "bitemesh " << command << ": " << e.what() << "\n";
-    return kExitInput;
-  } catch (const InternalError& e) {
-    std::cerr << "bitemesh " << command << ": internal error (a bug; please report it with the input): " << e.what()
-              << "\n";
-    return kExitInternal;
-  } catch (const Error& e) {
-    // Deliberate errors that are not about the input: a file that cannot be written, ...
-    std::cerr << "bitemesh " << command << ": " << e.what() << "\n";
-    return kExitInput;
-  } catch (const std::bad_alloc&) {
-    std::cerr << "bitemesh " << command << ": out of memory (lower --max-vertices, or coarsen the metric)\n";
-    return kExitBudget;
-  } catch (const std::exception& e) {
-    std::cerr << "bitemesh " << command << ": internal error: " << e.what() << "\n";
-    return kExitInternal;
+  } catch (...) {
+    // error.hpp's classification, shared with the C API and the MPI driver.
+    const Failure failure = classify(std::current_exception());
+    std::cerr << "bitemesh " << command << ": " << user_message(failure) << "\n";
+    return exit_code(failure.kind);
   }
 }

@@ -40,7 +40,7 @@ struct Break {
 // The box around x with half extents h.
 index::Box box_around(const Vec2& x, const Vec2& h) { return {{x.x() - h.x(), x.y() - h.y()}, {x.x() + h.x(), x.y() + h.y()}}; }
 
-bool is_flagged(const std::vector<std::uint8_t>& flags, std::int32_t s) {
+bool is_flagged(std::span<const std::uint8_t> flags, std::int32_t s) {
   return s >= 0 && static_cast<std::size_t>(s) < flags.size() && flags[static_cast<std::size_t>(s)] != 0;
 }
 
@@ -52,17 +52,18 @@ double level(const Vec2& c, const Metric& a, const Vec2& p) {
 // The biter's working state. One per call to bite(): no state outlives it.
 class Biter {
  public:
-  Biter(const Domain& domain, const MetricField& spacing, const BiteOptions& options)
-      : domain_(domain), spacing_(spacing), o_(options), interior_(domain) {
+  Biter(const Domain& domain, const MetricField& spacing, const BiteOptions& options, const BiteConstraints& constraints = {},
+        std::span<const std::uint8_t> dense_segments = {})
+      : domain_(domain), spacing_(spacing), o_(options), constraints_(constraints), dense_(dense_segments), interior_(domain) {
     std::vector<index::Box> boxes(domain.segments.size());
     for (std::size_t s = 0; s < boxes.size(); ++s) {
       const Vec2 &p = domain.vertices[domain.segments[s][0]], &q = domain.vertices[domain.segments[s][1]];
-      boxes[s] = {{std::min(p.x(), q.x()), std::min(p.y(), q.y())}, {std::max(p.x(), q.x()), std::max(p.y(), q.y())}};
+      boxes[s] = index::Box::spanning(p.x(), p.y(), q.x(), q.y());
     }
     segment_tree_ = index::BoxTree(boxes);
   }
 
-  Packing run(std::span<const FixedPoint> fixed);
+  Packing run();
   Packing protect_only();
 
  private:
@@ -96,6 +97,8 @@ class Biter {
   const Domain& domain_;
   const MetricField& spacing_;
   BiteOptions o_;
+  BiteConstraints constraints_;
+  std::span<const std::uint8_t> dense_;  // protect_boundary()'s dense segments
   DomainInterior interior_;
   index::BoxTree segment_tree_;
   index::BoxTree tree_;      // biting ellipses
@@ -423,7 +426,7 @@ void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
     for (std::size_t i = 0; i < walk.size(); ++i) {
       const Metric m = metric_at(walk[i]);
       const std::uint32_t exempt = i + 1 == walk.size() ? end : prev;
-      if (!is_flagged(o_.dense_segments, static_cast<std::int32_t>(s)) && crowded(walk[i], m, prev, exempt)) {
+      if (!is_flagged(dense_, static_cast<std::int32_t>(s)) && crowded(walk[i], m, prev, exempt)) {
         ++pack_.stats.rejected_boundary;
         continue;
       }
@@ -458,7 +461,7 @@ void Biter::check_fixed(const FixedPoint& fp, std::size_t f) const {
     throw InvalidInput("vertex " + std::to_string(fp.vertex) + " does not exist", where);
 }
 
-// BiteOptions::boundary_given: the fixed points are the whole protection, vertices included.
+// BiteConstraints::boundary_given: the fixed points are the whole protection, vertices included.
 void Biter::take_given_boundary(std::span<const FixedPoint> fixed) {
   vertex_point_.assign(domain_.vertices.size(), -1);
   for (std::size_t f = 0; f < fixed.size(); ++f) {
@@ -508,12 +511,12 @@ Packing Biter::protect_only() {
   return std::move(pack_);
 }
 
-Packing Biter::run(std::span<const FixedPoint> fixed) {
+Packing Biter::run() {
   check_options();
-  if (o_.boundary_given)
-    take_given_boundary(fixed);
+  if (constraints_.boundary_given)
+    take_given_boundary(constraints_.fixed);
   else
-    protect_boundary(fixed);
+    protect_boundary(constraints_.fixed);
   // Insert the protection ellipses into the front, then push its vertices once.
   auto grow = [&](std::size_t n) {
     a_.resize(n);
@@ -540,7 +543,7 @@ Packing Biter::run(std::span<const FixedPoint> fixed) {
     Vec2 x = arc_point(c.e, c.t);
     PointKind kind = PointKind::kInterior;
     std::int32_t entity = -1;
-    if (c.other < 0 && is_flagged(o_.frozen_segments, -1 - c.other)) {  // a seam: no new points on it
+    if (c.other < 0 && is_flagged(constraints_.frozen_segments, -1 - c.other)) {  // a seam: no new points on it
       ++pack_.stats.frozen;
       continue;
     }
@@ -589,15 +592,16 @@ std::vector<std::array<std::uint32_t, 2>> Packing::constraints() const {
   return out;
 }
 
-Packing protect_boundary(const Domain& domain, const MetricField& spacing, const BiteOptions& options) {
-  Biter biter(domain, spacing, options);
+Packing protect_boundary(const Domain& domain, const MetricField& spacing, const BiteOptions& options,
+                         std::span<const std::uint8_t> dense_segments) {
+  Biter biter(domain, spacing, options, {}, dense_segments);
   return biter.protect_only();
 }
 
 Packing bite(const Domain& domain, const MetricField& spacing, const BiteOptions& options,
-             std::span<const FixedPoint> fixed) {
-  Biter biter(domain, spacing, options);
-  return biter.run(fixed);
+             const BiteConstraints& constraints) {
+  Biter biter(domain, spacing, options, constraints);
+  return biter.run();
 }
 
 }  // namespace bitemesh

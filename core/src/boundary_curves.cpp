@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/boundary_curves.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/metric_field.hpp"
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <map>
 
-#include "bitemesh/core/biter.hpp"
+#include "bitemesh/core/gap_filling.hpp"
 #include "bitemesh/core/ellipse.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/index/box_tree.hpp"
@@ -20,7 +20,8 @@ index::Box box_of(const Vec2& x, const Metric& m, double radius) {
 }  // namespace
 
 std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField& spacing,
-                      std::span<const std::array<std::uint32_t, 3>> t2v, const GapOptions& options) {
+                      std::span<const std::array<std::uint32_t, 3>> t2v, const GapOptions& options,
+                      std::span<const std::uint8_t> frozen_segments) {
   if (!(options.max_length > 0.0) || !(options.min_distance > 0.0) || options.min_distance * 2.0 > options.max_length)
     throw InvalidInput("gap filling needs 0 < 2 min_distance <= max_length", {{}, 0, "gap options"});
   const std::size_t n0 = packing.size();
@@ -47,11 +48,11 @@ std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField&
     for (int i = 0; i < 3; ++i)
       if (t[i] < t[(i + 1) % 3]) consider(t[i], t[(i + 1) % 3]);
   for (const auto& [edge, seg] : chain_edge) consider(edge.first, edge.second);
-  if (!options.frozen_segments.empty())
+  if (!frozen_segments.empty())
     std::erase_if(longs, [&](const Long& e) {
       const auto it = chain_edge.find({e.a, e.b});
-      return it != chain_edge.end() && static_cast<std::size_t>(it->second) < options.frozen_segments.size() &&
-             options.frozen_segments[static_cast<std::size_t>(it->second)] != 0;
+      return it != chain_edge.end() && static_cast<std::size_t>(it->second) < frozen_segments.size() &&
+             frozen_segments[static_cast<std::size_t>(it->second)] != 0;
     });
   if (longs.empty()) return 0;
   std::sort(longs.begin(), longs.end(), [](const Long& x, const Long& y) {

@@ -110,7 +110,7 @@ LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn)
   for (const std::uint32_t f : features_) {
     const Vec2 a = f < nv ? vertices_[f] : vertices_[segments_[f - nv][0]];
     const Vec2 b = f < nv ? vertices_[f] : vertices_[segments_[f - nv][1]];
-    boxes.push_back({{std::min(a.x(), b.x()), std::min(a.y(), b.y())}, {std::max(a.x(), b.x()), std::max(a.y(), b.y())}});
+    boxes.push_back(index::Box::spanning(a.x(), a.y(), b.x(), b.y()));
   }
   tree_ = index::BoxTree(boxes);
   if (nv > 0) {

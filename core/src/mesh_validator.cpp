@@ -28,7 +28,7 @@ class SegmentIndex {
   explicit SegmentIndex(std::vector<std::array<Vec2, 2>> s) : s_(std::move(s)) {
     std::vector<index::Box> boxes;
     for (const auto& [a, b] : s_)
-      boxes.push_back({{std::min(a.x(), b.x()), std::min(a.y(), b.y())}, {std::max(a.x(), b.x()), std::max(a.y(), b.y())}});
+      boxes.push_back(index::Box::spanning(a.x(), a.y(), b.x(), b.y()));
     tree_ = index::BoxTree(boxes);
   }
   // The distance to the nearest segment when it is at most r, else +inf.

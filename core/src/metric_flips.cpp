@@ -111,21 +111,38 @@ FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> me
   }
   rep.passes = std::min(rep.passes, o.max_passes);
   if (!o.count_edges) return rep;
-  // The count, by chunks of triangles (read only, so any executor gives the same numbers).
+  const FlipReport count = count_rho_delaunay_edges(ct, metrics, o.rho, executor);
+  rep.interior_edges = count.interior_edges;
+  rep.rho_delaunay_edges = count.rho_delaunay_edges;
+  return rep;
+}
+
+FlipReport count_rho_delaunay_edges(const ConstrainedTriangulation& ct, std::span<const Metric> metrics, double rho,
+                                    const Executor* executor, std::span<const std::uint32_t> triangles,
+                                    std::span<const std::uint8_t> in_set) {
+  const Triangulation& tri = ct.tri;
+  // By chunks of triangles (read only, so any executor gives the same numbers). An edge between two
+  // triangles of the set is counted from the lower one.
   constexpr std::size_t kChunk = 16384;
-  const std::size_t n = ed.triangle_count();
+  const bool all = triangles.empty();
+  const std::size_t n = all ? tri.t2v.size() : triangles.size();
   std::vector<std::array<std::size_t, 2>> counts(chunk_count(n, kChunk), {0, 0});
   for_chunks(executor, n, kChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
-    for (auto t = static_cast<std::uint32_t>(b); t < e; ++t)
+    for (std::size_t k = b; k < e; ++k) {
+      const auto t = all ? static_cast<std::uint32_t>(k) : triangles[k];
       for (int i = 0; i < 3; ++i) {
-        const std::uint32_t u = ed.neighbour(t, i);
-        if (u == detail::kNone || ed.constrained(t, i) || u < t) continue;
-        ++counts[c][0];
-        std::uint32_t uu = 0;
+        const std::uint32_t u = tri.t2t[t][i];
+        if (u == Triangulation::kNone || ct.t2c[t][i] || ((all || in_set[u]) && u < t)) continue;
         int j = 0;
-        counts[c][1] += check(t, i, uu, j);
+        while (tri.t2t[u][j] != t) ++j;
+        const std::uint32_t r = tri.t2v[t][i], p = tri.t2v[t][(i + 1) % 3], q = tri.t2v[t][(i + 2) % 3], s = tri.t2v[u][j];
+        const Metric avg = 0.25 * (metrics[p] + metrics[q] + metrics[r] + metrics[s]);
+        ++counts[c][0];
+        counts[c][1] += rho_locally_delaunay(tri.vertices[p], tri.vertices[q], tri.vertices[r], tri.vertices[s], avg, rho);
       }
+    }
   });
+  FlipReport rep;
   for (const auto& c : counts) {
     rep.interior_edges += c[0];
     rep.rho_delaunay_edges += c[1];

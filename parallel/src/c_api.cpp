@@ -39,27 +39,11 @@ bitemesh_status guarded(bitemesh_context* ctx, F&& f) {
   try {
     f();
     return BITEMESH_OK;
-  } catch (const bitemesh::BudgetExceeded& e) {
-    ctx->error = e.what();
-    return BITEMESH_BUDGET;
-  } catch (const bitemesh::InvalidInput& e) {
-    ctx->error = e.what();
-    return BITEMESH_BAD_INPUT;
-  } catch (const bitemesh::InternalError& e) {
-    ctx->error = std::string("internal error: ") + e.what();
-    return BITEMESH_INTERNAL;
-  } catch (const bitemesh::Error& e) {
-    ctx->error = e.what();
-    return BITEMESH_BAD_INPUT;
-  } catch (const std::bad_alloc&) {
-    ctx->error = "out of memory";
-    return BITEMESH_BUDGET;
-  } catch (const std::exception& e) {
-    ctx->error = std::string("internal error: ") + e.what();
-    return BITEMESH_INTERNAL;
   } catch (...) {
-    ctx->error = "internal error: unknown exception";
-    return BITEMESH_INTERNAL;
+    // error.hpp's classification, as the command line's exit codes: the same numbers.
+    const bitemesh::Failure failure = bitemesh::classify(std::current_exception());
+    ctx->error = bitemesh::user_message(failure);
+    return static_cast<bitemesh_status>(bitemesh::exit_code(failure.kind));
   }
 }
 
@@ -193,14 +177,14 @@ void bitemesh_options_default(bitemesh_options* o) {
   if (!o) return;
   const bitemesh::Options d;
   o->c_b = d.bite.c_b;
-  o->rho = d.flips.rho;
+  o->rho = d.triangulation.flips.rho;
   o->hgrad = 1.0 + d.spacing.alpha;
   o->hmin = d.spacing.hmin;
   o->hmax = 0.0;
   o->max_anisotropy = d.spacing.max_anisotropy;
   o->max_vertices = d.spacing.max_vertices;
-  o->threads = d.threads;
-  o->keep_boundary = d.merge_collinear || d.resample_curves ? 0 : 1;
+  o->threads = bitemesh::parallel::ParallelOptions{}.threads;
+  o->keep_boundary = d.prepare.merge_collinear || d.prepare.resample_curves ? 0 : 1;
 }
 
 bitemesh_status bitemesh_generate(bitemesh_context* ctx, const bitemesh_domain* domain, const bitemesh_metric* metric,
@@ -215,19 +199,20 @@ bitemesh_status bitemesh_generate(bitemesh_context* ctx, const bitemesh_domain* 
   return guarded(ctx, [&] {
     bitemesh::Options o;
     o.bite.c_b = c.c_b;
-    o.flips.rho = c.rho;
+    o.triangulation.flips.rho = c.rho;
     o.spacing.alpha = c.hgrad == 0.0 ? 0.0 : c.hgrad - 1.0;
     o.spacing.hmin = c.hmin;
     o.spacing.hmax = c.hmax > 0.0 ? c.hmax : std::numeric_limits<double>::infinity();
     o.spacing.max_anisotropy = c.max_anisotropy;
     o.spacing.max_vertices = c.max_vertices;
-    o.threads = c.threads;
-    if (c.keep_boundary) o.merge_collinear = o.resample_curves = false;
+    bitemesh::parallel::ParallelOptions po;
+    po.threads = c.threads;
+    if (c.keep_boundary) o.prepare.merge_collinear = o.prepare.resample_curves = false;
     auto m = std::make_unique<bitemesh_mesh>();
     // The parallel pipeline, as the command line runs it: large inputs are cut into subregions
     // meshed on `threads` threads (the mesh is the same for any count), small ones go to core's
     // sequential generate().
-    m->result = bitemesh::parallel::generate(domain->domain, metric ? metric->field.get() : nullptr, o);
+    m->result = bitemesh::parallel::generate(domain->domain, metric ? metric->field.get() : nullptr, o, po);
     *out = m.release();
   });
 }

@@ -15,6 +15,7 @@
 #include "bitemesh/core/biter.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/generate.hpp"
+#include "bitemesh/core/pipeline.hpp"
 
 namespace bitemesh::parallel::wire {
 
@@ -135,6 +136,8 @@ inline void read(Reader& r, Mesh& m) {
 
 inline void write(Writer& w, const PackingMesh& pm) {
   write(w, pm.mesh);
+  w.array(pm.kind);
+  w.array(pm.entity);
   w.array(pm.t2t);
   w.array(pm.t2c);
   w.array(pm.metrics);
@@ -148,6 +151,8 @@ inline void write(Writer& w, const PackingMesh& pm) {
 }
 inline void read(Reader& r, PackingMesh& pm) {
   read(r, pm.mesh);
+  r.array(pm.kind);
+  r.array(pm.entity);
   r.array(pm.t2t);
   r.array(pm.t2c);
   r.array(pm.metrics);
@@ -158,6 +163,28 @@ inline void read(Reader& r, PackingMesh& pm) {
   pm.triangulation_seconds = r.value<double>();
   pm.flip_seconds = r.value<double>();
   pm.gap_seconds = r.value<double>();
+}
+
+// A failure of one process's share (error.hpp's classification), for the others to rethrow.
+inline void write(Writer& w, const Failure& f) {
+  w.value(f.kind);
+  if (f.kind == ErrorKind::kNone) return;
+  w.text(f.what);
+  w.text(f.reason);
+  w.text(f.where.file);
+  w.value<std::uint64_t>(f.where.line);
+  w.text(f.where.entity);
+}
+inline Failure read_failure(Reader& r) {
+  Failure f;
+  f.kind = r.value<ErrorKind>();
+  if (f.kind == ErrorKind::kNone) return f;
+  f.what = r.text();
+  f.reason = r.text();
+  f.where.file = r.text();
+  f.where.line = static_cast<std::size_t>(r.value<std::uint64_t>());
+  f.where.entity = r.text();
+  return f;
 }
 
 }  // namespace bitemesh::parallel::wire

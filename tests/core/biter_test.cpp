@@ -12,7 +12,8 @@
 
 #include "bitemesh/core/control_spacing.hpp"
 #include "bitemesh/core/error.hpp"
-#include "bitemesh/core/generate.hpp"
+#include "bitemesh/core/detail/triangulate_packing.hpp"
+#include "bitemesh/core/gap_filling.hpp"
 #include "bitemesh/core/mesh_validator.hpp"
 #include "bitemesh/core/triangulation.hpp"
 
@@ -216,7 +217,9 @@ TEST(Biter, FixedPointsAreBittenAround) {
   const Domain d = unit_square();
   std::vector<FixedPoint> fixed;
   for (int i = 1; i < 20; ++i) fixed.push_back({Vec2(0.5, i / 20.0), m, 0.9, -1});
-  const Packing p = bite(d, f, {}, fixed);
+  BiteConstraints constraints;
+  constraints.fixed = fixed;
+  const Packing p = bite(d, f, {}, constraints);
   ASSERT_EQ(p.stats.fixed, fixed.size());
   for (std::size_t i = 0; i < fixed.size(); ++i) {
     EXPECT_EQ(p.kind[i], PointKind::kFixed);
@@ -271,7 +274,7 @@ TEST(Biter, DegenerateDomains) {
     expect_packing(p);
     if (p.size() < 20000) expect_coverage(c.domain, p, 60);
     // The triangulated packing is a valid mesh of the domain.
-    const Mesh mesh = triangulate_packing(c.domain, p, {});
+    const Mesh mesh = detail::triangulate_packing(c.domain, p, {});
     MeshCheckOptions co;
     for (const auto& s : c.domain.segments) co.segments.push_back({c.domain.vertices[s[0]], c.domain.vertices[s[1]]});
     const MeshCheck check = check_mesh(mesh.vertices, mesh.t2v, {}, co);
@@ -303,7 +306,7 @@ TEST(Biter, GapFillingSplitsLongEdges) {
   const Domain d = unit_square();
   Packing p = bite(d, f);
   const std::size_t n0 = p.size();
-  Mesh mesh = triangulate_packing(d, p, {});
+  Mesh mesh = detail::triangulate_packing(d, p, {});
   auto longest = [&](const Mesh& m, std::size_t& count_long) {
     double worst = 0.0;
     count_long = 0;
@@ -320,7 +323,7 @@ TEST(Biter, GapFillingSplitsLongEdges) {
   longest(mesh, long_before);
   const std::size_t added = fill_gaps(p, d, f, mesh.t2v);
   ASSERT_GT(added, 0u);
-  mesh = triangulate_packing(d, p, {});
+  mesh = detail::triangulate_packing(d, p, {});
   longest(mesh, long_after);
   EXPECT_LT(long_after, long_before);
   for (std::size_t j = n0; j < p.size(); ++j)

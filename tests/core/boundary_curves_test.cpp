@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/boundary_curves.hpp"
 #include "bitemesh/core/metric.hpp"
 #include "bitemesh/core/metric_field.hpp"
 

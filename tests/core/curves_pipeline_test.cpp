@@ -225,7 +225,7 @@ TEST(CurvesPipeline, ExactBoundaryModeKeepsEveryVertex) {
   d.vertex_markers.push_back(0);
   const FunctionField metric([](const Vec2&) { return metric_isotropic(0.04); }, "h = 0.04");
   Options o;
-  o.merge_collinear = o.resample_curves = false;
+  o.prepare.merge_collinear = o.prepare.resample_curves = false;
   const Result r = generate(d, &metric, o);
   EXPECT_FALSE(r.curves.applied);
   EXPECT_EQ(r.domain.vertices, d.vertices);

@@ -69,8 +69,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // instrumentation (measured with 5000 / 20000), which starved the fuzzer (1146 inputs in 13 min).
   o.spacing.max_vertices = 2000;
   o.bite.max_points = 8000;
-  o.threads = 2;
   parallel::ParallelOptions po;
+  po.threads = 2;
   po.min_parallel_vertices = 0;
   po.partition.parts = flags & 1 ? 2 + static_cast<int>((flags >> 4) & 3) : 1;
   return fuzz::guarded([&] {
@@ -78,9 +78,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const MeshCheck c = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, test::pipeline_check(d, r, 1e-10));
     fuzz::check(c.ok, "the mesh fails the validator: " + c.problem);
     if (flags & 64) {
-      Options one = o;
+      parallel::ParallelOptions one = po;
       one.threads = 1;
-      const Result r1 = parallel::generate(d, metric.get(), one, po);
+      const Result r1 = parallel::generate(d, metric.get(), o, one);
       fuzz::check(r1.mesh.vertices == r.mesh.vertices && r1.mesh.t2v == r.mesh.t2v,
                   "the mesh on 1 thread differs from the mesh on 2");
     }

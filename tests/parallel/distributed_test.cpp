@@ -124,8 +124,8 @@ TEST(Distributed, RankZeroHasTheSingleProcessMesh) {
     const Domain d = builtin_domain(c.domain);
     const auto metric = builtin_metric(c.metric, d);
     Options o;
-    o.threads = 1;
     ParallelOptions po;
+    po.threads = 1;
     po.partition.parts = c.parts;
     ParallelReport single_report;
     const Result single = generate(d, metric.get(), o, po, &single_report);
@@ -156,10 +156,10 @@ TEST(Distributed, AFailureInOneShareReachesEveryProcess) {
   const Domain d = builtin_domain("naca0012");
   const auto metric = builtin_metric("wall", d);
   Options o;
-  o.threads = 1;
   ParallelOptions po;
+  po.threads = 1;
   po.partition.parts = 8;
-  const Result prepared = prepare_domain(d, metric.get(), o);
+  const PreparedDomain prepared = prepare(d, metric.get(), o.prepare, o.spacing, o.bite.boundary_length);
   const ControlSpacing spacing(prepared.domain, metric.get(), o.spacing);
   const PartitionedPacking pp = bite_partitioned(prepared.domain, spacing, o, po);
   std::size_t largest = 0;
@@ -188,8 +188,8 @@ TEST(Distributed, ProcessesThatDisagreeOnTheSeamsRefuse) {
   const Domain d = builtin_domain("naca0012");
   const auto metric = builtin_metric("wall", d);
   Options o;
-  o.threads = 1;
   ParallelOptions po;
+  po.threads = 1;
   po.partition.parts = 4;
   Domain moved = d;
   moved.vertices[moved.vertices.size() - 3] += Vec2(1e-9, 0.0);

@@ -39,7 +39,7 @@ const Case kCases[] = {{"square", "aniso", 4}, {"naca0012", "wall", 8}, {"annulu
 struct Problem {
   Domain domain;
   std::unique_ptr<MetricField> metric;
-  Result prepared;
+  PreparedDomain prepared;
   std::unique_ptr<ControlSpacing> spacing;
   Options options;
   ParallelOptions po;
@@ -49,7 +49,7 @@ Problem problem(const Case& c) {
   Problem s;
   s.domain = builtin_domain(c.domain);
   s.metric = builtin_metric(c.metric, s.domain);
-  s.prepared = prepare_domain(s.domain, s.metric.get(), s.options);
+  s.prepared = prepare(s.domain, s.metric.get(), s.options.prepare, s.options.spacing, s.options.bite.boundary_length);
   s.spacing = std::make_unique<ControlSpacing>(s.prepared.domain, s.metric.get(), s.options.spacing);
   s.po.partition.parts = c.parts;
   return s;
@@ -177,11 +177,11 @@ TEST(Parallel, DroppedSegmentPointsLeaveTheirChains) {
   d.segment_markers = {1, 1, 1};
   const FunctionField iso([](const Vec2&) { return metric_isotropic(0.02 + 0.3 * 14 / 255.0); }, "iso");
   Options o;
-  o.threads = 2;
   ParallelOptions po;
+  po.threads = 2;
   po.min_parallel_vertices = 0;
   po.partition.parts = 3;
-  const Result prepared = prepare_domain(d, &iso, o);
+  const PreparedDomain prepared = prepare(d, &iso, o.prepare, o.spacing, o.bite.boundary_length);
   const ControlSpacing spacing(prepared.domain, &iso, o.spacing);
   const PartitionedPacking pp = bite_partitioned(prepared.domain, spacing, o, po);
   ASSERT_GE(pp.dropped, 1u);  // else this case no longer tests the renumbering
@@ -365,7 +365,7 @@ TEST(Parallel, SameMeshForAnyThreadCount) {
     Problem s = problem(c);
     std::string reference;
     for (const int threads : {1, 2, 8}) {
-      s.options.threads = threads;
+      s.po.threads = threads;
       const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
       const Result r = generate(s.domain, s.metric.get(), s.options, s.po);
       const std::string b = bytes_of(r.mesh);
@@ -388,7 +388,7 @@ TEST(Parallel, SmallProblemsTakeTheSequentialPath) {
 TEST(Parallel, AFailureInsideATaskReachesTheCaller) {
   // The point budget runs out inside a subregion's biting task: the caller gets BudgetExceeded.
   Problem s = problem(kCases[1]);
-  s.options.threads = 2;
+  s.po.threads = 2;
   const PartitionedPacking pp = bite_partitioned(s.prepared.domain, *s.spacing, s.options, s.po);
   std::size_t largest = 0;
   for (std::size_t k = 0; k < pp.parts.size(); ++k) largest = std::max(largest, pp.parts[k].size() - pp.fixed[k].size());
@@ -404,7 +404,7 @@ TEST(Parallel, AFailureInsideATaskReachesTheCaller) {
   for (std::size_t k = 0; k < pp.parts.size(); ++k) own += pp.parts[k].size() - pp.fixed[k].size();
   ASSERT_GT(own - 1, largest);
   for (const int threads : {1, 2}) {
-    s.options.threads = threads;
+    s.po.threads = threads;
     s.options.bite.max_points = pp.protection.size() + own - 1;
     try {
       generate(s.domain, s.metric.get(), s.options, s.po);
@@ -417,7 +417,7 @@ TEST(Parallel, AFailureInsideATaskReachesTheCaller) {
     s.options.bite.max_points = pp.protection.size() + own;
     EXPECT_NO_THROW(generate(s.domain, s.metric.get(), s.options, s.po));
   }
-  s.options.threads = -1;
+  s.po.threads = -1;
   EXPECT_THROW(generate(s.domain, s.metric.get(), s.options, s.po), InvalidInput);
 }
 

@@ -68,20 +68,6 @@ struct BiteOptions {
   std::size_t max_points = 100'000'000;
   /// Called every 4096 points with the number of points so far; may be empty.
   std::function<void(std::size_t)> progress;
-  /// The fixed points are the complete protection of the boundary (steps 2 and 3 were done
-  /// elsewhere, e.g. by protect_boundary() on a larger domain, as the parallel layer does): every
-  /// vertex on a segment has a fixed point naming it (FixedPoint::vertex), the fixed points on a
-  /// segment are all of its protection points, and their scales are final. The biter then only
-  /// bites the interior (step 4). \throws InvalidInput if a vertex on a segment has no fixed point.
-  bool boundary_given = false;
-  /// Segments on which biting adds no point (non-zero flag per segment; empty: none): a front
-  /// vertex there is skipped and counted in BiteStats::frozen. The parallel layer freezes the seams
-  /// of a subregion, which its neighbour shares.
-  std::vector<std::uint8_t> frozen_segments;
-  /// protect_boundary() places every balanced point on these segments (non-zero flag; empty: none),
-  /// even where it crowds a neighbour's ellipse (the scales shrink instead), so that a seam, which
-  /// no front may later reach, is covered up to its ends.
-  std::vector<std::uint8_t> dense_segments;
 };
 
 /// Where a point came from. kGap points are not bitten: fill_gaps() adds them after triangulation.
@@ -94,6 +80,24 @@ struct FixedPoint {
   double scale = 1.0;
   std::int32_t segment = -1;
   std::int32_t vertex = -1;  ///< the input vertex it stands for (its protection point), or -1
+};
+
+/// What one driver imposes on the biting of one domain, apart from what a user sets (BiteOptions):
+/// the parallel layer bites each subregion around the protection of the whole partitioned domain.
+/// The spans must outlive the call.
+struct BiteConstraints {
+  /// Pre-bitten points, inserted as given (step 1): a subregion's share of the protection.
+  std::span<const FixedPoint> fixed;
+  /// The fixed points are the complete protection of the boundary (steps 2 and 3 were done
+  /// elsewhere, by protect_boundary() on a larger domain): every vertex on a segment has a fixed
+  /// point naming it (FixedPoint::vertex), the fixed points on a segment are all of its
+  /// protection points, and their scales are final. The biter then only bites the interior (step
+  /// 4). \throws InvalidInput if a vertex on a segment has no fixed point.
+  bool boundary_given = false;
+  /// Segments on which biting adds no point (a non-zero flag per segment; empty: none): a front
+  /// vertex there is skipped and counted in BiteStats::frozen. The parallel layer freezes the seams
+  /// of a subregion, which its neighbour shares.
+  std::span<const std::uint8_t> frozen_segments;
 };
 
 /// What biting counted.
@@ -131,38 +135,22 @@ struct Packing {
   std::vector<std::array<std::uint32_t, 2>> constraints() const;
 };
 
-/// Gap filling, after triangulation. Where fronts meet head-on, two ellipses can just overlap, so
-/// nothing is left to bite between them, and the edge joining their centres is up to 2 c_b long;
-/// in a steeply graded layer this leaves a row of flat triangles. Each edge longer than
-/// `max_length` (Def 4.1) gets a point at its midpoint, unless that point would be closer than
-/// `min_distance` (in its own metric and in each neighbour's) to a point of the packing, so that no
-/// edge shorter than min_distance appears. A midpoint of a boundary edge joins that segment's chain.
-struct GapOptions {
-  double max_length = 1.4142135623730951;
-  double min_distance = 0.7;
-  int max_passes = 1;  ///< triangulate-and-fill rounds (generate()); a 2nd and 3rd round added 0-3 points and changed no summary on the presets
-  /// Segments whose edges are not split (non-zero flag per segment; empty: none). The parallel
-  /// layer freezes a subregion's seams, which its neighbour shares.
-  std::vector<std::uint8_t> frozen_segments;
-};
-
-/// Adds kGap points at the midpoints of the long edges of `t2v` (a triangulation of the packing's
-/// points), longest first. Returns how many it added; 0 means no long edge can be split.
-/// Deterministic: the order depends on the lengths and the vertex ids only.
-std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField& spacing,
-                      std::span<const std::array<std::uint32_t, 3>> t2v, const GapOptions& options = {});
-
 /// Steps 2 and 3 alone: the vertex and edge protection points of `domain`, with their final scales
 /// and chains, exactly as bite() computes them (bite() = protect_boundary() + interior biting). The
 /// parallel layer protects the whole domain with its seams once, then bites each subregion with
-/// BiteOptions::boundary_given. Points are kVertex (entity: the vertex) or kSegment (the segment).
-Packing protect_boundary(const Domain& domain, const MetricField& spacing, const BiteOptions& options = {});
+/// BiteConstraints::boundary_given. Points are kVertex (entity: the vertex) or kSegment (the segment).
+/// \param dense_segments  a non-zero flag per segment on which every balanced point is placed, even
+///                        where it crowds a neighbour's ellipse (the scales shrink instead), so that
+///                        a seam, which no front may later reach, is covered up to its ends (empty:
+///                        none).
+Packing protect_boundary(const Domain& domain, const MetricField& spacing, const BiteOptions& options = {},
+                         std::span<const std::uint8_t> dense_segments = {});
 
 /// Bites the domain. `spacing` is usually a ControlSpacing.
 /// \pre domain passed validate_domain.
 /// \throws InvalidInput if options are out of range or the packing would exceed max_points;
 ///         InvalidMetric if the spacing is invalid at a point where it is needed.
 Packing bite(const Domain& domain, const MetricField& spacing, const BiteOptions& options = {},
-             std::span<const FixedPoint> fixed = {});
+             const BiteConstraints& constraints = {});
 
 }  // namespace bitemesh

@@ -5,6 +5,8 @@
 /// defines it is an UndefinedOperation. Broken internal invariants are assertions, not exceptions.
 
 #include <cstddef>
+#include <cstdint>
+#include <exception>
 #include <stdexcept>
 #include <string>
 
@@ -40,6 +42,12 @@ class InvalidInput : public Error {
   InputLocation where_;
 };
 
+/// A domain that cannot be meshed: what is wrong and where (file, line, entity).
+class InvalidDomain : public InvalidInput {
+ public:
+  using InvalidInput::InvalidInput;
+};
+
 /// A matrix that is not a usable metric: not finite, not symmetric, not positive definite, or
 /// so anisotropic that double precision cannot represent its ellipse.
 class InvalidMetric : public InvalidInput {
@@ -68,5 +76,47 @@ class UndefinedOperation : public Error {
  public:
   using Error::Error;
 };
+
+// --- One classification of failures, for every shell ----------------------------------------
+// The command line (exit codes), the C API (status codes) and the MPI driver (which carries a
+// failure from one process to the others) all ask these functions, so that they agree.
+
+/// The kinds of failure, most specific first.
+enum class ErrorKind : std::uint8_t {
+  kNone = 0,
+  kInvalidInput,   ///< InvalidInput (bad user input)
+  kInvalidDomain,  ///< InvalidDomain
+  kInvalidMetric,  ///< InvalidMetric
+  kBudget,         ///< BudgetExceeded
+  kUndefined,      ///< UndefinedOperation
+  kError,          ///< another Error: deliberate, not about the input (a file that cannot be written)
+  kInternal,       ///< InternalError: a bug
+  kMemory,         ///< std::bad_alloc
+  kOther,          ///< any other exception: a bug
+};
+
+/// A caught exception as data: its kind and everything that rebuilds it.
+struct Failure {
+  ErrorKind kind = ErrorKind::kNone;
+  std::string what;        ///< what() of the exception
+  std::string reason;      ///< InvalidInput::reason(), for the input kinds
+  InputLocation where;     ///< InvalidInput::where(), for the input kinds
+};
+
+/// The failure `e` holds (kNone for a null pointer).
+Failure classify(const std::exception_ptr& e);
+
+/// Throws the exception `f` was made from again: the same type (an unknown exception as Error) with
+/// the same message. \pre f.kind != kNone.
+[[noreturn]] void rethrow(const Failure& f);
+
+/// The outcome for a caller outside C++, the same numbers for the command line's exit code and the
+/// C API's status: 0 ok, 2 bad input (the message names the file, line or entity), 3 the size
+/// budget refused the request (or memory ran out), 4 internal error (a bug). (1, bad usage, is the
+/// shells' own: an option they cannot parse.)
+int exit_code(ErrorKind kind);
+
+/// The message for a user: what() of the exception, prefixed with what to do where it is a bug.
+std::string user_message(const Failure& f);
 
 }  // namespace bitemesh

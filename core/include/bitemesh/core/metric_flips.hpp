@@ -67,4 +67,13 @@ FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> me
                         std::span<const std::uint32_t> start = {}, const Executor* executor = nullptr,
                         std::vector<std::uint32_t>* flipped_triangles = nullptr);
 
+/// The census of FlipOptions::count_edges, without a flip: FlipReport::interior_edges (unconstrained
+/// interior edges) and rho_delaunay_edges (of those, the rho-locally-Delaunay ones). Over every
+/// edge, each once; or, given `triangles`, over the edges of those triangles, with `in_set` (#T
+/// flags) marking them, an edge between two of them counted once (the parallel stitch's band).
+/// The same numbers with any executor.
+FlipReport count_rho_delaunay_edges(const ConstrainedTriangulation& ct, std::span<const Metric> metrics, double rho,
+                                    const Executor* executor = nullptr, std::span<const std::uint32_t> triangles = {},
+                                    std::span<const std::uint8_t> in_set = {});
+
 }  // namespace bitemesh

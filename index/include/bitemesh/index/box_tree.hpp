@@ -28,6 +28,10 @@ struct Box {
   double lo[2] = {0.0, 0.0};
   double hi[2] = {0.0, 0.0};
   static Box around(double x, double y) { return {{x, y}, {x, y}}; }
+  /// The smallest box holding (ax, ay) and (bx, by): a segment's.
+  static Box spanning(double ax, double ay, double bx, double by) {
+    return {{bx < ax ? bx : ax, by < ay ? by : ay}, {ax < bx ? bx : ax, ay < by ? by : ay}};  // std::min, std::max
+  }
 };
 
 /// A dynamic R-tree of boxes keyed by 32-bit ids. Not thread-safe for modification; concurrent

@@ -9,7 +9,7 @@
 ///    (protect_boundary(): seams are bitten first, as 1D packings, with their junctions protected
 ///    like input vertices, from the geometry and the metric alone);
 /// 4. concurrently, for each subregion: bite its interior around its protection points
-///    (BiteOptions::boundary_given), triangulate, flip, fill gaps (not on its segments, which may be
+///    (BiteConstraints::boundary_given), triangulate, flip, fill gaps (not on its segments, which may be
 ///    seams) and smooth (its boundary and seam points stay put), as the sequential path does.
 ///    Between biting and triangulation, a step taken in subregion order keeps the union a packing
 ///    in the order protection, part 0, part 1, ...: a point inside the ellipse of an earlier part's
@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "bitemesh/core/generate.hpp"
+#include "bitemesh/core/pipeline.hpp"
 #include "bitemesh/parallel/partition.hpp"
 
 namespace bitemesh::parallel {
@@ -59,7 +60,10 @@ struct ParallelReport {
   std::vector<Cut> cuts;
 };
 
+/// What the parallel driver is told beyond core's Options.
 struct ParallelOptions {
+  /// Threads of the arena (0: all cores). The mesh never depends on it.
+  int threads = 1;
   PartitionOptions partition;
   /// Sizes below this many estimated vertices take the sequential path whatever K would be, unless
   /// partition.parts asks for parts.
@@ -67,7 +71,7 @@ struct ParallelOptions {
 };
 
 /// Steps 2 to 4 without triangulation, for tests and diagnostics: the partition of `prepared` (a
-/// domain from prepare_domain()), the protection of the partitioned domain, and the packing of each
+/// domain from prepare()), the protection of the partitioned domain, and the packing of each
 /// subregion, whose first points are its fixed points: fixed[p][i] is the protection point that
 /// fixed point i of part p is.
 struct PartitionedPacking {
@@ -80,7 +84,7 @@ struct PartitionedPacking {
 PartitionedPacking bite_partitioned(const Domain& prepared, const ControlSpacing& spacing, const Options& options,
                                     const ParallelOptions& parallel = {});
 
-/// Meshes `domain` for `metric` on options.threads threads (0: all cores).
+/// Meshes `domain` for `metric` on parallel.threads threads (0: all cores).
 /// \throws what generate() throws; an exception inside a subregion's task reaches the caller as
 ///         itself (oneTBB carries it across).
 Result generate(const Domain& domain, const MetricField* metric, const Options& options,

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The MPI driver: parallel::generate() with its subregions spread over the processes of an MPI
-/// communicator, each process meshing its share on its own threads (options.threads, 0: all its
+/// communicator, each process meshing its share on its own threads (parallel.threads, 0: all its
 /// cores). Built when CMake finds MPI (target bitemesh::parallel_mpi, option BITEMESH_MPI).
 ///
 /// Every process builds the same control spacing, partition and seam protection: they depend on

@@ -1,0 +1,242 @@
+// The stages of pipeline.hpp, and conclude(), the tail that generate() and the parallel driver
+// share.
+#include "bitemesh/core/pipeline.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "bitemesh/core/cdt.hpp"
+#include "bitemesh/core/detail/triangulate_packing.hpp"
+
+namespace bitemesh {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One triangulation of the packing's points: the constrained Delaunay triangulation, then metric
+// flips, and with `smooth_spacing`, smoothing passes alternating with flips (the packing's interior
+// and free gap points move, its boundary points do not).
+struct Triangulated {
+  ConstrainedTriangulation ct;
+  std::vector<std::array<std::uint32_t, 2>> e2v;  // every input segment as the chain of its points
+  std::vector<int> edge_refs;                     // tagged by the segment's marker
+  std::vector<Metric> metrics;                    // the moved vertices' metrics; empty: packing.metrics
+  FlipReport flips;
+  SmoothReport smoothing;
+  double flip_seconds = 0;
+};
+
+Triangulated triangulate_once(const Domain& domain, const Packing& packing, const FlipOptions& flips,
+                              const MetricField* smooth_spacing = nullptr, const SmoothOptions& smooth = {}) {
+  Triangulated out;
+  for (std::size_t s = 0; s + 1 < packing.chain_offsets.size(); ++s)
+    for (std::uint32_t i = packing.chain_offsets[s]; i + 1 < packing.chain_offsets[s + 1]; ++i) {
+      out.e2v.push_back({packing.chain_points[i], packing.chain_points[i + 1]});
+      out.edge_refs.push_back(s < domain.segment_markers.size() ? domain.segment_markers[s] : 0);
+    }
+  ConstrainedTriangulation& ct = out.ct;
+  ct = constrained_delaunay(packing.points, out.e2v, domain.holes, true);
+  const auto t0 = std::chrono::steady_clock::now();
+  // Every flip round but the first starts from the triangles of the vertices that smoothing moved
+  // (the other edges were checked at the last convergence and their quadrilaterals are
+  // unchanged), and the rho-Delaunay edges are counted once, at the end: 2 sweeps over all edges
+  // instead of 2 per round.
+  FlipOptions quiet = flips;
+  quiet.count_edges = false;
+  FlipReport fr = metric_flips(ct, packing.metrics, quiet);
+  std::vector<Metric>& metrics = out.metrics;
+  std::vector<std::uint32_t> start;
+  if (smooth_spacing && smooth.passes > 0) {
+    // Smoothing and flips in turn: a move can make a neighbouring edge flippable.
+    metrics = packing.metrics;
+    std::vector<std::uint8_t> movable(packing.size(), 0);
+    for (std::size_t i = 0; i < packing.size(); ++i)
+      movable[i] = packing.kind[i] == PointKind::kInterior || (packing.kind[i] == PointKind::kGap && packing.entity[i] < 0);
+    SmoothOptions one = smooth;
+    one.passes = 1;
+    for (int pass = 0; pass < smooth.passes; ++pass) {
+      const auto ts = std::chrono::steady_clock::now();
+      const std::vector<Vec2> before_moves = ct.tri.vertices;
+      const SmoothReport sr = smooth_vertices(ct.tri.vertices, metrics, ct.tri.t2v, movable, *smooth_spacing, one);
+      out.smoothing.seconds += seconds_since(ts);
+      out.smoothing.moves += sr.moves;
+      ++out.smoothing.passes;
+      if (sr.moves == 0) break;
+      start.clear();
+      for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t)
+        for (const std::uint32_t v : ct.tri.t2v[t])
+          if (ct.tri.vertices[v] != before_moves[v]) {
+            start.push_back(t);
+            break;
+          }
+      const std::size_t before = fr.flips;
+      fr = metric_flips(ct, metrics, quiet, start);
+      fr.flips += before;  // the report counts the flips of every round
+    }
+  }
+  if (flips.count_edges) {
+    const FlipReport c = count_rho_delaunay_edges(
+        ct, metrics.empty() ? std::span<const Metric>(packing.metrics) : std::span<const Metric>(metrics), flips.rho);
+    fr.interior_edges = c.interior_edges;
+    fr.rho_delaunay_edges = c.rho_delaunay_edges;
+  }
+  out.flip_seconds = seconds_since(t0) - out.smoothing.seconds;
+  out.flips = fr;
+  return out;
+}
+
+// The triangulation's mesh, without references (finish() adds them).
+Mesh mesh_of(Triangulated&& t, const Domain& domain) {
+  Mesh mesh;
+  mesh.source = domain.source;
+  mesh.vertices = std::move(t.ct.tri.vertices);
+  mesh.t2v = std::move(t.ct.tri.t2v);
+  mesh.e2v = std::move(t.e2v);
+  mesh.edge_refs = std::move(t.edge_refs);
+  return mesh;
+}
+
+}  // namespace
+
+PreparedDomain prepare(const Domain& input, const MetricField* metric, const PrepareOptions& options,
+                       const SpacingOptions& spacing, double boundary_length, const Executor* executor) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PreparedDomain r;
+  validate_domain(input);
+  r.domain = input;
+  if (options.merge_collinear) r.merged_vertices = merge_collinear_segments(r.domain);
+  if (options.resample_curves && metric) {
+    // The curves are resampled in the numerical metric, clamped as the spacing will clamp it: the
+    // lfs of a fine polyline is the polyline's own resolution, which is what resampling removes.
+    const FunctionField clamped([&](const Vec2& p) { return ControlSpacing::clamp(metric->at(p), spacing); },
+                                "clamped metric");
+    CurveOptions co = options.curves;
+    co.boundary_length = boundary_length;
+    Domain first = r.domain;
+    const CurveReport first_report = resample_curves(first, clamped, co);
+    if (first_report.applied) {
+      // Again in the control spacing of that domain (numerical metric n its lfs, graded), which is
+      // the spacing the mesh will follow.
+      const ControlSpacing provisional(first, metric, spacing, executor);
+      r.curves = resample_curves(r.domain, provisional, co);
+      // The sizes that the tolerance asked for on the first chords shaped the provisional spacing,
+      // and so the final chords: the final spacing keeps them, or it would be coarser than the
+      // chords where the curve bends.
+      if (r.curves.applied)
+        r.domain.size_points.insert(r.domain.size_points.end(), first.size_points.begin(), first.size_points.end());
+    } else {
+      r.curves = first_report;
+    }
+  }
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+std::size_t point_budget(const SpacingOptions& spacing, const BiteOptions& bite) {
+  return std::min<std::size_t>(bite.max_points, static_cast<std::size_t>(4.0 * spacing.max_vertices) + 1000);
+}
+
+PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const MetricField& spacing,
+                        const TriangulateOptions& options, const TriangulateConstraints& constraints) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Packing packing = std::move(packing_in);
+  PackingMesh out;
+  double flip_seconds = 0.0, gap_seconds = 0.0;
+  // Gap filling needs a triangulation to find the long edges: triangulate, fill, and again, until
+  // nothing is added; the last triangulation also smooths.
+  for (int pass = 0; pass < options.gaps.max_passes; ++pass) {
+    const Triangulated trial = triangulate_once(domain, packing, options.flips);
+    flip_seconds += trial.flip_seconds;
+    const auto tg = std::chrono::steady_clock::now();
+    const std::size_t added = fill_gaps(packing, domain, spacing, trial.ct.tri.t2v, options.gaps, constraints.frozen_segments);
+    gap_seconds += seconds_since(tg);
+    if (added == 0) break;
+    out.gap_points += added;
+    ++out.gap_passes;
+  }
+  Triangulated last = triangulate_once(domain, packing, options.flips, &spacing, options.smooth);
+  flip_seconds += last.flip_seconds;
+  out.flips = last.flips;
+  out.smoothing = last.smoothing;
+  out.t2t = std::move(last.ct.tri.t2t);
+  out.t2c = std::move(last.ct.t2c);
+  out.metrics = last.metrics.empty() ? std::move(packing.metrics) : std::move(last.metrics);
+  out.mesh = mesh_of(std::move(last), domain);
+  out.kind = std::move(packing.kind);
+  out.entity = std::move(packing.entity);
+  packing = Packing{};  // its points are in the mesh now
+  out.flip_seconds = flip_seconds;
+  out.gap_seconds = gap_seconds;
+  out.triangulation_seconds = seconds_since(t0) - flip_seconds - gap_seconds - out.smoothing.seconds;
+  return out;
+}
+
+Mesh finish(PackingMesh& pm, const Domain& domain, std::size_t input_vertices) {
+  Mesh mesh = std::move(pm.mesh);
+  pm.mesh = Mesh{};
+  mesh.triangle_refs.assign(mesh.t2v.size(), 0);
+  mesh.vertex_refs.assign(mesh.vertices.size(), 0);
+  constexpr std::uint32_t kNone = Triangulation::kNone;
+  std::vector<std::uint32_t> point_of(domain.required_vertices.empty() ? 0 : input_vertices, kNone);
+  for (std::size_t i = 0; i < pm.kind.size(); ++i) {
+    const std::int32_t e = pm.entity[i];
+    if (e < 0) continue;
+    const auto u = static_cast<std::size_t>(e);
+    if (pm.kind[i] == PointKind::kVertex) {
+      if (u < domain.vertex_markers.size()) mesh.vertex_refs[i] = domain.vertex_markers[u];
+      if (u >= input_vertices) continue;  // a seam's junction: no corner of the input
+      mesh.corners.push_back(static_cast<std::uint32_t>(i));
+      if (u < point_of.size()) point_of[u] = static_cast<std::uint32_t>(i);
+    } else if (u < domain.segment_markers.size()) {
+      mesh.vertex_refs[i] = domain.segment_markers[u];
+    }
+  }
+  for (const std::uint32_t v : domain.required_vertices)
+    if (v < point_of.size() && point_of[v] != kNone) mesh.required_vertices.push_back(point_of[v]);
+  return mesh;
+}
+
+QualityReport measure(const Mesh& mesh, const MetricField& spacing, std::span<const Metric> vertex_metrics,
+                      const Executor* executor) {
+  return measure_quality(mesh.vertices, mesh.t2v, spacing, executor, vertex_metrics);
+}
+
+Result conclude(PreparedDomain&& prepared, const ControlSpacing& spacing, const Domain* marked, PackingMesh&& pm,
+                const BiteStats& biting, const Timings& timings, const Options& options, const Executor* executor) {
+  Result r;
+  r.timings = timings;
+  r.mesh = finish(pm, marked ? *marked : prepared.domain, prepared.domain.vertices.size());
+  r.spacing = spacing.report();
+  r.biting = biting;
+  r.flips = pm.flips;
+  r.smoothing = pm.smoothing;
+  r.gap_points = pm.gap_points;
+  r.gap_passes = pm.gap_passes;
+  r.merged_vertices = prepared.merged_vertices;
+  r.curves = prepared.curves;
+  r.domain = std::move(prepared.domain);
+  std::vector<Metric> vertex_metrics = std::move(pm.metrics);  // the spacing at every vertex
+  pm = PackingMesh{};  // free the adjacency before the quality pass
+  if (options.measure) {
+    if (options.progress) options.progress("quality", 0.0);
+    const auto t0 = std::chrono::steady_clock::now();
+    r.quality = measure(r.mesh, spacing, vertex_metrics, executor);
+    r.timings.quality = seconds_since(t0);
+  }
+  return r;
+}
+
+namespace detail {
+
+Mesh triangulate_packing(const Domain& domain, const Packing& packing, const FlipOptions& flips) {
+  PackingMesh pm;
+  pm.mesh = mesh_of(triangulate_once(domain, packing, flips), domain);
+  pm.kind = packing.kind;
+  pm.entity = packing.entity;
+  return finish(pm, domain, domain.vertices.size());
+}
+
+}  // namespace detail
+}  // namespace bitemesh
