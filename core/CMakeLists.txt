@@ -11,6 +11,7 @@ add_library(bitemesh_core STATIC
   src/background_field.cpp
   src/lfs.cpp
   src/control_spacing.cpp
+  src/control_spacing_steps.cpp
   src/hessian_field.cpp
   src/triangulation.cpp
   src/cdt.cpp
