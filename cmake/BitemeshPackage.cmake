@@ -7,8 +7,8 @@ install(TARGETS bitemesh_core bitemesh_index bitemesh_parallel bitemesh
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/ ${PROJECT_SOURCE_DIR}/index/include/
-                  ${PROJECT_SOURCE_DIR}/parallel/include/
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/ ${PROJECT_BINARY_DIR}/core/include/
+                  ${PROJECT_SOURCE_DIR}/index/include/ ${PROJECT_SOURCE_DIR}/parallel/include/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 set(BITEMESH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/bitemesh)

@@ -25,6 +25,7 @@ add_library(bitemesh_core STATIC
   src/biter.cpp
   src/pipeline.cpp
   src/generate.cpp
+  src/inputs.cpp
   src/gap_filling.cpp
   src/metric_presets.cpp
   src/smoothing.cpp
@@ -34,8 +35,11 @@ set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core
   OUTPUT_NAME bitemesh_core
   POSITION_INDEPENDENT_CODE ON)
+# The version header, from the project's version.
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/bitemesh/core/version.hpp @ONLY)
 target_include_directories(bitemesh_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(bitemesh_core PUBLIC cxx_std_20)
 # Eigen's fixed-size types are part of the public API; muparser is an implementation detail.

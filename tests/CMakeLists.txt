@@ -73,6 +73,9 @@ if(BITEMESH_BUILD_TOOLS)
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/parallel/mpi_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:bitemesh_cli>
                      $<TARGET_FILE:bitemesh_mpi> ${CMAKE_CURRENT_BINARY_DIR}/mpi_out)
   endif()
+  # The --report JSON: valid, with the counts of the mesh written beside it.
+  add_test(NAME cli_report_json COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_json.py $<TARGET_FILE:bitemesh_cli>
+                                        ${CMAKE_CURRENT_BINARY_DIR}/report_json)
   add_test(NAME cli_mesh_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts 4 --threads 2)
   set_tests_properties(cli_mesh_parts PROPERTIES PASS_REGULAR_EXPRESSION "4 parts on 2 threads")
   add_test(NAME cli_mesh_bad_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts -2)

@@ -1,30 +1,31 @@
-# tools/: the bitemesh command line. Thin: parse options, call the library, print or write.
+# tools/: the bitemesh command line (cli/, one file per command). Thin: parse options, call the
+# library, print or write.
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(nlohmann_json 3 REQUIRED)  # the --report JSON
 
-add_executable(bitemesh_cli bitemesh.cpp)
-set_target_properties(bitemesh_cli PROPERTIES OUTPUT_NAME bitemesh)
-target_link_libraries(bitemesh_cli PRIVATE bitemesh::bitemesh Boost::program_options)
-target_compile_definitions(bitemesh_cli PRIVATE
-  BITEMESH_VERSION="${PROJECT_VERSION}"
-  BITEMESH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
-  BITEMESH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
-  BITEMESH_SANITIZE_FLAGS="${BITEMESH_SANITIZE}")
-bitemesh_warnings(bitemesh_cli)
+set(BITEMESH_CLI_SOURCES cli/main.cpp cli/common.cpp cli/report.cpp cli/mesh.cpp cli/quality.cpp cli/spacing.cpp
+                         cli/demo.cpp cli/info.cpp)
+
+# bitemesh_command_line(<target> <output name>): the command line over the library.
+function(bitemesh_command_line target name)
+  add_executable(${target} ${BITEMESH_CLI_SOURCES})
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${name})
+  target_link_libraries(${target} PRIVATE bitemesh::bitemesh Boost::program_options nlohmann_json::nlohmann_json)
+  target_compile_definitions(${target} PRIVATE
+    BITEMESH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+    BITEMESH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+    BITEMESH_SANITIZE_FLAGS="${BITEMESH_SANITIZE}")
+  bitemesh_warnings(${target})
+  install(TARGETS ${target} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+bitemesh_command_line(bitemesh_cli bitemesh)
 bitemesh_scalable_malloc(bitemesh_cli)
-install(TARGETS bitemesh_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # bitemesh-mpi: the same command line, meshing through the MPI driver (parallel/mpi.hpp) when run
 # under mpirun; rank 0 reports and writes.
 if(TARGET bitemesh_parallel_mpi)
-  add_executable(bitemesh_mpi bitemesh.cpp)
-  set_target_properties(bitemesh_mpi PROPERTIES OUTPUT_NAME bitemesh-mpi)
-  target_link_libraries(bitemesh_mpi PRIVATE bitemesh::bitemesh bitemesh::parallel_mpi Boost::program_options)
-  target_compile_definitions(bitemesh_mpi PRIVATE
-    BITEMESH_MPI_DRIVER=1
-    BITEMESH_VERSION="${PROJECT_VERSION}"
-    BITEMESH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
-    BITEMESH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
-    BITEMESH_SANITIZE_FLAGS="${BITEMESH_SANITIZE}")
-  bitemesh_warnings(bitemesh_mpi)
-  install(TARGETS bitemesh_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  bitemesh_command_line(bitemesh_mpi bitemesh-mpi)
+  target_link_libraries(bitemesh_mpi PRIVATE bitemesh::parallel_mpi)
+  target_compile_definitions(bitemesh_mpi PRIVATE BITEMESH_MPI_DRIVER=1)
 endif()

@@ -18,12 +18,6 @@ namespace {
 
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-std::string num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
-}
-
 }  // namespace
 
 double triangle_quality(const Vec2& a, const Vec2& b, const Vec2& c, const Metric& m) noexcept {
@@ -314,46 +308,6 @@ std::string QualityReport::text() const {
   }
   s += "\n";
   return s;
-}
-
-std::string QualityReport::json() const {
-  std::string s = "{";
-  auto field = [&](const char* k, const std::string& v) {
-    if (s.size() > 1) s += ", ";
-    s += "\"";
-    s += k;
-    s += "\": ";
-    s += v;
-  };
-  field("vertices", std::to_string(vertices));
-  field("triangles", std::to_string(triangles));
-  field("ideal_triangles", num(ideal_triangles));
-  field("edges", std::to_string(edges));
-  field("length_min", num(length_min));
-  field("length_mean", num(length_mean));
-  field("length_max", num(length_max));
-  field("edges_in_range", num(edges_in_range));
-  field("q_min", num(q_min));
-  field("q_mean", num(q_mean));
-  field("q_max", num(q_max));
-  field("bad_triangles", num(bad_triangles));
-  field("min_angle_deg", num(min_angle_deg));
-  field("nonconformity_mean", num(nonconformity_mean));
-  field("nonconformity_max", num(nonconformity_max));
-  field("efficiency_index", num(efficiency_index));
-  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string.
-  auto list = [](const auto& counts) {
-    std::string h = "[";
-    for (std::size_t k = 0; k < counts.size(); ++k) {
-      if (k) h += ", ";
-      h += std::to_string(counts[k]);
-    }
-    h += "]";
-    return h;
-  };
-  field("q_histogram", list(q_histogram));
-  field("length_histogram", list(length_histogram));
-  return s + "}";
 }
 
 }  // namespace bitemesh

@@ -9,6 +9,8 @@
 
 #include "bitemesh/core/background_field.hpp"
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/core/inputs.hpp"
+#include "bitemesh/core/version.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/medit_io.hpp"
 #include "bitemesh/core/mesh_formats.hpp"
@@ -52,11 +54,6 @@ bitemesh_status bad_argument(bitemesh_context* ctx, const char* what) {
   return BITEMESH_BAD_ARGUMENT;
 }
 
-bool ends_with(const std::string& s, const char* suffix) {
-  const std::string t(suffix);
-  return s.size() >= t.size() && s.compare(s.size() - t.size(), t.size(), t) == 0;
-}
-
 // A field from a C callback.
 class CallbackField final : public bitemesh::MetricField {
  public:
@@ -77,7 +74,7 @@ class CallbackField final : public bitemesh::MetricField {
 
 extern "C" {
 
-const char* bitemesh_version(void) { return "0.1.0"; }
+const char* bitemesh_version(void) { return bitemesh::version(); }
 
 bitemesh_context* bitemesh_context_new(void) { return new (std::nothrow) bitemesh_context(); }
 void bitemesh_context_free(bitemesh_context* ctx) { delete ctx; }
@@ -113,9 +110,7 @@ bitemesh_status bitemesh_domain_read(bitemesh_context* ctx, const char* path, bi
   if (!out || !path) return bad_argument(ctx, "a required pointer is NULL");
   *out = nullptr;
   return guarded(ctx, [&] {
-    const std::string p(path);
-    bitemesh::Domain d = ends_with(p, ".mesh") ? bitemesh::domain_from_mesh_boundary(bitemesh::read_medit_mesh(p))
-                                               : bitemesh::read_poly(p);
+    bitemesh::Domain d = bitemesh::load_domain(path);
     bitemesh::validate_domain(d);
     *out = new bitemesh_domain{std::move(d)};
   });
@@ -200,9 +195,9 @@ bitemesh_status bitemesh_generate(bitemesh_context* ctx, const bitemesh_domain* 
     bitemesh::Options o;
     o.bite.c_b = c.c_b;
     o.triangulation.flips.rho = c.rho;
-    o.spacing.alpha = c.hgrad == 0.0 ? 0.0 : c.hgrad - 1.0;
+    o.spacing.alpha = bitemesh::alpha_of_hgrad(c.hgrad, "options: hgrad");
     o.spacing.hmin = c.hmin;
-    o.spacing.hmax = c.hmax > 0.0 ? c.hmax : std::numeric_limits<double>::infinity();
+    o.spacing.hmax = bitemesh::hmax_of(c.hmax);
     o.spacing.max_anisotropy = c.max_anisotropy;
     o.spacing.max_vertices = c.max_vertices;
     bitemesh::parallel::ParallelOptions po;

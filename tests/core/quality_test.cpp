@@ -80,7 +80,6 @@ TEST(Quality, ReportOnAStructuredMesh) {
   EXPECT_DOUBLE_EQ(h.edges_in_range, 0.0);
   EXPECT_NEAR(h.efficiency_index, std::exp(-0.5), 1e-9);
   EXPECT_NE(h.text().find("in [1/sqrt2, sqrt2]: 0.0%"), std::string::npos) << h.text();
-  EXPECT_NE(h.json().find("\"length_mean\": 2"), std::string::npos) << h.json();
 }
 
 TEST(Quality, UniqueEdgesMatchABruteForceSet) {
@@ -129,7 +128,15 @@ TEST(Quality, UniqueEdgesMatchABruteForceSet) {
   const test::ThreadExecutor threads;
   for (const Executor* e : {static_cast<const Executor*>(&reverse), static_cast<const Executor*>(&threads)}) {
     const QualityReport q = measure_quality(t.vertices, t.t2v, aniso, e);
-    EXPECT_EQ(q.json(), r.json());
+    EXPECT_EQ(q.text(), r.text());
+    EXPECT_EQ(q.q_histogram, r.q_histogram);
+    EXPECT_EQ(q.length_histogram, r.length_histogram);
+    EXPECT_EQ(q.quality, r.quality);
+    EXPECT_EQ(q.nonconformity, r.nonconformity);
+    EXPECT_EQ(q.q_min, r.q_min);
+    EXPECT_EQ(q.q_mean, r.q_mean);
+    EXPECT_EQ(q.nonconformity_mean, r.nonconformity_mean);
+    EXPECT_EQ(q.edges_in_range, r.edges_in_range);
     EXPECT_EQ(q.length_mean, r.length_mean);
     EXPECT_EQ(q.efficiency_index, r.efficiency_index);
     EXPECT_EQ(q.ideal_triangles, r.ideal_triangles);

@@ -55,10 +55,9 @@ struct QualityReport {
   std::array<std::size_t, 9> length_histogram{};   ///< MMG's length bins, see kLengthBins
   static constexpr std::array<double, 10> kLengthBins{0.0, 0.3, 0.6, 0.7071, 0.9, 1.3, 1.4142, 2.0, 5.0, 1e300};
 
-  /// Several lines for people: counts, ranges, fractions, histograms.
+  /// Several lines for people: counts, ranges, fractions, histograms. (The command line writes
+  /// the summary as JSON: tools/cli/report.hpp.)
   std::string text() const;
-  /// The summary as a JSON object (no per-element arrays).
-  std::string json() const;
 };
 
 /// The unique edges of a triangle mesh by their smaller end: for vertex x, larger(x) lists the

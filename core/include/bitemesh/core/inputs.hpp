@@ -1,0 +1,48 @@
+#pragma once
+/// \file
+/// What a user names on a command line or through the C API, made into the library's values: a
+/// domain from a name or a file, a metric from one of its sources, and mmg2d's size options as
+/// SpacingOptions. The command line and the C API both call these, so they accept and refuse the
+/// same things with the same messages.
+
+#include <memory>
+#include <string>
+
+#include "bitemesh/core/control_spacing.hpp"
+#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/metric_field.hpp"
+
+namespace bitemesh {
+
+/// A domain from a built-in name (builtin_domain), a Triangle .poly, or the boundary of a Medit
+/// .mesh (domain_from_mesh_boundary), by the extension. Not validated (prepare() does it).
+/// \throws InvalidInput naming the file and line, or the unknown name.
+Domain load_domain(const std::string& spec);
+
+/// Where the numerical metric comes from: at most one of preset, size, h1/h2(/theta), sol and
+/// hessian; none is geometry only.
+struct MetricSource {
+  std::string preset;         ///< builtin_metric(), scaled to the domain
+  std::string size;           ///< isotropic size h(x, y), an expression
+  std::string h1, h2;         ///< radii h1(x, y) along theta and h2(x, y) across it, expressions ...
+  std::string theta = "0";    ///< ... and the direction theta(x, y) of h1, radians
+  std::string sol;            ///< a Medit .sol at the background's vertices: sizes (type 1) or tensors (type 3)
+  std::string hessian;        ///< a scalar .sol at the background's vertices: the metric of its Hessian
+  double hessian_error = 0.01;  ///< the interpolation error the Hessian's metric asks for
+  /// The .mesh that sol or hessian lives on; empty: the domain's own file when that is a .mesh.
+  std::string background;
+};
+
+/// The field `source` names, for `domain` (read from `domain_spec`); null for geometry only.
+/// \throws InvalidInput for two sources, half of a pair, a background without a .sol, or a .sol
+///         without a mesh; what the readers and ExpressionField throw.
+std::unique_ptr<MetricField> load_metric(const MetricSource& source, const Domain& domain, const std::string& domain_spec);
+
+/// mmg2d's gradation as Def 4.19's alpha: hgrad g >= 1 gives alpha = g - 1; -1 (mmg2d's "none")
+/// and 0 turn the smoothing off. \throws InvalidInput for any other value (naming `option`).
+double alpha_of_hgrad(double hgrad, const std::string& option = "hgrad");
+
+/// mmg2d's hmax: 0 (or less) is no bound, i.e. infinity.
+double hmax_of(double hmax);
+
+}  // namespace bitemesh

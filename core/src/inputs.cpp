@@ -1,0 +1,72 @@
+// Domains, metrics and size options from what a user names (inputs.hpp).
+#include "bitemesh/core/inputs.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <string_view>
+
+#include "bitemesh/core/background_field.hpp"
+#include "bitemesh/core/error.hpp"
+#include "bitemesh/core/hessian_field.hpp"
+#include "bitemesh/core/medit_io.hpp"
+#include "bitemesh/core/metric_presets.hpp"
+#include "bitemesh/core/poly_io.hpp"
+
+namespace bitemesh {
+namespace {
+
+bool ends_with(std::string_view s, std::string_view suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+InputLocation options_entity() { return {{}, 0, "options"}; }
+
+}  // namespace
+
+Domain load_domain(const std::string& spec) {
+  if (ends_with(spec, ".poly")) return read_poly(spec);
+  if (ends_with(spec, ".mesh")) return domain_from_mesh_boundary(read_medit_mesh(spec));
+  return builtin_domain(spec);
+}
+
+std::unique_ptr<MetricField> load_metric(const MetricSource& c, const Domain& domain, const std::string& domain_spec) {
+  const int given = int(!c.preset.empty()) + int(!c.size.empty()) + int(!c.h1.empty() || !c.h2.empty()) +
+                    int(!c.sol.empty()) + int(!c.hessian.empty());
+  if (given > 1)
+    throw InvalidInput("give one metric: --metric, --size, --h1/--h2/--theta, --sol or --hessian", options_entity());
+  if (c.h1.empty() != c.h2.empty()) throw InvalidInput("--h1 and --h2 go together", options_entity());
+  if (!c.background.empty() && c.sol.empty() && c.hessian.empty())
+    throw InvalidInput("--background carries the metric of --sol or --hessian: give one of them", options_entity());
+  if (!c.preset.empty()) return builtin_metric(c.preset, domain);
+  if (!c.size.empty()) return std::make_unique<ExpressionField>(ExpressionField::isotropic(c.size));
+  if (!c.h1.empty()) return std::make_unique<ExpressionField>(ExpressionField::Form::kSizes, c.h1, c.h2, c.theta);
+  if (c.sol.empty() && c.hessian.empty()) return nullptr;  // geometry only
+  const std::string bg_path = !c.background.empty() ? c.background : (ends_with(domain_spec, ".mesh") ? domain_spec : "");
+  if (bg_path.empty())
+    throw InvalidInput("a .sol needs the mesh it lives on: give --background, or a .mesh domain", options_entity());
+  Mesh bg = read_medit_mesh(bg_path);
+  if (!c.sol.empty()) {
+    std::vector<Metric> metrics = read_medit_sol(c.sol, bg.vertices.size());
+    return std::make_unique<BackgroundMeshField>(std::move(bg), std::move(metrics));
+  }
+  const SolValues u = read_medit_sol_values(c.hessian, bg.vertices.size());
+  if (u.type != 1) throw InvalidInput("the Hessian needs a scalar .sol (type 1)", {c.hessian, 0, "solution"});
+  HessianOptions ho;
+  ho.error = c.hessian_error;
+  return std::make_unique<HessianField>(std::move(bg), u.values, ho);
+}
+
+double alpha_of_hgrad(double g, const std::string& option) {
+  if (g == -1.0 || g == 0.0) return 0.0;
+  if (!(g >= 1.0) || !std::isfinite(g)) {
+    char text[32];
+    const auto end = std::to_chars(text, text + sizeof text, g).ptr;  // shortest: '0.5', 'nan'
+    throw InvalidInput("'" + std::string(text, end) + "' is not a gradation: give a number >= 1, or off", {{}, 0, option});
+  }
+  return g - 1.0;
+}
+
+double hmax_of(double hmax) { return hmax > 0.0 ? hmax : std::numeric_limits<double>::infinity(); }
+
+}  // namespace bitemesh

@@ -1,0 +1,184 @@
+// bitemesh mesh: the main job. Parses the request, meshes it through the parallel pipeline (or,
+// in bitemesh-mpi, the MPI driver), writes the outputs and prints the summary.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <memory>
+
+#include "bitemesh/core/atomic_file.hpp"
+#include "bitemesh/core/error.hpp"
+#include "bitemesh/core/inputs.hpp"
+#include "bitemesh/core/mesh_formats.hpp"
+#include "bitemesh/parallel/generate.hpp"
+#ifdef BITEMESH_MPI_DRIVER
+#include "bitemesh/parallel/mpi.hpp"
+#endif
+#include "common.hpp"
+#include "report.hpp"
+
+namespace bitemesh::cli {
+namespace {
+
+// What `bitemesh mesh` was asked, parsed.
+struct MeshRequest {
+  std::string domain_spec = "naca0012", report, hgrad = "1.3", rule = "layer", svg_window;
+  double feature_deg = 45.0;
+  MetricSource metric;
+  std::vector<std::string> outputs;
+  Options options;
+  parallel::ParallelOptions parallel;
+  bool quiet = false, keep_boundary = false;
+  std::vector<int> required_markers;
+  std::vector<double> window;  // of the .svg outputs; empty: all
+  MeshRequest() { parallel.threads = 0; }
+};
+
+// The options as the library's: mmg2d's gradation, the candidate rule, the corner angle and the
+// picture's window, each checked. \throws InvalidInput naming the option.
+void translate(const po::variables_map& vm, MeshRequest& q) {
+  Options& o = q.options;
+  if (vm.count("hmax") == 0) o.spacing.hmax = std::numeric_limits<double>::infinity();
+  double g = -1.0;
+  if (q.hgrad != "off") {
+    std::size_t used = 0;
+    try {
+      g = std::stod(q.hgrad, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != q.hgrad.size())
+      throw InvalidInput("'" + q.hgrad + "' is not a gradation: give a number >= 1, or off", {{}, 0, "--hgrad"});
+  }
+  o.spacing.alpha = alpha_of_hgrad(g, "--hgrad");
+  if (q.rule == "layer") {
+    o.bite.rule = CandidateRule::kLayer;
+  } else if (q.rule == "closest") {
+    o.bite.rule = CandidateRule::kClosestPair;
+  } else {
+    throw InvalidInput("unknown rule '" + q.rule + "' (layer or closest)", {{}, 0, "--rule"});
+  }
+  if (q.parallel.threads < 0) throw InvalidInput("the thread count must be >= 0 (0: all cores)", {{}, 0, "--threads"});
+  if (q.parallel.partition.parts < 0 || q.parallel.partition.parts > 4096)
+    throw InvalidInput("the part count must be in [0, 4096] (0: automatic)", {{}, 0, "--parts"});
+  if (!(q.feature_deg >= 0.0 && q.feature_deg <= 180.0)) throw InvalidInput("give an angle in [0, 180] degrees", {{}, 0, "-ar"});
+  o.prepare.curves.feature_angle = rad(q.feature_deg);
+  if (q.keep_boundary) o.prepare.merge_collinear = o.prepare.resample_curves = false;
+  if (vm.count("hausd") && !(o.prepare.curves.hausdorff > 0.0 && std::isfinite(o.prepare.curves.hausdorff)))
+    throw InvalidInput("the Hausdorff tolerance must be a positive length", {{}, 0, "-hausd"});
+  if (!q.svg_window.empty()) {
+    q.window = parse_numbers(q.svg_window, "svg-window", "x0,x1,y0,y1");
+    if (q.window.size() != 4 || !(q.window[0] < q.window[1]) || !(q.window[2] < q.window[3]))
+      throw InvalidInput("give x0,x1,y0,y1 with x0 < x1 and y0 < y1", {{}, 0, "--svg-window"});
+  }
+  const std::vector<std::string> inputs{q.domain_spec, q.metric.sol, q.metric.hessian, q.metric.background};
+  for (const std::string& out : q.outputs) check_output(out, inputs);
+  if (!q.report.empty()) {
+    if (!ends_with(q.report, ".json")) throw InvalidInput("the report is JSON: name it .json", {q.report, 0, "--report"});
+    check_output(q.report.substr(0, q.report.size() - 5) + ".svg", inputs);  // the same directory checks
+  }
+}
+
+// Parses the command line into `q`; false when it asked for the help, which is printed.
+bool parse(const std::vector<std::string>& args, MeshRequest& q) {
+  po::options_description opts(
+      "bitemesh mesh [DOMAIN] [options]: an anisotropic mesh of DOMAIN for a metric, by ellipse biting\n\n"
+      "DOMAIN is a built-in name (square, rectangle, lshape, annulus, naca0012; default naca0012), a\n"
+      "Triangle .poly, or a Medit .mesh whose boundary is the domain. Options also take mmg2d's\n"
+      "single-dash spelling (-sol, -out, -hmin, -hmax, -hgrad)");
+  opts.add_options()("help,h", "show this help")(
+      "domain", po::value(&q.domain_spec), "the domain (also the first positional argument)")(
+      "metric,m", po::value(&q.metric.preset), "a preset: iso, aniso, rotated, layer, front, wall (see docs)")(
+      "size", po::value(&q.metric.size), "isotropic size h(x, y), e.g. '0.01 + 0.1*abs(y)'")(
+      "h1", po::value(&q.metric.h1), "anisotropic: radius h1(x, y) along theta ...")(
+      "h2", po::value(&q.metric.h2), "... radius h2(x, y) across it ...")(
+      "theta", po::value(&q.metric.theta), "... and the direction theta(x, y) of h1, radians")(
+      "sol", po::value(&q.metric.sol), "a .sol at the background vertices: sizes (type 1) or tensors (type 3)")(
+      "hessian", po::value(&q.metric.hessian), "a scalar .sol at the background vertices: mesh for its Hessian")(
+      "hessian-error", po::value(&q.metric.hessian_error)->default_value(q.metric.hessian_error), "target interpolation error")(
+      "background", po::value(&q.metric.background), "the .mesh that --sol or --hessian lives on (default: DOMAIN)")(
+      "output,o", po::value(&q.outputs)->composing(), "output file, repeatable; format by extension: .mesh .msh .vtu .node .svg")(
+      "out", po::value(&q.outputs)->composing(), "the same as -o (mmg2d)")(
+      "report", po::value(&q.report), "write the quality report and the timings as JSON")(
+      "threads", po::value(&q.parallel.threads)->default_value(q.parallel.threads), "threads, 0: all cores (the mesh does not depend on it)")(
+      "parts", po::value(&q.parallel.partition.parts)->default_value(0),
+      "subregions bitten concurrently; 0: from the size (one per ~20k vertices, none below 100k)")(
+      "hmin", po::value(&q.options.spacing.hmin)->default_value(q.options.spacing.hmin), "smallest edge length")(
+      "hmax", po::value(&q.options.spacing.hmax), "largest edge length (default: none)")(
+      "hgrad", po::value(&q.hgrad)->default_value(q.hgrad), "gradation g >= 1 (alpha = g - 1); 'off' or -1: none")(
+      "max-vertices", po::value(&q.options.spacing.max_vertices)->default_value(q.options.spacing.max_vertices), "refuse larger requests (exit 3)")(
+      "max-anisotropy", po::value(&q.options.spacing.max_anisotropy)->default_value(q.options.spacing.max_anisotropy), "largest r1/r2")(
+      "c-b", po::value(&q.options.bite.c_b)->default_value(q.options.bite.c_b), "biting radius c_b (Section 5.2)")(
+      "rule", po::value(&q.rule)->default_value(q.rule), "candidate rule: layer or closest")(
+      "rho", po::value(&q.options.triangulation.flips.rho)->default_value(q.options.triangulation.flips.rho), "rho of the rho-Delaunay flips (Def 4.21)")(
+      "required-marker", po::value(&q.required_markers),
+      "vertices with this boundary marker are kept as corners (repeatable; .poly's RequiredVertices)")(
+      "keep-boundary", po::bool_switch(&q.keep_boundary),
+      "protect every input boundary vertex (no collinear merging, no curve resampling)")(
+      "ar", po::value(&q.feature_deg)->default_value(45.0), "corner angle in degrees: a sharper turn is a corner (mmg2d)")(
+      "hausd", po::value(&q.options.prepare.curves.hausdorff),
+      "largest distance between a boundary edge and the input polyline (default 1e-3 x diagonal)")(
+      "svg-window", po::value(&q.svg_window), "draw only x0,x1,y0,y1 in .svg outputs (zoom on a layer)")(
+      "quiet,q", po::bool_switch(&q.quiet), "print nothing but errors");
+  po::variables_map vm = parse_mmg_style(args, opts, "domain");
+  if (vm.count("help")) {
+    std::cout << opts << "\nExamples:\n"
+              << "  bitemesh mesh naca0012 --metric wall -o naca.msh -o naca.svg\n"
+              << "  bitemesh mesh lshape --h1 0.05 --h2 '0.002 + 0.1*abs(y-1)' -o l.vtu --report l.json\n"
+              << "  bitemesh mesh domain.poly --size '0.01 + 0.2*sqrt(x^2+y^2)' -o out.mesh\n"
+              << "  bitemesh mesh bg.mesh --hessian u.sol --hessian-error 0.001 -o adapted.mesh\n"
+              << "  bitemesh mesh in.mesh -sol in.sol -out out.mesh -hmin 0.001 -hmax 0.1 -hgrad 1.3   # as mmg2d\n";
+    return false;
+  }
+  po::notify(vm);
+  translate(vm, q);
+  return true;
+}
+
+}  // namespace
+
+int run_mesh(const std::vector<std::string>& args) {
+  MeshRequest q;
+  if (!parse(args, q)) return kExitOk;
+  Domain domain = load_domain(q.domain_spec);
+  for (const int m : q.required_markers) require_vertices_with_marker(domain, m);
+  const std::unique_ptr<MetricField> metric = load_metric(q.metric, domain, q.domain_spec);
+  // bitemesh-mpi: every process meshes its share; rank 0 gets the mesh, reports and writes.
+#ifdef BITEMESH_MPI_DRIVER
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  const bool root = rank == 0;
+#else
+  const bool root = true;
+#endif
+  ProgressBar bar(!q.quiet && root);
+  q.options.progress = [&](std::string_view stage, double f) { bar.update(stage, f); };
+  parallel::ParallelReport pr;
+#ifdef BITEMESH_MPI_DRIVER
+  const Result r = parallel::generate_mpi(MPI_COMM_WORLD, domain, metric.get(), q.options, q.parallel, &pr);
+#else
+  const Result r = parallel::generate(domain, metric.get(), q.options, q.parallel, &pr);
+#endif
+  bar.finish();
+  if (!root) return kExitOk;
+
+  if (!r.spacing.smoothing_converged)  // the mesh is valid, but the gradation asked for does not hold everywhere
+    std::fprintf(stderr,
+                 "bitemesh mesh: warning: the spacing's gradation smoothing stopped at its bound (%d passes) before "
+                 "it converged; the metric varies faster than --hgrad allows in places\n",
+                 r.spacing.smoothing_passes);
+  CellFields fields;
+  fields["quality"] = r.quality.quality;
+  fields["nonconformity"] = r.quality.nonconformity;
+  for (const std::string& out : q.outputs) write_mesh(r.mesh, out, fields, true, q.window);
+  const std::string metric_name = metric ? metric->describe() : "geometry only (lfs)";
+  if (!q.report.empty())
+    write_file_atomically(q.report, [&](std::ostream& f) { f << mesh_json(domain.source, metric_name, r, pr).dump(2) << "\n"; });
+  if (q.quiet) return kExitOk;
+  print_mesh_summary(domain, metric_name, r, pr, q.options.spacing.alpha);
+  for (const std::string& out : q.outputs) std::printf("  wrote      %s\n", out.c_str());
+  if (!q.report.empty()) std::printf("  wrote      %s\n", q.report.c_str());
+  return kExitOk;
+}
+
+}  // namespace bitemesh::cli

@@ -1,0 +1,119 @@
+// The reports of the commands (report.hpp).
+#include "report.hpp"
+
+#include <cstdio>
+
+#include "bitemesh/core/version.hpp"
+
+namespace bitemesh::cli {
+
+Json quality_json(const QualityReport& q) {
+  return Json{{"vertices", q.vertices},
+              {"triangles", q.triangles},
+              {"ideal_triangles", q.ideal_triangles},
+              {"edges", q.edges},
+              {"length_min", q.length_min},
+              {"length_mean", q.length_mean},
+              {"length_max", q.length_max},
+              {"edges_in_range", q.edges_in_range},
+              {"q_min", q.q_min},
+              {"q_mean", q.q_mean},
+              {"q_max", q.q_max},
+              {"bad_triangles", q.bad_triangles},
+              {"min_angle_deg", q.min_angle_deg},
+              {"nonconformity_mean", q.nonconformity_mean},
+              {"nonconformity_max", q.nonconformity_max},
+              {"efficiency_index", q.efficiency_index},
+              {"q_histogram", q.q_histogram},
+              {"length_histogram", q.length_histogram}};
+}
+
+Json mesh_json(const std::string& domain, const std::string& metric, const Result& r, const parallel::ParallelReport& pr) {
+  const Timings& t = r.timings;
+  const BiteStats& b = r.biting;
+  const CurveReport& cr = r.curves;
+  Json parts = Json::array();
+  for (const parallel::PartReport& q : pr.part)
+    parts.push_back({{"estimated_vertices", q.estimated_vertices},
+                     {"coherence", q.coherence},
+                     {"boundary_points", q.boundary_points},
+                     {"vertices", q.points},
+                     {"triangles", q.triangles},
+                     {"seconds", q.seconds}});
+  return Json{
+      {"bitemesh", version()},
+      {"domain", domain},
+      {"metric", metric},
+      {"threads", pr.threads},
+      {"processes", pr.processes},
+      {"vertices", r.mesh.vertices.size()},
+      {"triangles", r.mesh.t2v.size()},
+      {"boundary_edges", r.mesh.e2v.size()},
+      {"gap_points", r.gap_points},
+      {"estimated_vertices", r.spacing.estimated_vertices},
+      {"timings",
+       {{"boundary", t.boundary}, {"spacing", t.spacing}, {"biting", t.biting}, {"triangulation", t.triangulation},
+        {"flips", t.flips}, {"gaps", t.gaps}, {"smoothing", t.smoothing}, {"quality", t.quality}, {"total", t.total},
+        {"decompose", t.decompose}, {"seams", t.seams}, {"parts", t.parts}, {"stitch", t.stitch}}},
+      {"biting",
+       {{"vertices", b.vertices}, {"segment_points", b.segment_points}, {"interior", b.interior},
+        {"rejected_boundary", b.rejected_boundary}, {"candidates", b.candidates}, {"stale", b.stale},
+        {"tree_queries", b.tree_queries}, {"intersections", b.intersections}}},
+      {"flips",
+       {{"flips", r.flips.flips}, {"passes", r.flips.passes}, {"converged", r.flips.converged},
+        {"rho_delaunay_edges", r.flips.rho_delaunay_edges}, {"interior_edges", r.flips.interior_edges}}},
+      {"boundary",
+       {{"merged_vertices", r.merged_vertices}, {"resampled", cr.applied}, {"corners", cr.corners}, {"curves", cr.curves},
+        {"kept_curves", cr.kept_curves}, {"vertices_in", cr.input_vertices}, {"vertices_out", cr.output_vertices},
+        {"hausdorff_tolerance", cr.hausdorff}, {"max_distance", cr.max_distance}, {"area_change", cr.area_change},
+        {"hausdorff_splits", cr.hausdorff_splits}}},
+      {"parallel",
+       {{"parts", pr.parts}, {"seam_segments", pr.seam_segments}, {"seam_points", pr.seam_points},
+        {"seam_edges", pr.seam_edges}, {"stitch_flips", pr.stitch_flips}, {"stitch_moves", pr.stitch_moves},
+        {"nudged_cuts", pr.nudged_cuts}, {"frozen", pr.frozen}, {"dropped", pr.dropped}, {"per_part", parts}}},
+      {"quality", quality_json(r.quality)}};
+}
+
+void print_mesh_summary(const Domain& domain, const std::string& metric, const Result& r,
+                        const parallel::ParallelReport& pr, double alpha) {
+  const QualityReport& q = r.quality;
+  const Timings& t = r.timings;
+  std::printf("bitemesh mesh: %s (%zu vertices, %zu segments, %zu holes), metric %s\n", domain.source.c_str(),
+              domain.vertices.size(), domain.segments.size(), domain.holes.size(), metric.c_str());
+  const SpacingReport& sp = r.spacing;
+  if (alpha > 0)
+    std::printf("  spacing    %zu background nodes, %zu of them smoothed to gradation %.3g (Def 4.19) in %d passes\n",
+                sp.nodes, sp.smoothed_nodes, 1.0 + alpha, sp.smoothing_passes);
+  else
+    std::printf("  spacing    %zu background nodes, gradation off\n", sp.nodes);
+  const CurveReport& cr = r.curves;
+  if (cr.applied)
+    std::printf("  boundary   %zu input vertices -> %zu (%zu corners, %zu merged); %zu of %zu curves resampled,\n"
+                "             distance to the input %.3g (tolerance %.3g), area between them %.3g\n",
+                cr.input_vertices + r.merged_vertices, cr.output_vertices, cr.corners, r.merged_vertices,
+                cr.curves - cr.kept_curves, cr.curves, cr.max_distance, cr.hausdorff, cr.area_change);
+  else if (r.merged_vertices > 0)
+    std::printf("  boundary   %zu collinear vertices merged away; the rest kept as given\n", r.merged_vertices);
+  std::printf("  mesh       %zu vertices, %zu triangles (ideal %.0f), %zu boundary edges\n", r.mesh.vertices.size(),
+              r.mesh.t2v.size(), q.ideal_triangles, r.mesh.e2v.size());
+  std::printf("  repair     %zu gap points, %zu smoothing moves in %d passes, %zu flips\n", r.gap_points,
+              r.smoothing.moves, r.smoothing.passes, r.flips.flips);
+  std::printf("  edges      %.2f %% in [1/sqrt2, sqrt2], lengths %.3f to %.3f (mean %.3f)\n", 100.0 * q.edges_in_range,
+              q.length_min, q.length_max, q.length_mean);
+  std::printf("  quality    Q mean %.3f, min %.3f; %.2f %% below 0.5; smallest metric angle %.1f deg\n", q.q_mean,
+              q.q_min, 100.0 * q.bad_triangles, q.min_angle_deg);
+  std::printf("  time       boundary %.3f s, spacing %.3f s, biting %.3f s, triangulation %.3f s, flips %.3f s, gaps %.3f s,\n"
+              "             smoothing %.3f s, quality %.3f s\n",
+              t.boundary, t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality);
+  if (pr.parts > 1 && pr.processes > 1)
+    std::printf("  parallel   %d parts on %d processes x %d threads, %zu seam points; decompose %.3f s, seams %.3f s, "
+                "parts %.3f s, stitch %.3f s\n",
+                pr.parts, pr.processes, pr.threads, pr.seam_points, t.decompose, t.seams, t.parts, t.stitch);
+  else if (pr.parts > 1)
+    std::printf("  parallel   %d parts on %d threads, %zu seam points; decompose %.3f s, seams %.3f s, parts %.3f s, "
+                "stitch %.3f s\n",
+                pr.parts, pr.threads, pr.seam_points, t.decompose, t.seams, t.parts, t.stitch);
+  std::printf("  total      %.3f s, %.0f triangles/s\n", t.total, static_cast<double>(r.mesh.t2v.size()) / t.total);
+}
+
+}  // namespace bitemesh::cli
