@@ -203,6 +203,30 @@ bool nearly_circles(const TrigPoly& g, double tol, const Ellipse& e1, const Metr
   return true;
 }
 
+// Proportional matrices (a constant metric, or an isotropic one): two circles in e1's unit frame and
+// g = a0 + r cos(t - phi), solved in closed form without trigonometry: the crossings are the unit
+// vector of phi turned by +-h, cos h = -a0 / r.
+void intersect_proportional(const TrigPoly& g, double tol, const Ellipse& e1, const Metric& w,
+                            EllipseIntersection& out) noexcept {
+  const double r = std::sqrt(g.a1 * g.a1 + g.b1 * g.b1);
+  const Vec2 dir(g.a1 / r, g.b1 / r);  // phi
+  const double c = -g.a0 / r;
+  if (std::abs(std::abs(g.a0) - r) <= tol) {  // touching circles
+    out.count = 1;
+    out.frame[0] = c > 0 ? dir : Vec2(-dir);
+    out.tangent[0] = true;
+  } else if (std::abs(c) < 1.0) {
+    const double s = std::sqrt((1.0 - c) * (1.0 + c));
+    Vec2 u0(dir.x() * c + dir.y() * s, dir.y() * c - dir.x() * s);  // phi - h
+    Vec2 u1(dir.x() * c - dir.y() * s, dir.y() * c + dir.x() * s);  // phi + h
+    if (pseudo_angle(u1) < pseudo_angle(u0)) std::swap(u0, u1);
+    out.count = 2;
+    out.frame[0] = u0;
+    out.frame[1] = u1;
+  }
+  for (std::size_t i = 0; i < out.count; ++i) out.points[i] = e1.centre + w * out.frame[i];
+}
+
 }  // namespace
 
 EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const Ellipse& e2) noexcept {
@@ -223,26 +247,7 @@ EllipseIntersection intersect_ellipses(const Ellipse& e1, const Metric& w, const
     return out;
   }
   if (std::abs(g.a2) + std::abs(g.b2) <= tol) {
-    // Proportional matrices (a constant metric, or an isotropic one): two circles in this frame and
-    // g = a0 + r cos(t - phi), solved in closed form without trigonometry: the crossings are the
-    // unit vector of phi turned by +-h, cos h = -a0 / r.
-    const double r = std::sqrt(g.a1 * g.a1 + g.b1 * g.b1);
-    const Vec2 dir(g.a1 / r, g.b1 / r);  // phi
-    const double c = -g.a0 / r;
-    if (std::abs(std::abs(g.a0) - r) <= tol) {  // touching circles
-      out.count = 1;
-      out.frame[0] = c > 0 ? dir : Vec2(-dir);
-      out.tangent[0] = true;
-    } else if (std::abs(c) < 1.0) {
-      const double s = std::sqrt((1.0 - c) * (1.0 + c));
-      Vec2 u0(dir.x() * c + dir.y() * s, dir.y() * c - dir.x() * s);  // phi - h
-      Vec2 u1(dir.x() * c - dir.y() * s, dir.y() * c + dir.x() * s);  // phi + h
-      if (pseudo_angle(u1) < pseudo_angle(u0)) std::swap(u0, u1);
-      out.count = 2;
-      out.frame[0] = u0;
-      out.frame[1] = u1;
-    }
-    for (std::size_t i = 0; i < out.count; ++i) out.points[i] = e1.centre + w * out.frame[i];
+    intersect_proportional(g, tol, e1, w, out);
     return out;
   }
   auto slope_fd = [&](const Dir& x) {
