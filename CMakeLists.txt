@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 cmake_minimum_required(VERSION 3.25)
 project(bitemesh
   VERSION 0.1.0
@@ -45,12 +46,13 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 add_subdirectory(index)
 add_subdirectory(core)
 add_subdirectory(parallel)
+add_subdirectory(capi)
 
-# The umbrella target that consumers link: bitemesh::bitemesh (the sequential core, the indexes
-# and the parallel layer on oneTBB).
+# The umbrella target that consumers link: bitemesh::bitemesh (the sequential core, the indexes,
+# the parallel layer on oneTBB and the C API).
 add_library(bitemesh INTERFACE)
 add_library(bitemesh::bitemesh ALIAS bitemesh)
-target_link_libraries(bitemesh INTERFACE bitemesh_core bitemesh_index bitemesh_parallel)
+target_link_libraries(bitemesh INTERFACE bitemesh_core bitemesh_index bitemesh_parallel bitemesh_capi)
 
 if(BITEMESH_BUILD_TOOLS)
   add_subdirectory(tools)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # bench/: Google Benchmark suites. Run with --benchmark_format=json for a comparable record.
 find_package(benchmark REQUIRED)
 # Found here, not only in index/: imported targets are visible in the directory that finds them

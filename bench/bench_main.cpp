@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared main of the benchmark executables: Google Benchmark's own, plus the revision and build
 // type in the context block of the output, so a JSON record says what it measured.
 #include <benchmark/benchmark.h>

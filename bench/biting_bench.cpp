@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Benchmarks of the biter (issue 4) and of the whole pipeline on named cases (issue 8).
 //
 // BM_BiteConstantAniso/N: biting alone, the unit square for a constant 4:1 metric turned by 30
@@ -20,10 +21,10 @@
 #include <string>
 #include <vector>
 
-#include "bitemesh/core/biter.hpp"
+#include "bitemesh/core/biting/biter.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "mesh_hash.hpp"
-#include "bitemesh/core/metric_presets.hpp"
+#include "bitemesh/core/fields/metric_presets.hpp"
 #include "peak_rss.hpp"
 
 namespace {

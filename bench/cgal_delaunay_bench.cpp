@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // CGAL's Delaunay_triangulation_2 on the same points as BM_DelaunayUniform, for a side-by-side
 // reference. Built only when Debian's libcgal-dev is installed (it is optional for bitemesh).
 #include <CGAL/Delaunay_triangulation_2.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Benchmarks of the input side: R-tree queries (index/), point location in a background mesh,
 // metric field evaluation, the local feature size, and building the control spacing.
 #include <benchmark/benchmark.h>
@@ -7,12 +8,12 @@
 #include <random>
 #include <vector>
 
-#include "bitemesh/core/background_field.hpp"
-#include "bitemesh/core/control_spacing.hpp"
+#include "bitemesh/core/fields/background_field.hpp"
+#include "bitemesh/core/fields/control_spacing.hpp"
 #include "bitemesh/core/pipeline.hpp"
-#include "bitemesh/core/lfs.hpp"
-#include "bitemesh/core/metric_field.hpp"
-#include "bitemesh/core/metric_presets.hpp"
+#include "bitemesh/core/domain/lfs.hpp"
+#include "bitemesh/core/fields/metric_field.hpp"
+#include "bitemesh/core/fields/metric_presets.hpp"
 #include "bitemesh/index/box_tree.hpp"
 
 namespace {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // A fingerprint of a mesh for the benchmarks' labels ("mesh=<16 hex digits>"): a run records
 // which mesh it timed, so that a change in speed that is really a change in the mesh shows, and a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Micro benchmarks of the metric algebra (Section 4): nanoseconds per operation.
 // Each benchmark cycles through a fixed, seeded table of 1024 metric pairs, so that neither the
 // compiler nor the branch predictor sees one constant input.
@@ -8,9 +9,9 @@
 #include <random>
 #include <vector>
 
-#include "bitemesh/core/metric.hpp"
-#include "bitemesh/core/ellipse.hpp"
-#include "bitemesh/core/metric_distance.hpp"
+#include "bitemesh/core/algebra/metric.hpp"
+#include "bitemesh/core/algebra/ellipse.hpp"
+#include "bitemesh/core/algebra/metric_distance.hpp"
 
 namespace {
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The parallel pipeline (issue 7): thread sweeps on about 10^6 triangles, with the time share of
 // each stage as counters, so that a serial bottleneck shows.
 //
@@ -14,7 +15,7 @@
 #include <cmath>
 #include <memory>
 
-#include "bitemesh/core/metric_presets.hpp"
+#include "bitemesh/core/fields/metric_presets.hpp"
 #include "bitemesh/parallel/generate.hpp"
 #include "mesh_hash.hpp"
 #include "peak_rss.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The peak resident memory of this process, for the benchmarks' bytes-per-triangle counters
 // (issue 8; docs/memory.md). Linux /proc; 0 elsewhere.

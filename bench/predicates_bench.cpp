@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Micro benchmarks of the exact predicates: ns per call, and the rate at which the floating-point
 // filter fails and the exact stage runs (counter exact_rate), on random and on near-degenerate input.
 #include <benchmark/benchmark.h>
@@ -7,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "bitemesh/core/predicates.hpp"
+#include "bitemesh/core/algebra/predicates.hpp"
 
 namespace {
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Writes OUT with the current `git describe` of SRC, only when it changed: run at every build (not
 # at configure time), so that a benchmark record names the revision it was built from.
 execute_process(COMMAND git describe --always --dirty --abbrev=12

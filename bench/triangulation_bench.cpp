@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Delaunay triangulation of N uniform random points: points per second, and the predicates'
 // exact-stage rate. (A CGAL side-by-side runs when libcgal-dev is installed: not yet written.)
 #include <benchmark/benchmark.h>
@@ -5,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "bitemesh/core/metric_flips.hpp"
-#include "bitemesh/core/triangulation.hpp"
+#include "bitemesh/core/triangulation/metric_flips.hpp"
+#include "bitemesh/core/triangulation/triangulation.hpp"
 
 namespace {
 

@@ -1,14 +1,16 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Install rules and the exported CMake package: find_package(bitemesh) -> bitemesh::bitemesh.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-install(TARGETS bitemesh_core bitemesh_index bitemesh_parallel bitemesh
+install(TARGETS bitemesh_core bitemesh_index bitemesh_parallel bitemesh_capi bitemesh
   EXPORT bitemeshTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/ ${PROJECT_BINARY_DIR}/core/include/
                   ${PROJECT_SOURCE_DIR}/index/include/ ${PROJECT_SOURCE_DIR}/parallel/include/
+                  ${PROJECT_SOURCE_DIR}/capi/include/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 set(BITEMESH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/bitemesh)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # bitemesh_warnings(<target>): our warning set, applied to our own targets only.
 # -Werror comes from BITEMESH_WERROR (ON in CI) and is never part of an exported target,
 # so a consumer with a newer compiler is not broken by a new warning.

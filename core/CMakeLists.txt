@@ -1,35 +1,23 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # core/: the sequential mesher and its vocabulary. No TBB, no MPI, no global state.
 add_library(bitemesh_core STATIC
-  src/error.cpp
-  src/metric.cpp
-  src/metric_distance.cpp
-  src/predicates.cpp
-  src/domain.cpp
-  src/poly_io.cpp
-  src/metric_field.cpp
-  src/medit_io.cpp
-  src/background_field.cpp
-  src/lfs.cpp
-  src/control_spacing.cpp
-  src/control_spacing_steps.cpp
-  src/hessian_field.cpp
-  src/triangulation.cpp
-  src/cdt.cpp
-  src/metric_flips.cpp
-  src/mesh_validator.cpp
-  src/quality.cpp
-  src/atomic_file.cpp
-  src/svg.cpp
-  src/mesh_formats.cpp
-  src/ellipse.cpp
-  src/biter.cpp
-  src/pipeline.cpp
-  src/generate.cpp
-  src/inputs.cpp
-  src/gap_filling.cpp
-  src/metric_presets.cpp
-  src/smoothing.cpp
-  src/boundary_curves.cpp)
+  # the vocabulary and the pipeline: errors, stages, the two entry points
+  src/error.cpp src/generate.cpp src/inputs.cpp src/pipeline.cpp
+  # the metric algebra of Section 4, exact predicates, ellipse geometry
+  src/algebra/ellipse.cpp src/algebra/metric.cpp src/algebra/metric_distance.cpp src/algebra/predicates.cpp
+  # domains, their validation, curves and local feature size
+  src/domain/boundary_curves.cpp src/domain/domain.cpp src/domain/lfs.cpp
+  # metric fields and the control spacing (step 1)
+  src/fields/background_field.cpp src/fields/control_spacing.cpp src/fields/control_spacing_steps.cpp
+  src/fields/hessian_field.cpp src/fields/metric_field.cpp src/fields/metric_presets.cpp
+  # biting (steps 2-5) and gap filling
+  src/biting/biter.cpp src/biting/gap_filling.cpp
+  # the triangulation of the packing (step 6): Delaunay, CDT, metric flips, smoothing
+  src/triangulation/cdt.cpp src/triangulation/metric_flips.cpp src/triangulation/smoothing.cpp src/triangulation/triangulation.cpp
+  # measures: quality (Section 5.3) and the mesh validator
+  src/quality/mesh_validator.cpp src/quality/quality.cpp
+  # readers and writers
+  src/io/atomic_file.cpp src/io/medit_io.cpp src/io/mesh_formats.cpp src/io/poly_io.cpp src/io/svg.cpp)
 add_library(bitemesh::core ALIAS bitemesh_core)
 set_target_properties(bitemesh_core PROPERTIES
   EXPORT_NAME core
@@ -41,6 +29,8 @@ target_include_directories(bitemesh_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# core/src: its private headers, by concern (e.g. "biting/candidate_queue.hpp").
+target_include_directories(bitemesh_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(bitemesh_core PUBLIC cxx_std_20)
 # Eigen's fixed-size types are part of the public API; muparser is an implementation detail.
 find_package(muparser REQUIRED)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # index/: Boost.Geometry R-trees over integer ids. A leaf: it depends on nothing else of bitemesh.
 find_package(Boost 1.74 REQUIRED)
 add_library(bitemesh_index STATIC src/box_tree.cpp)

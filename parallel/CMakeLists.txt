@@ -1,7 +1,7 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # parallel/: decomposition into subregions, seam protection, concurrent biting on oneTBB, stitching,
-# and the C API (bitemesh.h), which meshes through the parallel pipeline as the command line does.
-# The only folder that includes TBB; it depends on core/ and index/, and nothing in the library
-# depends on it.
+# and the MPI driver. The only folder that includes TBB; it depends on core/ and index/, and in the
+# library only the C API (capi/) depends on it.
 find_package(TBB REQUIRED)
 add_library(bitemesh_parallel STATIC
   src/partition.cpp
@@ -9,8 +9,7 @@ add_library(bitemesh_parallel STATIC
   src/subregions.cpp
   src/exchange.cpp
   src/stitch.cpp
-  src/generate.cpp
-  src/c_api.cpp)
+  src/generate.cpp)
 add_library(bitemesh::parallel ALIAS bitemesh_parallel)
 set_target_properties(bitemesh_parallel PROPERTIES
   EXPORT_NAME parallel

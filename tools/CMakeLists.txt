@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # tools/: the bitemesh command line (cli/, one file per command). Thin: parse options, call the
 # library, print or write.
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)

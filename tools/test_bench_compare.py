@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Tests of tools/bench-compare on synthetic Google Benchmark JSON files (run by CTest and .ci/run)."""
 
 import importlib.machinery

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // A hash map from 64-bit keys to values, for the control spacing's lookups by grid position: open
 // addressing with linear probing in one flat array (no node per entry, no pointer to chase), at

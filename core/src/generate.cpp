@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The sequential driver: the stages of pipeline.hpp, chained.
 #include "bitemesh/core/generate.hpp"
 

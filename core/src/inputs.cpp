@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Domains, metrics and size options from what a user names (inputs.hpp).
 #include "bitemesh/core/inputs.hpp"
 
@@ -6,12 +7,12 @@
 #include <limits>
 #include <string_view>
 
-#include "bitemesh/core/background_field.hpp"
+#include "bitemesh/core/fields/background_field.hpp"
 #include "bitemesh/core/error.hpp"
-#include "bitemesh/core/hessian_field.hpp"
-#include "bitemesh/core/medit_io.hpp"
-#include "bitemesh/core/metric_presets.hpp"
-#include "bitemesh/core/poly_io.hpp"
+#include "bitemesh/core/fields/hessian_field.hpp"
+#include "bitemesh/core/io/medit_io.hpp"
+#include "bitemesh/core/fields/metric_presets.hpp"
+#include "bitemesh/core/io/poly_io.hpp"
 
 namespace bitemesh {
 namespace {

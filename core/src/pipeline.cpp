@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The stages of pipeline.hpp, and conclude(), the tail that generate() and the parallel driver
 // share.
 #include "bitemesh/core/pipeline.hpp"
@@ -5,7 +6,7 @@
 #include <algorithm>
 #include <chrono>
 
-#include "bitemesh/core/cdt.hpp"
+#include "bitemesh/core/triangulation/cdt.hpp"
 #include "bitemesh/core/detail/triangulate_packing.hpp"
 
 namespace bitemesh {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "bitemesh/index/box_tree.hpp"
 
 #include <boost/geometry.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The arena of parallel/ (arena.hpp): oneTBB, or std::threads under ThreadSanitizer.
 #include "arena.hpp"
 

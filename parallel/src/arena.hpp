@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Where parallel/ runs its tasks: a oneTBB arena of a fixed thread count, which is also core's
 // Executor (the spacing's samples, the quality pass), and the memory hand-back between stages.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // How generate() spreads its subregions over processes (the MPI driver, parallel/src/mpi.cpp).
 // Private to parallel/: generate.cpp knows only this interface, so the library builds and runs

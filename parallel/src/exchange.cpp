@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The MPI driver's exchanges (exchange.hpp).
 #include "exchange.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The MPI driver's exchanges (distributed.hpp's PartTransport): the subregions spread over
 // processes, each process's packings sent to every other, its meshes to rank 0, and a failure in

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The parallel driver (parallel/generate.hpp): core's stages, with bite and triangulate replaced
 // by the partition, the subregions (subregions.hpp) on the arena (arena.hpp), spread over
 // processes when there is a transport (exchange.hpp), and the stitch (stitch.hpp).

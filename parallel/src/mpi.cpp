@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "bitemesh/parallel/mpi.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "bitemesh/parallel/partition.hpp"
 
 #include <algorithm>
@@ -6,7 +7,7 @@
 #include <string>
 
 #include "bitemesh/core/error.hpp"
-#include "bitemesh/core/metric.hpp"
+#include "bitemesh/core/algebra/metric.hpp"
 
 namespace bitemesh::parallel {
 namespace {

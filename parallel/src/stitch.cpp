@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Step 5 of parallel/generate.hpp (stitch.hpp).
 #include "stitch.hpp"
 
@@ -5,10 +6,10 @@
 #include <string>
 #include <unordered_map>
 
-#include "bitemesh/core/cdt.hpp"
+#include "bitemesh/core/triangulation/cdt.hpp"
 #include "bitemesh/core/error.hpp"
-#include "bitemesh/core/metric_flips.hpp"
-#include "bitemesh/core/smoothing.hpp"
+#include "bitemesh/core/triangulation/metric_flips.hpp"
+#include "bitemesh/core/triangulation/smoothing.hpp"
 #include "bitemesh/core/storage.hpp"
 
 namespace bitemesh::parallel {

@@ -1,8 +1,9 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Step 5 of parallel/generate.hpp: the subregions' meshes merged into one triangulation of the
 // partitioned domain, with no trace of the seams. Private to parallel/.
 #include "arena.hpp"
-#include "bitemesh/core/control_spacing.hpp"
+#include "bitemesh/core/fields/control_spacing.hpp"
 #include "bitemesh/core/pipeline.hpp"
 #include "bitemesh/parallel/generate.hpp"
 #include "bitemesh/parallel/partition.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Steps 3 and 4 of parallel/generate.hpp (subregions.hpp).
 #include "subregions.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Steps 3 and 4 of parallel/generate.hpp: the protection of the partitioned domain (its seams
 // bitten first), each subregion's biting around its share of it, the resolution of conflicts
@@ -6,9 +7,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "bitemesh/core/biter.hpp"
-#include "bitemesh/core/control_spacing.hpp"
-#include "bitemesh/core/ellipse.hpp"
+#include "bitemesh/core/biting/biter.hpp"
+#include "bitemesh/core/fields/control_spacing.hpp"
+#include "bitemesh/core/algebra/ellipse.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/pipeline.hpp"
 #include "bitemesh/index/box_tree.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The byte form of what subregions exchange between processes (parallel/src/mpi.cpp): a packing
 // and a subregion's mesh, with their reports. Private to parallel/. The layout is this build's
@@ -12,7 +13,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "bitemesh/core/biter.hpp"
+#include "bitemesh/core/biting/biter.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/pipeline.hpp"

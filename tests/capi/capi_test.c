@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /* The C API used from C (C11): a built-in domain with a preset, a domain from arrays with a
  * callback metric, a large one on several threads (the same mesh), and the failures (bad domain, bad metric, budget, NULL arguments) as status
  * codes with messages. Exits non-zero on the first failed check. */

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 cmake_minimum_required(VERSION 3.25)
 # Runs the malformed-input corpus (tests/data/bad/cases.txt, issue 9) through the command line:
 #   cmake -DBITEMESH=<cli> -DCASES=<cases.txt> -DBAD=<dir> -DGOOD=<dir> -DOUT=<scratch dir>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Runs a command and checks its exit code and output: the command-line tests of issue 6.
 #   cmake -DCMD="prog|arg|arg" -DCODE=<exit code> -DREGEX=<regex on stdout+stderr> -P expect.cmake
 # Arguments are separated by '|' so that CTest passes the list through unchanged.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """The --report JSON of `bitemesh mesh` and `bitemesh quality`: valid JSON whose counts are those of
 the mesh written beside it and of the printed summary.
 usage: report_json.py BITEMESH WORKDIR"""

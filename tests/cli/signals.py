@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """An interrupted `bitemesh mesh` leaves no partial output (issue 9, safe failure).
 
     signals.py BITEMESH WORK_DIR

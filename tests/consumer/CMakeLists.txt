@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # A stand-alone project that uses bitemesh only through its installed CMake package.
 cmake_minimum_required(VERSION 3.25)
 project(bitemesh_consumer LANGUAGES CXX)

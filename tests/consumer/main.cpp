@@ -1,5 +1,6 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Uses the installed bitemesh: the sum of two circles of radii 1 and 2 is the circle of radius 3.
-#include <bitemesh/core/metric.hpp>
+#include <bitemesh/core/algebra/metric.hpp>
 
 #include <cmath>
 #include <cstdio>

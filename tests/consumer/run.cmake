@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Installs the bitemesh build at BUILD_DIR into WORK_DIR/prefix, then configures, builds and runs
 # the consumer project at SOURCE_DIR against that prefix alone.
 file(REMOVE_RECURSE ${WORK_DIR})

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Boundaries given as fine polylines, through the whole pipeline (issue 10): a structured
 // background's boundary, a 300-gon circle, an airfoil from 200 points, references and required
 // vertices, the exact-boundary mode, and the quality of the boundary triangles.
@@ -9,9 +10,9 @@
 #include <set>
 
 #include "bitemesh/core/generate.hpp"
-#include "bitemesh/core/medit_io.hpp"
-#include "bitemesh/core/mesh_validator.hpp"
-#include "bitemesh/core/metric_field.hpp"
+#include "bitemesh/core/io/medit_io.hpp"
+#include "bitemesh/core/quality/mesh_validator.hpp"
+#include "bitemesh/core/fields/metric_field.hpp"
 #include "core/test_util.hpp"
 
 namespace bitemesh {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the error vocabulary (core/error.hpp): what() names the file, line and entity.
 #include "bitemesh/core/error.hpp"
 

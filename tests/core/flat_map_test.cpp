@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The control spacing's flat hash map (core/src/flat_map.hpp) against std::unordered_map: the same
 // answers for every key, through growth from empty and with keys that collide in their low bits.
 #include "flat_map.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // End-to-end tests of the pipeline (core/generate.hpp): every built-in domain with an anisotropic
 // metric gives a valid mesh that meets the quality floors; two calls on two threads do not
 // interfere; the same input gives the same mesh; budgets and bad metrics fail cleanly.
@@ -10,8 +11,8 @@
 #include <thread>
 
 #include "bitemesh/core/error.hpp"
-#include "bitemesh/core/mesh_validator.hpp"
-#include "bitemesh/core/metric_presets.hpp"
+#include "bitemesh/core/quality/mesh_validator.hpp"
+#include "bitemesh/core/fields/metric_presets.hpp"
 #include "core/test_util.hpp"
 
 namespace bitemesh {

@@ -1,10 +1,11 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Seeded random metrics and points for the property tests: every test draws from its own seed, so a
 // failure reproduces exactly.
 #include <cmath>
 #include <random>
 
-#include "bitemesh/core/metric.hpp"
+#include "bitemesh/core/algebra/metric.hpp"
 
 namespace bitemesh::test {
 

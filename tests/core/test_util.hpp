@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Helpers shared by the core tests: a structured background mesh, error capture, containment.
 #include <atomic>
@@ -8,16 +9,16 @@
 #include <random>
 #include <string>
 
-#include "bitemesh/core/cdt.hpp"
-#include "bitemesh/core/control_spacing.hpp"
-#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/triangulation/cdt.hpp"
+#include "bitemesh/core/fields/control_spacing.hpp"
+#include "bitemesh/core/domain/domain.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/executor.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/mesh.hpp"
-#include "bitemesh/core/mesh_validator.hpp"
-#include "bitemesh/core/metric.hpp"
-#include "bitemesh/core/quality.hpp"
+#include "bitemesh/core/quality/mesh_validator.hpp"
+#include "bitemesh/core/algebra/metric.hpp"
+#include "bitemesh/core/quality/quality.hpp"
 
 namespace bitemesh::test {
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # tests/fuzz: one fuzz target per reader (.poly, .mesh, .sol, .msh), the metric expression, and the
 # whole pipeline on tiny PSLGs (issue 9).
 #

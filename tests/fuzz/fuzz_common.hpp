@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Shared by the fuzz targets (issue 9). A target feeds the bytes to one reader (or to the whole
 // pipeline) and checks what comes back. Two outcomes are fine: a result whose invariants hold, or

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Fuzz target: the metric expressions (muparser). The first byte picks the form (sizes h1, h2,
 // theta or matrix m11, m12, m22); the rest is up to three expressions separated by newlines. A field
 // that parses must, at every sample point, either refuse (InvalidMetric) or give a valid metric,
@@ -5,7 +6,7 @@
 #include <sstream>
 #include <vector>
 
-#include "bitemesh/core/metric_field.hpp"
+#include "bitemesh/core/fields/metric_field.hpp"
 #include "fuzz_common.hpp"
 
 using namespace bitemesh;

@@ -1,7 +1,8 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Fuzz target: the Gmsh .msh reader (2.2 and 4.1 ASCII).
 #include <sstream>
 
-#include "bitemesh/core/mesh_formats.hpp"
+#include "bitemesh/core/io/mesh_formats.hpp"
 #include "fuzz_common.hpp"
 
 using namespace bitemesh;

@@ -1,8 +1,9 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Fuzz target: the Medit .mesh reader, then the boundary a mesh gives as a domain (mmg2d's input).
 #include <sstream>
 
-#include "bitemesh/core/domain.hpp"
-#include "bitemesh/core/medit_io.hpp"
+#include "bitemesh/core/domain/domain.hpp"
+#include "bitemesh/core/io/medit_io.hpp"
 #include "fuzz_common.hpp"
 
 using namespace bitemesh;

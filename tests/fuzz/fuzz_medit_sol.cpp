@@ -1,8 +1,9 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Fuzz target: the Medit .sol reader. The first byte is the vertex count the mesh would have; the
 // rest is the file. What it returns must be one valid metric per vertex.
 #include <sstream>
 
-#include "bitemesh/core/medit_io.hpp"
+#include "bitemesh/core/io/medit_io.hpp"
 #include "fuzz_common.hpp"
 
 using namespace bitemesh;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Fuzz target: the whole pipeline, sequential or parallel, on a tiny PSLG and a metric made from the
 // bytes, under a small size budget. Layout:
 //   byte 0    flags: bit 0 parallel (2-4 parts), bits 1-2 the metric kind, bit 3 a second loop
@@ -15,8 +16,8 @@
 #include <memory>
 
 #include "bitemesh/core/generate.hpp"
-#include "bitemesh/core/mesh_validator.hpp"
-#include "bitemesh/core/metric_field.hpp"
+#include "bitemesh/core/quality/mesh_validator.hpp"
+#include "bitemesh/core/fields/metric_field.hpp"
 #include "bitemesh/parallel/generate.hpp"
 #include "core/test_util.hpp"
 #include "fuzz_common.hpp"

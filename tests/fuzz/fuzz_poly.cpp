@@ -1,8 +1,9 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Fuzz target: Triangle's .poly reader, then the domain validator on what it read.
 #include <sstream>
 
-#include "bitemesh/core/domain.hpp"
-#include "bitemesh/core/poly_io.hpp"
+#include "bitemesh/core/domain/domain.hpp"
+#include "bitemesh/core/io/poly_io.hpp"
 #include "fuzz_common.hpp"
 
 using namespace bitemesh;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The driver of a fuzz target outside libFuzzer: runs every file given (or every file in a given
 // directory) through LLVMFuzzerTestOneInput once. CTest uses it to replay tests/fuzz/corpus in the
 // plain and sanitizer builds, with no fuzzing time; a finding aborts, which fails the test.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the id R-tree (index/box_tree.hpp) against brute force.
 #include "bitemesh/index/box_tree.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the subregions spread over processes (parallel/src/distributed.hpp, the MPI driver's
 // logic) without MPI: each "process" is a thread, and a transport over shared memory stands in
 // for MPI's. The mesh on rank 0 must be generate()'s, byte for byte, for 1, 2 and 3 processes; the
@@ -12,7 +13,7 @@
 #include <vector>
 
 #include "bitemesh/core/error.hpp"
-#include "bitemesh/core/metric_presets.hpp"
+#include "bitemesh/core/fields/metric_presets.hpp"
 #include "bitemesh/parallel/generate.hpp"
 #include "distributed.hpp"
 

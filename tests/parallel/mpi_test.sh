@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The MPI driver end to end: bitemesh-mpi under mpirun writes the same file, byte for byte, as
 # bitemesh on one process, for 2 and 3 processes and 1 or 2 threads each; a bad input fails with
 # the single-process exit code and its message printed once.

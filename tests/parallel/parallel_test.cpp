@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the parallel layer (parallel/): the partition covers the domain exactly with valid
 // subregions; the union of the subregions' packings is a packing across seams (brute force); the
 // stitched mesh is valid, has no seam constraint left, and is as good near the seams as away
@@ -14,13 +15,13 @@
 #include <cstring>
 #include <string>
 
-#include "bitemesh/core/cdt.hpp"
-#include "bitemesh/core/ellipse.hpp"
+#include "bitemesh/core/triangulation/cdt.hpp"
+#include "bitemesh/core/algebra/ellipse.hpp"
 #include "bitemesh/core/error.hpp"
-#include "bitemesh/core/mesh_validator.hpp"
-#include "bitemesh/core/metric_flips.hpp"
-#include "bitemesh/core/metric_presets.hpp"
-#include "bitemesh/core/quality.hpp"
+#include "bitemesh/core/quality/mesh_validator.hpp"
+#include "bitemesh/core/triangulation/metric_flips.hpp"
+#include "bitemesh/core/fields/metric_presets.hpp"
+#include "bitemesh/core/quality/quality.hpp"
 #include "core/test_util.hpp"
 
 namespace bitemesh::parallel {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // What the commands share (common.hpp).
 #include "common.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // What the commands of the bitemesh command line share: option parsing in mmg2d's spelling, the
 // checks of output paths, and the progress bar. The commands themselves are one file each.

@@ -1,11 +1,12 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bitemesh demo: the metric algebra of Section 4 on two metrics.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include "bitemesh/core/error.hpp"
-#include "bitemesh/core/metric.hpp"
-#include "bitemesh/core/metric_distance.hpp"
+#include "bitemesh/core/algebra/metric.hpp"
+#include "bitemesh/core/algebra/metric_distance.hpp"
 #include "common.hpp"
 
 namespace bitemesh::cli {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bitemesh info: the version and the build, for bug reports.
 #include <Eigen/Core>
 #include <boost/version.hpp>

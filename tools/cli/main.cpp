@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The bitemesh command line: `bitemesh mesh` runs the pipeline (control spacing, biting,
 // triangulation, quality); `spacing`, `quality`, `demo` and `info` expose its parts. One file per
 // command; this one dispatches and maps errors to exit codes.
@@ -11,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "bitemesh/core/atomic_file.hpp"
+#include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/error.hpp"
 #ifdef BITEMESH_MPI_DRIVER
 #include "bitemesh/parallel/mpi.hpp"

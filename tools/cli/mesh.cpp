@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bitemesh mesh: the main job. Parses the request, meshes it through the parallel pipeline (or,
 // in bitemesh-mpi, the MPI driver), writes the outputs and prints the summary.
 #include <cmath>
@@ -6,10 +7,10 @@
 #include <limits>
 #include <memory>
 
-#include "bitemesh/core/atomic_file.hpp"
+#include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/inputs.hpp"
-#include "bitemesh/core/mesh_formats.hpp"
+#include "bitemesh/core/io/mesh_formats.hpp"
 #include "bitemesh/parallel/generate.hpp"
 #ifdef BITEMESH_MPI_DRIVER
 #include "bitemesh/parallel/mpi.hpp"

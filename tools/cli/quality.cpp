@@ -1,14 +1,15 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bitemesh quality: judge any mesh, from any tool, against a metric.
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
-#include "bitemesh/core/atomic_file.hpp"
+#include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/inputs.hpp"
-#include "bitemesh/core/medit_io.hpp"
-#include "bitemesh/core/mesh_formats.hpp"
-#include "bitemesh/core/quality.hpp"
+#include "bitemesh/core/io/medit_io.hpp"
+#include "bitemesh/core/io/mesh_formats.hpp"
+#include "bitemesh/core/quality/quality.hpp"
 #include "common.hpp"
 #include "report.hpp"
 

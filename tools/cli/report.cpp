@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The reports of the commands (report.hpp).
 #include "report.hpp"
 

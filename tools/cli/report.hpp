@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The reports of the commands: JSON (nlohmann) for --report, and the summary that `bitemesh mesh`
 // prints.
@@ -6,7 +7,7 @@
 #include <string>
 
 #include "bitemesh/core/generate.hpp"
-#include "bitemesh/core/quality.hpp"
+#include "bitemesh/core/quality/quality.hpp"
 #include "bitemesh/parallel/generate.hpp"
 
 namespace bitemesh::cli {

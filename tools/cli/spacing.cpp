@@ -1,10 +1,11 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bitemesh spacing: the input side alone (domain, metric, control spacing, budget).
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
-#include "bitemesh/core/control_spacing.hpp"
+#include "bitemesh/core/fields/control_spacing.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/inputs.hpp"
 #include "common.hpp"

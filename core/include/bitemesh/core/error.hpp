@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// The exceptions bitemesh throws on purpose. Bad user input (a file, a metric, an option) is an

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// How core/ runs a data-parallel loop without owning a thread: the caller passes an Executor (the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// The sequential pipeline, what it can be told and what it gives back. generate() chains the
@@ -14,17 +15,17 @@
 #include <functional>
 #include <string_view>
 
-#include "bitemesh/core/biter.hpp"
-#include "bitemesh/core/boundary_curves.hpp"
-#include "bitemesh/core/control_spacing.hpp"
-#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/biting/biter.hpp"
+#include "bitemesh/core/domain/boundary_curves.hpp"
+#include "bitemesh/core/fields/control_spacing.hpp"
+#include "bitemesh/core/domain/domain.hpp"
 #include "bitemesh/core/executor.hpp"
-#include "bitemesh/core/gap_filling.hpp"
+#include "bitemesh/core/biting/gap_filling.hpp"
 #include "bitemesh/core/mesh.hpp"
-#include "bitemesh/core/metric_field.hpp"
-#include "bitemesh/core/metric_flips.hpp"
-#include "bitemesh/core/quality.hpp"
-#include "bitemesh/core/smoothing.hpp"
+#include "bitemesh/core/fields/metric_field.hpp"
+#include "bitemesh/core/triangulation/metric_flips.hpp"
+#include "bitemesh/core/quality/quality.hpp"
+#include "bitemesh/core/triangulation/smoothing.hpp"
 
 namespace bitemesh {
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// What a user names on a command line or through the C API, made into the library's values: a
@@ -8,9 +9,9 @@
 #include <memory>
 #include <string>
 
-#include "bitemesh/core/control_spacing.hpp"
-#include "bitemesh/core/domain.hpp"
-#include "bitemesh/core/metric_field.hpp"
+#include "bitemesh/core/fields/control_spacing.hpp"
+#include "bitemesh/core/domain/domain.hpp"
+#include "bitemesh/core/fields/metric_field.hpp"
 
 namespace bitemesh {
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// A 2D triangle mesh in flat arrays: what the triangulator produces, what the writers write, and
@@ -9,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "bitemesh/core/metric.hpp"  // Vec2
+#include "bitemesh/core/algebra/metric.hpp"  // Vec2
 
 namespace bitemesh {
 

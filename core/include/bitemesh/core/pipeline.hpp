@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// The stages of the pipeline, each a function of named value types that takes only its own
@@ -21,18 +22,18 @@
 #include <span>
 #include <vector>
 
-#include "bitemesh/core/biter.hpp"
-#include "bitemesh/core/boundary_curves.hpp"
-#include "bitemesh/core/control_spacing.hpp"
-#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/biting/biter.hpp"
+#include "bitemesh/core/domain/boundary_curves.hpp"
+#include "bitemesh/core/fields/control_spacing.hpp"
+#include "bitemesh/core/domain/domain.hpp"
 #include "bitemesh/core/executor.hpp"
-#include "bitemesh/core/gap_filling.hpp"
+#include "bitemesh/core/biting/gap_filling.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/mesh.hpp"
-#include "bitemesh/core/metric_field.hpp"
-#include "bitemesh/core/metric_flips.hpp"
-#include "bitemesh/core/quality.hpp"
-#include "bitemesh/core/smoothing.hpp"
+#include "bitemesh/core/fields/metric_field.hpp"
+#include "bitemesh/core/triangulation/metric_flips.hpp"
+#include "bitemesh/core/quality/quality.hpp"
+#include "bitemesh/core/triangulation/smoothing.hpp"
 
 namespace bitemesh {
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// Giving a container's memory back. `v = {}` does not: for a std::vector it picks

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// An R-tree of axis-aligned boxes that stores integer ids, not copies: the boxes live in one flat

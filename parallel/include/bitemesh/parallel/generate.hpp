@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// The parallel pipeline (issue 7): the sequential one of core/generate.hpp, with the biting and

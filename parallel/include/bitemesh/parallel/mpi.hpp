@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// The MPI driver: parallel::generate() with its subregions spread over the processes of an MPI

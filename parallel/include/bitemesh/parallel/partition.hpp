@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// Decomposition of a domain into metric-coherent subregions (issue 7), for concurrent biting.
@@ -24,8 +25,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "bitemesh/core/control_spacing.hpp"
-#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/fields/control_spacing.hpp"
+#include "bitemesh/core/domain/domain.hpp"
 
 namespace bitemesh::parallel {
 

@@ -1,11 +1,12 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// \file
 /// Test and benchmark hooks of triangulate() (pipeline.hpp), not part of the API users call.
 
-#include "bitemesh/core/biter.hpp"
-#include "bitemesh/core/domain.hpp"
+#include "bitemesh/core/biting/biter.hpp"
+#include "bitemesh/core/domain/domain.hpp"
 #include "bitemesh/core/mesh.hpp"
-#include "bitemesh/core/metric_flips.hpp"
+#include "bitemesh/core/triangulation/metric_flips.hpp"
 
 namespace bitemesh::detail {
 

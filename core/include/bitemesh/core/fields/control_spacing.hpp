@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+/// \file
+/// The control spacing of step 1 of Algorithm Biting Ellipse: the numerical metric intersected
+/// (Def 4.9) with the geometry metric lfs(x)/k (Section 3.1), clamped to [hmin, hmax] and a maximum
+/// anisotropy, then smoothed to be alpha-Lipschitz by Def 4.19.
+///
+/// It is stored at the nodes of a background quadtree: cells are split until they are no larger
+/// than cell_factor times the largest radius the metric asks for in them and the metric is close to
+/// linear across them (cell_tolerance), the tree is 2:1 balanced, and each leaf is
+/// triangulated conformingly (two triangles, or a fan from its centre when a side has a hanging
+/// node). Values between nodes come from Def 4.12 (BackgroundMeshField), and Def 4.19 runs over the
+/// edges of that triangulation.
+///
+/// What alpha means for a user: along any background edge of length d, no radius may exceed the
+/// neighbour's by more than alpha d. For an isotropic field, two neighbouring mesh edges of length h
+/// then differ by a factor of at most 1 + alpha, so alpha plays the role of mmg's hgrad - 1
+/// (hgrad 1.3 ~ alpha 0.3). Theorem 5.1 asks alpha c_b <= 0.5.
+
+#include <cstddef>
+#include <limits>
+#include <memory>
+
+#include "bitemesh/core/fields/background_field.hpp"
+#include "bitemesh/core/domain/domain.hpp"
+#include "bitemesh/core/executor.hpp"
+#include "bitemesh/core/fields/metric_field.hpp"
+
+namespace bitemesh {
+
+/// Options of the control spacing. Every field has a usable default.
+struct SpacingOptions {
+  /// k: the geometry metric is the circle of radius lfs(x) / k (more than 1 puts k edges across the
+  /// narrowest feature). <= 0 disables the geometry metric.
+  double lfs_divisor = 1.0;
+  double hmin = 0.0;                                         ///< smallest radius allowed (0: none)
+  double hmax = std::numeric_limits<double>::infinity();     ///< largest radius allowed
+  /// Largest r1 / r2. A thinner ellipse keeps its small radius and has its large one reduced, so
+  /// that the accuracy asked for is kept (at the cost of more points).
+  double max_anisotropy = 1e4;
+  /// Lipschitz coefficient of Def 4.18/4.19 (see the file comment). <= 0 disables smoothing.
+  double alpha = 0.3;
+  /// Background cells are at most this times the largest radius demanded at their nine samples
+  /// and at the feature points inside them (the input's vertices, a background mesh's vertices)
+  /// ... The default 8 was chosen by measurement (docs/biting.md): against 2, the presets' summaries
+  /// are unchanged but naca0012/aniso (98.97 -> 99.07 % in range, 5049 -> 5350 triangles, min Q
+  /// 0.615 -> 0.556), and the spacing of a 946k-triangle square takes 0.11 s instead of 2.4 s.
+  double cell_factor = 8.0;
+  /// ... and are split further while the metric inside differs from the average of the cell's
+  /// corners by more than this fraction in some radius (down to the smallest radius demanded).
+  double cell_tolerance = 0.15;
+  /// Refuse (before meshing) a request whose estimated vertex count exceeds this.
+  double max_vertices = 1e8;
+  /// Refuse a background quadtree with more leaves than this (memory guard).
+  std::size_t max_cells = 4'000'000;
+  /// Def 4.19 smoothing relaxes at most this many nodes per node, on average (a worklist that
+  /// follows the changes; 400 is the bound of the former 200 forward-and-backward sweeps). When it
+  /// binds, SpacingReport::smoothing_converged is false and the command line warns.
+  int max_smoothing_passes = 400;
+};
+
+/// What building the spacing measured.
+struct SpacingReport {
+  std::size_t cells = 0;                ///< quadtree leaves
+  std::size_t nodes = 0;                ///< background nodes (metric samples)
+  std::size_t triangles = 0;            ///< background triangles
+  int smoothing_passes = 0;             ///< relaxations of Def 4.19 per node, rounded up (a sweep's worth each)
+  bool smoothing_converged = true;      ///< false if the relaxation cap stopped it
+  std::size_t smoothed_nodes = 0;       ///< nodes whose metric smoothing reduced
+  double metric_area = 0.0;             ///< integral of sqrt(det M) over the domain
+  double estimated_vertices = 0.0;      ///< metric_area * 2 / sqrt(3): the unit-mesh vertex count
+};
+
+class ControlSpacing final : public MetricField {
+ public:
+  /// Builds the spacing. `numerical` may be null (geometry only).
+  /// \pre domain passed validate_domain.
+  /// \throws InvalidInput if the options are out of range, the background would exceed max_cells, or
+  ///         the estimate exceeds max_vertices; InvalidMetric (naming the point) if the numerical
+  ///         field is invalid anywhere it is sampled.
+  /// `executor` runs the metric evaluations (the quadtree's samples, a level at a time) and the
+  /// size integral; null: this thread. The spacing is the same with any executor.
+  ControlSpacing(const Domain& domain, const MetricField* numerical, const SpacingOptions& options = {},
+                 const Executor* executor = nullptr);
+
+  Metric at(const Vec2& p) const override { return field_->at(p); }
+  /// The same bits as at(), faster for runs of nearby points (BackgroundMeshField::at_many).
+  void at_many(std::span<const Vec2> points, std::span<Metric> out) const override { field_->at_many(points, out); }
+  Metric at_near(const Vec2& p, std::uint32_t& hint) const override { return field_->at_near(p, hint); }
+  std::string describe() const override;
+
+  const SpacingReport& report() const { return report_; }
+  /// The background triangulation and its node metrics (for tests, pictures and diagnostics).
+  const BackgroundMeshField& background() const { return *field_; }
+
+  /// The clamps of SpacingOptions applied to one metric: radii into [hmin, hmax], then r1 reduced
+  /// to at most max_anisotropy * r2.
+  static Metric clamp(const Metric& m, const SpacingOptions& options);
+
+ private:
+  std::unique_ptr<BackgroundMeshField> field_;
+  SpacingReport report_;
+  std::string numerical_name_;
+};
+
+}  // namespace bitemesh

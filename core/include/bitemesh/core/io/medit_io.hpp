@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+/// \file
+/// Medit (INRIA / MMG) ASCII files: the 2D `.mesh` and the `.sol` of values at its vertices.
+///
+/// .mesh: the keywords MeshVersionFormatted, Dimension (2, or 3 with z ignored), Vertices, Edges,
+/// Triangles, Corners, RequiredVertices, Ridges (skipped), End; other sections are skipped by their
+/// counts where their size is known, otherwise refused. Tokens may be spread over lines freely, and
+/// `#` starts a comment. .sol: SolAtVertices with one solution of type 1 (a scalar: the isotropic
+/// size h) or 3 (a symmetric tensor in MMG's order m11 m12 m22).
+///
+/// Every error names the file and line. Header counts are not trusted for allocation.
+
+#include <istream>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "bitemesh/core/domain/domain.hpp"
+#include "bitemesh/core/mesh.hpp"
+
+namespace bitemesh {
+
+/// Reads a 2D Medit mesh. Indices in the file are 1-based; the Mesh is 0-based.
+/// \throws InvalidInput naming the file and line.
+Mesh read_medit_mesh(const std::string& path);
+Mesh parse_medit_mesh(std::istream& in, const std::string& name);
+
+/// The raw values of a .sol: `type` 1 (one scalar per vertex) or 3 (m11 m12 m22 per vertex), with
+/// the file line of each vertex's values for messages.
+struct SolValues {
+  int type = 1;
+  std::vector<double> values;      ///< #V * (1 or 3) values
+  std::vector<std::size_t> lines;  ///< #V lines
+};
+
+/// Reads the values of a .sol without interpreting them (e.g. a scalar solution for the Hessian).
+/// \throws InvalidInput naming the file and line (wrong count, type, non-number, truncation).
+SolValues read_medit_sol_values(const std::string& path, std::size_t expected_vertices);
+SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std::size_t expected_vertices);
+
+/// Reads the metric at each vertex from a .sol. A scalar h becomes I / h^2.
+/// \param expected_vertices  the vertex count of the mesh the .sol belongs to; a different count in
+///                           the file is an error
+/// \throws InvalidInput / InvalidMetric naming the file, line and vertex.
+std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices);
+std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices);
+
+/// Writes a 2D Medit mesh (MeshVersionFormatted 2): Vertices, Edges, Triangles with their
+/// references, Corners and RequiredVertices. Atomic (see atomic_file.hpp).
+/// \throws Error if the file cannot be written, or exists and overwrite is false.
+void write_medit_mesh(const Mesh& mesh, const std::string& path, bool overwrite = true);
+
+/// Writes the metrics at the vertices as a .sol of type 3 (m11 m12 m22), as MMG reads it. Atomic.
+void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite = true);
+
+/// The domain bounded by a mesh, as mmg2d takes it: its Edges with their references if it has any,
+/// otherwise the triangle edges that belong to one triangle only (reference 0). Corners and
+/// RequiredVertices become Domain::required_vertices (corners for the boundary resampling). Vertices that no boundary edge uses are dropped.
+/// \throws InvalidInput if the mesh has neither edges nor triangles.
+Domain domain_from_mesh_boundary(const Mesh& mesh);
+
+}  // namespace bitemesh

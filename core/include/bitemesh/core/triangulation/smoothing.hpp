@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+/// \file
+/// Vertex smoothing in the metric, after triangulation. Where fronts meet head-on (the core of a
+/// layer, the junction of two lattices) biting leaves vertices that no flip can connect well.
+/// Each free vertex is moved towards one of two averages over its star's opposite edges jk, in the
+/// metric of each edge (the mean of M_j and M_k): the apex whose edges to j and k are one unit
+/// long (it fixes sizes), and the apex of the equilateral triangle on jk (it fixes shapes). Steps of
+/// 1, 1/2 and 1/4 towards each are tried, and the one that gives the star the best worst quality Q
+/// (the quality report's Q: M averaged over the three vertices) is kept if it beats the current
+/// position and every triangle of the star stays positively oriented (exact orient2d). The moved
+/// vertex takes the spacing's metric at its new position.
+///
+/// Only the vertices near a triangle worse than SmoothOptions::below move (the vertices of the
+/// stars of its vertices), so that a large mesh of good triangles costs one quality sweep.
+///
+/// Bounded: `passes` sweeps over the vertices in index order (deterministic), six trial positions
+/// per vertex.
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "bitemesh/core/algebra/metric.hpp"
+#include "bitemesh/core/fields/metric_field.hpp"
+
+namespace bitemesh {
+
+struct SmoothOptions {
+  int passes = 3;  ///< sweeps at most (0: off)
+  /// Only vertices within two rings of a triangle with Q below this move: good regions are left
+  /// alone, which keeps smoothing cheap on large meshes (most triangles of a biting mesh are near
+  /// equilateral).
+  double below = 0.9;
+};
+
+struct SmoothReport {
+  std::size_t moves = 0;  ///< vertex moves kept, over all passes
+  int passes = 0;         ///< sweeps run
+  double seconds = 0.0;   ///< wall time (filled in by generate())
+};
+
+/// \param vertices, metrics  #V positions and their metrics; updated for the vertices that move
+/// \param t2v     #T counter-clockwise triangles
+/// \param movable #V flags: only vertices with a non-zero flag move (interior vertices)
+SmoothReport smooth_vertices(std::vector<Vec2>& vertices, std::vector<Metric>& metrics,
+                             std::span<const std::array<std::uint32_t, 3>> t2v, std::span<const std::uint8_t> movable,
+                             const MetricField& spacing, const SmoothOptions& options = {});
+
+}  // namespace bitemesh

@@ -1,0 +1,295 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "bitemesh/core/io/medit_io.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include "bitemesh/core/io/atomic_file.hpp"
+#include "bitemesh/core/algebra/predicates.hpp"
+#include "io/text_tokens.hpp"
+
+namespace bitemesh {
+namespace {
+
+using detail::kMaxReserve;
+using detail::lower;
+using detail::Tokens;
+
+// Reads a 1-based vertex index and checks it against nv (known once Vertices was read).
+std::uint32_t vertex_index(Tokens& t, long long nv, const std::string& what) {
+  const std::size_t at = t.line();
+  const long long v = t.integer(what);
+  if (v < 1 || v > nv)
+    throw InvalidInput(what + " " + std::to_string(v) + " is not a vertex (the mesh has " + std::to_string(nv) +
+                           " vertices, numbered from 1)",
+                       {t.name(), at, ""});
+  return static_cast<std::uint32_t>(v - 1);
+}
+
+void read_header(Tokens& t, const std::string& kw, int& dim) {
+  if (kw == "meshversionformatted") {
+    const long long v = t.integer("mesh version");
+    if (v < 1 || v > 4) t.fail("unsupported MeshVersionFormatted " + std::to_string(v));
+  } else if (kw == "dimension") {
+    const long long d = t.integer("dimension");
+    if (d != 2 && d != 3) t.fail("dimension must be 2 (or 3 with z = 0), not " + std::to_string(d));
+    dim = static_cast<int>(d);
+  }
+}
+
+}  // namespace
+
+Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
+  Tokens t(in, name);
+  Mesh m;
+  m.source = name;
+  int dim = 0;
+  long long nv = -1;
+  while (!t.done()) {
+    const std::size_t kw_line = t.line();
+    const std::string kw = lower(t.word("a keyword"));
+    if (kw == "end") break;
+    if (kw == "meshversionformatted" || kw == "dimension") {
+      read_header(t, kw, dim);
+      continue;
+    }
+    if (dim == 0) throw InvalidInput(detail::quoted(kw) + " before Dimension", {name, kw_line, ""});
+    const bool needs_vertices = kw != "vertices";
+    if (needs_vertices && nv < 0 && kw != "end")
+      throw InvalidInput("section " + detail::quoted(kw) + " before Vertices", {name, kw_line, ""});
+    const long long n = t.count(kw + " count");
+    if (kw == "vertices") {
+      nv = n;
+      m.vertices.reserve(std::min<std::size_t>(n, kMaxReserve));
+      for (long long k = 0; k < n; ++k) {
+        const std::string what = "vertex " + std::to_string(k + 1);
+        const double x = t.real(what + " x"), y = t.real(what + " y");
+        if (dim == 3 && t.real(what + " z") != 0.0) t.fail(what + " has z != 0: not a planar mesh");
+        m.vertices.emplace_back(x, y);
+        m.vertex_refs.push_back(static_cast<int>(t.integer(what + " reference")));
+      }
+    } else if (kw == "edges") {
+      for (long long k = 0; k < n; ++k) {
+        const std::string what = "edge " + std::to_string(k + 1);
+        const std::uint32_t a = vertex_index(t, nv, what + " vertex"), b = vertex_index(t, nv, what + " vertex");
+        m.e2v.push_back({a, b});
+        m.edge_refs.push_back(static_cast<int>(t.integer(what + " reference")));
+      }
+    } else if (kw == "triangles") {
+      for (long long k = 0; k < n; ++k) {
+        const std::string what = "triangle " + std::to_string(k + 1);
+        std::array<std::uint32_t, 3> tri{};
+        for (auto& v : tri) v = vertex_index(t, nv, what + " vertex");
+        m.t2v.push_back(tri);
+        m.triangle_refs.push_back(static_cast<int>(t.integer(what + " reference")));
+      }
+    } else if (kw == "corners" || kw == "requiredvertices" || kw == "ridges" || kw == "requirededges") {
+      for (long long k = 0; k < n; ++k) {
+        const std::uint32_t v = kw == "ridges" || kw == "requirededges"
+                                    ? static_cast<std::uint32_t>(t.count(kw + " entry"))
+                                    : vertex_index(t, nv, kw + " entry");
+        if (kw == "corners") m.corners.push_back(v);
+        if (kw == "requiredvertices") m.required_vertices.push_back(v);
+      }
+    } else if (kw == "quadrilaterals" || kw == "tetrahedra") {
+      for (long long k = 0; k < 5 * n; ++k) t.integer(kw + " entry");
+    } else {
+      throw InvalidInput("unknown or unsupported keyword " + detail::quoted(kw), {name, kw_line, ""});
+    }
+  }
+  if (nv < 0) throw InvalidInput("no Vertices section", {name, 0, ""});
+  return m;
+}
+
+Mesh read_medit_mesh(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+  return parse_medit_mesh(f, path);
+}
+
+SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std::size_t expected_vertices) {
+  Tokens t(in, name);
+  int dim = 0;
+  SolValues out;
+  bool have = false;
+  while (!t.done()) {
+    const std::size_t kw_line = t.line();
+    const std::string kw = lower(t.word("a keyword"));
+    if (kw == "end") break;
+    if (kw == "meshversionformatted" || kw == "dimension") {
+      read_header(t, kw, dim);
+      continue;
+    }
+    if (kw != "solatvertices") throw InvalidInput("unknown or unsupported keyword " + detail::quoted(kw), {name, kw_line, ""});
+    if (have) throw InvalidInput("a second SolAtVertices section", {name, kw_line, ""});
+    if (dim != 2) throw InvalidInput("SolAtVertices needs 'Dimension 2' before it", {name, kw_line, ""});
+    const std::size_t count_line = t.line();
+    const long long n = t.count("SolAtVertices count");
+    if (static_cast<std::size_t>(n) != expected_vertices)
+      throw InvalidInput("has " + std::to_string(n) + " values but the mesh has " + std::to_string(expected_vertices) +
+                             " vertices",
+                         {name, count_line, ""});
+    const long long ntypes = t.count("number of solutions");
+    if (ntypes != 1) t.fail("only one solution per vertex is supported, not " + std::to_string(ntypes));
+    const std::size_t type_line = t.line();
+    const long long type = t.integer("solution type");
+    if (type == 2) throw InvalidInput("a vector solution (type 2) is not a metric: use type 1 (size) or 3 (tensor)", {name, type_line, ""});
+    if (type != 1 && type != 3) throw InvalidInput("unknown solution type " + std::to_string(type), {name, type_line, ""});
+    out.type = static_cast<int>(type);
+    out.values.reserve(std::min<std::size_t>(n * type, kMaxReserve));
+    for (long long k = 0; k < n; ++k) {
+      out.lines.push_back(t.line());
+      for (long long c = 0; c < type; ++c) out.values.push_back(t.real("value " + std::to_string(c + 1) + " of vertex " + std::to_string(k + 1)));
+    }
+    have = true;
+  }
+  if (!have) throw InvalidInput("no SolAtVertices section", {name, 0, ""});
+  return out;
+}
+
+SolValues read_medit_sol_values(const std::string& path, std::size_t expected_vertices) {
+  std::ifstream f(path);
+  if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+  return parse_medit_sol_values(f, path, expected_vertices);
+}
+
+std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices) {
+  const SolValues sol = parse_medit_sol_values(in, name, expected_vertices);
+  std::vector<Metric> out;
+  out.reserve(sol.lines.size());
+  for (std::size_t k = 0; k < sol.lines.size(); ++k) {
+    const InputLocation where{name, sol.lines[k], "vertex " + std::to_string(k + 1)};
+    if (sol.type == 1) {
+      const double h = sol.values[k];
+      if (!(h > 0.0)) throw InvalidMetric("size " + detail::format_real(h) + " is not positive", where);
+      // Validated with the file's location: 1 / h^2 of a tiny or huge h is out of range.
+      out.push_back(metric_from_components(1.0 / (h * h), 0.0, 1.0 / (h * h), where));
+    } else {
+      out.push_back(metric_from_components(sol.values[3 * k], sol.values[3 * k + 1], sol.values[3 * k + 2], where));
+    }
+  }
+  return out;
+}
+
+std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices) {
+  std::ifstream f(path);
+  if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+  return parse_medit_sol(f, path, expected_vertices);
+}
+
+void write_medit_mesh(const Mesh& m, const std::string& path, bool overwrite) {
+  write_file_atomically(path, [&](std::ostream& f) {
+    char buf[96];
+    f << "MeshVersionFormatted 2\nDimension 2\n\nVertices\n" << m.vertices.size() << "\n";
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+      std::snprintf(buf, sizeof buf, "%.17g %.17g %d\n", m.vertices[v].x(), m.vertices[v].y(),
+                    v < m.vertex_refs.size() ? m.vertex_refs[v] : 0);
+      f << buf;
+    }
+    if (!m.e2v.empty()) {
+      f << "\nEdges\n" << m.e2v.size() << "\n";
+      for (std::size_t e = 0; e < m.e2v.size(); ++e)
+        f << m.e2v[e][0] + 1 << ' ' << m.e2v[e][1] + 1 << ' ' << (e < m.edge_refs.size() ? m.edge_refs[e] : 0) << '\n';
+    }
+    f << "\nTriangles\n" << m.t2v.size() << "\n";
+    for (std::size_t t = 0; t < m.t2v.size(); ++t)
+      f << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' ' << m.t2v[t][2] + 1 << ' '
+        << (t < m.triangle_refs.size() ? m.triangle_refs[t] : 0) << '\n';
+    for (const auto& [name, list] : {std::pair{"Corners", &m.corners}, std::pair{"RequiredVertices", &m.required_vertices}}) {
+      if (list->empty()) continue;
+      f << "\n" << name << "\n" << list->size() << "\n";
+      for (std::uint32_t v : *list) f << v + 1 << '\n';
+    }
+    f << "\nEnd\n";
+  }, overwrite);
+}
+
+void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite) {
+  write_file_atomically(path, [&](std::ostream& f) {
+    char buf[96];
+    f << "MeshVersionFormatted 2\nDimension 2\n\nSolAtVertices\n" << metrics.size() << "\n1 3\n";
+    for (const Metric& m : metrics) {
+      std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", m(0, 0), m(0, 1), m(1, 1));
+      f << buf;
+    }
+    f << "\nEnd\n";
+  }, overwrite);
+}
+
+Domain domain_from_mesh_boundary(const Mesh& mesh) {
+  if (mesh.e2v.empty() && mesh.t2v.empty())
+    throw InvalidInput("the mesh has neither Edges nor Triangles, so it bounds no domain", {mesh.source, 0, ""});
+  // Boundary edges of the triangles, oriented with their triangle on the left.
+  std::vector<std::array<std::uint32_t, 2>> tri_boundary;
+  {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<int, std::array<std::uint32_t, 2>>> count;
+    for (const auto& t : mesh.t2v) {
+      const bool ccw = orient2d(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]) >= 0;
+      for (int i = 0; i < 3; ++i) {
+        std::uint32_t a = t[i], b = t[(i + 1) % 3];
+        if (!ccw) std::swap(a, b);
+        auto& c = count[{std::min(a, b), std::max(a, b)}];
+        ++c.first;
+        c.second = {a, b};
+      }
+    }
+    for (const auto& [key, c] : count)
+      if (c.first == 1) tri_boundary.push_back(c.second);
+  }
+  Domain d;
+  d.source = mesh.source;
+  std::vector<std::int64_t> renumber(mesh.vertices.size(), -1);
+  auto use = [&](std::uint32_t v) {
+    if (renumber[v] < 0) {
+      renumber[v] = static_cast<std::int64_t>(d.vertices.size());
+      d.vertices.push_back(mesh.vertices[v]);
+      d.vertex_markers.push_back(mesh.vertex_refs.size() > v ? mesh.vertex_refs[v] : 0);
+    }
+    return static_cast<std::uint32_t>(renumber[v]);
+  };
+  const bool from_edges = !mesh.e2v.empty();
+  const auto& edges = from_edges ? mesh.e2v : tri_boundary;
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    d.segments.push_back({use(edges[e][0]), use(edges[e][1])});
+    d.segment_markers.push_back(from_edges && e < mesh.edge_refs.size() ? mesh.edge_refs[e] : 0);
+  }
+  for (const auto* list : {&mesh.corners, &mesh.required_vertices})
+    for (std::uint32_t v : *list)
+      if (renumber[v] >= 0) d.required_vertices.push_back(static_cast<std::uint32_t>(renumber[v]));
+  std::sort(d.required_vertices.begin(), d.required_vertices.end());
+  d.required_vertices.erase(std::unique(d.required_vertices.begin(), d.required_vertices.end()), d.required_vertices.end());
+  // Hole seeds: just right of a triangle boundary edge lies outside the mesh; if that point is
+  // still enclosed by the segments, it is in a hole. One seed per hole loop.
+  std::vector<std::uint32_t> loop_of(d.vertices.size());
+  std::iota(loop_of.begin(), loop_of.end(), 0u);
+  auto find = [&](std::uint32_t v) {
+    while (loop_of[v] != v) v = loop_of[v] = loop_of[loop_of[v]];
+    return v;
+  };
+  // (Edges may list only part of the triangles' boundary: skip the edges that are not segments.)
+  auto in_domain = [&](const std::array<std::uint32_t, 2>& e) { return renumber[e[0]] >= 0 && renumber[e[1]] >= 0; };
+  for (const auto& e : tri_boundary)
+    if (in_domain(e))
+      loop_of[find(static_cast<std::uint32_t>(renumber[e[0]]))] = find(static_cast<std::uint32_t>(renumber[e[1]]));
+  std::vector<bool> seeded(d.vertices.size(), false);
+  for (const auto& e : tri_boundary) {
+    if (!in_domain(e)) continue;
+    const auto a = static_cast<std::uint32_t>(renumber[e[0]]);
+    if (seeded[find(a)]) continue;
+    const Vec2 p = mesh.vertices[e[0]], q = mesh.vertices[e[1]];
+    const Vec2 right(q.y() - p.y(), p.x() - q.x());
+    const Vec2 probe = 0.5 * (p + q) + 1e-6 * right;
+    seeded[find(a)] = true;
+    if (enclosed_by_segments(d, probe)) d.holes.push_back(probe);
+  }
+  return d;
+}
+
+}  // namespace bitemesh

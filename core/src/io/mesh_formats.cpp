@@ -1,0 +1,314 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "bitemesh/core/io/mesh_formats.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+
+#include "bitemesh/core/io/atomic_file.hpp"
+#include "bitemesh/core/io/medit_io.hpp"
+#include "bitemesh/core/io/svg.hpp"
+#include "io/text_tokens.hpp"
+
+namespace bitemesh {
+namespace {
+
+using detail::Tokens;
+
+int ref_of(const std::vector<int>& refs, std::size_t i) { return i < refs.size() ? refs[i] : 0; }
+
+std::vector<int> distinct(std::vector<int> v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::string fmt17(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
+}  // namespace
+
+// --- Gmsh -----------------------------------------------------------------------------------
+
+void write_gmsh(const Mesh& m, const std::string& path, GmshVersion version, bool overwrite) {
+  std::vector<int> tri_refs(m.t2v.size()), edge_refs(m.e2v.size());
+  for (std::size_t t = 0; t < m.t2v.size(); ++t) tri_refs[t] = ref_of(m.triangle_refs, t);
+  for (std::size_t e = 0; e < m.e2v.size(); ++e) edge_refs[e] = ref_of(m.edge_refs, e);
+  const std::vector<int> surfaces = distinct(tri_refs), curves = distinct(edge_refs);
+  write_file_atomically(path, [&](std::ostream& f) {
+    if (version == GmshVersion::k22) {
+      f << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n" << m.vertices.size() << "\n";
+      for (std::size_t v = 0; v < m.vertices.size(); ++v)
+        f << v + 1 << ' ' << fmt17(m.vertices[v].x()) << ' ' << fmt17(m.vertices[v].y()) << " 0\n";
+      f << "$EndNodes\n$Elements\n" << m.e2v.size() + m.t2v.size() << "\n";
+      std::size_t id = 1;
+      for (std::size_t e = 0; e < m.e2v.size(); ++e)
+        f << id++ << " 1 2 " << edge_refs[e] << ' ' << edge_refs[e] << ' ' << m.e2v[e][0] + 1 << ' ' << m.e2v[e][1] + 1 << '\n';
+      for (std::size_t t = 0; t < m.t2v.size(); ++t)
+        f << id++ << " 2 2 " << tri_refs[t] << ' ' << tri_refs[t] << ' ' << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' '
+          << m.t2v[t][2] + 1 << '\n';
+      f << "$EndElements\n";
+      return;
+    }
+    // 4.1: one curve entity per edge reference, one surface entity per triangle reference; each
+    // entity carries its reference as its physical tag.
+    Vec2 lo(0, 0), hi(0, 0);
+    if (!m.vertices.empty()) {
+      lo = hi = m.vertices[0];
+      for (const Vec2& p : m.vertices) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    }
+    const std::string box = fmt17(lo.x()) + ' ' + fmt17(lo.y()) + " 0 " + fmt17(hi.x()) + ' ' + fmt17(hi.y()) + " 0";
+    f << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 " << curves.size() << ' ' << surfaces.size() << " 0\n";
+    for (std::size_t c = 0; c < curves.size(); ++c) f << c + 1 << ' ' << box << " 1 " << curves[c] << " 0\n";
+    for (std::size_t s = 0; s < surfaces.size(); ++s) f << s + 1 << ' ' << box << " 1 " << surfaces[s] << " 0\n";
+    f << "$EndEntities\n$Nodes\n1 " << m.vertices.size() << " 1 " << m.vertices.size() << "\n2 1 0 " << m.vertices.size() << "\n";
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) f << v + 1 << '\n';
+    for (const Vec2& p : m.vertices) f << fmt17(p.x()) << ' ' << fmt17(p.y()) << " 0\n";
+    f << "$EndNodes\n$Elements\n" << curves.size() + surfaces.size() << ' ' << m.e2v.size() + m.t2v.size() << " 1 "
+      << m.e2v.size() + m.t2v.size() << "\n";
+    std::size_t id = 1;
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      std::size_t n = 0;
+      for (int r : edge_refs) n += r == curves[c];
+      f << "1 " << c + 1 << " 1 " << n << '\n';
+      for (std::size_t e = 0; e < m.e2v.size(); ++e)
+        if (edge_refs[e] == curves[c]) f << id++ << ' ' << m.e2v[e][0] + 1 << ' ' << m.e2v[e][1] + 1 << '\n';
+    }
+    for (std::size_t s = 0; s < surfaces.size(); ++s) {
+      std::size_t n = 0;
+      for (int r : tri_refs) n += r == surfaces[s];
+      f << "2 " << s + 1 << " 2 " << n << '\n';
+      for (std::size_t t = 0; t < m.t2v.size(); ++t)
+        if (tri_refs[t] == surfaces[s])
+          f << id++ << ' ' << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' ' << m.t2v[t][2] + 1 << '\n';
+    }
+    f << "$EndElements\n";
+  }, overwrite);
+}
+
+Mesh read_gmsh(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+  return parse_gmsh(in, path);
+}
+
+Mesh parse_gmsh(std::istream& in, const std::string& path) {
+  Tokens t(in, path);
+  Mesh m;
+  m.source = path;
+  double version = 0;
+  std::map<std::pair<int, long long>, int> physical;  // (dim, entity tag) -> physical tag (4.1)
+  std::map<long long, std::uint32_t> node_index;       // file node tag -> vertex
+  auto vertex_of = [&](long long tag) {
+    const auto it = node_index.find(tag);
+    if (it == node_index.end()) t.fail("element refers to node " + std::to_string(tag) + ", which is not defined");
+    return it->second;
+  };
+  auto skip_to_end = [&](const std::string& section) {
+    while (t.word("$End" + section) != "$End" + section) {
+    }
+  };
+  while (!t.done()) {
+    const std::size_t sec_line = t.line();
+    const std::string sec = t.word("a section");
+    if (version == 0 && sec != "$MeshFormat" && sec.size() > 1 && sec[0] == '$')
+      throw InvalidInput(detail::quoted(sec) + " before $MeshFormat: not a Gmsh mesh (or its header is missing)",
+                         {path, sec_line, ""});
+    if (sec == "$MeshFormat") {
+      version = t.real("the format version");
+      const long long binary = t.integer("the file type");
+      t.integer("the data size");
+      if (binary != 0) t.fail("binary .msh files are not supported; save as ASCII");
+      if (version != 2.2 && version != 4.1) t.fail("unsupported .msh version " + detail::format_real(version) + " (2.2 and 4.1 are)");
+      skip_to_end("MeshFormat");
+    } else if (sec == "$Entities" && version == 4.1) {
+      const long long np = t.count("point count"), nc = t.count("curve count"), ns = t.count("surface count"),
+                      nv = t.count("volume count");
+      for (int dim = 0; dim < 4; ++dim) {
+        const long long n = dim == 0 ? np : dim == 1 ? nc : dim == 2 ? ns : nv;
+        for (long long k = 0; k < n; ++k) {
+          const long long tag = t.integer("entity tag");
+          for (int c = 0; c < (dim == 0 ? 3 : 6); ++c) t.real("bounding box");
+          const long long nphys = t.count("physical tag count");
+          for (long long p = 0; p < nphys; ++p) {
+            const long long ph = t.integer("physical tag");
+            if (p == 0) physical[{dim, tag}] = static_cast<int>(ph);
+          }
+          if (dim > 0) {
+            const long long nb = t.count("bounding entity count");
+            for (long long b = 0; b < nb; ++b) t.integer("bounding entity");
+          }
+        }
+      }
+      skip_to_end("Entities");
+    } else if (sec == "$Nodes") {
+      if (version == 2.2) {
+        const long long n = t.count("node count");
+        for (long long k = 0; k < n; ++k) {
+          const long long tag = t.integer("node tag");
+          const double x = t.real("x"), y = t.real("y");
+          if (t.real("z") != 0.0) t.fail("node " + std::to_string(tag) + " has z != 0: not a planar mesh");
+          node_index[tag] = static_cast<std::uint32_t>(m.vertices.size());
+          m.vertices.emplace_back(x, y);
+          m.vertex_refs.push_back(0);
+        }
+      } else {
+        const long long blocks = t.count("entity block count");
+        t.count("node count");
+        t.integer("min node tag");
+        t.integer("max node tag");
+        for (long long b = 0; b < blocks; ++b) {
+          t.integer("entity dimension");
+          t.integer("entity tag");
+          if (t.integer("parametric flag") != 0) t.fail("parametric nodes are not supported");
+          const long long n = t.count("nodes in block");
+          std::vector<long long> tags;
+          for (long long k = 0; k < n; ++k) tags.push_back(t.integer("node tag"));
+          for (long long k = 0; k < n; ++k) {
+            const double x = t.real("x"), y = t.real("y");
+            if (t.real("z") != 0.0) t.fail("node " + std::to_string(tags[k]) + " has z != 0: not a planar mesh");
+            node_index[tags[k]] = static_cast<std::uint32_t>(m.vertices.size());
+            m.vertices.emplace_back(x, y);
+            m.vertex_refs.push_back(0);
+          }
+        }
+      }
+      skip_to_end("Nodes");
+    } else if (sec == "$Elements") {
+      auto add = [&](long long type, const std::vector<long long>& nodes, int ref) {
+        if (type == 1) {
+          m.e2v.push_back({vertex_of(nodes[0]), vertex_of(nodes[1])});
+          m.edge_refs.push_back(ref);
+        } else if (type == 2) {
+          m.t2v.push_back({vertex_of(nodes[0]), vertex_of(nodes[1]), vertex_of(nodes[2])});
+          m.triangle_refs.push_back(ref);
+        }
+      };
+      auto nodes_of = [](long long type) -> int {
+        switch (type) {
+          case 1: return 2;
+          case 2: return 3;
+          case 3: return 4;
+          case 15: return 1;
+          default: return -1;
+        }
+      };
+      if (version == 2.2) {
+        const long long n = t.count("element count");
+        for (long long k = 0; k < n; ++k) {
+          t.integer("element tag");
+          const long long type = t.integer("element type");
+          const long long ntags = t.count("tag count");
+          int ref = 0;
+          for (long long g = 0; g < ntags; ++g) {
+            const long long v = t.integer("tag");
+            if (g == 0) ref = static_cast<int>(v);
+          }
+          const int nn = nodes_of(type);
+          if (nn < 0) t.fail("unsupported element type " + std::to_string(type) + " (points, lines, triangles, quadrangles are read)");
+          std::vector<long long> nodes;
+          for (int i = 0; i < nn; ++i) nodes.push_back(t.integer("element node"));
+          add(type, nodes, ref);
+        }
+      } else {
+        const long long blocks = t.count("element block count");
+        t.count("element count");
+        t.integer("min element tag");
+        t.integer("max element tag");
+        for (long long b = 0; b < blocks; ++b) {
+          const long long dim = t.integer("entity dimension"), tag = t.integer("entity tag"), type = t.integer("element type");
+          const long long n = t.count("elements in block");
+          const auto ph = physical.find({static_cast<int>(dim), tag});
+          const int ref = ph != physical.end() ? ph->second : static_cast<int>(tag);
+          const int nn = nodes_of(type);
+          if (nn < 0) t.fail("unsupported element type " + std::to_string(type));
+          std::vector<long long> nodes(static_cast<std::size_t>(nn));
+          for (long long k = 0; k < n; ++k) {
+            t.integer("element tag");
+            for (auto& x : nodes) x = t.integer("element node");
+            add(type, nodes, ref);
+          }
+        }
+      }
+      skip_to_end("Elements");
+    } else if (sec.size() > 1 && sec[0] == '$') {
+      skip_to_end(sec.substr(1));  // $PhysicalNames, $NodeData, ...: not needed
+    } else {
+      t.fail("expected a $Section, found " + detail::quoted(sec));
+    }
+  }
+  if (version == 0) throw InvalidInput("no $MeshFormat section: not a Gmsh mesh", {path, 0, ""});
+  return m;
+}
+
+// --- VTK ------------------------------------------------------------------------------------
+
+void write_vtu(const Mesh& m, const CellFields& fields, const std::string& path, bool overwrite) {
+  for (const auto& [name, values] : fields)
+    if (values.size() != m.t2v.size())
+      throw InvalidInput("cell field '" + name + "' has " + std::to_string(values.size()) + " values for " +
+                         std::to_string(m.t2v.size()) + " triangles");
+  write_file_atomically(path, [&](std::ostream& f) {
+    f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << m.vertices.size() << "\" NumberOfCells=\"" << m.t2v.size() << "\">\n"
+      << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for (const Vec2& p : m.vertices) f << fmt17(p.x()) << ' ' << fmt17(p.y()) << " 0\n";
+    f << "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    for (const auto& t : m.t2v) f << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+    f << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for (std::size_t t = 0; t < m.t2v.size(); ++t) f << 3 * (t + 1) << '\n';
+    f << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+    for (std::size_t t = 0; t < m.t2v.size(); ++t) f << "5\n";  // VTK_TRIANGLE
+    f << "</DataArray>\n</Cells>\n<CellData>\n<DataArray type=\"Int32\" Name=\"ref\" format=\"ascii\">\n";
+    for (std::size_t t = 0; t < m.t2v.size(); ++t) f << ref_of(m.triangle_refs, t) << '\n';
+    f << "</DataArray>\n";
+    for (const auto& [name, values] : fields) {
+      f << "<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
+      for (double x : values) f << fmt17(x) << '\n';
+      f << "</DataArray>\n";
+    }
+    f << "</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  }, overwrite);
+}
+
+// --- Triangle ---------------------------------------------------------------------------------
+
+void write_triangle_files(const Mesh& m, const std::string& base, bool overwrite) {
+  write_file_atomically(base + ".node", [&](std::ostream& f) {
+    f << m.vertices.size() << " 2 0 1\n";
+    for (std::size_t v = 0; v < m.vertices.size(); ++v)
+      f << v + 1 << ' ' << fmt17(m.vertices[v].x()) << ' ' << fmt17(m.vertices[v].y()) << ' ' << ref_of(m.vertex_refs, v) << '\n';
+  }, overwrite);
+  write_file_atomically(base + ".ele", [&](std::ostream& f) {
+    f << m.t2v.size() << " 3 1\n";
+    for (std::size_t t = 0; t < m.t2v.size(); ++t)
+      f << t + 1 << ' ' << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' ' << m.t2v[t][2] + 1 << ' ' << ref_of(m.triangle_refs, t) << '\n';
+  }, overwrite);
+}
+
+void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields, bool overwrite,
+                const std::vector<double>& svg_window) {
+  if (ends_with(path, ".mesh")) return write_medit_mesh(m, path, overwrite);
+  if (ends_with(path, ".msh")) return write_gmsh(m, path, GmshVersion::k41, overwrite);
+  if (ends_with(path, ".vtu")) return write_vtu(m, fields, path, overwrite);
+  if (ends_with(path, ".node")) return write_triangle_files(m, path.substr(0, path.size() - 5), overwrite);
+  if (ends_with(path, ".svg")) {
+    SvgOptions o;
+    o.overwrite = overwrite;
+    o.title = m.source;
+    o.window = svg_window;
+    const auto q = fields.find("quality");
+    return write_svg(m.vertices, m.t2v, q != fields.end() ? q->second : std::span<const double>(), m.e2v, path, o);
+  }
+  throw InvalidInput("unknown output format: use .mesh, .msh, .vtu, .node or .svg", {path, 0, ""});
+}
+
+}  // namespace bitemesh

@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "bitemesh/core/triangulation/smoothing.hpp"
+
+#include <algorithm>
+
+#include "bitemesh/core/algebra/predicates.hpp"
+#include "bitemesh/core/quality/quality.hpp"
+
+namespace bitemesh {
+
+SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
+                             std::span<const std::array<std::uint32_t, 3>> t2v, std::span<const std::uint8_t> movable,
+                             const MetricField& spacing, const SmoothOptions& options) {
+  SmoothReport report;
+  const std::size_t nv = x.size();
+  // Vertex -> triangles, compressed.
+  std::vector<std::uint32_t> offset(nv + 1, 0), star;
+  for (const auto& t : t2v)
+    for (const std::uint32_t v : t) ++offset[v + 1];
+  for (std::size_t v = 0; v < nv; ++v) offset[v + 1] += offset[v];
+  star.resize(offset[nv]);
+  {
+    std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
+    for (std::uint32_t t = 0; t < t2v.size(); ++t)
+      for (const std::uint32_t v : t2v[t]) star[fill[v]++] = t;
+  }
+  // The star's worst Q with vertex v at p (metric mp); 0 if a triangle is not positive.
+  auto star_quality = [&](std::uint32_t v, const Vec2& p, const Metric& mp) {
+    double worst = 1.0;
+    for (std::uint32_t k = offset[v]; k < offset[v + 1]; ++k) {
+      const auto& t = t2v[star[k]];
+      std::array<Vec2, 3> q{x[t[0]], x[t[1]], x[t[2]]};
+      std::array<Metric, 3> mm{m[t[0]], m[t[1]], m[t[2]]};
+      for (int i = 0; i < 3; ++i)
+        if (t[i] == v) q[i] = p, mm[i] = mp;
+      if (orient2d(q[0], q[1], q[2]) <= 0) return 0.0;
+      worst = std::min(worst, triangle_quality(q[0], q[1], q[2], (mm[0] + mm[1] + mm[2]) / 3.0));
+    }
+    return worst;
+  };
+  std::uint32_t hint = MetricField::kNoHint;  // the trial points of a vertex are near each other
+  for (int pass = 0; pass < options.passes; ++pass) {
+    ++report.passes;
+    // The vertices to try: those of every triangle worse than `below`, so that a bad triangle's
+    // neighbours can make room for it.
+    std::vector<std::uint8_t> active(nv, 0);
+    for (const auto& t : t2v) {
+      const Metric avg = (m[t[0]] + m[t[1]] + m[t[2]]) / 3.0;
+      if (triangle_quality(x[t[0]], x[t[1]], x[t[2]], avg) < options.below)
+        for (const std::uint32_t u : t)
+          for (std::uint32_t k = offset[u]; k < offset[u + 1]; ++k)
+            for (const std::uint32_t w : t2v[star[k]]) active[w] = 1;
+    }
+    std::size_t moved = 0;
+    for (std::uint32_t v = 0; v < nv; ++v) {
+      if (!movable[v] || !active[v] || offset[v] == offset[v + 1]) continue;
+      const double now = star_quality(v, x[v], m[v]);
+      // Two targets, averaged over the opposite edges (j, k) of the star (v, j, k counter-clockwise):
+      // the apex whose edges to j and k are one unit long (sizes), and the apex of the equilateral
+      // triangle on jk (shape), both in the frame of the edge's metric me^{1/2}.
+      Vec2 unit(0, 0), equilateral(0, 0);
+      for (std::uint32_t k = offset[v]; k < offset[v + 1]; ++k) {
+        const auto& t = t2v[star[k]];
+        const int i = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+        const Vec2 &pj = x[t[(i + 1) % 3]], &pk = x[t[(i + 2) % 3]];
+        const Metric me = 0.5 * (m[t[(i + 1) % 3]] + m[t[(i + 2) % 3]]);
+        const Metric s = metric_sqrt(me), w = metric_inv_sqrt(me);
+        const Vec2 e = s * (pk - pj);
+        const double len = e.norm();
+        const Vec2 left = w * Vec2(-e.y(), e.x());  // the edge turned left, back in the plane
+        const double height = len > 0.0 ? std::sqrt(std::max(0.0, 1.0 - 0.25 * len * len)) / len : 0.0;
+        unit += 0.5 * (pj + pk) + height * left;
+        equilateral += 0.5 * (pj + pk) + (std::sqrt(3.0) / 2.0) * left;
+      }
+      const double n = static_cast<double>(offset[v + 1] - offset[v]);
+      unit /= n;
+      equilateral /= n;
+      // Keep the best of a few steps towards either target, if it beats the current star.
+      double best = now + 1e-9;
+      Vec2 best_p = x[v];
+      Metric best_m = m[v];
+      for (const Vec2& target : {unit, equilateral})
+        for (const double step : {1.0, 0.5, 0.25}) {
+          const Vec2 p = x[v] + step * (target - x[v]);
+          const Metric mp = spacing.at_near(p, hint);
+          if (!is_valid_metric(mp)) continue;
+          const double q = star_quality(v, p, mp);
+          if (q > best) {
+            best = q;
+            best_p = p;
+            best_m = mp;
+          }
+        }
+      if (best_p != x[v]) {
+        x[v] = best_p;
+        m[v] = best_m;
+        ++moved;
+      }
+    }
+    report.moves += moved;
+    if (moved == 0) break;
+  }
+  return report;
+}
+
+}  // namespace bitemesh

@@ -1,0 +1,143 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Tests of the local feature size (core/domain/lfs.hpp) on shapes whose lfs is known by hand.
+#include "bitemesh/core/domain/lfs.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/test_util.hpp"
+
+namespace bitemesh {
+namespace {
+
+TEST(LocalFeatureSize, UnitSquare) {
+  const LocalFeatureSize lfs(unit_square());
+  EXPECT_DOUBLE_EQ(lfs.at(Vec2(0.5, 0.5)), 0.5);  // opposite sides
+  EXPECT_DOUBLE_EQ(lfs.at(Vec2(0, 0)), 1.0);      // a corner: the far sides and corners
+  EXPECT_DOUBLE_EQ(lfs.at(Vec2(0.5, 0.1)), 0.5);  // left and right sides; bottom+top is 0.9
+  EXPECT_DOUBLE_EQ(lfs.at(Vec2(0.5, 0.0)), 0.5);  // on a side
+  // Outside: the right side (1) touches only features incident to it; the corners (1,0) and (1,1),
+  // two vertices, are non-incident at sqrt(1.25).
+  EXPECT_DOUBLE_EQ(lfs.at(Vec2(2.0, 0.5)), std::sqrt(1.25));
+}
+
+TEST(LocalFeatureSize, LShapeReentrantCorner) {
+  const LocalFeatureSize lfs(l_shape());
+  EXPECT_DOUBLE_EQ(lfs.at(Vec2(1, 1)), 1.0);      // the reentrant vertex: the far sides at 1
+  EXPECT_NEAR(lfs.at(Vec2(0.9, 0.9)), 0.9, 1e-15);  // corner vertex + bottom side
+  EXPECT_DOUBLE_EQ(lfs.at(Vec2(0.5, 1.5)), 0.5);  // the upper arm, 1 wide
+}
+
+// 3000 random pairs of nearby points in [-r, r]^2: lfs positive, and 1-Lipschitz between them.
+void expect_one_lipschitz(const LocalFeatureSize& lfs, unsigned seed, double r) {
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(-r, r), s(-0.05, 0.05);
+  for (int k = 0; k < 3000; ++k) {
+    const Vec2 x(u(g), u(g)), y = x + Vec2(s(g), s(g));
+    const double a = lfs.at(x), b = lfs.at(y);
+    ASSERT_GT(a, 0.0);
+    ASSERT_LE(std::abs(a - b), (x - y).norm() * (1 + 1e-12) + 1e-15) << x.transpose() << " | " << y.transpose();
+  }
+}
+
+TEST(LocalFeatureSize, IsOneLipschitzAndPositive) {
+  for (const Domain& d : {l_shape(), annulus(0.5, 1.0, 48), naca0012_in_box(30)}) {
+    expect_one_lipschitz(LocalFeatureSize(d), 3, 1.5);
+  }
+}
+
+TEST(LocalFeatureSize, AirfoilIsFineAtTheTrailingEdge) {
+  const LocalFeatureSize lfs(naca0012_in_box(40));
+  // Near the closed trailing edge the surfaces meet: lfs goes to the local panel size.
+  EXPECT_LT(lfs.at(Vec2(1.0, 0.0)), 0.01);
+  EXPECT_GT(lfs.at(Vec2(-1.0, 0.0)), 0.5);
+}
+
+
+// Curves (issue 10): with Domain::segment_curves, the chords of one curve are one feature within a
+// 120-degree turn, so a fine circle has the lfs of a circle (R), not of its chords (their length).
+Domain polygon_circle(int n, double r, bool as_curve) {
+  Domain d;
+  d.source = "circle";
+  for (int i = 0; i < n; ++i) d.vertices.emplace_back(r * std::cos(2 * M_PI * i / n), r * std::sin(2 * M_PI * i / n));
+  for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(n); ++i) d.segments.push_back({i, (i + 1) % static_cast<std::uint32_t>(n)});
+  if (as_curve) d.segment_curves.assign(d.segments.size(), 0);
+  return d;
+}
+
+TEST(LocalFeatureSize, ACurveHasTheLfsOfItsGeometry) {
+  const LocalFeatureSize chords(polygon_circle(300, 1.0, false)), curve(polygon_circle(300, 1.0, true));
+  const Vec2 on(1.0, 0.0), inside(0.99, 0.0), centre(0.0, 0.0);
+  // Ruppert's lfs of the polygon: its vertices, 2 pi / 300 = 0.021 apart.
+  EXPECT_LT(chords.at(on), 0.03);
+  // The curve's: the disc reaches the pieces 60 degrees round either way (120 apart), at the chord
+  // R = 1; a segment's nearest point is a little nearer than its far end.
+  EXPECT_GT(curve.at(on), 0.95);
+  EXPECT_LE(curve.at(on), 1.0 + 1e-12);
+  EXPECT_GT(curve.at(inside), 0.94);
+  EXPECT_NEAR(curve.at(centre), chords.at(centre), 1e-12);  // every segment is R away from the centre
+}
+
+TEST(LocalFeatureSize, CurvesMeetingAtACornerAreOneFeatureThere) {
+  // The unit square with each side split into 50 chords, one curve per side: as Ruppert's lfs of
+  // the square itself, whose sides meet at the corners (issue 10).
+  Domain d;
+  d.source = "square of chords";
+  const int n = 50;
+  d.vertices = test::fine_square_points(n);
+  for (std::uint32_t i = 0; i < 4 * n; ++i) {
+    d.segments.push_back({i, (i + 1) % (4 * n)});
+    d.segment_curves.push_back(i / n);
+  }
+  const LocalFeatureSize curves(d), square(unit_square());
+  for (const Vec2& x : {Vec2(0.5, 0.5), Vec2(0.01, 0.01), Vec2(0.5, 0.0), Vec2(0.3, 0.1), Vec2(0.0, 0.02)})
+    EXPECT_NEAR(curves.at(x), square.at(x), 1e-12) << x.transpose();
+  // Without the curves, the chords' ends are features 0.02 apart.
+  d.segment_curves.clear();
+  EXPECT_LE(LocalFeatureSize(d).at(Vec2(0.5, 0.0)), 0.02 + 1e-12);
+}
+
+TEST(LocalFeatureSize, CurveLfsIsOneLipschitz) {
+  Domain d = polygon_circle(200, 1.0, true);
+  const Domain hole = polygon_circle(60, 0.3, true);
+  const auto b = static_cast<std::uint32_t>(d.vertices.size());
+  for (const Vec2& v : hole.vertices) d.vertices.push_back(v + Vec2(0.4, 0.1));
+  for (const auto& s : hole.segments) {
+    d.segments.push_back({b + s[0], b + s[1]});
+    d.segment_curves.push_back(1);
+  }
+  expect_one_lipschitz(LocalFeatureSize(d), 5, 1.2);
+}
+
+// at() against the definition by brute force (every pair of features), on curves open and
+// closed, with corners, a hole, and loose chords: the summary of earlier features by their turn
+// extremes must give the same answer.
+TEST(LocalFeatureSize, CurveSearchMatchesTheBruteForceDefinition) {
+  Domain square;  // four open curves of 12 chords each, meeting at corners
+  square.vertices = test::fine_square_points(12);
+  for (std::uint32_t i = 0; i < 48; ++i) {
+    square.segments.push_back({i, (i + 1) % 48});
+    square.segment_curves.push_back(i / 12);
+  }
+  Domain ring = polygon_circle(60, 1.0, true);  // a closed curve, and a hole of 20 plain segments
+  const auto b = static_cast<std::uint32_t>(ring.vertices.size());
+  for (int i = 0; i < 20; ++i) ring.vertices.emplace_back(0.3 + 0.2 * std::cos(2 * M_PI * i / 20), 0.2 * std::sin(2 * M_PI * i / 20));
+  for (std::uint32_t i = 0; i < 20; ++i) {
+    ring.segments.push_back({b + i, b + (i + 1) % 20});
+    ring.segment_curves.push_back(Domain::kNoCurve);
+  }
+  for (const Domain* d : {&square, &ring}) {
+    const LocalFeatureSize lfs(*d);
+    std::mt19937_64 g(17);
+    std::uniform_real_distribution<double> u(-1.1, 1.1);
+    for (int k = 0; k < 400; ++k) {
+      const Vec2 x(u(g), u(g));
+      ASSERT_NEAR(lfs.at(x), lfs.at_brute_force(x), 1e-12) << x.transpose();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace bitemesh

@@ -1,0 +1,163 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Tests of the control spacing's steps one by one (core/src/fields/control_spacing_steps.hpp), each
+// against a brute-force reference: the 2:1 balance against a check of every leaf's neighbours, the
+// background triangulation against conformity and area, Def 4.19 on isotropic metrics against
+// shortest paths, and the size integral against a constant metric's exact value.
+#include "fields/control_spacing_steps.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <queue>
+
+#include "bitemesh/core/algebra/predicates.hpp"
+
+namespace bitemesh::detail {
+namespace {
+
+// Every leaf whose neighbour across an edge is more than one level coarser.
+std::size_t unbalanced_leaves(const Quadtree& qt) {
+  std::size_t bad = 0;
+  for (const Cell& c : qt.cells) {
+    if (c.child >= 0) continue;
+    for (const Vec2& p : qt.probes(c))
+      if (qt.contains(p) && qt.cells[qt.locate(p)].level < c.level - 1) {
+        ++bad;
+        break;
+      }
+  }
+  return bad;
+}
+
+// The unit square's quadtree with the leaf at `p` split down to `level`.
+Quadtree deep_corner(const Vec2& p, int level) {
+  Quadtree qt = Quadtree::around(Vec2(0, 0), Vec2(1, 1));
+  for (int l = 0; l < level; ++l) qt.split(qt.locate(p));
+  return qt;
+}
+
+TEST(SpacingSteps, BalanceLeavesNoLeafNextToOneTwoLevelsCoarser) {
+  Quadtree qt = deep_corner(Vec2(0.3, 0.01), 7);
+  ASSERT_GT(unbalanced_leaves(qt), 0u);  // else the test tests nothing
+  const std::size_t before = qt.leaves();
+  balance(qt, SpacingOptions{}, "test", nullptr);
+  EXPECT_EQ(unbalanced_leaves(qt), 0u);
+  EXPECT_GT(qt.leaves(), before);
+  // The deep leaves are still there: balancing only splits.
+  EXPECT_EQ(qt.cells[qt.locate(Vec2(0.3, 0.01))].level, 7);
+}
+
+TEST(SpacingSteps, BalanceRefusesMoreCellsThanTheLimit) {
+  Quadtree qt = deep_corner(Vec2(0.3, 0.01), 12);
+  SpacingOptions o;
+  o.max_cells = qt.leaves() + 3;
+  EXPECT_THROW(balance(qt, o, "test", nullptr), BudgetExceeded);
+}
+
+TEST(SpacingSteps, LeavesAreTriangulatedConformingly) {
+  Quadtree qt = deep_corner(Vec2(0.7, 0.6), 5);
+  balance(qt, SpacingOptions{}, "test", nullptr);
+  const Background bg = triangulate_leaves(qt, "test", nullptr);
+  const Mesh& m = bg.mesh;
+  ASSERT_EQ(bg.cells, qt.leaves());
+  ASSERT_EQ(bg.node_key.size(), m.vertices.size());
+  double area = 0.0;
+  for (const auto& t : m.t2v) {
+    ASSERT_GT(orient2d(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]), 0) << "a triangle is not counter-clockwise";
+    const Vec2 a = m.vertices[t[1]] - m.vertices[t[0]], b = m.vertices[t[2]] - m.vertices[t[0]];
+    area += 0.5 * (a.x() * b.y() - a.y() * b.x());
+  }
+  EXPECT_NEAR(area, qt.size * qt.size, 1e-12);
+  // Conforming: no node lies inside another triangle's edge (a hanging node).
+  for (const auto& t : m.t2v)
+    for (int e = 0; e < 3; ++e) {
+      const Vec2 &p = m.vertices[t[e]], &q = m.vertices[t[(e + 1) % 3]];
+      for (const Vec2& x : m.vertices) {
+        if (x == p || x == q || orient2d(p, q, x) != 0) continue;
+        EXPECT_FALSE((x - p).dot(q - p) > 0 && (x - q).dot(p - q) > 0) << "a hanging node on an edge";
+      }
+    }
+}
+
+// Def 4.19 on isotropic metrics, relaxed until nothing changes, is the shortest-path closure of
+// the sizes over the edges: h(v) = min over w of h(w) + alpha |path from w to v| (Dijkstra).
+TEST(SpacingSteps, LipschitzSmoothingOfSizesIsTheShortestPathClosure) {
+  Quadtree qt = deep_corner(Vec2(0.2, 0.3), 4);
+  balance(qt, SpacingOptions{}, "test", nullptr);
+  const Background bg = triangulate_leaves(qt, "test", nullptr);
+  const Mesh& m = bg.mesh;
+  const std::size_t n = m.vertices.size();
+  std::vector<double> h(n);
+  for (std::size_t v = 0; v < n; ++v) h[v] = 0.5 + 0.3 * std::sin(7.0 * m.vertices[v].x()) * std::cos(5.0 * m.vertices[v].y());
+  h[n / 2] = 0.001;  // a dip the smoothing must spread
+  std::vector<Metric> metrics(n);
+  for (std::size_t v = 0; v < n; ++v) metrics[v] = metric_isotropic(h[v]);
+  const double alpha = 0.3;
+  const LipschitzSmoothing s = smooth_lipschitz(m, metrics, alpha, 400);
+  ASSERT_TRUE(s.converged);
+  EXPECT_GT(s.reduced, 0u);
+  // Dijkstra from every node at once, each starting at its own size.
+  std::vector<std::vector<std::pair<std::size_t, double>>> adj(n);
+  for (const auto& t : m.t2v)
+    for (int e = 0; e < 3; ++e) {
+      const std::size_t a = t[e], b = t[(e + 1) % 3];
+      const double d = alpha * (m.vertices[a] - m.vertices[b]).norm();
+      adj[a].push_back({b, d});
+      adj[b].push_back({a, d});
+    }
+  std::vector<double> best = h;
+  using Item = std::pair<double, std::size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  for (std::size_t v = 0; v < n; ++v) heap.push({h[v], v});
+  while (!heap.empty()) {
+    const auto [d, v] = heap.top();
+    heap.pop();
+    if (d > best[v]) continue;
+    for (const auto& [u, w] : adj[v])
+      if (d + w < best[u]) heap.push({best[u] = d + w, u});
+  }
+  for (std::size_t v = 0; v < n; ++v) {
+    const EllipseShape e = ellipse_shape(metrics[v]);
+    EXPECT_NEAR(e.r1, best[v], 1e-8 * best[v]) << "node " << v;
+    EXPECT_NEAR(e.r2, best[v], 1e-8 * best[v]) << "node " << v;
+  }
+}
+
+TEST(SpacingSteps, MetricAreaOfAConstantMetricIsItsDeterminantTimesTheArea) {
+  Domain d = unit_square();
+  Quadtree qt = deep_corner(Vec2(0.5, 0.5), 3);
+  balance(qt, SpacingOptions{}, "test", nullptr);
+  const Background bg = triangulate_leaves(qt, "test", nullptr);
+  const Metric m = metric_from_radii(0.1, 0.02, 0.4);
+  const std::vector<Metric> metrics(bg.mesh.vertices.size(), m);
+  // The background covers the root, a little larger than the square: only the triangles whose
+  // centroid is inside count, and every triangle inside the square's leaves does.
+  const double area = metric_area(bg.mesh, metrics, d, nullptr);
+  EXPECT_NEAR(area, std::sqrt(metric_det(m)), 1e-6 * std::sqrt(metric_det(m)));
+}
+
+// The demand: the numerical metric n lfs n the sizes at size points, clamped.
+TEST(SpacingSteps, DemandIntersectsTheSizePointsAndClamps) {
+  Domain d = unit_square();
+  d.size_points.push_back({Vec2(0.5, 0.5), 0.01});
+  const FunctionField big([](const Vec2&) { return metric_isotropic(10.0); });
+  SpacingOptions o;
+  o.lfs_divisor = 0;  // the numerical metric and the size points only
+  o.hmax = 0.2;
+  const Demand demand(d, &big, o, nullptr);
+  for (const Vec2& p : {Vec2(0.5, 0.5), Vec2(0.52, 0.5), Vec2(0.9, 0.1)}) {
+    const double expected = std::min(0.2, 0.01 + (p - Vec2(0.5, 0.5)).norm());
+    const EllipseShape e = ellipse_shape(demand.at(p));
+    EXPECT_NEAR(e.r1, expected, 1e-12) << p.transpose();
+    EXPECT_NEAR(e.r2, expected, 1e-12) << p.transpose();
+  }
+  // at_all gives at()'s bits.
+  const std::vector<Vec2> points{Vec2(0.1, 0.2), Vec2(0.5, 0.5), Vec2(0.7, 0.9)};
+  std::vector<Metric> out(points.size());
+  demand.at_all(points, out);
+  for (std::size_t k = 0; k < points.size(); ++k) EXPECT_EQ(out[k], demand.at(points[k]));
+}
+
+}  // namespace
+}  // namespace bitemesh::detail

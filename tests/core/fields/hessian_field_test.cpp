@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Tests of Hessian recovery and the Hessian metric field (core/fields/hessian_field.hpp).
+#include "bitemesh/core/fields/hessian_field.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/test_util.hpp"
+
+namespace bitemesh {
+namespace {
+
+Mesh grid(int n, double jitter = 0.0, unsigned seed = 1) { return test::grid_mesh(n, jitter, seed); }
+
+template <class F>
+std::vector<double> sample(const Mesh& m, F f) {
+  std::vector<double> u;
+  for (const Vec2& p : m.vertices) u.push_back(f(p));
+  return u;
+}
+
+TEST(HessianRecovery, ExactForQuadraticsOnAnIrregularMesh) {
+  const Mesh m = grid(12, 0.3);
+  const auto u = sample(m, [](const Vec2& p) {
+    return 3 * p.x() * p.x() - 2 * p.x() * p.y() + 5 * p.y() * p.y() + p.x() - p.y() + 7;
+  });
+  Metric want;
+  want << 6, -2, -2, 10;
+  const auto h = recover_hessian(m, u);
+  for (std::size_t v = 0; v < h.size(); ++v) ASSERT_LT((h[v] - want).norm(), 1e-8) << v;  // boundary vertices too
+}
+
+TEST(HessianRecovery, ConvergesOnATrigonometricFunction) {
+  auto f = [](const Vec2& p) { return std::sin(2 * p.x()) * std::cos(3 * p.y()); };
+  auto exact = [](const Vec2& p) {
+    Metric h;
+    const double s = std::sin(2 * p.x()), c = std::cos(2 * p.x()), sy = std::sin(3 * p.y()), cy = std::cos(3 * p.y());
+    h << -4 * s * cy, -6 * c * sy, -6 * c * sy, -9 * s * cy;
+    return h;
+  };
+  std::vector<double> err;
+  for (int n : {8, 16, 32, 64}) {
+    const Mesh m = grid(n, 0.2, 7);
+    const auto h = recover_hessian(m, sample(m, f));
+    double e = 0;
+    for (std::size_t v = 0; v < h.size(); ++v) e = std::max(e, (h[v] - exact(m.vertices[v])).norm());
+    err.push_back(e);
+  }
+  // At least first order in h under the max norm, boundary included.
+  for (std::size_t k = 1; k < err.size(); ++k) {
+    const double rate = std::log2(err[k - 1] / err[k]);
+    EXPECT_GT(rate, 0.9) << "errors " << err[k - 1] << " -> " << err[k];
+  }
+}
+
+TEST(HessianField, MetricIsCOverEpsTimesAbsH) {
+  const Mesh m = grid(10);
+  // H = diag(2, -8): |H| = diag(2, 8).
+  const auto u = sample(m, [](const Vec2& p) { return p.x() * p.x() - 4 * p.y() * p.y(); });
+  HessianOptions o;
+  o.error = 0.001;
+  const HessianField f(m, u, o);
+  Metric want;
+  want << 2, 0, 0, 8;
+  want *= (2.0 / 9.0) / 0.001;
+  for (const Metric& mv : f.vertex_metrics()) ASSERT_LT((mv - want).norm(), 1e-6 * want.norm());
+  EXPECT_LT((f.at(Vec2(0.37, 0.61)) - want).norm(), 1e-6 * want.norm());
+}
+
+TEST(HessianField, LinearSolutionsFallBackToHmax) {
+  const Mesh m = grid(6);
+  HessianOptions o;
+  o.hmax = 0.25;
+  const HessianField f(m, sample(m, [](const Vec2& p) { return 2 * p.x() - p.y(); }), o);
+  const EllipseShape e = ellipse_shape(f.at(Vec2(0.5, 0.5)));
+  EXPECT_NEAR(e.r1, 0.25, 1e-9);
+  EXPECT_NEAR(e.r2, 0.25, 1e-9);
+}
+
+TEST(HessianField, LpNormalisationHitsTheTargetCount) {
+  const Mesh m = grid(16, 0.2);
+  HessianOptions o;
+  o.target_vertices = 5000;
+  const HessianField f(m, sample(m, [](const Vec2& p) { return std::exp(2 * p.x()) + 3 * p.y() * p.y(); }), o);
+  // (2/sqrt3) int sqrt(det M), by the same vertex-averaged rule on the background triangles.
+  double integral = 0;
+  for (const auto& t : m.t2v) {
+    const Vec2 &a = m.vertices[t[0]], &b = m.vertices[t[1]], &c = m.vertices[t[2]];
+    const double area = 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
+    double mean = 0;
+    for (auto w : t) mean += std::sqrt(metric_det(f.vertex_metrics()[w]));
+    integral += area * mean / 3;
+  }
+  EXPECT_NEAR(integral * 2 / std::sqrt(3.0), 5000, 50);
+}
+
+TEST(HessianField, BadInput) {
+  const Mesh m = grid(4);
+  std::vector<double> u(m.vertices.size(), 1.0);
+  EXPECT_THROW(HessianField(m, std::span<const double>(u).first(3)), InvalidInput);
+  u[7] = std::nan("");
+  try {
+    HessianField f(m, u);
+    ADD_FAILURE();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("vertex 8"), std::string::npos) << e.what();
+  }
+  u[7] = 1.0;
+  HessianOptions o;
+  o.error = 0;
+  EXPECT_THROW(HessianField(m, u, o), InvalidInput);
+}
+
+}  // namespace
+}  // namespace bitemesh

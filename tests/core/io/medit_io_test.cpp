@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Tests of the Medit .mesh / .sol readers and of the domain taken from a mesh boundary.
+#include "bitemesh/core/io/medit_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "core/test_util.hpp"
+
+namespace bitemesh {
+namespace {
+
+using test::error_of;
+
+Mesh mesh_of(const std::string& text) {
+  std::istringstream in(text);
+  return parse_medit_mesh(in, "m.mesh");
+}
+
+std::vector<Metric> sol_of(const std::string& text, std::size_t nv) {
+  std::istringstream in(text);
+  return parse_medit_sol(in, "m.sol", nv);
+}
+
+// A structured n x n grid of [0,1]^2 split into triangles, as a Medit file, optionally without
+// the square [1/3, 2/3]^2 (a hole), and optionally with Edges on the outer boundary.
+std::string grid_mesh(int n, bool hole, bool edges) {
+  std::ostringstream o;
+  o << "MeshVersionFormatted 2\nDimension 2\nVertices\n" << (n + 1) * (n + 1) << "\n";
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) o << double(i) / n << " " << double(j) / n << " 0\n";
+  std::vector<std::array<int, 3>> tris;
+  auto id = [&](int i, int j) { return j * (n + 1) + i + 1; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      if (hole && i >= n / 3 && i < 2 * n / 3 && j >= n / 3 && j < 2 * n / 3) continue;
+      tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  if (edges) {
+    o << "Edges\n" << 4 * n << "\n";
+    for (int i = 0; i < n; ++i) o << id(i, 0) << " " << id(i + 1, 0) << " 1\n";
+    for (int j = 0; j < n; ++j) o << id(n, j) << " " << id(n, j + 1) << " 2\n";
+    for (int i = n; i > 0; --i) o << id(i, n) << " " << id(i - 1, n) << " 3\n";
+    for (int j = n; j > 0; --j) o << id(0, j) << " " << id(0, j - 1) << " 4\n";
+  }
+  o << "Triangles\n" << tris.size() << "\n";
+  for (const auto& t : tris) o << t[0] << " " << t[1] << " " << t[2] << " 7\n";
+  o << "Corners\n4\n" << id(0, 0) << " " << id(n, 0) << " " << id(n, n) << " " << id(0, n) << "\nEnd\n";
+  return o.str();
+}
+
+TEST(MeditMesh, ReadsAGrid) {
+  const Mesh m = mesh_of(grid_mesh(6, false, true));
+  EXPECT_EQ(m.vertices.size(), 49u);
+  EXPECT_EQ(m.t2v.size(), 72u);
+  EXPECT_EQ(m.e2v.size(), 24u);
+  EXPECT_EQ(m.edge_refs[6], 2);
+  EXPECT_EQ(m.triangle_refs[0], 7);
+  EXPECT_EQ(m.corners.size(), 4u);
+  EXPECT_LT((m.vertices[9] - Vec2(2.0 / 6, 1.0 / 6)).norm(), 1e-6);  // written with 6 digits
+}
+
+TEST(MeditMesh, TokensMaySpreadOverLinesWithComments) {
+  const Mesh m = mesh_of("MeshVersionFormatted 2 # a comment\nDimension\n3\nVertices 3\n0 0 0 1 1 0 0 1\n0 1 0 1\n"
+                         "Triangles 1 1 2 3 0\nEnd\n");
+  EXPECT_EQ(m.vertices.size(), 3u);
+  EXPECT_EQ(m.t2v.size(), 1u);
+}
+
+TEST(MeditMesh, MalformedFiles) {
+  EXPECT_NE(error_of([] { mesh_of("Dimension 2\nVertices 2\n0 0 1\n"); }).find("unexpected end of file"), std::string::npos);
+  EXPECT_NE(error_of([] { mesh_of("Dimension 4\n"); }).find("m.mesh:1: dimension must be 2"), std::string::npos);
+  EXPECT_NE(error_of([] { mesh_of("Dimension 2\nVertices 1\n0 zero 1\n"); }).find("m.mesh:3: vertex 1 y 'zero' is not a number"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { mesh_of("Dimension 2\nVertices 2\n0 0 0\n1 0 0\nEdges 1\n1 3 0\n"); }).find("m.mesh:6: edge 1 vertex 3 is not a vertex"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { mesh_of("Dimension 2\nTriangles 1\n1 2 3 0\n"); }).find("before Vertices"), std::string::npos);
+  EXPECT_NE(error_of([] { mesh_of("Vertices 1\n0 0 0\n"); }).find("before Dimension"), std::string::npos);
+  EXPECT_NE(error_of([] { mesh_of("Dimension 2\nVertices 1\n0 0 0\nHexahedra 1\n"); }).find("unknown or unsupported keyword 'hexahedra'"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { mesh_of("Dimension 2\nVertices 3000000000\n"); }).find("out of range"), std::string::npos);
+  // A huge but accepted count is not allocated up front: the error comes at the end of the data.
+  EXPECT_NE(error_of([] { mesh_of("Dimension 2\nVertices 2000000000\n0 0 0\n"); }).find("unexpected end of file"), std::string::npos);
+  EXPECT_NE(error_of([] { mesh_of("Dimension 3\nVertices 1\n0 0 1 0\n"); }).find("not a planar mesh"), std::string::npos);
+}
+
+TEST(MeditSol, TensorAndScalar) {
+  const auto t = sol_of("MeshVersionFormatted 2\nDimension 2\nSolAtVertices\n2\n1 3\n100 0 1\n4 1 2\nEnd\n", 2);
+  Metric want;
+  want << 4, 1, 1, 2;
+  EXPECT_EQ(t[1], want);
+  const auto s = sol_of("Dimension 2\nSolAtVertices 2 1 1\n0.5\n0.25\n", 2);
+  EXPECT_EQ(s[1], metric_isotropic(0.25));
+}
+
+TEST(MeditSol, Errors) {
+  const std::string wrong_count = error_of([] { sol_of("Dimension 2\nSolAtVertices\n3\n1 1\n1\n1\n1\n", 2); });
+  EXPECT_NE(wrong_count.find("m.sol:3: has 3 values but the mesh has 2 vertices"), std::string::npos) << wrong_count;
+  const std::string bad = error_of([] { sol_of("Dimension 2\nSolAtVertices 2 1 3\n1 0 1\n1 2 1\n", 2); });
+  EXPECT_NE(bad.find("m.sol:4: vertex 2: not a metric: not positive definite"), std::string::npos) << bad;
+  EXPECT_THROW(sol_of("Dimension 2\nSolAtVertices 1 1 1\n-1\n", 1), InvalidMetric);
+  EXPECT_THROW(sol_of("Dimension 2\nSolAtVertices 1 1 3\n1 0 nan\n", 1), InvalidInput);
+  EXPECT_NE(error_of([] { sol_of("Dimension 2\nSolAtVertices 1 1 2\n1 0\n", 1); }).find("vector solution"), std::string::npos);
+  EXPECT_NE(error_of([] { sol_of("Dimension 2\nSolAtVertices 1 2 1 1\n1 1\n", 1); }).find("only one solution"), std::string::npos);
+  EXPECT_NE(error_of([] { sol_of("Dimension 2\nSolAtVertices 2 1 1\n1\n", 2); }).find("unexpected end of file"), std::string::npos);
+}
+
+TEST(MeshBoundary, FromEdgesKeepsReferencesAndCorners) {
+  const Domain d = domain_from_mesh_boundary(mesh_of(grid_mesh(6, false, true)));
+  EXPECT_EQ(d.segments.size(), 24u);
+  EXPECT_EQ(d.vertices.size(), 24u);  // interior vertices are dropped
+  EXPECT_EQ(d.segment_markers[23], 4);
+  EXPECT_EQ(d.required_vertices.size(), 4u);
+  EXPECT_TRUE(d.holes.empty());
+  EXPECT_NO_THROW(validate_domain(d));
+}
+
+TEST(MeshBoundary, FromTrianglesFindsTheHole) {
+  const Domain d = domain_from_mesh_boundary(mesh_of(grid_mesh(9, true, false)));
+  EXPECT_EQ(d.segments.size(), 36u + 12u);
+  ASSERT_EQ(d.holes.size(), 1u);
+  EXPECT_GT(d.holes[0].x(), 1.0 / 3 - 1e-3);
+  EXPECT_LT(d.holes[0].x(), 2.0 / 3 + 1e-3);
+  EXPECT_NO_THROW(validate_domain(d));
+}
+
+}  // namespace
+}  // namespace bitemesh

@@ -1,0 +1,238 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Tests of the writers: Medit .mesh/.sol round trips, atomic writes, the SVG picture.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "bitemesh/core/io/atomic_file.hpp"
+#include "bitemesh/core/triangulation/cdt.hpp"
+#include "bitemesh/core/domain/domain.hpp"
+#include "bitemesh/core/io/medit_io.hpp"
+#include "bitemesh/core/io/mesh_formats.hpp"
+#include "bitemesh/core/io/svg.hpp"
+
+namespace bitemesh {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TempDir {
+  fs::path path;
+  TempDir() : path(fs::temp_directory_path() / ("bitemesh_writers_" + std::to_string(::getpid()))) { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+  std::string file(const std::string& name) const { return (path / name).string(); }
+  std::size_t entries() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(path), fs::directory_iterator())); }
+};
+
+// The annulus triangulated (boundary points plus some inside), as a Mesh with its boundary edges.
+Mesh annulus_mesh() {
+  const Domain d = annulus(0.5, 1.0, 40);
+  std::vector<Vec2> pts = d.vertices;
+  std::mt19937_64 g(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  while (pts.size() < d.vertices.size() + 200) {
+    const Vec2 p(u(g), u(g));
+    if (p.norm() > 0.55 && p.norm() < 0.95) pts.push_back(p);
+  }
+  const ConstrainedTriangulation ct = constrained_delaunay(pts, d.segments, d.holes);
+  Mesh m;
+  m.source = "annulus";
+  m.vertices = ct.tri.vertices;
+  m.vertex_refs.assign(m.vertices.size(), 0);
+  m.t2v = ct.tri.t2v;
+  m.triangle_refs.assign(m.t2v.size(), 3);
+  m.e2v = d.segments;
+  m.edge_refs = d.segment_markers;
+  m.corners = {0, 40};
+  return m;
+}
+
+TEST(MeditWriter, RoundTrip) {
+  const TempDir dir;
+  const Mesh a = annulus_mesh();
+  write_medit_mesh(a, dir.file("a.mesh"));
+  const Mesh b = read_medit_mesh(dir.file("a.mesh"));
+  EXPECT_EQ(a.vertices, b.vertices);  // %.17g round-trips exactly
+  EXPECT_EQ(a.t2v, b.t2v);
+  EXPECT_EQ(a.e2v, b.e2v);
+  EXPECT_EQ(a.edge_refs, b.edge_refs);
+  EXPECT_EQ(a.triangle_refs, b.triangle_refs);
+  EXPECT_EQ(a.corners, b.corners);
+  // The written mesh bounds the same domain, with its hole found again.
+  const Domain d = domain_from_mesh_boundary(b);
+  EXPECT_NO_THROW(validate_domain(d));
+  EXPECT_EQ(d.holes.size(), 1u);
+
+  std::vector<Metric> metrics;
+  for (const Vec2& p : a.vertices) metrics.push_back(metric_from_radii(0.1 + p.norm(), 0.01, std::atan2(p.y(), p.x())));
+  write_medit_sol(metrics, dir.file("a.sol"));
+  const auto back = read_medit_sol(dir.file("a.sol"), a.vertices.size());
+  ASSERT_EQ(back.size(), metrics.size());
+  for (std::size_t v = 0; v < metrics.size(); ++v) EXPECT_EQ(back[v], metrics[v]);
+  EXPECT_EQ(dir.entries(), 2u);  // no temporary files left behind
+}
+
+TEST(AtomicWrite, NeverClobbersOrLeavesPartialFiles) {
+  const TempDir dir;
+  const std::string path = dir.file("input.mesh");
+  std::ofstream(path) << "precious";
+  EXPECT_THROW(write_file_atomically(path, [](std::ostream& o) { o << "new"; }, /*overwrite=*/false), Error);
+  std::stringstream kept;
+  kept << std::ifstream(path).rdbuf();
+  EXPECT_EQ(kept.str(), "precious");
+  // A body that throws half-way leaves the old file and no temporary.
+  EXPECT_THROW(write_file_atomically(path, [](std::ostream& o) {
+    o << "half";
+    throw Error("interrupted");
+  }),
+               Error);
+  std::stringstream still;
+  still << std::ifstream(path).rdbuf();
+  EXPECT_EQ(still.str(), "precious");
+  try {
+    write_file_atomically(dir.path.string(), [](std::ostream& o) { o << "x"; });
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(write_file_atomically(dir.file("no/such/dir/x.mesh"), [](std::ostream& o) { o << "x"; }), Error);
+  EXPECT_EQ(dir.entries(), 1u);
+}
+
+
+// What a SIGINT handler does half-way through a write: the temporary file is known while the body
+// runs, remove_partial_outputs() deletes it, and the write then fails instead of renaming a file
+// that is gone; the old file survives. Once a write ends, nothing is registered any more.
+TEST(AtomicWrite, PartialOutputsCanBeRemovedFromASignalHandler) {
+  const TempDir dir;
+  const std::string path = dir.file("out.mesh");
+  std::ofstream(path) << "old";
+  EXPECT_EQ(partial_output_count(), 0u);
+  std::size_t during = 0, files_during = 0, files_after_removal = 0;
+  EXPECT_THROW(write_file_atomically(path, [&](std::ostream& o) {
+    o << "partial";
+    during = partial_output_count();
+    files_during = dir.entries();
+    remove_partial_outputs();
+    files_after_removal = dir.entries();
+  }),
+               Error);
+  EXPECT_EQ(during, 1u);
+  EXPECT_EQ(files_during, 2u);  // out.mesh and its temporary
+  EXPECT_EQ(files_after_removal, 1u);
+  EXPECT_EQ(partial_output_count(), 0u);
+  std::stringstream kept;
+  kept << std::ifstream(path).rdbuf();
+  EXPECT_EQ(kept.str(), "old");
+  write_file_atomically(path, [](std::ostream& o) { o << "new"; });
+  EXPECT_EQ(partial_output_count(), 0u);
+  EXPECT_EQ(dir.entries(), 1u);
+}
+TEST(SvgWriter, DrawsEveryTriangleAndTheBoundary) {
+  const TempDir dir;
+  const Mesh m = annulus_mesh();
+  std::vector<double> q(m.t2v.size());
+  for (std::size_t t = 0; t < q.size(); ++t) q[t] = double(t) / double(q.size());
+  write_svg(m.vertices, m.t2v, q, m.e2v, dir.file("a.svg"));
+  std::stringstream s;
+  s << std::ifstream(dir.file("a.svg")).rdbuf();
+  const std::string svg = s.str();
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  std::size_t polygons = 0, lines = 0;
+  for (std::size_t at = svg.find("<polygon"); at != std::string::npos; at = svg.find("<polygon", at + 1)) ++polygons;
+  for (std::size_t at = svg.find("<line"); at != std::string::npos; at = svg.find("<line", at + 1)) ++lines;
+  EXPECT_EQ(polygons, m.t2v.size());
+  EXPECT_EQ(lines, m.e2v.size());
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+}
+
+std::string slurp(const std::string& path) {
+  std::stringstream s;
+  s << std::ifstream(path).rdbuf();
+  return s.str();
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(GmshFormat, RoundTripsInBothVersions) {
+  const TempDir dir;
+  Mesh a = annulus_mesh();
+  for (std::size_t t = 0; t < a.t2v.size(); ++t) a.triangle_refs[t] = t % 3 == 0 ? 7 : 3;  // two regions
+  for (GmshVersion v : {GmshVersion::k41, GmshVersion::k22}) {
+    const std::string path = dir.file(v == GmshVersion::k41 ? "a41.msh" : "a22.msh");
+    write_gmsh(a, path, v);
+    const Mesh b = read_gmsh(path);
+    EXPECT_EQ(a.vertices, b.vertices);
+    ASSERT_EQ(a.e2v.size(), b.e2v.size());
+    ASSERT_EQ(a.t2v.size(), b.t2v.size());
+    // 4.1 groups elements by reference, so compare as multisets of (triangle, ref).
+    auto tris = [](const Mesh& m) {
+      std::vector<std::pair<std::array<std::uint32_t, 3>, int>> x;
+      for (std::size_t t = 0; t < m.t2v.size(); ++t) x.emplace_back(m.t2v[t], m.triangle_refs[t]);
+      std::sort(x.begin(), x.end());
+      return x;
+    };
+    EXPECT_EQ(tris(a), tris(b));
+    auto edges = [](const Mesh& m) {
+      std::vector<std::pair<std::array<std::uint32_t, 2>, int>> x;
+      for (std::size_t e = 0; e < m.e2v.size(); ++e) x.emplace_back(m.e2v[e], m.edge_refs[e]);
+      std::sort(x.begin(), x.end());
+      return x;
+    };
+    EXPECT_EQ(edges(a), edges(b));
+  }
+  EXPECT_NE(slurp(dir.file("a41.msh")).find("$Entities"), std::string::npos);
+}
+
+TEST(GmshFormat, BadFiles) {
+  const TempDir dir;
+  auto error_of_file = [&](const std::string& text) {
+    std::ofstream(dir.file("bad.msh")) << text;
+    try {
+      read_gmsh(dir.file("bad.msh"));
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of_file("$MeshFormat\n4.1 1 8\n$EndMeshFormat\n").find("binary"), std::string::npos);
+  EXPECT_NE(error_of_file("$MeshFormat\n3.0 0 8\n$EndMeshFormat\n").find("unsupported .msh version"), std::string::npos);
+  EXPECT_NE(error_of_file("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 2 2 0 0 1 2 3\n$EndElements\n")
+                .find("node 2, which is not defined"),
+            std::string::npos);
+  EXPECT_NE(error_of_file("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0 0 0\n").find("unexpected end of file"),
+            std::string::npos);
+  EXPECT_NE(error_of_file("hello").find("expected a $Section"), std::string::npos);
+}
+
+TEST(OtherFormats, VtuNodeEleAndDispatch) {
+  const TempDir dir;
+  const Mesh m = annulus_mesh();
+  std::vector<double> q(m.t2v.size(), 0.75);
+  write_mesh(m, dir.file("a.vtu"), {{"quality", q}, {"nonconformity", q}});
+  const std::string vtu = slurp(dir.file("a.vtu"));
+  EXPECT_NE(vtu.find("NumberOfCells=\"" + std::to_string(m.t2v.size()) + "\""), std::string::npos);
+  EXPECT_EQ(count(vtu, "Name=\"quality\""), 1u);
+  EXPECT_EQ(count(vtu, "<DataArray"), 7u);  // points, 3 cell arrays, ref, 2 fields
+  const std::vector<double> one{1.0};
+  EXPECT_THROW(write_vtu(m, {{"short", one}}, dir.file("b.vtu")), InvalidInput);
+  write_mesh(m, dir.file("a.node"));
+  EXPECT_EQ(slurp(dir.file("a.node")).rfind(std::to_string(m.vertices.size()) + " 2 0 1\n", 0), 0u);
+  EXPECT_EQ(slurp(dir.file("a.ele")).rfind(std::to_string(m.t2v.size()) + " 3 1\n", 0), 0u);
+  write_mesh(m, dir.file("a.mesh"));
+  EXPECT_EQ(read_medit_mesh(dir.file("a.mesh")).t2v.size(), m.t2v.size());
+  write_mesh(m, dir.file("a.svg"), {{"quality", q}});
+  EXPECT_EQ(count(slurp(dir.file("a.svg")), "<polygon"), m.t2v.size());
+  EXPECT_THROW(write_mesh(m, dir.file("a.stl")), InvalidInput);
+  EXPECT_THROW(write_mesh(m, dir.file("a.mesh"), {}, /*overwrite=*/false), Error);
+}
+
+}  // namespace
+}  // namespace bitemesh
