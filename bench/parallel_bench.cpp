@@ -31,10 +31,11 @@ void counters(benchmark::State& state, const Result& r, const parallel::Parallel
   state.counters["triangles"] = t;
   state.counters["triangles_per_s"] = benchmark::Counter(t, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["s_spacing"] = s.spacing;
-  state.counters["s_decompose"] = s.decompose;
-  state.counters["s_seams"] = s.seams;
-  state.counters["s_parts"] = s.parts;
-  state.counters["s_stitch"] = s.stitch;
+  const parallel::ParallelTimings p = rep ? rep->timings : parallel::ParallelTimings{};
+  state.counters["s_decompose"] = p.decompose;
+  state.counters["s_seams"] = p.seams;
+  state.counters["s_parts"] = p.parts;
+  state.counters["s_stitch"] = p.stitch;
   state.counters["s_quality"] = s.quality;
   state.counters["s_total"] = s.total;
   state.counters["edges_in_range"] = r.quality.edges_in_range;

@@ -4,6 +4,8 @@
 // processes when there is a transport (exchange.hpp), and the stitch (stitch.hpp).
 #include "bitemesh/parallel/generate.hpp"
 
+#include "bitemesh/parallel/detail/bite_partitioned.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -145,7 +147,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
     progress("decompose", 0.0);
     t0 = clock::now();
     part = partition(prepared.domain, spacing, po.partition);
-    timings.decompose = seconds_since(t0);
+    rep.timings.decompose = seconds_since(t0);
   }
   if (!wanted || part.parts.size() <= 1) {
     Result r = mesh_whole(std::move(prepared), spacing, timings, options, executor);
@@ -165,7 +167,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
   Subregions sub(part, spacing, options);
   for (std::size_t s = 0; s < part.domain.segments.size(); ++s)
     if (part.seam[s]) rep.seam_points += sub.guard.chain_offsets[s + 1] - sub.guard.chain_offsets[s] - 2;
-  timings.seams = seconds_since(t0);
+  rep.timings.seams = seconds_since(t0);
 
   // The subregions, concurrently. Each task touches its own Piece only.
   progress("biting", 0.0);
@@ -189,7 +191,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
     for (const Piece& pc : sub.pieces) own += pc.own_points();
     sub.check_total(own);
     if (!gather_meshes(arena, *transport, sub, mesh_one)) {  // not rank 0: its share is sent
-      timings.parts = seconds_since(t0);
+      rep.timings.parts = seconds_since(t0);
       Result r;
       r.spacing = spacing.report();
       r.timings = timings;
@@ -200,7 +202,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
       return finish(std::move(r));
     }
   }
-  timings.parts = seconds_since(t0);
+  rep.timings.parts = seconds_since(t0);
 
   // Stitch, in subregion order.
   progress("stitch", 0.0);
@@ -212,7 +214,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
   timings.gaps = whole.gap_seconds;
   timings.smoothing = whole.smoothing.seconds;
   whole.smoothing.seconds = 0;  // the stages' sums over the threads are in the timings only
-  timings.stitch = seconds_since(t0);
+  rep.timings.stitch = seconds_since(t0);
   return finish(conclude(std::move(prepared), spacing, &part.domain, std::move(whole), biting, timings, options, executor));
 }
 

@@ -14,6 +14,7 @@
 
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/fields/metric_presets.hpp"
+#include "bitemesh/parallel/detail/bite_partitioned.hpp"
 #include "bitemesh/parallel/generate.hpp"
 #include "distributed.hpp"
 

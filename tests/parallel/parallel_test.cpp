@@ -4,6 +4,7 @@
 // stitched mesh is valid, has no seam constraint left, and is as good near the seams as away
 // from them; the output is the same for 1, 2 and 8 threads; a failure inside a task reaches the
 // caller typed.
+#include "bitemesh/parallel/detail/bite_partitioned.hpp"
 #include "bitemesh/parallel/generate.hpp"
 
 #include <gtest/gtest.h>

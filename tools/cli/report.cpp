@@ -55,7 +55,8 @@ Json mesh_json(const std::string& domain, const std::string& metric, const Resul
       {"timings",
        {{"boundary", t.boundary}, {"spacing", t.spacing}, {"biting", t.biting}, {"triangulation", t.triangulation},
         {"flips", t.flips}, {"gaps", t.gaps}, {"smoothing", t.smoothing}, {"quality", t.quality}, {"total", t.total},
-        {"decompose", t.decompose}, {"seams", t.seams}, {"parts", t.parts}, {"stitch", t.stitch}}},
+        {"decompose", pr.timings.decompose}, {"seams", pr.timings.seams}, {"parts", pr.timings.parts},
+        {"stitch", pr.timings.stitch}}},
       {"biting",
        {{"vertices", b.vertices}, {"segment_points", b.segment_points}, {"interior", b.interior},
         {"rejected_boundary", b.rejected_boundary}, {"candidates", b.candidates}, {"stale", b.stale},
@@ -106,14 +107,15 @@ void print_mesh_summary(const Domain& domain, const std::string& metric, const R
   std::printf("  time       boundary %.3f s, spacing %.3f s, biting %.3f s, triangulation %.3f s, flips %.3f s, gaps %.3f s,\n"
               "             smoothing %.3f s, quality %.3f s\n",
               t.boundary, t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality);
+  const parallel::ParallelTimings& p = pr.timings;
   if (pr.parts > 1 && pr.processes > 1)
     std::printf("  parallel   %d parts on %d processes x %d threads, %zu seam points; decompose %.3f s, seams %.3f s, "
                 "parts %.3f s, stitch %.3f s\n",
-                pr.parts, pr.processes, pr.threads, pr.seam_points, t.decompose, t.seams, t.parts, t.stitch);
+                pr.parts, pr.processes, pr.threads, pr.seam_points, p.decompose, p.seams, p.parts, p.stitch);
   else if (pr.parts > 1)
     std::printf("  parallel   %d parts on %d threads, %zu seam points; decompose %.3f s, seams %.3f s, parts %.3f s, "
                 "stitch %.3f s\n",
-                pr.parts, pr.threads, pr.seam_points, t.decompose, t.seams, t.parts, t.stitch);
+                pr.parts, pr.threads, pr.seam_points, p.decompose, p.seams, p.parts, p.stitch);
   std::printf("  total      %.3f s, %.0f triangles/s\n", t.total, static_cast<double>(r.mesh.t2v.size()) / t.total);
 }
 

@@ -254,12 +254,7 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
   rep.curves = chains.size();
 
   // New vertices: the corners, then the resampled points of each chain.
-  Domain out;
-  out.source = d.source;
-  out.holes = d.holes;
-  out.hole_lines = d.hole_lines;
-  out.regions = d.regions;
-  out.size_points = d.size_points;
+  Domain out = empty_like(d);
   std::vector<std::uint32_t> map(nv, kNone);
   for (std::uint32_t v = 0; v < nv; ++v)
     if (corner[v]) {

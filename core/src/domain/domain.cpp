@@ -584,6 +584,16 @@ std::size_t require_vertices_with_marker(Domain& d, int marker) {
   return n;
 }
 
+Domain empty_like(const Domain& d) {
+  Domain out;
+  out.source = d.source;
+  out.holes = d.holes;
+  out.hole_lines = d.hole_lines;
+  out.regions = d.regions;
+  out.size_points = d.size_points;
+  return out;
+}
+
 std::size_t merge_collinear_segments(Domain& d) {
   const std::size_t nv = d.vertices.size(), ns = d.segments.size();
   std::vector<std::vector<std::uint32_t>> at(nv);  // segments at each vertex
@@ -637,12 +647,7 @@ std::size_t merge_collinear_segments(Domain& d) {
     }
   // Renumber the vertices that are left.
   std::vector<std::uint32_t> map(nv, 0xffffffffu);
-  Domain out;
-  out.source = d.source;
-  out.holes = d.holes;
-  out.hole_lines = d.hole_lines;
-  out.regions = d.regions;
-  out.size_points = d.size_points;
+  Domain out = empty_like(d);
   for (std::uint32_t v = 0; v < nv; ++v) {
     if (removable[v]) continue;
     map[v] = static_cast<std::uint32_t>(out.vertices.size());

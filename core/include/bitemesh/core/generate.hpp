@@ -70,14 +70,12 @@ struct Options {
   std::function<void(std::string_view stage, double fraction)> progress;
 };
 
-/// Wall time of each stage, seconds (triangulation is the constrained Delaunay step).
-/// The parallel layer adds its own stages (zero on the sequential path): decomposition, seam
-/// protection, stitching, and the wall time of the concurrent part (biting to smoothing of every
-/// subregion); biting ... smoothing are then sums over the subregions' threads.
+/// Wall time of each stage, seconds (triangulation is the constrained Delaunay step). On the
+/// parallel path biting ... smoothing are sums over the subregions' threads; its own stages are in
+/// parallel::ParallelReport::timings.
 struct Timings {
   /// boundary: validation, collinear merging and curve resampling (prepare()).
   double boundary = 0, spacing = 0, biting = 0, triangulation = 0, flips = 0, gaps = 0, smoothing = 0, quality = 0, total = 0;
-  double decompose = 0, seams = 0, parts = 0, stitch = 0;
 };
 
 struct Result {

@@ -45,7 +45,15 @@ struct PartReport {
   double seconds = 0;               ///< biting to smoothing, on its thread
 };
 
+/// Wall time of the parallel driver's own stages, seconds (zero on the sequential path):
+/// decomposition, seam protection, the concurrent part (biting to smoothing of every subregion)
+/// and the stitch.
+struct ParallelTimings {
+  double decompose = 0, seams = 0, parts = 0, stitch = 0;
+};
+
 struct ParallelReport {
+  ParallelTimings timings;
   int parts = 1;
   int threads = 1;                     ///< threads the arena had (on each process)
   int processes = 1;                   ///< processes the subregions were spread over (the MPI driver)
@@ -70,20 +78,6 @@ struct ParallelOptions {
   /// partition.parts asks for parts.
   double min_parallel_vertices = 100000;
 };
-
-/// Steps 2 to 4 without triangulation, for tests and diagnostics: the partition of `prepared` (a
-/// domain from prepare()), the protection of the partitioned domain, and the packing of each
-/// subregion, whose first points are its fixed points: fixed[p][i] is the protection point that
-/// fixed point i of part p is.
-struct PartitionedPacking {
-  Partition partition;
-  Packing protection;
-  std::vector<Packing> parts;
-  std::vector<std::vector<std::uint32_t>> fixed;
-  std::size_t dropped = 0;  ///< points dropped by the conflict resolution across seams
-};
-PartitionedPacking bite_partitioned(const Domain& prepared, const ControlSpacing& spacing, const Options& options,
-                                    const ParallelOptions& parallel = {});
 
 /// Meshes `domain` for `metric` on parallel.threads threads (0: all cores).
 /// \throws what generate() throws; an exception inside a subregion's task reaches the caller as

@@ -103,6 +103,10 @@ class DomainInterior {
   std::unique_ptr<Impl> impl_;
 };
 
+/// A domain with d's source, holes, regions and size points and no boundary yet: what a rewrite of
+/// d's boundary (merging, curve resampling) starts from.
+Domain empty_like(const Domain& d);
+
 /// Merges consecutive boundary segments into one where the boundary is straight (issue 10): the
 /// shared vertex joins exactly two segments, the three points are exactly collinear (orient2d) with
 /// the vertex between the others, both segments carry the same marker, and the vertex is not
