@@ -23,3 +23,18 @@ function(bitemesh_scalable_malloc target)
     target_link_options(${target} PRIVATE "LINKER:--no-as-needed")
   endif()
 endfunction()
+
+# bitemesh_library(<name> <export name> <sources>...): one of bitemesh's static libraries,
+# bitemesh_<name> with the alias bitemesh::<export name>: position-independent (it may end up in
+# a shared library), its include/ folder public, C++20, our warnings.
+function(bitemesh_library target export_name)
+  add_library(${target} STATIC ${ARGN})
+  add_library(bitemesh::${export_name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name} OUTPUT_NAME ${target}
+                                             POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  bitemesh_warnings(${target})
+endfunction()

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # core/: the sequential mesher and its vocabulary. No TBB, no MPI, no global state.
-add_library(bitemesh_core STATIC
+bitemesh_library(bitemesh_core core
   # the vocabulary and the pipeline: errors, stages, the two entry points
   src/error.cpp src/generate.cpp src/inputs.cpp src/pipeline.cpp
   # the metric algebra of Section 4, exact predicates, ellipse geometry
@@ -18,22 +18,12 @@ add_library(bitemesh_core STATIC
   src/quality/mesh_validator.cpp src/quality/quality.cpp
   # readers and writers
   src/io/atomic_file.cpp src/io/medit_io.cpp src/io/mesh_formats.cpp src/io/poly_io.cpp src/io/svg.cpp)
-add_library(bitemesh::core ALIAS bitemesh_core)
-set_target_properties(bitemesh_core PROPERTIES
-  EXPORT_NAME core
-  OUTPUT_NAME bitemesh_core
-  POSITION_INDEPENDENT_CODE ON)
 # The version header, from the project's version.
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/bitemesh/core/version.hpp @ONLY)
-target_include_directories(bitemesh_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(bitemesh_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 # core/src: its private headers, by concern (e.g. "biting/candidate_queue.hpp").
 target_include_directories(bitemesh_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_features(bitemesh_core PUBLIC cxx_std_20)
 # Eigen's fixed-size types are part of the public API; muparser is an implementation detail.
 find_package(muparser REQUIRED)
 # index's header is in public ones (lfs.hpp, background_field.hpp): linked PUBLIC.
 target_link_libraries(bitemesh_core PUBLIC Eigen3::Eigen bitemesh_index PRIVATE muparser::muparser)
-bitemesh_warnings(bitemesh_core)

@@ -3,24 +3,14 @@
 # and the MPI driver. The only folder that includes TBB; it depends on core/ and index/, and in the
 # library only the C API (capi/) depends on it.
 find_package(TBB REQUIRED)
-add_library(bitemesh_parallel STATIC
+bitemesh_library(bitemesh_parallel parallel
   src/partition.cpp
   src/arena.cpp
   src/subregions.cpp
   src/exchange.cpp
   src/stitch.cpp
   src/generate.cpp)
-add_library(bitemesh::parallel ALIAS bitemesh_parallel)
-set_target_properties(bitemesh_parallel PROPERTIES
-  EXPORT_NAME parallel
-  OUTPUT_NAME bitemesh_parallel
-  POSITION_INDEPENDENT_CODE ON)
-target_include_directories(bitemesh_parallel PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_features(bitemesh_parallel PUBLIC cxx_std_20)
 target_link_libraries(bitemesh_parallel PUBLIC bitemesh_core bitemesh_index PRIVATE TBB::tbb TBB::tbbmalloc)
-bitemesh_warnings(bitemesh_parallel)
 
 # The MPI driver (bitemesh/parallel/mpi.hpp): the same pipeline with its subregions spread over the
 # processes of a communicator. A library of its own, so that bitemesh::parallel never needs MPI;
@@ -30,16 +20,10 @@ if(BITEMESH_MPI)
   set(MPI_CXX_SKIP_MPICXX ON)
   find_package(MPI COMPONENTS CXX)
   if(MPI_CXX_FOUND)
-    add_library(bitemesh_parallel_mpi STATIC src/mpi.cpp)
-    add_library(bitemesh::parallel_mpi ALIAS bitemesh_parallel_mpi)
-    set_target_properties(bitemesh_parallel_mpi PROPERTIES
-      EXPORT_NAME parallel_mpi
-      OUTPUT_NAME bitemesh_parallel_mpi
-      POSITION_INDEPENDENT_CODE ON)
+    bitemesh_library(bitemesh_parallel_mpi parallel_mpi src/mpi.cpp)
     target_link_libraries(bitemesh_parallel_mpi PUBLIC bitemesh_parallel MPI::MPI_CXX)
     # <mpi.h> from C++ pulls in the C++ bindings unless told not to.
     target_compile_definitions(bitemesh_parallel_mpi PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
-    bitemesh_warnings(bitemesh_parallel_mpi)
     message(STATUS "bitemesh: MPI driver on (MPI ${MPI_CXX_VERSION})")
   else()
     message(STATUS "bitemesh: MPI not found; no MPI driver (install libopenmpi-dev)")

@@ -13,36 +13,25 @@ function(bitemesh_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-bitemesh_test(core_metric_test core/algebra/metric_test.cpp)
-bitemesh_test(core_metric_distance_test core/algebra/metric_distance_test.cpp)
-bitemesh_test(core_error_test core/error_test.cpp)
-bitemesh_test(core_predicates_test core/algebra/predicates_test.cpp)
-bitemesh_test(core_domain_test core/domain/domain_test.cpp)
-bitemesh_test(core_poly_io_test core/io/poly_io_test.cpp)
-bitemesh_test(core_metric_field_test core/fields/metric_field_test.cpp)
-bitemesh_test(core_medit_io_test core/io/medit_io_test.cpp)
-bitemesh_test(core_background_field_test core/fields/background_field_test.cpp)
-bitemesh_test(core_lfs_test core/domain/lfs_test.cpp)
-bitemesh_test(core_control_spacing_test core/fields/control_spacing_test.cpp)
-# The spacing's steps one by one: core/'s private header.
-bitemesh_test(core_control_spacing_steps_test core/fields/control_spacing_steps_test.cpp)
-target_include_directories(core_control_spacing_steps_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
-bitemesh_test(core_hessian_field_test core/fields/hessian_field_test.cpp)
-bitemesh_test(core_triangulation_test core/triangulation/triangulation_test.cpp)
-bitemesh_test(core_cdt_test core/triangulation/cdt_test.cpp)
-bitemesh_test(core_metric_flips_test core/triangulation/metric_flips_test.cpp)
-bitemesh_test(core_quality_test core/quality/quality_test.cpp)
-bitemesh_test(core_ellipse_test core/algebra/ellipse_test.cpp)
-bitemesh_test(core_writers_test core/io/writers_test.cpp)
-bitemesh_test(core_biter_test core/biting/biter_test.cpp)
-# The biter's private candidate queue, held against a binary heap: it includes core/'s private header.
-bitemesh_test(core_candidate_queue_test core/biting/candidate_queue_test.cpp)
-target_include_directories(core_candidate_queue_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
-bitemesh_test(core_flat_map_test core/flat_map_test.cpp)
-target_include_directories(core_flat_map_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
-bitemesh_test(core_generate_test core/generate_test.cpp)
-bitemesh_test(core_boundary_curves_test core/domain/boundary_curves_test.cpp)
-bitemesh_test(core_curves_pipeline_test core/curves_pipeline_test.cpp)
+# core/: tests/core/<folder>/<name>_test.cpp, mirroring core/src, is the executable core_<name>_test.
+set(core_tests
+  error generate curves_pipeline flat_map
+  algebra/metric algebra/metric_distance algebra/predicates algebra/ellipse
+  domain/domain domain/lfs domain/boundary_curves
+  fields/metric_field fields/background_field fields/control_spacing fields/control_spacing_steps fields/hessian_field
+  biting/biter biting/candidate_queue
+  triangulation/triangulation triangulation/cdt triangulation/metric_flips
+  quality/quality
+  io/poly_io io/medit_io io/writers)
+foreach(test IN LISTS core_tests)
+  get_filename_component(name ${test} NAME)
+  bitemesh_test(core_${name}_test core/${test}_test.cpp)
+endforeach()
+# These include core/'s private headers: the spacing's steps, the biter's candidate queue (held
+# against a binary heap), the flat map.
+foreach(name control_spacing_steps candidate_queue flat_map)
+  target_include_directories(core_${name}_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+endforeach()
 bitemesh_test(index_box_tree_test index/box_tree_test.cpp)
 bitemesh_test(parallel_test parallel/parallel_test.cpp)
 find_package(TBB REQUIRED)

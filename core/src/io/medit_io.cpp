@@ -44,6 +44,19 @@ void read_header(Tokens& t, const std::string& kw, int& dim) {
   }
 }
 
+// The next section's keyword (lower case) and its line, past the header keywords (which set dim);
+// false at End or at the end of the file.
+bool next_section(Tokens& t, int& dim, std::string& kw, std::size_t& kw_line) {
+  while (!t.done()) {
+    kw_line = t.line();
+    kw = lower(t.word("a keyword"));
+    if (kw == "end") return false;
+    if (kw != "meshversionformatted" && kw != "dimension") return true;
+    read_header(t, kw, dim);
+  }
+  return false;
+}
+
 }  // namespace
 
 Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
@@ -52,17 +65,12 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
   m.source = name;
   int dim = 0;
   long long nv = -1;
-  while (!t.done()) {
-    const std::size_t kw_line = t.line();
-    const std::string kw = lower(t.word("a keyword"));
-    if (kw == "end") break;
-    if (kw == "meshversionformatted" || kw == "dimension") {
-      read_header(t, kw, dim);
-      continue;
-    }
+  std::string kw;
+  std::size_t kw_line = 0;
+  while (next_section(t, dim, kw, kw_line)) {
     if (dim == 0) throw InvalidInput(detail::quoted(kw) + " before Dimension", {name, kw_line, ""});
     const bool needs_vertices = kw != "vertices";
-    if (needs_vertices && nv < 0 && kw != "end")
+    if (needs_vertices && nv < 0)
       throw InvalidInput("section " + detail::quoted(kw) + " before Vertices", {name, kw_line, ""});
     const long long n = t.count(kw + " count");
     if (kw == "vertices") {
@@ -119,14 +127,9 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
   int dim = 0;
   SolValues out;
   bool have = false;
-  while (!t.done()) {
-    const std::size_t kw_line = t.line();
-    const std::string kw = lower(t.word("a keyword"));
-    if (kw == "end") break;
-    if (kw == "meshversionformatted" || kw == "dimension") {
-      read_header(t, kw, dim);
-      continue;
-    }
+  std::string kw;
+  std::size_t kw_line = 0;
+  while (next_section(t, dim, kw, kw_line)) {
     if (kw != "solatvertices") throw InvalidInput("unknown or unsupported keyword " + detail::quoted(kw), {name, kw_line, ""});
     if (have) throw InvalidInput("a second SolAtVertices section", {name, kw_line, ""});
     if (dim != 2) throw InvalidInput("SolAtVertices needs 'Dimension 2' before it", {name, kw_line, ""});
