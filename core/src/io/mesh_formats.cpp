@@ -34,6 +34,16 @@ std::string fmt17(double x) {
   return buf;
 }
 
+// The header of a Gmsh 4 $Nodes or $Elements section: its block count (returned), then the item
+// count and the range of tags, which the blocks give again.
+long long block_count(Tokens& t, const std::string& blocks_name, const std::string& item) {
+  const long long blocks = t.count(blocks_name);
+  t.count(item + " count");
+  t.integer("min " + item + " tag");
+  t.integer("max " + item + " tag");
+  return blocks;
+}
+
 }  // namespace
 
 // --- Gmsh -----------------------------------------------------------------------------------
@@ -161,10 +171,7 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
           m.vertex_refs.push_back(0);
         }
       } else {
-        const long long blocks = t.count("entity block count");
-        t.count("node count");
-        t.integer("min node tag");
-        t.integer("max node tag");
+        const long long blocks = block_count(t, "entity block count", "node");
         for (long long b = 0; b < blocks; ++b) {
           t.integer("entity dimension");
           t.integer("entity tag");
@@ -219,10 +226,7 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
           add(type, nodes, ref);
         }
       } else {
-        const long long blocks = t.count("element block count");
-        t.count("element count");
-        t.integer("min element tag");
-        t.integer("max element tag");
+        const long long blocks = block_count(t, "element block count", "element");
         for (long long b = 0; b < blocks; ++b) {
           const long long dim = t.integer("entity dimension"), tag = t.integer("entity tag"), type = t.integer("element type");
           const long long n = t.count("elements in block");

@@ -25,21 +25,31 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> edge_set(const std::vector<
   return e;
 }
 
-TEST(MetricFlips, ShearedGridRecoversTheTransformedDelaunay) {
-  // A jittered grid g in "metric space", sheared and squashed by A^{-1} into the plane. In the
-  // constant metric M = A^T A, the metric Delaunay triangulation of x = A^{-1} g is the Delaunay
-  // triangulation of g.
+// A jittered 15 x 15 grid g in "metric space", sheared and squashed by A^{-1} into the plane (x),
+// and the constant metric M = A^T A in which x is g.
+struct ShearedGrid {
+  std::vector<Vec2> g, x;
+  Metric m;
+};
+ShearedGrid sheared_grid() {
   Eigen::Matrix2d a;
   a << 1.0, 0.8, 0.0, 0.25;
-  const Metric m = a.transpose() * a;
+  ShearedGrid s;
+  s.m = a.transpose() * a;
   std::mt19937_64 gen(6);
   std::uniform_real_distribution<double> jitter(-0.2, 0.2);
-  std::vector<Vec2> g, x;
   for (int j = 0; j < 15; ++j)
     for (int i = 0; i < 15; ++i) {
-      g.emplace_back(i + jitter(gen), j + jitter(gen));
-      x.push_back(a.inverse() * g.back());
+      s.g.emplace_back(i + jitter(gen), j + jitter(gen));
+      s.x.push_back(a.inverse() * s.g.back());
     }
+  return s;
+}
+
+TEST(MetricFlips, ShearedGridRecoversTheTransformedDelaunay) {
+  // In the constant metric M, the metric Delaunay triangulation of x = A^{-1} g is the Delaunay
+  // triangulation of g.
+  const auto [g, x, m] = sheared_grid();
   ConstrainedTriangulation ct = constrained_delaunay(x, {}, {}, false);
   const auto want = edge_set(delaunay(g).t2v);
   ASSERT_NE(edge_set(ct.tri.t2v), want);  // the Euclidean Delaunay of x is different
@@ -87,14 +97,9 @@ TEST(MetricFlips, DefaultRhoLeavesNoMetricSlivers) {
 // The pass bound (issue 9: every loop carries a bound): the sheared grid needs several passes; with
 // one allowed, the flips stop after it, say they did not converge, and leave a valid mesh.
 TEST(MetricFlips, StopAtThePassBound) {
-  Eigen::Matrix2d a;
-  a << 1.0, 0.8, 0.0, 0.25;
-  const Metric m = a.transpose() * a;
-  std::mt19937_64 gen(6);
-  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
-  std::vector<Vec2> x;
-  for (int j = 0; j < 15; ++j)
-    for (int i = 0; i < 15; ++i) x.push_back(a.inverse() * Vec2(i + jitter(gen), j + jitter(gen)));
+  const ShearedGrid s = sheared_grid();
+  const std::vector<Vec2>& x = s.x;
+  const Metric& m = s.m;
   const std::vector<Metric> metrics(x.size(), m);
   FlipOptions o;
   o.rho = 1.0;
