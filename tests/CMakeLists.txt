@@ -119,6 +119,8 @@ if(BITEMESH_BUILD_TOOLS)
   # The mmg2d form on a structured square background with a tensor .sol.
   cli_expect(mesh_mmg2d_form 0 "edges +(100\\.00|99\\.[0-9]+|98\\.[0-9]+) % in.*wrote +.*grid20_out.mesh"
              mesh ${data}/good/grid20.mesh -sol ${data}/good/grid20.sol -out ${out}/grid20_out.mesh -hmin 0.001 -hmax 0.2 -hgrad 1.3)
+  # -out (mmg2d) and -o together: both written (once only the last option's files were)
+  cli_expect(mesh_out_and_o 0 "wrote +[^ ]*both.svg.*wrote +[^ ]*both.mesh" mesh square --size 0.1 -out ${out}/both.mesh -o ${out}/both.svg)
   cli_expect(mesh_hgrad_off 0 "wrote" mesh square --metric front -hgrad -1 -o ${out}/front.msh)
   cli_expect(quality_other_mesh 0 "in \\[1/sqrt2, sqrt2\\]: [0-9.]+%"
              quality ${data}/good/grid20.mesh -sol ${data}/good/grid20.sol)

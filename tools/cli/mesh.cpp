@@ -26,7 +26,8 @@ struct MeshRequest {
   std::string domain_spec = "naca0012", report, hgrad = "1.3", rule = "layer", svg_window;
   double feature_deg = 45.0;
   MetricSource metric;
-  std::vector<std::string> outputs;
+  std::vector<std::string> outputs, mmg_outputs;  // -o and mmg2d's -out (one variable each: two options
+                                                   // storing into one vector kept only the last's)
   Options options;
   parallel::ParallelOptions parallel;
   bool quiet = false, keep_boundary = false;
@@ -99,7 +100,7 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "hessian-error", po::value(&q.metric.hessian_error)->default_value(q.metric.hessian_error), "target interpolation error")(
       "background", po::value(&q.metric.background), "the .mesh that --sol or --hessian lives on (default: DOMAIN)")(
       "output,o", po::value(&q.outputs)->composing(), "output file, repeatable; format by extension: .mesh .msh .vtu .node .svg")(
-      "out", po::value(&q.outputs)->composing(), "the same as -o (mmg2d)")(
+      "out", po::value(&q.mmg_outputs)->composing(), "the same as -o (mmg2d)")(
       "report", po::value(&q.report), "write the quality report and the timings as JSON")(
       "threads", po::value(&q.parallel.threads)->default_value(q.parallel.threads), "threads, 0: all cores (the mesh does not depend on it)")(
       "parts", po::value(&q.parallel.partition.parts)->default_value(0),
@@ -132,6 +133,7 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
     return false;
   }
   po::notify(vm);
+  q.outputs.insert(q.outputs.end(), q.mmg_outputs.begin(), q.mmg_outputs.end());
   translate(vm, q);
   return true;
 }
@@ -168,6 +170,11 @@ int run_mesh(const std::vector<std::string>& args) {
                  "bitemesh mesh: warning: the spacing's gradation smoothing stopped at its bound (%d passes) before "
                  "it converged; the metric varies faster than --hgrad allows in places\n",
                  r.spacing.smoothing_passes);
+  if (!r.curves.refused.empty())
+    std::fprintf(stderr,
+                 "bitemesh mesh: warning: the boundary is meshed as given, every input vertex kept: its resampled "
+                 "curves made an invalid domain (%s)\n",
+                 r.curves.refused.c_str());
   CellFields fields;
   fields["quality"] = r.quality.quality;
   fields["nonconformity"] = r.quality.nonconformity;

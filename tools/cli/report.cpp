@@ -68,7 +68,7 @@ Json mesh_json(const std::string& domain, const std::string& metric, const Resul
        {{"merged_vertices", r.merged_vertices}, {"resampled", cr.applied}, {"corners", cr.corners}, {"curves", cr.curves},
         {"kept_curves", cr.kept_curves}, {"vertices_in", cr.input_vertices}, {"vertices_out", cr.output_vertices},
         {"hausdorff_tolerance", cr.hausdorff}, {"max_distance", cr.max_distance}, {"area_change", cr.area_change},
-        {"hausdorff_splits", cr.hausdorff_splits}}},
+        {"hausdorff_splits", cr.hausdorff_splits}, {"refused", cr.refused}}},
       {"parallel",
        {{"parts", pr.parts}, {"seam_segments", pr.seam_segments}, {"seam_points", pr.seam_points},
         {"seam_edges", pr.seam_edges}, {"stitch_flips", pr.stitch_flips}, {"stitch_moves", pr.stitch_moves},

@@ -285,8 +285,9 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
   rep.output_vertices = out.vertices.size();
   try {
     validate_domain(out);
-  } catch (const InvalidDomain&) {
+  } catch (const InvalidDomain& e) {
     rep.output_vertices = nv;
+    rep.refused = e.what();
     return rep;  // chords of close curves cross: keep the input
   }
   d = std::move(out);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -226,6 +227,38 @@ void write_medit_sol(std::span<const Metric> metrics, const std::string& path, b
   }, overwrite);
 }
 
+namespace {
+
+// The distance from `from` along the unit direction `dir` to the first segment of `d` that the ray
+// crosses (infinity if none); segments through `from` itself are skipped.
+double ray_depth(const Domain& d, const Vec2& from, const Vec2& dir) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& s : d.segments) {
+    const Vec2 a = d.vertices[s[0]], b = d.vertices[s[1]], e = b - a;
+    const double den = dir.x() * e.y() - dir.y() * e.x();
+    if (den == 0.0) continue;
+    const Vec2 w = a - from;
+    const double t = (w.x() * e.y() - w.y() * e.x()) / den;   // along the ray
+    const double u = (w.x() * dir.y() - w.y() * dir.x()) / den;  // along the segment
+    if (t > 1e-12 * (1.0 + e.norm()) && u >= 0.0 && u <= 1.0) best = std::min(best, t);
+  }
+  return best;
+}
+
+// The distance from p to the nearest segment of d.
+double distance_to_segments(const Domain& d, const Vec2& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& s : d.segments) {
+    const Vec2 a = d.vertices[s[0]], e = d.vertices[s[1]] - a;
+    const double len2 = e.squaredNorm();
+    const double t = len2 > 0.0 ? std::clamp((p - a).dot(e) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * e - p).norm());
+  }
+  return best;
+}
+
+}  // namespace
+
 Domain domain_from_mesh_boundary(const Mesh& mesh) {
   if (mesh.e2v.empty() && mesh.t2v.empty())
     throw InvalidInput("the mesh has neither Edges nor Triangles, so it bounds no domain", {mesh.source, 0, ""});
@@ -281,16 +314,33 @@ Domain domain_from_mesh_boundary(const Mesh& mesh) {
   for (const auto& e : tri_boundary)
     if (in_domain(e))
       loop_of[find(static_cast<std::uint32_t>(renumber[e[0]]))] = find(static_cast<std::uint32_t>(renumber[e[1]]));
-  std::vector<bool> seeded(d.vertices.size(), false);
-  for (const auto& e : tri_boundary) {
-    if (!in_domain(e)) continue;
-    const auto a = static_cast<std::uint32_t>(renumber[e[0]]);
-    if (seeded[find(a)]) continue;
-    const Vec2 p = mesh.vertices[e[0]], q = mesh.vertices[e[1]];
-    const Vec2 right(q.y() - p.y(), p.x() - q.x());
-    const Vec2 probe = 0.5 * (p + q) + 1e-6 * right;
-    seeded[find(a)] = true;
-    if (enclosed_by_segments(d, probe)) d.holes.push_back(probe);
+  // A seed just across one edge would be lost to any later change of the boundary: curve
+  // resampling puts chords up to the Hausdorff tolerance inside the hole (a hole circle given as a
+  // polygon of 400 vertices lost its resampling that way). So each seed goes half-way across the
+  // hole along the inward normal of one of its edges: of up to 16 of the loop's edges, the one whose
+  // point is furthest from every segment.
+  std::vector<std::vector<std::size_t>> loop_edges(d.vertices.size());
+  for (std::size_t k = 0; k < tri_boundary.size(); ++k)
+    if (in_domain(tri_boundary[k])) loop_edges[find(static_cast<std::uint32_t>(renumber[tri_boundary[k][0]]))].push_back(k);
+  for (const std::vector<std::size_t>& loop : loop_edges) {
+    if (loop.empty()) continue;
+    const std::size_t step = std::max<std::size_t>(1, loop.size() / 16);
+    double best_clearance = 0.0;
+    Vec2 best{0, 0};
+    for (std::size_t k = 0; k < loop.size(); k += step) {
+      const Vec2 p = mesh.vertices[tri_boundary[loop[k]][0]], q = mesh.vertices[tri_boundary[loop[k]][1]];
+      const Vec2 right = Vec2(q.y() - p.y(), p.x() - q.x()).normalized();
+      const Vec2 from = 0.5 * (p + q);
+      const double depth = ray_depth(d, from, right);  // to the first segment the ray meets
+      if (!std::isfinite(depth)) continue;            // out to infinity: the outer boundary
+      const Vec2 probe = from + 0.5 * depth * right;
+      const double clearance = distance_to_segments(d, probe);
+      if (!(clearance > best_clearance)) continue;
+      if (!enclosed_by_segments(d, probe)) break;  // outside every loop: the outer boundary, no hole
+      best_clearance = clearance;
+      best = probe;
+    }
+    if (best_clearance > 0.0) d.holes.push_back(best);
   }
   return d;
 }

@@ -123,6 +123,9 @@ TEST(ResampleCurves, CrossingChordsLeaveTheDomainAsItWas) {
   o.hausdorff = 1.0;  // no refinement
   const CurveReport r = resample_curves(d, f, o);
   EXPECT_FALSE(r.applied);
+  // and says why (the command line warns with it): validate_domain's message about the crossing
+  EXPECT_NE(r.refused.find("test"), std::string::npos) << r.refused;
+  EXPECT_NE(r.refused.find("segment"), std::string::npos) << r.refused;
   EXPECT_EQ(d.vertices.size(), input.vertices.size());
   EXPECT_EQ(d.segments, input.segments);
 }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <sstream>
 
 #include "core/test_util.hpp"
@@ -124,6 +125,13 @@ TEST(MeshBoundary, FromTrianglesFindsTheHole) {
   EXPECT_GT(d.holes[0].x(), 1.0 / 3 - 1e-3);
   EXPECT_LT(d.holes[0].x(), 2.0 / 3 + 1e-3);
   EXPECT_NO_THROW(validate_domain(d));
+  // Deep inside the hole, not just across one of its edges: curve resampling moves the hole's
+  // boundary by up to the Hausdorff tolerance, and a seed within that of the loop was lost to it
+  // (which made resample_curves refuse the whole domain). The hole is [1/3, 2/3]^2: its centre is
+  // 1/6 from the loop, as is the point half-way across from the middle edge of a side.
+  const Vec2 h = d.holes[0];
+  const double depth = std::min({h.x() - 1.0 / 3, 2.0 / 3 - h.x(), h.y() - 1.0 / 3, 2.0 / 3 - h.y()});
+  EXPECT_GT(depth, 1.0 / 6 - 1e-9);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 /// as geometry (prepare(), pipeline.hpp). Measured in docs/inputs-and-spacing.md.
 
 #include <cstddef>
+#include <string>
 
 #include "bitemesh/core/domain/domain.hpp"
 #include "bitemesh/core/fields/metric_field.hpp"
@@ -38,6 +39,9 @@ struct CurveReport {
   /// false if resampling would have made the domain invalid, or if every curve was kept (the
   /// domain is then left exactly as it was)
   bool applied = false;
+  /// Why the resampled domain was refused (validate_domain's message), if it was: the command
+  /// line warns with it, since the mesh then follows every input vertex.
+  std::string refused;
 };
 
 /// Boundaries given as fine polylines (issue 10): the boundary is cut into curves at its corners
