@@ -109,10 +109,10 @@ if(BITEMESH_BUILD_TOOLS)
       COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" -DCODE=${code} "-DREGEX=${regex}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
   endfunction()
   foreach(d square rectangle lshape annulus naca0012)
-    cli_expect(mesh_${d}_aniso 0 "edges +(100\\.00|99\\.[0-9]+|98\\.[0-9]+) % in.*wrote +.*${d}.msh.*wrote +.*${d}.svg.*wrote +.*${d}.json"
+    cli_expect(mesh_${d}_aniso 0 "edges +[.0-9]+ % in .*the control spacing: (100\\.00|99\\.[0-9]+|98\\.[0-9]+) % of edges in range.*wrote +.*${d}.msh.*wrote +.*${d}.svg.*wrote +.*${d}.json"
                mesh ${d} --metric aniso -o ${out}/${d}.msh -o ${out}/${d}.svg --report ${out}/${d}.json)
   endforeach()
-  cli_expect(mesh_main_job 0 "Q mean 0\\.9[0-9]+, min 0\\.[3-9]" mesh naca0012 --metric wall -o ${out}/naca.msh -o ${out}/naca.svg)
+  cli_expect(mesh_main_job 0 "quality +Q mean 0\\.[0-9]+, min 0\\.[0-9]+.*the control spacing: (100\\.00|99\\.[0-9]+) % of edges in range \\(mean [.0-9]+\\), Q mean 0\\.9[0-9]+, min 0\\.[3-9]" mesh naca0012 --metric wall -o ${out}/naca.msh -o ${out}/naca.svg)
   cli_expect(mesh_expression 0 "wrote +.*expr.vtu"
              mesh lshape --h1 0.05 --h2 "0.005 + 0.1*abs(y-1)" --theta 0 -o ${out}/expr.vtu -o ${out}/expr.node)
   cli_expect(mesh_poly 0 "8 segments, 1 holes" mesh ${data}/good/square_hole.poly --size 0.05 -o ${out}/hole.mesh)

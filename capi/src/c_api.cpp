@@ -236,9 +236,9 @@ void bitemesh_mesh_edges(const bitemesh_mesh* m, uint32_t* e, int* refs) {
   }
 }
 
-void bitemesh_mesh_quality(const bitemesh_mesh* m, bitemesh_quality* q) {
-  if (!m || !q) return;
-  const auto& r = m->result.quality;
+namespace {
+
+void copy_quality(const bitemesh_mesh* m, const bitemesh::QualityReport& r, bitemesh_quality* q) {
   q->edges_in_range = r.edges_in_range;
   q->q_min = r.q_min;
   q->q_mean = r.q_mean;
@@ -246,6 +246,16 @@ void bitemesh_mesh_quality(const bitemesh_mesh* m, bitemesh_quality* q) {
   q->length_max = r.length_max;
   q->length_mean = r.length_mean;
   q->seconds = m->result.timings.total;
+}
+
+}  // namespace
+
+void bitemesh_mesh_quality(const bitemesh_mesh* m, bitemesh_quality* q) {
+  if (m && q) copy_quality(m, m->result.quality, q);
+}
+
+void bitemesh_mesh_spacing_quality(const bitemesh_mesh* m, bitemesh_quality* q) {
+  if (m && q) copy_quality(m, m->result.spacing_quality, q);
 }
 
 bitemesh_status bitemesh_mesh_write(bitemesh_context* ctx, const bitemesh_mesh* m, const char* path) {

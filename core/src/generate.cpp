@@ -15,8 +15,8 @@ double seconds_since(clock::time_point t0) { return std::chrono::duration<double
 
 }  // namespace
 
-Result mesh_whole(PreparedDomain&& prepared, const ControlSpacing& spacing, const Timings& timings_so_far,
-                  const Options& options, const Executor* executor) {
+Result mesh_whole(PreparedDomain&& prepared, const ControlSpacing& spacing, const MetricField* input,
+                  const Timings& timings_so_far, const Options& options, const Executor* executor) {
   Timings timings = timings_so_far;
   if (options.progress) options.progress("biting", 0.0);
   const auto t0 = clock::now();
@@ -32,7 +32,7 @@ Result mesh_whole(PreparedDomain&& prepared, const ControlSpacing& spacing, cons
   timings.flips = pm.flip_seconds;
   timings.gaps = pm.gap_seconds;
   timings.smoothing = pm.smoothing.seconds;
-  return conclude(std::move(prepared), spacing, nullptr, std::move(pm), biting, timings, options, executor);
+  return conclude(std::move(prepared), spacing, input, nullptr, std::move(pm), biting, timings, options, executor);
 }
 
 Result generate(const Domain& input, const MetricField* metric, const Options& options) {
@@ -47,7 +47,7 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   const ControlSpacing spacing(prepared.domain, metric, options.spacing, options.executor);
   timings.spacing = seconds_since(t0);
 
-  Result r = mesh_whole(std::move(prepared), spacing, timings, options, options.executor);
+  Result r = mesh_whole(std::move(prepared), spacing, metric, timings, options, options.executor);
   if (options.progress) options.progress("done", 1.0);
   r.timings.total = seconds_since(start);
   return r;

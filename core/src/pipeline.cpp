@@ -129,6 +129,7 @@ PreparedDomain prepare(const Domain& input, const MetricField* metric, const Pre
         r.domain.size_points.insert(r.domain.size_points.end(), first.size_points.begin(), first.size_points.end());
     } else {
       r.curves = first_report;
+      r.domain = std::move(first);  // as given, but with its curves named (resample_curves)
     }
   }
   r.seconds = seconds_since(t0);
@@ -204,8 +205,9 @@ QualityReport measure(const Mesh& mesh, const MetricField& spacing, std::span<co
   return measure_quality(mesh.vertices, mesh.t2v, spacing, executor, vertex_metrics);
 }
 
-Result conclude(PreparedDomain&& prepared, const ControlSpacing& spacing, const Domain* marked, PackingMesh&& pm,
-                const BiteStats& biting, const Timings& timings, const Options& options, const Executor* executor) {
+Result conclude(PreparedDomain&& prepared, const ControlSpacing& spacing, const MetricField* input, const Domain* marked,
+                PackingMesh&& pm, const BiteStats& biting, const Timings& timings, const Options& options,
+                const Executor* executor) {
   Result r;
   r.timings = timings;
   r.mesh = finish(pm, marked ? *marked : prepared.domain, prepared.domain.vertices.size());
@@ -223,7 +225,11 @@ Result conclude(PreparedDomain&& prepared, const ControlSpacing& spacing, const 
   if (options.measure) {
     if (options.progress) options.progress("quality", 0.0);
     const auto t0 = std::chrono::steady_clock::now();
-    r.quality = measure(r.mesh, spacing, vertex_metrics, executor);
+    r.spacing_quality = measure(r.mesh, spacing, vertex_metrics, executor);
+    vertex_metrics = std::vector<Metric>{};
+    // The headline: the field as the user gave it, evaluated at the vertices and barycentres as
+    // `bitemesh quality` does, so that the two agree on the same mesh and metric.
+    r.quality = input ? measure(r.mesh, *input, {}, executor) : r.spacing_quality;
     r.timings.quality = seconds_since(t0);
   }
   return r;

@@ -150,7 +150,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
     rep.timings.decompose = seconds_since(t0);
   }
   if (!wanted || part.parts.size() <= 1) {
-    Result r = mesh_whole(std::move(prepared), spacing, timings, options, executor);
+    Result r = mesh_whole(std::move(prepared), spacing, metric, timings, options, executor);
     const Timings& t = r.timings;
     rep.part.push_back({spacing.report().estimated_vertices, 1.0, r.mesh.e2v.size(), r.mesh.vertices.size(),
                         r.mesh.t2v.size(), t.biting + t.triangulation + t.flips + t.gaps + t.smoothing});
@@ -215,7 +215,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
   timings.smoothing = whole.smoothing.seconds;
   whole.smoothing.seconds = 0;  // the stages' sums over the threads are in the timings only
   rep.timings.stitch = seconds_since(t0);
-  return finish(conclude(std::move(prepared), spacing, &part.domain, std::move(whole), biting, timings, options, executor));
+  return finish(conclude(std::move(prepared), spacing, metric, &part.domain, std::move(whole), biting, timings, options, executor));
 }
 
 }  // namespace bitemesh::parallel

@@ -60,9 +60,13 @@ int main(void) {
   CHECK(bitemesh_generate(ctx, naca, wall, NULL, &mesh) == BITEMESH_OK);
   const size_t nv = bitemesh_mesh_vertex_count(mesh), nt = bitemesh_mesh_triangle_count(mesh);
   CHECK(nv > 1000 && nt > 2 * nv - 1000);
-  bitemesh_quality q;
+  /* The mesh fits its control spacing; against the wall metric as given it is finer, since the
+     gradation (hgrad 1.3) adds 28 % to the wall metric's area (81 % of edges in range there). */
+  bitemesh_quality q, qs;
+  bitemesh_mesh_spacing_quality(mesh, &qs);
+  CHECK(qs.edges_in_range > 0.98 && qs.q_min > 0.3 && qs.seconds > 0.0);
   bitemesh_mesh_quality(mesh, &q);
-  CHECK(q.edges_in_range > 0.98 && q.q_min > 0.3 && q.seconds > 0.0);
+  CHECK(q.edges_in_range > 0.7 && q.edges_in_range < qs.edges_in_range && q.length_mean < qs.length_mean);
   /* Arrays out: every index in range, every triangle counter-clockwise. */
   double* xy = malloc(2 * nv * sizeof *xy);
   uint32_t* tri = malloc(3 * nt * sizeof *tri);

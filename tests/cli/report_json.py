@@ -45,4 +45,29 @@ assert sum(r["quality"]["q_histogram"]) == r["triangles"]
 run("quality", mesh, "--metric", "rotated", "--report", qreport)
 q = json.load(open(qreport))
 assert q["triangles"] == c["Triangles"] and q["vertices"] == c["Vertices"], q
-print("report JSON: valid, and its counts are the mesh's")
+
+# The headline of `bitemesh mesh` is the mesh against the metric as given (issue 22): what `bitemesh
+# quality` says of the same mesh and metric, to 0.1 percentage points (the same here, up to the
+# rounding of the written coordinates); the figures against the control spacing are a second block.
+KEYS = ("edges_in_range", "q_mean", "q_min", "length_mean", "bad_triangles", "ideal_triangles")
+
+
+def agree(a, b, what):
+    for k in KEYS:
+        tol = 1e-3 * (abs(b[k]) if k == "ideal_triangles" else 1.0)
+        assert abs(a[k] - b[k]) <= tol, (what, k, a[k], b[k])
+
+
+assert r["quality_against"] == "input metric", r["quality_against"]
+agree(r["quality"], q, "preset")
+assert r["quality"] != r["spacing_quality"], "the two blocks measure against different metrics"
+data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "good")
+bg, sol = os.path.join(data, "grid20.mesh"), os.path.join(data, "grid20.sol")
+out = run("mesh", bg, "-sol", sol, "-out", mesh, "--report", report)
+r = json.load(open(report))
+run("quality", mesh, "-sol", sol, "--background", bg, "--report", qreport)
+agree(r["quality"], json.load(open(qreport)), "mmg2d form")
+printed = re.search(r"triangles \(ideal ([0-9]+) for the input metric", out).group(1)
+assert printed == f"{r['quality']['ideal_triangles']:.0f}", (printed, r["quality"]["ideal_triangles"])
+assert r["spacing"]["input_area"] > 0 and r["spacing"]["metric_area"] >= r["spacing"]["input_area"] * 0.9, r["spacing"]
+print("report JSON: valid, its counts are the mesh's, its headline is `bitemesh quality`'s")

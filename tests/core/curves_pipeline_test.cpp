@@ -180,7 +180,10 @@ TEST(CurvesPipeline, AirfoilFrom200PointsKeepsItsTrailingEdge) {
   // that fall inside the other's ellipses, and one boundary edge is 2.9 long (the same without
   // resampling: a sharp-corner limit of the biter, not of the curves).
   expect_boundary_spacing_in(r, metric, 0.7, 1.4, Vec2(1, 0), 0.05);
-  EXPECT_GE(r.quality.edges_in_range, 0.98);
+  // Against the spacing: the lfs of the trailing edge and the sizes that the Hausdorff tolerance
+  // asks for at the leading edge make it finer than the metric there (87.5 % in range against the
+  // metric as given).
+  EXPECT_GE(r.spacing_quality.edges_in_range, 0.98);
 }
 
 TEST(CurvesPipeline, ReferencesAndRequiredVerticesAreKept) {

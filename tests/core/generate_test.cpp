@@ -25,36 +25,50 @@ void expect_valid(const Domain& d, const Result& r) {
   EXPECT_TRUE(check.ok) << check.problem;
 }
 
-// The floors of issue 6, set from measurement (docs/biting.md): on these cases the worst measured
-// values were 98.97 % of edges in range and min Q 0.503.
+// The floors of issue 6, set from measurement (docs/biting.md), against the control spacing: on
+// these cases the worst measured values were 98.97 % of edges in range and min Q 0.503. Where the
+// spacing is the preset itself (no lfs, curve or gradation change of its area), the same floors
+// hold against the preset, the headline report (issue 22); elsewhere the spacing is finer, and the
+// mesh is too (a shorter mean length against the preset).
 TEST(Generate, BuiltInDomainsMeetTheQualityFloors) {
   struct Case {
     const char* domain;
     const char* metric;
+    bool spacing_is_input;
   };
-  const Case cases[] = {{"square", "aniso"},  {"rectangle", "aniso"}, {"lshape", "aniso"},  {"annulus", "aniso"},
-                        {"naca0012", "aniso"}, {"annulus", "wall"},    {"naca0012", "wall"}};
+  const Case cases[] = {{"square", "aniso", true},   {"rectangle", "aniso", true}, {"lshape", "aniso", true},
+                        {"annulus", "aniso", true},  {"naca0012", "aniso", false}, {"annulus", "wall", false},
+                        {"naca0012", "wall", false}};
   for (const Case& c : cases) {
     SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
     const Domain d = builtin_domain(c.domain);
     const auto metric = builtin_metric(c.metric, d);
     const Result r = generate(d, metric.get());
     expect_valid(d, r);
-    EXPECT_GE(r.quality.edges_in_range, 0.98);
-    EXPECT_GE(r.quality.q_min, 0.3);
+    EXPECT_GE(r.spacing_quality.edges_in_range, 0.98);
+    EXPECT_GE(r.spacing_quality.q_min, 0.3);
+    const SpacingReport& s = r.spacing;
+    EXPECT_EQ(std::abs(s.metric_area / s.input_area - 1.0) < 1e-3, c.spacing_is_input) << s.metric_area / s.input_area;
+    if (c.spacing_is_input) {
+      EXPECT_GE(r.quality.edges_in_range, 0.98);
+      EXPECT_GE(r.quality.q_min, 0.3);
+    } else {
+      EXPECT_LT(r.quality.length_mean, r.spacing_quality.length_mean - 0.05);
+    }
     EXPECT_GT(r.mesh.t2v.size(), 1000u);
     EXPECT_GT(r.timings.total, 0.0);
   }
 }
 
-// A rotating anisotropy is harder (the lattice must turn): measured 97.3 % in range, min Q 0.67.
+// A rotating anisotropy is harder (the lattice must turn): measured 97.9 % in range, min Q 0.68,
+// against the spacing (the gradation adds 25 % to the preset's area here).
 TEST(Generate, RotatedAnisotropy) {
   const Domain d = l_shape();
   const auto metric = builtin_metric("rotated", d);
   const Result r = generate(d, metric.get());
   expect_valid(d, r);
-  EXPECT_GE(r.quality.edges_in_range, 0.96);
-  EXPECT_GE(r.quality.q_min, 0.3);
+  EXPECT_GE(r.spacing_quality.edges_in_range, 0.96);
+  EXPECT_GE(r.spacing_quality.q_min, 0.3);
 }
 
 TEST(Generate, TwoThreadsDoNotInterfere) {

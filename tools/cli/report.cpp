@@ -73,7 +73,15 @@ Json mesh_json(const std::string& domain, const std::string& metric, const Resul
        {{"parts", pr.parts}, {"seam_segments", pr.seam_segments}, {"seam_points", pr.seam_points},
         {"seam_edges", pr.seam_edges}, {"stitch_flips", pr.stitch_flips}, {"stitch_moves", pr.stitch_moves},
         {"nudged_cuts", pr.nudged_cuts}, {"frozen", pr.frozen}, {"dropped", pr.dropped}, {"per_part", parts}}},
-      {"quality", quality_json(r.quality)}};
+      {"spacing",
+       {{"nodes", r.spacing.nodes}, {"input_area", r.spacing.input_area}, {"geometry_area", r.spacing.geometry_area},
+        {"limited_area", r.spacing.limited_area}, {"anisotropy_area", r.spacing.anisotropy_area},
+        {"metric_area", r.spacing.metric_area}, {"smoothing_passes", r.spacing.smoothing_passes},
+        {"smoothing_converged", r.spacing.smoothing_converged}}},
+      // The headline: against the metric the user gave ("control spacing" for geometry only).
+      {"quality_against", r.spacing.input_area > 0 ? "input metric" : "control spacing"},
+      {"quality", quality_json(r.quality)},
+      {"spacing_quality", quality_json(r.spacing_quality)}};
 }
 
 void print_mesh_summary(const Domain& domain, const std::string& metric, const Result& r,
@@ -88,6 +96,16 @@ void print_mesh_summary(const Domain& domain, const std::string& metric, const R
                 sp.nodes, sp.smoothed_nodes, 1.0 + alpha, sp.smoothing_passes);
   else
     std::printf("  spacing    %zu background nodes, gradation off\n", sp.nodes);
+  const bool input = sp.input_area > 0;
+  if (input) {
+    // What each deliberate change did to the metric area, so to the triangle count.
+    auto change = [](double from, double to) { return 100.0 * (to / from - 1.0); };
+    std::printf("             metric area %+.1f %% of the input's: lfs and curves %+.1f %%, hmin/hmax %+.1f %%, "
+                "anisotropy %+.1f %%, gradation %+.1f %%\n",
+                change(sp.input_area, sp.metric_area), change(sp.input_area, sp.geometry_area),
+                change(sp.geometry_area, sp.limited_area), change(sp.limited_area, sp.anisotropy_area),
+                change(sp.anisotropy_area, sp.metric_area));
+  }
   const CurveReport& cr = r.curves;
   if (cr.applied)
     std::printf("  boundary   %zu input vertices -> %zu (%zu corners, %zu merged); %zu of %zu curves resampled,\n"
@@ -96,14 +114,21 @@ void print_mesh_summary(const Domain& domain, const std::string& metric, const R
                 cr.curves - cr.kept_curves, cr.curves, cr.max_distance, cr.hausdorff, cr.area_change);
   else if (r.merged_vertices > 0)
     std::printf("  boundary   %zu collinear vertices merged away; the rest kept as given\n", r.merged_vertices);
-  std::printf("  mesh       %zu vertices, %zu triangles (ideal %.0f), %zu boundary edges\n", r.mesh.vertices.size(),
-              r.mesh.t2v.size(), q.ideal_triangles, r.mesh.e2v.size());
+  std::printf("  mesh       %zu vertices, %zu triangles (ideal %.0f%s: ratio %.3f), %zu boundary edges\n",
+              r.mesh.vertices.size(), r.mesh.t2v.size(), q.ideal_triangles, input ? " for the input metric" : "",
+              static_cast<double>(r.mesh.t2v.size()) / q.ideal_triangles, r.mesh.e2v.size());
   std::printf("  repair     %zu gap points, %zu smoothing moves in %d passes, %zu flips\n", r.gap_points,
               r.smoothing.moves, r.smoothing.passes, r.flips.flips);
-  std::printf("  edges      %.2f %% in [1/sqrt2, sqrt2], lengths %.3f to %.3f (mean %.3f)\n", 100.0 * q.edges_in_range,
-              q.length_min, q.length_max, q.length_mean);
+  std::printf("  edges      %.2f %% in [1/sqrt2, sqrt2]%s, lengths %.3f to %.3f (mean %.3f)\n", 100.0 * q.edges_in_range,
+              input ? " in the input metric" : "", q.length_min, q.length_max, q.length_mean);
   std::printf("  quality    Q mean %.3f, min %.3f; %.2f %% below 0.5; smallest metric angle %.1f deg\n", q.q_mean,
               q.q_min, 100.0 * q.bad_triangles, q.min_angle_deg);
+  if (input) {
+    const QualityReport& s = r.spacing_quality;
+    std::printf("  (spacing)  against the control spacing: %.2f %% of edges in range (mean %.3f), Q mean %.3f, min %.3f;\n"
+                "             ideal %.0f triangles\n",
+                100.0 * s.edges_in_range, s.length_mean, s.q_mean, s.q_min, s.ideal_triangles);
+  }
   std::printf("  time       boundary %.3f s, spacing %.3f s, biting %.3f s, triangulation %.3f s, flips %.3f s, gaps %.3f s,\n"
               "             smoothing %.3f s, quality %.3f s\n",
               t.boundary, t.spacing, t.biting, t.triangulation, t.flips, t.gaps, t.smoothing, t.quality);

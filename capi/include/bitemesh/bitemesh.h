@@ -48,7 +48,8 @@ typedef struct bitemesh_options {
                             resampling); default 0: boundaries are followed as curves */
 } bitemesh_options;
 
-/* Summary of a mesh's quality against the control spacing. */
+/* Summary of a mesh's quality against the metric that was given (the control spacing when
+   there is none: geometry only), as `bitemesh quality` measures it. */
 typedef struct bitemesh_quality {
   double edges_in_range; /* fraction of edges with metric length in [1/sqrt2, sqrt2] */
   double q_min, q_mean;  /* element quality Q (1: equilateral in the metric) */
@@ -104,6 +105,9 @@ void bitemesh_mesh_vertices(const bitemesh_mesh* mesh, double* xy);
 void bitemesh_mesh_triangles(const bitemesh_mesh* mesh, uint32_t* triangles);
 void bitemesh_mesh_edges(const bitemesh_mesh* mesh, uint32_t* edges, int* refs);
 void bitemesh_mesh_quality(const bitemesh_mesh* mesh, bitemesh_quality* quality);
+/* The same against the control spacing, the metric the mesh was made for: the given metric with
+   the geometry (local feature size, curves), hmin/hmax, the anisotropy limit and the gradation. */
+void bitemesh_mesh_spacing_quality(const bitemesh_mesh* mesh, bitemesh_quality* quality);
 /* Writes the mesh; the format follows the extension (.mesh .msh .vtu .node .svg). */
 bitemesh_status bitemesh_mesh_write(bitemesh_context* ctx, const bitemesh_mesh* mesh, const char* path);
 void bitemesh_mesh_free(bitemesh_mesh* mesh);

@@ -41,6 +41,7 @@ double distance_to_segment(const Vec2& x, const Vec2& a, const Vec2& b) {
 struct Chain {
   std::vector<std::uint32_t> vertices;  // first and last are corners (equal for a closed loop)
   int marker;
+  std::vector<std::uint32_t> segments;  // the input segments from vertices[0] on
 };
 
 // The corners of the boundary (a turn sharper than the feature angle, a change of marker, a
@@ -69,10 +70,11 @@ std::vector<Chain> find_chains(const Domain& d, const CurveOptions& o, std::vect
   std::vector<bool> used(ns, false);
   std::vector<Chain> chains;
   auto walk = [&](std::uint32_t start, std::uint32_t s0) {
-    Chain c{{start}, marker(s0)};
+    Chain c{{start}, marker(s0), {}};
     std::uint32_t s = s0, v = start;
     while (true) {
       used[s] = true;
+      c.segments.push_back(s);
       v = other(s, v);
       c.vertices.push_back(v);
       if (corner[v] || v == start) break;
@@ -190,8 +192,10 @@ void measure_chords(const ChainCurve& curve, const std::vector<double>& done, Cu
 
 // Appends a kept chain to `out` as it is (its vertices lie on the true curve; edge protection then
 // adds points between them, and those can be smoothed and split, chord vertices cannot). Its
-// segments stay features of their own for the lfs, as before resampling existed.
-void append_kept(const Domain& d, const Chain& c, const std::vector<std::uint32_t>& map, Domain& out) {
+// segments are still one curve for the lfs (lfs.hpp): the lfs of a circle given as a polygon
+// whose vertices the metric keeps is the circle's, not its facets' (issue 22).
+void append_kept(const Domain& d, const Chain& c, std::uint32_t chain_id, const std::vector<std::uint32_t>& map,
+                 Domain& out) {
   std::uint32_t prev = map[c.vertices.front()];
   const std::size_t k = c.vertices.size() - 1;
   for (std::size_t j = 1; j <= k; ++j) {
@@ -204,7 +208,7 @@ void append_kept(const Domain& d, const Chain& c, const std::vector<std::uint32_
     }
     out.segments.push_back({prev, id});
     out.segment_markers.push_back(c.marker);
-    out.segment_curves.push_back(Domain::kNoCurve);
+    out.segment_curves.push_back(chain_id);
     prev = id;
   }
 }
@@ -271,7 +275,7 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
     const std::vector<double> done = chord_params(curve, c.vertices.front() == c.vertices.back(), o, rep);
     if (done.empty()) {
       ++rep.kept_curves;
-      append_kept(d, c, map, out);
+      append_kept(d, c, static_cast<std::uint32_t>(chain_id), map, out);
       continue;
     }
     measure_chords(curve, done, rep);
@@ -279,8 +283,12 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
   }
 
   if (rep.kept_curves == chains.size()) {
+    // Nothing to resample: leave the domain as given (same numbering), its chains named as curves.
     rep.output_vertices = nv;
-    return rep;  // nothing to resample: leave the domain exactly as given (same numbering)
+    d.segment_curves.assign(ns, Domain::kNoCurve);
+    for (std::size_t chain_id = 0; chain_id < chains.size(); ++chain_id)
+      for (const std::uint32_t s : chains[chain_id].segments) d.segment_curves[s] = static_cast<std::uint32_t>(chain_id);
+    return rep;
   }
   rep.output_vertices = out.vertices.size();
   try {

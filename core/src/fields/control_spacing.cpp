@@ -2,12 +2,8 @@
 #include "bitemesh/core/fields/control_spacing.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstdint>
-#include <exception>
-#include <span>
 #include <vector>
 
 #include "fields/control_spacing_steps.hpp"
@@ -52,6 +48,17 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   detail::Background bg = detail::triangulate_leaves(qt, domain.source, executor);
   std::vector<Metric> metrics = detail::node_metrics(bg, sampled, demand);
   sampled = detail::Samples{};
+  if (numerical) {
+    // The areas of the demand's stages (SpacingReport): the numerical metric at the nodes once
+    // more, the rest pointwise from it.
+    const std::size_t n = metrics.size();
+    std::vector<Metric> given(n), geometric(n), limited(n);
+    demand.stages_all(bg.mesh.vertices, given, geometric, limited);
+    report_.input_area = detail::metric_area(bg.mesh, given, domain, executor);
+    report_.geometry_area = detail::metric_area(bg.mesh, geometric, domain, executor);
+    report_.limited_area = detail::metric_area(bg.mesh, limited, domain, executor);
+    report_.anisotropy_area = detail::metric_area(bg.mesh, metrics, domain, executor);
+  }
   // Def 4.19 needs the metrics and is serial; the background's point-location index needs its
   // geometry alone: the two run side by side on the executor (the smoothing is 0.8 s of the wall
   // x100 case's spacing, the index of its 190k triangles tens of milliseconds).

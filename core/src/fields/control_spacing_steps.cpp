@@ -55,7 +55,7 @@ double Demand::size_at(const Vec2& p) const {
 }
 
 // `num` is the numerical metric at p, if there is one.
-Metric Demand::with(const Vec2& p, const Metric* num) const {
+Metric Demand::geometric(const Vec2& p, const Metric* num) const {
   Metric m;
   if (lfs_) {
     const Metric g = metric_isotropic(lfs_->at(p) / o_.lfs_divisor);
@@ -64,7 +64,29 @@ Metric Demand::with(const Vec2& p, const Metric* num) const {
     m = *num;
   }
   if (!sizes_.empty()) m = intersect(m, metric_isotropic(size_at(p)));
-  return ControlSpacing::clamp(m, o_);
+  return m;
+}
+
+Metric Demand::with(const Vec2& p, const Metric* num) const { return ControlSpacing::clamp(geometric(p, num), o_); }
+
+void Demand::stages_all(std::span<const Vec2> points, std::span<Metric> numerical, std::span<Metric> geometric_out,
+                        std::span<Metric> limited) const {
+  constexpr std::size_t kChunk = 64;
+  const double no_limit = std::numeric_limits<double>::infinity();
+  std::vector<std::exception_ptr> failed(chunk_count(points.size(), kChunk));
+  for_chunks(executor_, points.size(), kChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+    try {
+      numerical_->at_many(points.subspan(b, e - b), numerical.subspan(b, e - b));
+      for (std::size_t k = b; k < e; ++k) {
+        geometric_out[k] = geometric(points[k], &numerical[k]);
+        limited[k] = clamp_radii(geometric_out[k], o_.hmin, o_.hmax, no_limit);
+      }
+    } catch (...) {
+      failed[c] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& f : failed)
+    if (f) std::rethrow_exception(f);
 }
 
 Metric Demand::at(const Vec2& p) const {

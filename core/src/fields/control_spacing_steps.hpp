@@ -99,10 +99,16 @@ class Demand {
   // out[k] = at(points[k]), concurrently on the executor, the numerical field evaluated a chunk at
   // a time (at_many). The first error in index order reaches the caller whatever the executor.
   void at_all(std::span<const Vec2> points, std::span<Metric> out) const;
+  // The demand's stages at each point, for SpacingReport's areas (numerical() must not be null):
+  // the numerical metric, then intersected with the geometry (lfs, size points), then clamped to
+  // [hmin, hmax]. The anisotropy clamp after them gives at(). Concurrent on the executor.
+  void stages_all(std::span<const Vec2> points, std::span<Metric> numerical, std::span<Metric> geometric,
+                  std::span<Metric> limited) const;
   const std::vector<Vec2>& size_points() const { return size_points_; }
   const MetricField* numerical() const { return numerical_; }
 
  private:
+  Metric geometric(const Vec2& p, const Metric* num) const;  // num n lfs n size points, unclamped
   Metric with(const Vec2& p, const Metric* num) const;
   double size_at(const Vec2& p) const;
 

@@ -80,7 +80,13 @@ struct Timings {
 
 struct Result {
   Mesh mesh;
-  QualityReport quality;   ///< empty unless Options::measure
+  /// Against the metric the user gave (the numerical metric as given: no lfs, clamps or
+  /// gradation), as `bitemesh quality` measures it; against the control spacing when there is no
+  /// numerical metric. Empty unless Options::measure.
+  QualityReport quality;
+  /// Against the control spacing, the metric the mesh was made for (SpacingReport says how far it
+  /// is from the input, by area). Empty unless Options::measure.
+  QualityReport spacing_quality;
   SpacingReport spacing;
   BiteStats biting;
   std::size_t merged_vertices = 0;  ///< boundary vertices dropped by collinear merging

@@ -112,16 +112,20 @@ QualityReport measure(const Mesh& mesh, const MetricField& spacing, std::span<co
                       const Executor* executor = nullptr);
 
 /// The tail both drivers share: finish() the triangulation of the whole domain, free its
-/// adjacency, measure() it (Options::measure), and gather every report into the Result.
+/// adjacency, measure() it (Options::measure) against the metric the user gave (`input`, the
+/// headline Result::quality) and against the control spacing (Result::spacing_quality), and gather
+/// every report into the Result. `input` null (geometry only): the spacing is the only metric, and
+/// Result::quality is measured against it.
 /// `marked` is the domain the provenance names when it is not prepared.domain (null): the parallel
 /// layer's partitioned domain, whose first vertices are prepared.domain's. `timings` holds the stages run
 /// so far; conclude() adds the quality pass (total is the driver's).
-Result conclude(PreparedDomain&& prepared, const ControlSpacing& spacing, const Domain* marked, PackingMesh&& pm,
+Result conclude(PreparedDomain&& prepared, const ControlSpacing& spacing, const MetricField* input, const Domain* marked,
+                PackingMesh&& pm,
                 const BiteStats& biting, const Timings& timings, const Options& options, const Executor* executor);
 
-/// What generate() does once the spacing is built: bite, triangulate and conclude. The parallel
-/// driver takes this path when the domain is not split.
-Result mesh_whole(PreparedDomain&& prepared, const ControlSpacing& spacing, const Timings& timings, const Options& options,
-                  const Executor* executor);
+/// What generate() does once the spacing is built: bite, triangulate and conclude (`input` as
+/// there). The parallel driver takes this path when the domain is not split.
+Result mesh_whole(PreparedDomain&& prepared, const ControlSpacing& spacing, const MetricField* input, const Timings& timings,
+                  const Options& options, const Executor* executor);
 
 }  // namespace bitemesh

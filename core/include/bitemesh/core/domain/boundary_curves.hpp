@@ -52,10 +52,11 @@ struct CurveReport {
 /// chord further than the Hausdorff tolerance from the input vertices it replaces is split at its
 /// middle in arc length, until it is close enough. Closed curves without a corner keep their
 /// lowest-numbered vertex. A curve for which the metric (and the tolerance) asks for as many points
-/// as it has, or more, is kept as given (a straight side, a coarse polygon), and its segments get
-/// Domain::kNoCurve; the chords of a resampled curve get its index in Domain::segment_curves. If
-/// the resampled domain fails validate_domain (chords of two close
-/// curves crossing), the domain is left as it was and report.applied is false.
+/// as it has, or more, is kept as given (a straight side, a coarse polygon). Every curve's segments,
+/// kept or resampled, get its index in Domain::segment_curves, so that the lfs of a circle given as
+/// a polygon is the circle's, not its facets' (lfs.hpp); when every curve is kept, that is the only
+/// change (the numbering stays). If the resampled domain fails validate_domain (chords of two
+/// close curves crossing), the domain is left as it was and report.applied is false.
 CurveReport resample_curves(Domain& domain, const MetricField& metric, const CurveOptions& options = {});
 
 }  // namespace bitemesh

@@ -68,6 +68,12 @@ struct SpacingReport {
   bool smoothing_converged = true;      ///< false if the relaxation cap stopped it
   std::size_t smoothed_nodes = 0;       ///< nodes whose metric smoothing reduced
   double metric_area = 0.0;             ///< integral of sqrt(det M) over the domain
+  /// What each deliberate change of the numerical metric did to its area (on the background,
+  /// before metric_area's last step): the numerical metric as given, then intersected with the
+  /// geometry (the lfs, and the sizes that curve resampling asked for), then clamped to [hmin,
+  /// hmax], then to the largest anisotropy; the gradation (Def 4.19) takes that to metric_area. All
+  /// 0 without a numerical metric. Ideal triangle counts are these over sqrt3 / 4.
+  double input_area = 0.0, geometry_area = 0.0, limited_area = 0.0, anisotropy_area = 0.0;
   double estimated_vertices = 0.0;      ///< metric_area * 2 / sqrt(3): the unit-mesh vertex count
 };
 
