@@ -66,6 +66,17 @@ if(BITEMESH_BUILD_TOOLS)
   # The --report JSON: valid, with the counts of the mesh written beside it.
   add_test(NAME cli_report_json COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_json.py $<TARGET_FILE:bitemesh_cli>
                                         ${CMAKE_CURRENT_BINARY_DIR}/report_json)
+  # The conformity suite of issue 22: eleven cases in the mmg2d form on backgrounds of their own,
+  # judged against the analytic metric (docs/conformity.md). Debian's python3, whose NumPy
+  # tools/bootstrap installs (the python3 first on PATH may be another interpreter).
+  find_program(BITEMESH_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT BITEMESH_DEBIAN_PYTHON)
+    find_program(BITEMESH_DEBIAN_PYTHON python3 REQUIRED)
+  endif()
+  add_test(NAME conformity COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/conformity/conformity.py
+                                   $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/conformity
+                                   --table ${CMAKE_CURRENT_BINARY_DIR}/conformity/table.md)
+  set_tests_properties(conformity PROPERTIES TIMEOUT 900)
   add_test(NAME cli_mesh_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts 4 --threads 2)
   set_tests_properties(cli_mesh_parts PROPERTIES PASS_REGULAR_EXPRESSION "4 parts on 2 threads")
   add_test(NAME cli_mesh_bad_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts -2)

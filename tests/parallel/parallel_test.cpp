@@ -143,7 +143,7 @@ TEST(Parallel, UnionOfSubregionPackingsIsAPacking) {
         ell.push_back(pp.parts[k].ellipse(i));
         owner.push_back(static_cast<int>(k));
       }
-    ASSERT_GT(ell.size(), 900u);  // 934 on the smallest case
+    ASSERT_GT(ell.size(), 800u);  // 896 on the smallest case, annulus / aniso
     std::size_t across = 0;
     double worst_reverse = 1e300;
     for (std::size_t i = 0; i < ell.size(); ++i)

@@ -37,7 +37,7 @@ typedef struct bitemesh_mesh bitemesh_mesh;
 
 /* Options of bitemesh_generate; bitemesh_options_default fills in the library's defaults. */
 typedef struct bitemesh_options {
-  double c_b;            /* biting radius (Section 5.2), default 0.9 */
+  double c_b;            /* biting radius (Section 5.2), default 0.93 */
   double rho;            /* rho of the rho-Delaunay flips (Def 4.21), default 1 - 1e-9 */
   double hgrad;          /* gradation g >= 1 (alpha = g - 1), 0 for none; default 1.3 */
   double hmin, hmax;     /* size clamps; 0 and 0 for none */

@@ -131,7 +131,7 @@ TEST(Biter, WeakPackingOfTheorem51) {
 // A constant metric is a hexagonal packing in metric space away from the boundary and from the
 // seams where fronts meet: with c_b = boundary_length = 1, most interior Delaunay edges are one
 // metric unit long within 1 %. (The lattice takes its row spacing from the boundary spacing and its
-// other sides from c_b: with the defaults, 0.9 and 1, it is isosceles.)
+// other sides from c_b: with the defaults, 0.93 and 1, it is isosceles.)
 TEST(Biter, ConstantMetricGivesHexagonalPacking) {
   const Metric m = metric_from_radii(0.03, 0.01, 0.3);
   const FunctionField f([&](const Vec2&) { return m; });
@@ -173,7 +173,7 @@ TEST(Biter, ConstantMetricGivesHexagonalPacking) {
 }
 
 // The point count against the spacing's complexity estimate (the vertex count of a unit mesh), for
-// unit biting (c_b = boundary_length = 1). With the default c_b = 0.9 the count is about 1.2 times
+// unit biting (c_b = boundary_length = 1). With the default c_b = 0.93 the count is about 1.15 times
 // the estimate (docs/biting.md).
 TEST(Biter, PointCountMatchesTheEstimate) {
   const FunctionField iso([](const Vec2&) { return metric_isotropic(0.05); });

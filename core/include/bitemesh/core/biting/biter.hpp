@@ -61,7 +61,7 @@ struct BiteOptions {
   /// points whose arcs meet there, so c_b is the length of the shortest interior edge. Theorem 5.1
   /// asks alpha * c_b <= 0.5 for the spacing's Lipschitz coefficient alpha. The default is chosen by
   /// measurement (docs/biting.md).
-  double c_b = 0.9;
+  double c_b = 0.93;
   /// Target metric length of boundary edges (edge protection).
   double boundary_length = 1.0;
   CandidateRule rule = CandidateRule::kLayer;
