@@ -361,7 +361,7 @@ def corners_of(poly_text, min_turn_deg=30.0):
 # regression fails; they are not the targets of issue 22 (TARGETS).
 CASES = [
     ("square-iso-jitter", "square", "0.012", constant_iso, (0.995, 0.98, 0.7, 1.05, 1.15)),
-    ("square-rotated30-grid", "square", 200, rotated30, (0.995, 0.98, 0.7, 1.05, 1.15, 0.015)),
+    ("square-rotated30-grid", "square", 200, rotated30, (0.995, 0.98, 0.7, 1.05, 1.15, 0.143)),
     ("square-circular-shock-grid", "square", 200, circular_shock, (0.945, 0.93, 0.5, 1.12, 1.25)),
     ("square-tanh-shock-grid", "square", 200, tanh_shock, (0.995, 0.97, 0.7, 1.0, 1.12)),
     ("square-sine-jitter", "square", "0.01", sine_wave, (0.985, 0.94, 0.45, 0.97, 1.08)),

@@ -143,3 +143,51 @@ TEST(Generate, FineStraightBoundariesAreMerged) {
 
 }  // namespace
 }  // namespace bitemesh
+
+namespace bitemesh {
+namespace {
+
+// Issue 22: at a corner whose angle in the metric is theta < 60 degrees, no triangle can beat the
+// isosceles bound Q(theta) = 2 sqrt3 sin(theta) / (2 + 4 sin^2(theta / 2)); the mesh reaches 0.9 of
+// it in the corner's wedge (out to 1 / (2 sin(theta / 2)) + 1 from it, where the wedge is a unit
+// wide). The unit square under a 1:25 metric rotated by 30 degrees has two such corners, (1, 0) and
+// (0, 1), of 5.3 degrees: edge protection dropped one side's points there, and the fan left from the
+// other side's last point had Q 0.021 (the bound is 0.159).
+TEST(Generate, SharpMetricCornersReachTheIsoscelesBound) {
+  const Metric m = metric_from_radii(0.05, 0.002, M_PI / 6);
+  const FunctionField field([&](const Vec2&) { return m; }, "1:25 at 30 degrees");
+  const Domain d = unit_square();
+  const Result r = generate(d, &field);
+  expect_valid(d, r);
+  auto q_of = [&](const std::array<std::uint32_t, 3>& t) {  // Q, computed here: 4 sqrt3 |K|_M / sum l_M^2
+    const Vec2 &a = r.mesh.vertices[t[0]], &b = r.mesh.vertices[t[1]], &c = r.mesh.vertices[t[2]];
+    const Vec2 ab = b - a, bc = c - b, ca = a - c;
+    const double area = 0.5 * (ab.x() * (-ca).y() - ab.y() * (-ca).x());
+    return 4.0 * std::sqrt(3.0) * area * std::sqrt(m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0)) / (ab.dot(m * ab) + bc.dot(m * bc) + ca.dot(m * ca));
+  };
+  int sharp = 0;
+  for (const Vec2& corner : {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)}) {
+    const Vec2 u = (Vec2(0.5, 0.5) - corner).x() > 0 ? Vec2(1, 0) : Vec2(-1, 0);
+    const Vec2 w = (Vec2(0.5, 0.5) - corner).y() > 0 ? Vec2(0, 1) : Vec2(0, -1);
+    const double theta = std::acos(u.dot(m * w) / std::sqrt(u.dot(m * u) * w.dot(m * w)));
+    if (theta >= M_PI / 3) continue;
+    ++sharp;
+    EXPECT_NEAR(theta * 180 / M_PI, 5.3, 0.05);
+    const double bound = 2 * std::sqrt(3.0) * std::sin(theta) / (2 + 4 * std::pow(std::sin(theta / 2), 2));
+    const double reach = 1.0 / (2.0 * std::sin(theta / 2)) + 1.0;
+    double worst = 1.0;
+    int in_wedge = 0;
+    for (const auto& t : r.mesh.t2v) {
+      const Vec2 g = (r.mesh.vertices[t[0]] + r.mesh.vertices[t[1]] + r.mesh.vertices[t[2]]) / 3.0 - corner;
+      if (g.dot(m * g) >= reach * reach) continue;
+      ++in_wedge;
+      worst = std::min(worst, q_of(t));
+    }
+    EXPECT_GT(in_wedge, 10);
+    EXPECT_GE(worst, 0.9 * bound) << "corner " << corner.transpose() << ", bound " << bound;
+  }
+  EXPECT_EQ(sharp, 2);
+}
+
+}  // namespace
+}  // namespace bitemesh

@@ -93,6 +93,8 @@ class Biter {
   void check_fixed(const FixedPoint& fp, std::size_t f) const;
   void walk_segment(std::size_t s, std::vector<Vec2>& out);
   bool crowded(const Vec2& p, const Metric& m, std::uint32_t exempt_a, std::uint32_t exempt_b);
+  void find_sharp_corners();
+  bool in_sharp_wedge(const Vec2& p);
   void finish_chains();
 
   const Domain& domain_;
@@ -100,6 +102,15 @@ class Biter {
   BiteOptions o_;
   BiteConstraints constraints_;
   std::span<const std::uint8_t> dense_;  // protect_boundary()'s dense segments
+  // The domain's corners that are sharp in the metric (find_sharp_corners): position, metric, and
+  // the reach of the wedge, squared, in the corner's metric.
+  struct SharpCorner {
+    Vec2 at;
+    Metric m;
+    double reach2;
+  };
+  std::vector<SharpCorner> sharp_;
+  index::BoxTree sharp_tree_;  // their reach's boxes
   DomainInterior interior_;
   index::BoxTree segment_tree_;
   index::BoxTree tree_;      // biting ellipses
@@ -419,6 +430,7 @@ void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
     ++pack_.stats.vertices;
   }
   // Step 4: edge protection.
+  find_sharp_corners();
   std::vector<Vec2> walk;
   for (std::size_t s = 0; s < domain_.segments.size(); ++s) {
     walk_segment(s, walk);
@@ -427,7 +439,8 @@ void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
     for (std::size_t i = 0; i < walk.size(); ++i) {
       const Metric m = metric_at(walk[i]);
       const std::uint32_t exempt = i + 1 == walk.size() ? end : prev;
-      if (!is_flagged(dense_, static_cast<std::int32_t>(s)) && crowded(walk[i], m, prev, exempt)) {
+      if (!is_flagged(dense_, static_cast<std::int32_t>(s)) && !in_sharp_wedge(walk[i]) &&
+          crowded(walk[i], m, prev, exempt)) {
         ++pack_.stats.rejected_boundary;
         continue;
       }
@@ -449,6 +462,57 @@ void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
     pack_.scale[i] = c;
   }
   boundary_ = index::BoxTree();
+}
+
+// A corner whose wedge (the side inside the domain) is narrower than 60 degrees in the corner's
+// metric: there the two sides are within a unit of each other out to 1 / (2 sin(theta / 2)) from
+// the corner, and edge protection would drop the points of one side that fall inside the other's
+// ellipses. Its triangles would then be a fan from one side's last point to the other's points
+// (the unit square under a 1:25 metric rotated by 30 degrees: Q 0.021 at its two 5.3 degree
+// corners). Both sides keep their points inside that reach instead; the scales below shrink so
+// that the packing holds, and the triangles zig-zag across the wedge, the first one the isosceles
+// triangle of the corner, whose Q(theta) no triangle there can beat (issue 22).
+void Biter::find_sharp_corners() {
+  sharp_.clear();
+  std::vector<std::array<std::int64_t, 2>> ends(domain_.vertices.size(), {-1, -1});
+  for (const auto& s : domain_.segments)
+    for (int e = 0; e < 2; ++e) {
+      auto& slot = ends[s[e]];
+      const std::int64_t other = s[1 - e];
+      if (slot[0] < 0) slot[0] = other;
+      else if (slot[1] < 0) slot[1] = other;
+      else slot = {-2, -2};  // a junction: no wedge
+    }
+  for (std::size_t v = 0; v < ends.size(); ++v) {
+    if (ends[v][0] < 0 || ends[v][1] < 0 || vertex_point_[v] < 0) continue;
+    const Vec2& x = domain_.vertices[v];
+    const Vec2 u = (domain_.vertices[static_cast<std::size_t>(ends[v][0])] - x).normalized();
+    const Vec2 w = (domain_.vertices[static_cast<std::size_t>(ends[v][1])] - x).normalized();
+    const Metric& m = pack_.metrics[static_cast<std::size_t>(vertex_point_[v])];
+    const double cos_m = u.dot(m * w) / std::sqrt(u.dot(m * u) * w.dot(m * w));
+    if (!(cos_m > 0.5)) continue;  // 60 degrees or more in the metric (or a straight angle)
+    // The narrow side must be the domain's: a point on its bisector, well inside the wedge.
+    const Vec2 bis = u + w;
+    if (!(bis.norm() > 0.0)) continue;
+    const double near = 1e-3 * std::min((domain_.vertices[static_cast<std::size_t>(ends[v][0])] - x).norm(),
+                                        (domain_.vertices[static_cast<std::size_t>(ends[v][1])] - x).norm());
+    if (interior_.classify(x + near * bis.normalized()) != 1) continue;
+    const double theta = std::acos(std::min(1.0, cos_m));
+    const double reach = 1.0 / (2.0 * std::sin(0.5 * theta)) + 1.0;
+    sharp_.push_back({x, m, reach * reach});
+  }
+  std::vector<index::Box> boxes;
+  for (const SharpCorner& c : sharp_) boxes.push_back(box_around(c.at, ellipse_half_extents(c.m, std::sqrt(c.reach2))));
+  sharp_tree_ = index::BoxTree(boxes);
+}
+
+bool Biter::in_sharp_wedge(const Vec2& p) {
+  if (sharp_.empty()) return false;
+  near_.clear();
+  sharp_tree_.query_point(p.x(), p.y(), near_);
+  for (const std::uint32_t k : near_)
+    if (level(sharp_[k].at, sharp_[k].m, p) < sharp_[k].reach2) return true;
+  return false;
 }
 
 // A fixed point's metric, scale, segment and vertex, checked (f: its index, for the message).

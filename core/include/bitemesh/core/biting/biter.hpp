@@ -18,7 +18,10 @@
 ///    there is never a sliver gap at a segment's end. A point that would fall inside the biting
 ///    ellipse of a point other than its walk neighbours (near a sharp corner, or near a fixed
 ///    point), or whose ellipse would hold one, is not placed: the interior biting reaches that piece
-///    of the segment later and places points on it at the front, so points never crowd.
+///    of the segment later and places points on it at the front, so points never crowd. Except in
+///    the wedge of a corner that is sharp in the metric (narrower than 60 degrees there, on the
+///    domain's side): both sides keep their points out to where the wedge is a unit wide, so that
+///    its triangles zig-zag across it instead of fanning from one side (issue 22).
 ///    Then each boundary point's scale is c = min(c_b, metric distance to every other boundary
 ///    point in its own metric), so that no boundary point lies inside another's ellipse: the packing
 ///    property holds for the boundary too, even where a balanced spacing is shorter than c_b.
