@@ -2,6 +2,7 @@
 // The reports of the commands (report.hpp).
 #include "report.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "bitemesh/core/version.hpp"
@@ -77,7 +78,9 @@ Json mesh_json(const std::string& domain, const std::string& metric, const Resul
        {{"nodes", r.spacing.nodes}, {"input_area", r.spacing.input_area}, {"geometry_area", r.spacing.geometry_area},
         {"limited_area", r.spacing.limited_area}, {"anisotropy_area", r.spacing.anisotropy_area},
         {"metric_area", r.spacing.metric_area}, {"smoothing_passes", r.spacing.smoothing_passes},
-        {"smoothing_converged", r.spacing.smoothing_converged}}},
+        {"smoothing_converged", r.spacing.smoothing_converged}, {"fidelity_samples", r.spacing.fidelity_samples},
+        {"fidelity_within_5pct", r.spacing.fidelity_within}, {"fidelity_worst", r.spacing.fidelity_worst},
+        {"fidelity_worst_at", {r.spacing.fidelity_worst_at.x(), r.spacing.fidelity_worst_at.y()}}}},
       // The headline: against the metric the user gave ("control spacing" for geometry only).
       {"quality_against", r.spacing.input_area > 0 ? "input metric" : "control spacing"},
       {"quality", quality_json(r.quality)},
@@ -105,6 +108,9 @@ void print_mesh_summary(const Domain& domain, const std::string& metric, const R
                 change(sp.input_area, sp.metric_area), change(sp.input_area, sp.geometry_area),
                 change(sp.geometry_area, sp.limited_area), change(sp.limited_area, sp.anisotropy_area),
                 change(sp.anisotropy_area, sp.metric_area));
+    std::printf("             reproduces it within 5 %% at %.2f %% of %zu points (the worst radius %.1f %% off, at %.4g, %.4g)\n",
+                100.0 * static_cast<double>(sp.fidelity_within) / static_cast<double>(std::max<std::size_t>(sp.fidelity_samples, 1)),
+                sp.fidelity_samples, 100.0 * sp.fidelity_worst, sp.fidelity_worst_at.x(), sp.fidelity_worst_at.y());
   }
   const CurveReport& cr = r.curves;
   if (cr.applied)

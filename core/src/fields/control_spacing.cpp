@@ -62,6 +62,8 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   // Def 4.19 needs the metrics and is serial; the background's point-location index needs its
   // geometry alone: the two run side by side on the executor (the smoothing is 0.8 s of the wall
   // x100 case's spacing, the index of its 190k triangles tens of milliseconds).
+  std::vector<Metric> unsmoothed;  // for the fidelity, measured once the index is built
+  if (numerical) unsmoothed = metrics;
   auto smooth = [&] {
     if (!(o.alpha > 0)) return;
     const detail::LipschitzSmoothing s = detail::smooth_lipschitz(bg.mesh, metrics, o.alpha, o.max_smoothing_passes);
@@ -91,6 +93,14 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
                          {domain.source, 0, ""});
   field_ = std::make_unique<BackgroundMeshField>(std::move(bg.mesh), std::move(metrics), MetricInterpolation::kPaper,
                                                  std::move(index));
+  if (numerical) {
+    const detail::Fidelity f = detail::fidelity(*field_, unsmoothed, demand, detail::fidelity_points(domain, numerical, 20000, 2000),
+                                                0.05, executor);
+    report_.fidelity_samples = f.samples;
+    report_.fidelity_within = f.within;
+    report_.fidelity_worst = f.worst;
+    report_.fidelity_worst_at = f.worst_at;
+  }
 }
 
 std::string ControlSpacing::describe() const {

@@ -546,6 +546,61 @@ LipschitzSmoothing smooth_lipschitz(const Mesh& mesh, std::vector<Metric>& metri
   return out;
 }
 
+// --- fidelity ---------------------------------------------------------------------------------
+
+Fidelity fidelity(const BackgroundMeshField& field, std::span<const Metric> node_metrics, const Demand& demand,
+                  std::span<const Vec2> points, double tolerance, const Executor* executor) {
+  std::vector<Metric> want(points.size());
+  demand.at_all(points, want);
+  std::vector<double> error(points.size(), 0.0);
+  for_chunks(executor, points.size(), 1024, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const BackgroundMeshField::Location loc = field.locate(points[k]);
+      const auto& t = field.mesh().t2v[loc.triangle];
+      const std::array<Metric, 3> m{node_metrics[t[0]], node_metrics[t[1]], node_metrics[t[2]]};
+      const Metric have = interpolate(m, loc.weights);
+      // radii of `have` over those of `want`, direction by direction: 1 / sqrt of the eigenvalues of
+      // W have W with W = want^-1/2
+      const Metric w = metric_inv_sqrt(want[k]);
+      const SymEigen s = sym_eigen(w * have * w);
+      error[k] = std::max(std::abs(1.0 / std::sqrt(s.l_min) - 1.0), std::abs(1.0 / std::sqrt(s.l_max) - 1.0));
+    }
+  });
+  Fidelity f;
+  f.samples = points.size();
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    f.within += error[k] <= tolerance;
+    if (error[k] > f.worst) f.worst = error[k], f.worst_at = points[k];
+  }
+  return f;
+}
+
+std::vector<Vec2> fidelity_points(const Domain& domain, const MetricField* numerical, std::size_t max_feature,
+                                  std::size_t random) {
+  const DomainInterior interior(domain);
+  std::vector<Vec2> out;
+  if (numerical) {
+    const std::span<const Vec2> f = numerical->feature_points();
+    const std::size_t stride = std::max<std::size_t>(1, (f.size() + max_feature - 1) / std::max<std::size_t>(max_feature, 1));
+    for (std::size_t k = 0; k < f.size(); k += stride)
+      if (interior.classify(f[k]) == 1) out.push_back(f[k]);
+  }
+  Vec2 lo = domain.vertices[0], hi = lo;
+  for (const Vec2& v : domain.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  std::uint64_t state = 0x9e3779b97f4a7c15ull;  // splitmix64: the same points on every machine
+  auto uniform = [&] {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  };
+  for (std::size_t tries = 0, found = 0; found < random && tries < 20 * random; ++tries) {
+    const Vec2 p(lo.x() + uniform() * (hi.x() - lo.x()), lo.y() + uniform() * (hi.y() - lo.y()));
+    if (interior.classify(p) == 1) out.push_back(p), ++found;
+  }
+  return out;
+}
+
 // --- metric_area ------------------------------------------------------------------------------
 
 // Chunks summed in order: the same bits with any executor.

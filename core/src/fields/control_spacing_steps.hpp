@@ -168,6 +168,24 @@ struct LipschitzSmoothing {
 };
 LipschitzSmoothing smooth_lipschitz(const Mesh& mesh, std::vector<Metric>& metrics, double alpha, int max_passes);
 
+// How closely the background reproduces the demand (SpacingReport::fidelity_*): at each point, the
+// demand against `node_metrics` (the nodes' demand, before Def 4.19) interpolated by Def 4.12 in the
+// triangle of `field` (the background) that holds it; the error is the largest relative change of
+// a radius, over every direction. Concurrent on the executor, the same numbers with any.
+struct Fidelity {
+  std::size_t samples = 0, within = 0;  // points, and those within `tolerance`
+  double worst = 0.0;
+  Vec2 worst_at{0.0, 0.0};
+};
+Fidelity fidelity(const BackgroundMeshField& field, std::span<const Metric> node_metrics, const Demand& demand,
+                  std::span<const Vec2> points, double tolerance, const Executor* executor);
+
+// The points fidelity() is measured at: the numerical field's own feature points (a background
+// mesh's vertices) inside the domain, at most max_feature of them (evenly strided), and `random`
+// points drawn uniformly (a fixed seed) in the domain.
+std::vector<Vec2> fidelity_points(const Domain& domain, const MetricField* numerical, std::size_t max_feature,
+                                  std::size_t random);
+
 // The integral of sqrt(det M) over the triangles of `mesh` whose centroid is in `domain` (midpoint
 // rule on Def 4.12's value there); the same bits with any executor.
 double metric_area(const Mesh& mesh, std::span<const Metric> metrics, const Domain& domain, const Executor* executor);

@@ -127,6 +127,52 @@ TEST(ControlSpacing, BudgetMatchesTheExactIntegral) {
   EXPECT_NEAR(l.report().estimated_vertices, l.report().metric_area * 2 / std::sqrt(3.0), 1e-9);
 }
 
+// Issue 22, item 2: where nothing else applies (no lfs, no clamps, no gradation), the spacing
+// reproduces the input: every radius within 5 % at 99 % of 2000 random points of its own, for a
+// 10:1 metric that turns by pi across the square and a boundary layer. Its fidelity report says the
+// same. With the former cell tolerance (15 %) neither holds for the turning one, so the measure can
+// fail.
+TEST(ControlSpacing, ReproducesTheInputWithinFivePercent) {
+  const ExpressionField turning(ExpressionField::Form::kSizes, "0.05", "0.005", "3.141592653589793 * x");
+  const ExpressionField layer(ExpressionField::Form::kSizes, "0.05", "0.002 + 0.2 * abs(y - 0.5)", "0");
+  for (const ExpressionField* f : {&turning, &layer}) {
+    SCOPED_TRACE(f->describe());
+    auto within = [&](const ControlSpacing& s) {
+      std::uint64_t state = 12345;
+      auto uniform = [&] {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        return static_cast<double>(state >> 11) * 0x1.0p-53;
+      };
+      int good = 0;
+      for (int k = 0; k < 2000; ++k) {
+        const Vec2 p(uniform(), uniform());
+        const EllipseShape want = ellipse_shape(f->at(p)), have = ellipse_shape(s.at(p));
+        // the radii of `have` in want's axes: have's metric along want's two directions
+        const Metric h = s.at(p);
+        const Vec2 e1(std::cos(want.phi), std::sin(want.phi)), e2(-e1.y(), e1.x());
+        const double r1 = 1.0 / std::sqrt(e1.dot(h * e1)), r2 = 1.0 / std::sqrt(e2.dot(h * e2));
+        good += std::abs(r1 / want.r1 - 1) <= 0.05 && std::abs(r2 / want.r2 - 1) <= 0.05 &&
+                std::abs(have.r1 * have.r2 / (want.r1 * want.r2) - 1) <= 0.1;
+      }
+      return good / 2000.0;
+    };
+    SpacingOptions o;
+    o.lfs_divisor = 0;
+    o.alpha = 0;
+    const ControlSpacing s(unit_square(), f, o);
+    const SpacingReport& r = s.report();
+    EXPECT_GE(within(s), 0.99);
+    EXPECT_GE(static_cast<double>(r.fidelity_within) / static_cast<double>(r.fidelity_samples), 0.99);
+    EXPECT_EQ(r.fidelity_samples, 2000u);  // an expression has no vertices: the random points only
+    if (f != &turning) continue;  // Def 4.12 is exact for the layer's linear sizes at any tolerance
+    o.cell_tolerance = 0.15;
+    const ControlSpacing coarse(unit_square(), f, o);
+    EXPECT_LT(within(coarse), 0.95);
+    EXPECT_LT(static_cast<double>(coarse.report().fidelity_within) / static_cast<double>(coarse.report().fidelity_samples),
+              0.95);
+  }
+}
+
 TEST(ControlSpacing, SmoothingSatisfiesAlphaAndNeverGrows) {
   // A jump from h = 0.01 to h = 0.2 at x = 0.5, rotated anisotropy on the right.
   const FunctionField jump([](const Vec2& p) {

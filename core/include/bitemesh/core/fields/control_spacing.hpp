@@ -48,7 +48,10 @@ struct SpacingOptions {
   double cell_factor = 8.0;
   /// ... and are split further while the metric inside differs from the average of the cell's
   /// corners by more than this fraction in some radius (down to the smallest radius demanded).
-  double cell_tolerance = 0.15;
+  /// 0.05 (issue 22: the spacing reproduces the input within 5 %; SpacingReport::fidelity_*): on a
+  /// gmsh annulus with a turning 1:5 metric, 0.15 left 81.2 % of 20330 sample points within 5 %
+  /// (worst 16.2 %) with 1177 nodes; 0.05 leaves 99.92 % (worst 5.9 %) with 2823.
+  double cell_tolerance = 0.05;
   /// Refuse (before meshing) a request whose estimated vertex count exceeds this.
   double max_vertices = 1e8;
   /// Refuse a background quadtree with more leaves than this (memory guard).
@@ -74,6 +77,14 @@ struct SpacingReport {
   /// hmax], then to the largest anisotropy; the gradation (Def 4.19) takes that to metric_area. All
   /// 0 without a numerical metric. Ideal triangle counts are these over sqrt3 / 4.
   double input_area = 0.0, geometry_area = 0.0, limited_area = 0.0, anisotropy_area = 0.0;
+  /// How closely the background reproduces what it was asked for (the numerical metric n the
+  /// geometry, clamped: the spacing before the gradation), at the numerical field's own vertices
+  /// (a background mesh's, at most 20000) and at 2000 random points of the domain: the samples,
+  /// those whose every radius is within 5 %, and the worst relative error of a radius, where.
+  /// Only with a numerical metric.
+  std::size_t fidelity_samples = 0, fidelity_within = 0;
+  double fidelity_worst = 0.0;
+  Vec2 fidelity_worst_at{0.0, 0.0};
   double estimated_vertices = 0.0;      ///< metric_area * 2 / sqrt(3): the unit-mesh vertex count
 };
 
