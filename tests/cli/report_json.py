@@ -70,4 +70,14 @@ agree(r["quality"], json.load(open(qreport)), "mmg2d form")
 printed = re.search(r"triangles \(ideal ([0-9]+) for the input metric", out).group(1)
 assert printed == f"{r['quality']['ideal_triangles']:.0f}", (printed, r["quality"]["ideal_triangles"])
 assert r["spacing"]["input_area"] > 0 and r["spacing"]["metric_area"] >= r["spacing"]["input_area"] * 0.9, r["spacing"]
+# The wall preset follows the domain's walls: `quality` takes them from the mesh's boundary (it once
+# took a frame of vertices alone, no walls, and judged the README's mesh 57.7 % in range against the
+# 82.0 % that `mesh` reported). The mesh's boundary is the resampled one, so to 1e-3.
+msh = os.path.join(work, "wall.msh")
+run("mesh", "naca0012", "--metric", "wall", "-o", msh, "--report", report)
+run("quality", msh, "--metric", "wall", "--report", qreport)
+a, b = json.load(open(report))["quality"], json.load(open(qreport))
+for k in ("edges_in_range", "q_mean", "length_mean"):
+    assert abs(a[k] - b[k]) <= 1e-3, ("wall", k, a[k], b[k])
+assert abs(a["ideal_triangles"] / b["ideal_triangles"] - 1) <= 1e-3, (a["ideal_triangles"], b["ideal_triangles"])
 print("report JSON: valid, its counts are the mesh's, its headline is `bitemesh quality`'s")

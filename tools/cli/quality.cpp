@@ -39,8 +39,9 @@ int run_quality(const std::vector<std::string>& args) {
   if (mesh_path.empty()) throw po::error("give the mesh to judge");
   Mesh mesh = ends_with(mesh_path, ".msh") ? read_gmsh(mesh_path) : read_medit_mesh(mesh_path);
   if (mesh.t2v.empty()) throw InvalidInput("the mesh has no triangles", {mesh_path, 0, ""});
-  Domain frame;  // for the presets' scale: the mesh's vertices
-  frame.vertices = mesh.vertices;
+  // For the presets: the domain the mesh bounds, whose box scales them and whose walls (the
+  // segments marked 2) the wall preset follows, as bitemesh mesh gave them the domain it meshed.
+  Domain frame = domain_from_mesh_boundary(mesh);
   frame.source = mesh_path;
   if (ms.background.empty() && !ms.sol.empty()) ms.background = mesh_path;
   const std::unique_ptr<MetricField> metric = load_metric(ms, frame, mesh_path);
