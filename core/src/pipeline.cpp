@@ -120,7 +120,9 @@ PreparedDomain prepare(const Domain& input, const MetricField* metric, const Pre
     if (first_report.applied) {
       // Again in the control spacing of that domain (numerical metric n its lfs, graded), which is
       // the spacing the mesh will follow.
-      const ControlSpacing provisional(first, metric, spacing, executor);
+      SpacingOptions provisional_options = spacing;
+      provisional_options.report_input = false;  // it only shapes the curves
+      const ControlSpacing provisional(first, metric, provisional_options, executor);
       r.curves = resample_curves(r.domain, provisional, co);
       // The sizes that the tolerance asked for on the first chords shaped the provisional spacing,
       // and so the final chords: the final spacing keeps them, or it would be coarser than the

@@ -48,7 +48,8 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   detail::Background bg = detail::triangulate_leaves(qt, domain.source, executor);
   std::vector<Metric> metrics = detail::node_metrics(bg, sampled, demand);
   sampled = detail::Samples{};
-  if (numerical) {
+  const bool report_input = numerical && o.report_input;
+  if (report_input) {
     // The areas of the demand's stages (SpacingReport): the numerical metric at the nodes once
     // more, the rest pointwise from it.
     const std::size_t n = metrics.size();
@@ -63,7 +64,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   // geometry alone: the two run side by side on the executor (the smoothing is 0.8 s of the wall
   // x100 case's spacing, the index of its 190k triangles tens of milliseconds).
   std::vector<Metric> unsmoothed;  // for the fidelity, measured once the index is built
-  if (numerical) unsmoothed = metrics;
+  if (report_input) unsmoothed = metrics;
   auto smooth = [&] {
     if (!(o.alpha > 0)) return;
     const detail::LipschitzSmoothing s = detail::smooth_lipschitz(bg.mesh, metrics, o.alpha, o.max_smoothing_passes);
@@ -93,7 +94,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
                          {domain.source, 0, ""});
   field_ = std::make_unique<BackgroundMeshField>(std::move(bg.mesh), std::move(metrics), MetricInterpolation::kPaper,
                                                  std::move(index));
-  if (numerical) {
+  if (report_input) {
     const detail::Fidelity f = detail::fidelity(*field_, unsmoothed, demand, detail::fidelity_points(domain, numerical, 20000, 2000),
                                                 0.05, executor);
     report_.fidelity_samples = f.samples;

@@ -60,6 +60,10 @@ struct SpacingOptions {
   /// follows the changes; 400 is the bound of the former 200 forward-and-backward sweeps). When it
   /// binds, SpacingReport::smoothing_converged is false and the command line warns.
   int max_smoothing_passes = 400;
+  /// Measure what the spacing did to the numerical metric (SpacingReport's areas and fidelity):
+  /// the numerical metric evaluated once more at every node and at up to 22000 sample points.
+  /// prepare()'s provisional spacing, which only shapes the curves, turns it off.
+  bool report_input = true;
 };
 
 /// What building the spacing measured.
