@@ -20,7 +20,10 @@ reads the mesh back and judges it with its own code against the analytic metric 
   the corner's wedge (out to where it is a unit edge wide: 1 / (2 sin(theta / 2)) + 1 in the
   corner's metric) are judged against 0.9 Q(theta) instead of 0.5.
 
-usage: conformity.py BITEMESH WORKDIR [--table FILE.md] [--only NAME] [--mesh-args "--c-b 0.95"]
+usage: conformity.py BITEMESH WORKDIR [--table FILE.md] [--only NAME] [--mesh-args "--c-b 0.95"] [--peers]
+--peers also runs FreeFem's ffbamg (Debian's freefem++, if installed) on the same background and
+metric, `ffbamg -b bg.mesh -M bg.mtr -o bamg.mesh`, and judges its mesh the same way (not a
+dependency: a comparison for docs/conformity.md).
 Exits 1 if a case falls below its floor (the levels measured when the floor was set, so that a
 regression fails); prints the table of every case either way. The targets of issue 22 are printed
 beside the floors: where a case is short of them, the issue is not done.
@@ -391,7 +394,7 @@ def write_sol(path, v, f):
         out.write("End\n")
 
 
-def run_case(bitemesh, work, case, extra=()):
+def run_case(bitemesh, work, case, extra=(), hgrad="-1"):
     name, dom, bg, f, floors = case
     d = os.path.join(work, name)
     os.makedirs(d, exist_ok=True)
@@ -404,7 +407,7 @@ def run_case(bitemesh, work, case, extra=()):
     write_medit(bg_mesh, v, t, e)
     write_sol(bg_sol, v, f)
     t0 = time.monotonic()
-    run([bitemesh, "mesh", bg_mesh, "-sol", bg_sol, "-out", out, "-hgrad", "-1", "--threads", "1", "--report", report,
+    run([bitemesh, "mesh", bg_mesh, "-sol", bg_sol, "-out", out, "-hgrad", hgrad, "--threads", "1", "--report", report,
          "-q", *extra])
     seconds = time.monotonic() - t0
     r = judge(read_medit(out), f, corners_of(poly))
@@ -429,6 +432,26 @@ def run_case(bitemesh, work, case, extra=()):
     return r, fails, met
 
 
+def run_peer(work, case):
+    """ffbamg on the case's files (written by run_case), judged like bitemesh's mesh."""
+    name, dom, bg, f, floors = case
+    d = os.path.join(work, name)
+    toks = open(os.path.join(d, "bg.sol")).read().split()
+    i = toks.index("SolAtVertices")
+    n = int(toks[i + 1])
+    vals = toks[i + 4:i + 4 + 3 * n]
+    with open(os.path.join(d, "bg.mtr"), "w") as out:  # BAMG's metric file: m11 m12 m22 per vertex
+        out.write(f"{n} 3\n")
+        out.writelines(f"{vals[3 * k]} {vals[3 * k + 1]} {vals[3 * k + 2]}\n" for k in range(n))
+    t0 = time.monotonic()
+    run(["ffbamg", "-b", os.path.join(d, "bg.mesh"), "-M", os.path.join(d, "bg.mtr"), "-o", os.path.join(d, "bamg.mesh"),
+         "-nbv", "10000000"])
+    seconds = time.monotonic() - t0
+    r = judge(read_medit(os.path.join(d, "bamg.mesh")), f, corners_of(DOMAINS[dom]()))
+    r.update(name=name + " (ffbamg)", background="", seconds=seconds)
+    return r
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("bitemesh")
@@ -436,6 +459,8 @@ def main():
     ap.add_argument("--table", help="also write the markdown table here")
     ap.add_argument("--only", help="run this case alone")
     ap.add_argument("--mesh-args", default="", help="more options for bitemesh mesh (to compare settings)")
+    ap.add_argument("--peers", action="store_true", help="also judge ffbamg's mesh of each case")
+    ap.add_argument("--hgrad", default="-1", help="the gradation (-1: off, as the floors were set)")
     args = ap.parse_args()
     os.makedirs(args.work, exist_ok=True)
     rows, failed = [], []
@@ -445,14 +470,18 @@ def main():
     for case in CASES:
         if args.only and case[0] != args.only:
             continue
-        r, fails, met = run_case(args.bitemesh, args.work, case, args.mesh_args.split())
-        sharp = "-" if r["q_min_sharp"] is None else \
-            f"{', '.join(map(str, r['sharp_corners_deg']))}: {r['q_min_sharp']:.3f} / {r['sharp_bound']:.3f}"
-        row = (f"| {r['name']} | {r['background']} | {r['triangles']} | {r['count_ratio']:.3f} | "
-               f"{100 * r['in_range']:.2f} % | {r['length_mean']:.3f} | {r['q_mean']:.3f} | {r['q_min']:.3f} | "
-               f"{100 * r['below_half']:.2f} % | {sharp} | {'yes' if met else 'no'} |")
-        print(row, flush=True)
-        rows.append(row)
+        r, fails, met = run_case(args.bitemesh, args.work, case, args.mesh_args.split(), args.hgrad)
+        results = [(r, "yes" if met else "no")]
+        if args.peers:
+            results.append((run_peer(args.work, case), "(peer)"))
+        for r, verdict in results:
+            sharp = "-" if r["q_min_sharp"] is None else \
+                f"{', '.join(map(str, r['sharp_corners_deg']))}: {r['q_min_sharp']:.3f} / {r['sharp_bound']:.3f}"
+            row = (f"| {r['name']} | {r['background']} | {r['triangles']} | {r['count_ratio']:.3f} | "
+                   f"{100 * r['in_range']:.2f} % | {r['length_mean']:.3f} | {r['q_mean']:.3f} | {r['q_min']:.3f} | "
+                   f"{100 * r['below_half']:.2f} % | {sharp} | {verdict} |")
+            print(row, flush=True)
+            rows.append(row)
         for msg in fails:
             failed.append(f"{r['name']}: {msg}")
     if args.table:
