@@ -38,3 +38,15 @@ function(bitemesh_library target export_name)
   target_compile_features(${target} PUBLIC cxx_std_20)
   bitemesh_warnings(${target})
 endfunction()
+
+# bitemesh_default_timeouts(<dir> <seconds>): a TIMEOUT on every test added so far in <dir> that
+# has none (issue 23: a deadlocked test must fail, not hang CI).
+function(bitemesh_default_timeouts dir seconds)
+  get_property(tests DIRECTORY ${dir} PROPERTY TESTS)
+  foreach(t IN LISTS tests)
+    get_test_property(${t} TIMEOUT current)
+    if(NOT current)
+      set_tests_properties(${t} PROPERTIES TIMEOUT ${seconds})
+    endif()
+  endforeach()
+endfunction()

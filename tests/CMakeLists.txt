@@ -10,7 +10,8 @@ function(bitemesh_test name)
   target_link_libraries(${name} PRIVATE bitemesh::bitemesh GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   bitemesh_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # every case has a time limit, generous but finite: a deadlock fails instead of hanging CI
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
 # core/: tests/core/<folder>/<name>_test.cpp, mirroring core/src, is the executable core_<name>_test.
@@ -203,3 +204,7 @@ endif()
 if(BITEMESH_PYTHON3)
   add_test(NAME bench_compare_selftest COMMAND ${BITEMESH_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/test_bench_compare.py)
 endif()
+
+# Every other test of this directory gets a time limit too, where it has none of its own (the
+# GoogleTest cases get theirs from bitemesh_test()).
+bitemesh_default_timeouts(${CMAKE_CURRENT_SOURCE_DIR} 600)
