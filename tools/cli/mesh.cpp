@@ -111,6 +111,10 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "max-vertices", po::value(&q.options.spacing.max_vertices)->default_value(q.options.spacing.max_vertices), "refuse larger requests (exit 3)")(
       "max-anisotropy", po::value(&q.options.spacing.max_anisotropy)->default_value(q.options.spacing.max_anisotropy), "largest r1/r2")(
       "c-b", po::value(&q.options.bite.c_b)->default_value(q.options.bite.c_b), "biting radius c_b (Section 5.2)")(
+      "c-uniform", po::value(&q.options.bite.c_uniform)->default_value(q.options.bite.c_uniform),
+      "biting radius where the metric is locally uniform (BiteOptions::c_uniform)")(
+      "uniform-tolerance", po::value(&q.options.bite.uniform_tolerance)->default_value(q.options.bite.uniform_tolerance),
+      "how uniform: the parents' radii within this fraction of the point's")(
       "rule", po::value(&q.rule)->default_value(q.rule), "candidate rule: layer or closest")(
       "rho", po::value(&q.options.triangulation.flips.rho)->default_value(q.options.triangulation.flips.rho), "rho of the rho-Delaunay flips (Def 4.21)")(
       "required-marker", po::value(&q.required_markers),

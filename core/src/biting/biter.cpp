@@ -94,6 +94,7 @@ class Biter {
   void walk_segment(std::size_t s, std::vector<Vec2>& out);
   bool crowded(const Vec2& p, const Metric& m, std::uint32_t exempt_a, std::uint32_t exempt_b);
   void find_sharp_corners();
+  double interior_scale(const Metric& m, std::uint32_t e, std::int32_t other) const;
   bool in_sharp_wedge(const Vec2& p);
   void finish_chains();
 
@@ -515,6 +516,20 @@ bool Biter::in_sharp_wedge(const Vec2& p) {
   return false;
 }
 
+// BiteOptions::c_uniform: the radius from how far the parents' metrics are from m.
+double Biter::interior_scale(const Metric& m, std::uint32_t e, std::int32_t other) const {
+  if (o_.c_uniform <= o_.c_b) return o_.c_b;
+  const Metric w = metric_inv_sqrt(m);
+  double worst = 0.0;
+  for (const std::int64_t j : {static_cast<std::int64_t>(e), static_cast<std::int64_t>(other)}) {
+    if (j < 0) continue;
+    const SymEigen s = sym_eigen(w * pack_.metrics[static_cast<std::size_t>(j)] * w);
+    worst = std::max({worst, std::abs(1.0 / std::sqrt(s.l_min) - 1.0), std::abs(1.0 / std::sqrt(s.l_max) - 1.0)});
+  }
+  const double f = std::clamp(1.0 - worst / o_.uniform_tolerance, 0.0, 1.0);
+  return o_.c_b + f * (o_.c_uniform - o_.c_b);
+}
+
 // A fixed point's metric, scale, segment and vertex, checked (f: its index, for the message).
 void Biter::check_fixed(const FixedPoint& fp, std::size_t f) const {
   const InputLocation where{{}, 0, "fixed point " + std::to_string(f)};
@@ -567,6 +582,8 @@ void Biter::check_options() const {
   if (!(o_.boundary_length > 0.0 && std::isfinite(o_.boundary_length)))
     throw InvalidInput("the boundary length must be positive", {{}, 0, "biting options"});
   if (o_.max_points == 0) throw InvalidInput("the point limit must be positive", {{}, 0, "biting options"});
+  if (!(o_.c_uniform > 0.0 && o_.c_uniform <= 2.0)) throw InvalidInput("c_uniform must be in (0, 2]", {{}, 0, "biting options"});
+  if (!(o_.uniform_tolerance > 0.0)) throw InvalidInput("the uniform tolerance must be positive", {{}, 0, "biting options"});
 }
 
 Packing Biter::protect_only() {
@@ -627,7 +644,8 @@ Packing Biter::run() {
     // boxes meet the new one's include every one that could cover x. (It was a point query of its
     // own, 9 % of the biter's instructions: callgrind, 10^5 points on a constant metric.)
     const Metric m = metric_at(x);
-    const Metric a = m / (o_.c_b * o_.c_b);
+    const double scale = interior_scale(m, c.e, c.other);
+    const Metric a = m / (scale * scale);
     near_.clear();
     tree_.query_box(box_around(x, ellipse_half_extents(a)), near_);
     if (covered(x, near_)) {
@@ -635,7 +653,7 @@ Packing Biter::run() {
       ++pack_.stats.tree_queries;  // insert() counts the query otherwise
       continue;
     }
-    const auto n = static_cast<std::uint32_t>(add_point(x, m, o_.c_b, kind, entity));
+    const auto n = static_cast<std::uint32_t>(add_point(x, m, scale, kind, entity));
     grow(n + 1);
     a_[n] = a;
     w_[n] = metric_inv_sqrt(a_[n]);

@@ -192,6 +192,38 @@ TEST(Biter, PointCountMatchesTheEstimate) {
   }
 }
 
+// BiteOptions::c_uniform: where the metric does not change between a point and its parents (a
+// constant metric), the interior bites with c_uniform, so the lattice is as dense as c_uniform's:
+// at the defaults (c_b 0.93, c_uniform 0.97) the square's isotropic count over the estimate is
+// below what c_b alone gives (c_uniform = c_b) by about 0.97 / 0.93, and every interior point's
+// scale is c_uniform. With a metric that changes by more than the tolerance per unit, c_b is used.
+TEST(Biter, UniformMetricBitesWithCUniform) {
+  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.02); });
+  const Domain d = unit_square();
+  const ControlSpacing spacing(d, &iso);
+  BiteOptions o;
+  const Packing graded = bite(d, spacing, o);
+  o.c_uniform = o.c_b;
+  const Packing single = bite(d, spacing, o);
+  const double ratio = double(single.size()) / double(graded.size());
+  EXPECT_GT(ratio, 1.03);
+  EXPECT_LT(ratio, 1.09);
+  std::size_t interior = 0;
+  for (std::size_t i = 0; i < graded.size(); ++i)
+    if (graded.kind[i] == PointKind::kInterior) {
+      ++interior;
+      EXPECT_NEAR(graded.scale[i], 0.97, 1e-9);
+    }
+  EXPECT_GT(interior, 2000u);
+  // h grows by 0.3 of itself per unit of metric length: the parents are 30 % off, past the tolerance.
+  const FunctionField steep([](const Vec2& p) { return metric_isotropic(0.02 * std::exp(0.3 / 0.02 * p.x())); });
+  const ControlSpacing steep_spacing(d, &steep, SpacingOptions{.lfs_divisor = 0, .alpha = 0});
+  const Packing s = bite(d, steep_spacing, BiteOptions{});
+  std::size_t at_c_b = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) at_c_b += s.kind[i] == PointKind::kInterior && s.scale[i] == 0.93;
+  EXPECT_GT(at_c_b, 0u);
+}
+
 // Edge protection: between consecutive protection points of a segment, the metric length is
 // within [0.7, 1.42] of the boundary length, for a metric that varies along the segment.
 TEST(Biter, BalancedEdgeProtection) {

@@ -65,6 +65,15 @@ struct BiteOptions {
   /// asks alpha * c_b <= 0.5 for the spacing's Lipschitz coefficient alpha. The default is chosen by
   /// measurement (docs/biting.md).
   double c_b = 0.93;
+  /// The biting radius of an interior point whose two parents (the points whose arcs meet there)
+  /// have the point's own metric in every radius: a lattice there packs as under a constant
+  /// metric, where c_b below 1 only adds points (about 1/c_b of them per c_b^-1 of side). The
+  /// radius goes linearly from c_uniform (the same metric) to c_b (a radius `uniform_tolerance`
+  /// off, or more). A c_uniform below c_b counts as c_b: one radius everywhere. Chosen by
+  /// measurement (docs/conformity.md): 0.97 brought the constant metrics' triangle count from
+  /// 1.10 to 1.05 times the ideal and no case of the suite or the presets lost edges in range.
+  double c_uniform = 0.97;
+  double uniform_tolerance = 0.05;
   /// Target metric length of boundary edges (edge protection).
   double boundary_length = 1.0;
   CandidateRule rule = CandidateRule::kLayer;
