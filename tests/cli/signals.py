@@ -39,6 +39,16 @@ def fresh(path):
     os.makedirs(path)
 
 
+def cpu_seconds(pid):
+    """The CPU time the process has used so far (Linux /proc), or None once it is gone."""
+    try:
+        with open("/proc/%d/stat" % pid) as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
+
+
 def interrupt(binary, out_dir, sig, while_writing, reference):
     fresh(out_dir)
     p = subprocess.Popen(run_args(binary, out_dir), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -50,9 +60,11 @@ def interrupt(binary, out_dir, sig, while_writing, reference):
         if while_writing and writing:
             sent_at = "while writing " + ", ".join(sorted(names))
         elif not while_writing and not names:
-            time.sleep(0.05)  # well inside the meshing, which takes a second or more
-            if not os.listdir(out_dir):
-                sent_at = "while meshing"
+            # A state, not a time: the process has done 0.2 s of work (of the several seconds that
+            # meshing takes) and opened no output yet, so it is inside the meshing.
+            used = cpu_seconds(p.pid)
+            if used is not None and used >= 0.2 and not os.listdir(out_dir):
+                sent_at = "while meshing (after %.2f s of CPU)" % used
         if sent_at:
             p.send_signal(sig)
             break

@@ -56,7 +56,10 @@ TEST(Generate, BuiltInDomainsMeetTheQualityFloors) {
       EXPECT_LT(r.quality.length_mean, r.spacing_quality.length_mean - 0.05);
     }
     EXPECT_GT(r.mesh.t2v.size(), 1000u);
-    EXPECT_GT(r.timings.total, 0.0);
+    // The sequential stages are disjoint parts of the run: they add up to at most its total.
+    const Timings& t = r.timings;
+    EXPECT_LE(t.boundary + t.spacing + t.biting + t.triangulation + t.flips + t.gaps + t.smoothing + t.quality,
+              t.total * (1 + 1e-9));
   }
 }
 

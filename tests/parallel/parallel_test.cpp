@@ -95,6 +95,19 @@ TEST(Partition, BalancedAndIndependentOfThreads) {
   double lo = 1e300, hi = 0;
   for (const Part& q : p.parts) lo = std::min(lo, q.estimated_vertices), hi = std::max(hi, q.estimated_vertices);
   EXPECT_LT(hi / lo, 1.25);
+  // The thread count reaches the partition through the spacing (built on an executor in the
+  // drivers): a spacing built on 4 threads gives the same seams and parts, to the bit.
+  const test::ThreadExecutor threads;
+  const ControlSpacing threaded(d, &h, {}, &threads);
+  const Partition q = partition(d, threaded, po);
+  ASSERT_EQ(q.parts.size(), p.parts.size());
+  EXPECT_EQ(q.domain.vertices, p.domain.vertices);
+  EXPECT_EQ(q.domain.segments, p.domain.segments);
+  EXPECT_EQ(q.seam, p.seam);
+  for (std::size_t k = 0; k < p.parts.size(); ++k) {
+    EXPECT_EQ(q.parts[k].segments, p.parts[k].segments) << "part " << k;
+    EXPECT_EQ(q.parts[k].estimated_vertices, p.parts[k].estimated_vertices) << "part " << k;
+  }
   // The automatic K follows the size: estimate / points_per_part, rounded up.
   po.parts = 0;
   po.points_per_part = spacing.report().estimated_vertices / 3.5;

@@ -198,9 +198,13 @@ TEST(DomainValidation, RegionOutside) {
 }
 
 TEST(DomainValidation, ManySegmentsStayFast) {
-  // A 20000-gon validates through the bucket grid (quadratic pair tests would take seconds).
-  const Domain d = annulus(0.5, 1.0, 20000);
+  // A 20000-gon validates through the bucket grid (quadratic pair tests would take seconds), and
+  // the grid still finds the one crossing among its 30000 segments: two neighbouring vertices of the
+  // outer circle swapped make the segments before and after them cross.
+  Domain d = annulus(0.5, 1.0, 20000);
   EXPECT_NO_THROW(validate_domain(d));
+  std::swap(d.vertices[17000], d.vertices[17001]);
+  expect_invalid(d, {"segment 1", "cross"});
 }
 
 // .poly's RequiredVertices (issue 10): a marker names them, and resampling keeps them as corners.
