@@ -11,7 +11,7 @@ bitemesh_library(bitemesh_core core
   src/fields/background_field.cpp src/fields/control_spacing.cpp src/fields/control_spacing_steps.cpp
   src/fields/hessian_field.cpp src/fields/metric_field.cpp src/fields/metric_presets.cpp
   # biting (steps 2-5) and gap filling
-  src/biting/biter.cpp src/biting/gap_filling.cpp
+  src/biting/biter.cpp src/biting/gap_filling.cpp src/biting/edge_collapse.cpp
   # the triangulation of the packing (step 6): Delaunay, CDT, metric flips, smoothing
   src/triangulation/cdt.cpp src/triangulation/metric_flips.cpp src/triangulation/smoothing.cpp src/triangulation/triangulation.cpp
   # measures: quality (Section 5.3) and the mesh validator

@@ -162,6 +162,27 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const Metric
   }
   Triangulated last = triangulate_once(domain, packing, options.flips, &spacing, options.smooth);
   flip_seconds += last.flip_seconds;
+  // Smoothing trades lengths for shapes, and biting measures an edge in its ends' metrics (Def
+  // 4.1), which miss how the metric turns between them: the smoothed triangulation still has short
+  // edges, and a few long ones. Each round collapses the short ones and fills the long ones on the
+  // smoothed positions, then triangulates and smooths again (docs/conformity.md, "Collapse").
+  for (int round = 0; round < options.collapse.rounds && options.collapse.min_length != 0.0; ++round) {
+    packing.points = last.ct.tri.vertices;  // vertex i is packing point i
+    if (!last.metrics.empty()) packing.metrics = last.metrics;
+    const auto tc = std::chrono::steady_clock::now();
+    const std::size_t added = fill_gaps(packing, domain, spacing, last.ct.tri.t2v, options.gaps, constraints.frozen_segments);
+    const CollapseReport cr = collapse_short_edges(packing, domain, spacing, last.ct.tri.t2v, options.collapse);
+    gap_seconds += seconds_since(tc);
+    out.gap_points += added;
+    out.collapsed_points += cr.collapsed;
+    if (added == 0 && cr.collapsed == 0) break;
+    const SmoothReport before = last.smoothing;
+    last = triangulate_once(domain, packing, options.flips, &spacing, options.smooth);
+    flip_seconds += last.flip_seconds;
+    last.smoothing.moves += before.moves;
+    last.smoothing.passes += before.passes;
+    last.smoothing.seconds += before.seconds;
+  }
   out.flips = last.flips;
   out.smoothing = last.smoothing;
   out.t2t = std::move(last.ct.tri.t2t);
@@ -217,6 +238,7 @@ Result conclude(PreparedDomain&& prepared, const ControlSpacing& spacing, const 
   r.biting = biting;
   r.flips = pm.flips;
   r.smoothing = pm.smoothing;
+  r.collapsed_points = pm.collapsed_points;
   r.gap_points = pm.gap_points;
   r.gap_passes = pm.gap_passes;
   r.merged_vertices = prepared.merged_vertices;

@@ -155,6 +155,7 @@ PackingMesh part_totals(std::vector<Piece>& pieces) {
   PackingMesh total;
   for (Piece& pc : pieces) {
     const PackingMesh& pm = pc.mesh;
+    total.collapsed_points += pm.collapsed_points;
     total.gap_points += pm.gap_points;
     total.gap_passes = std::max(total.gap_passes, pm.gap_passes);
     total.flips.flips += pm.flips.flips;

@@ -144,6 +144,7 @@ inline void write(Writer& w, const PackingMesh& pm) {
   w.array(pm.metrics);
   w.value(pm.flips);
   w.value(pm.smoothing);
+  w.value<std::uint64_t>(pm.collapsed_points);
   w.value<std::uint64_t>(pm.gap_points);
   w.value(pm.gap_passes);
   w.value(pm.triangulation_seconds);
@@ -159,6 +160,7 @@ inline void read(Reader& r, PackingMesh& pm) {
   r.array(pm.metrics);
   pm.flips = r.value<FlipReport>();
   pm.smoothing = r.value<SmoothReport>();
+  pm.collapsed_points = r.value<std::uint64_t>();
   pm.gap_points = r.value<std::uint64_t>();
   pm.gap_passes = r.value<int>();
   pm.triangulation_seconds = r.value<double>();

@@ -254,7 +254,7 @@ def jittered_background(bitemesh, work, poly_text, size, seed):
     open(poly, "w").write(poly_text)
     raw = os.path.join(work, "bg0.mesh")
     # The biting radii pinned, so that a change of bitemesh's defaults does not change the inputs.
-    run([bitemesh, "mesh", poly, "--size", size, "--keep-boundary", "-hgrad", "off", "--c-b", "0.9", "--c-uniform", "0.9",
+    run([bitemesh, "mesh", poly, "--size", size, "--keep-boundary", "-hgrad", "off", "--c-b", "0.9", "--c-uniform", "0.9", "--collapse", "0",
          "-q", "-o", raw])
     m = read_medit(raw)
     v, t, e = m["vertices"], m["triangles"], m["edges"]
@@ -362,21 +362,22 @@ def corners_of(poly_text, min_turn_deg=30.0):
 
 # name, domain, background (grid n, or jittered isotropic size expression), metric, floors:
 # (in range, mean Q, min Q away from sharp corners, count ratio low, high, min Q at sharp corners).
-# The floors sit just below what session 11 measured (docs/conformity.md) with c_b 0.93 and
-# c_uniform 0.97, so that a regression fails; they are not the targets of issue 22 (TARGETS).
+# The floors sit just below what session 12 measured (docs/conformity.md) with c_b 0.93,
+# c_uniform 0.97 and short-edge collapse below 0.8, so that a regression fails; they are not the
+# targets of issue 22 (TARGETS).
 CASES = [
-    ("square-iso-jitter", "square", "0.012", constant_iso, (0.996, 0.98, 0.73, 1.01, 1.09)),
-    ("square-rotated30-grid", "square", 200, rotated30, (0.994, 0.98, 0.78, 1.01, 1.09, 0.143)),
-    ("square-circular-shock-grid", "square", 200, circular_shock, (0.938, 0.93, 0.5, 1.14, 1.22)),
-    ("square-tanh-shock-grid", "square", 200, tanh_shock, (0.995, 0.96, 0.76, 0.99, 1.07)),
-    ("square-sine-jitter", "square", "0.01", sine_wave, (0.981, 0.94, 0.36, 0.98, 1.06)),
-    ("square-rotating-jitter", "square", "0.01", rotating_x, (0.991, 0.91, 0.59, 0.99, 1.07)),
-    ("annulus-rotating-jitter", "annulus", "0.012", annulus_rotating, (0.993, 0.96, 0.71, 1.02, 1.10)),
-    ("disk-graded-jitter", "disk", "0.006 + 0.03*sqrt(x^2+y^2)", disk_graded, (0.995, 0.96, 0.68, 0.95, 1.03)),
-    ("holes-shock-jitter", "holes", "0.008", holes_shock, (0.992, 0.95, 0.59, 0.97, 1.05)),
+    ("square-iso-jitter", "square", "0.012", constant_iso, (0.996, 0.98, 0.73, 1.00, 1.09)),
+    ("square-rotated30-grid", "square", 200, rotated30, (0.994, 0.98, 0.78, 1.00, 1.09, 0.143)),
+    ("square-circular-shock-grid", "square", 200, circular_shock, (0.975, 0.935, 0.45, 0.96, 1.05)),
+    ("square-tanh-shock-grid", "square", 200, tanh_shock, (0.995, 0.96, 0.76, 0.98, 1.06)),
+    ("square-sine-jitter", "square", "0.01", sine_wave, (0.981, 0.94, 0.45, 0.93, 1.02)),
+    ("square-rotating-jitter", "square", "0.01", rotating_x, (0.991, 0.91, 0.59, 0.95, 1.03)),
+    ("annulus-rotating-jitter", "annulus", "0.012", annulus_rotating, (0.995, 0.96, 0.66, 0.98, 1.07)),
+    ("disk-graded-jitter", "disk", "0.006 + 0.03*sqrt(x^2+y^2)", disk_graded, (0.995, 0.96, 0.75, 0.94, 1.03)),
+    ("holes-shock-jitter", "holes", "0.008", holes_shock, (0.991, 0.95, 0.62, 0.95, 1.03)),
     ("lshape-layer-jitter", "lshape", "0.003 + 0.1*min(abs(x-0.5), abs(y-0.5))", lshape_layer,
-     (0.992, 0.96, 0.42, 1.03, 1.11)),
-    ("naca-layer-jitter", "naca", "0.003 + 0.08*sqrt((x-0.5)^2+y^2)", naca_layer, (0.983, 0.96, 0.2, 1.05, 1.13)),
+     (0.990, 0.96, 0.40, 0.98, 1.06)),
+    ("naca-layer-jitter", "naca", "0.003 + 0.08*sqrt((x-0.5)^2+y^2)", naca_layer, (0.985, 0.96, 0.2, 0.97, 1.05)),
 ]
 TARGETS = (0.995, 0.97, 0.5, 0.95, 1.05)  # issue 22, "Done when"
 

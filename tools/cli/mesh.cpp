@@ -116,6 +116,8 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "uniform-tolerance", po::value(&q.options.bite.uniform_tolerance)->default_value(q.options.bite.uniform_tolerance),
       "how uniform: the parents' radii within this fraction of the point's")(
       "rule", po::value(&q.rule)->default_value(q.rule), "candidate rule: layer or closest")(
+      "collapse", po::value(&q.options.triangulation.collapse.min_length)->default_value(q.options.triangulation.collapse.min_length),
+      "collapse the edges shorter than this after smoothing (CollapseOptions; 0: off)")(
       "rho", po::value(&q.options.triangulation.flips.rho)->default_value(q.options.triangulation.flips.rho), "rho of the rho-Delaunay flips (Def 4.21)")(
       "required-marker", po::value(&q.required_markers),
       "vertices with this boundary marker are kept as corners (repeatable; .poly's RequiredVertices)")(

@@ -52,6 +52,7 @@ Json mesh_json(const std::string& domain, const std::string& metric, const Resul
       {"triangles", r.mesh.t2v.size()},
       {"boundary_edges", r.mesh.e2v.size()},
       {"gap_points", r.gap_points},
+      {"collapsed_points", r.collapsed_points},
       {"estimated_vertices", r.spacing.estimated_vertices},
       {"timings",
        {{"boundary", t.boundary}, {"spacing", t.spacing}, {"biting", t.biting}, {"triangulation", t.triangulation},
@@ -123,7 +124,8 @@ void print_mesh_summary(const Domain& domain, const std::string& metric, const R
   std::printf("  mesh       %zu vertices, %zu triangles (ideal %.0f%s: ratio %.3f), %zu boundary edges\n",
               r.mesh.vertices.size(), r.mesh.t2v.size(), q.ideal_triangles, input ? " for the input metric" : "",
               static_cast<double>(r.mesh.t2v.size()) / q.ideal_triangles, r.mesh.e2v.size());
-  std::printf("  repair     %zu gap points, %zu smoothing moves in %d passes, %zu flips\n", r.gap_points,
+  std::printf("  repair     %zu short edges collapsed, %zu gap points, %zu smoothing moves in %d passes, %zu flips\n",
+              r.collapsed_points, r.gap_points,
               r.smoothing.moves, r.smoothing.passes, r.flips.flips);
   std::printf("  edges      %.2f %% in [1/sqrt2, sqrt2]%s, lengths %.3f to %.3f (mean %.3f)\n", 100.0 * q.edges_in_range,
               input ? " in the input metric" : "", q.length_min, q.length_max, q.length_mean);

@@ -9,6 +9,7 @@
 #include "bitemesh/core/algebra/ellipse.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/index/box_tree.hpp"
+#include "biting/stars.hpp"
 
 namespace bitemesh {
 namespace {
@@ -63,18 +64,7 @@ std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField&
               longs.end());
   // The points near a midpoint are those of the stars of its edge's ends (the triangulation is
   // Delaunay-like), and the gap points added so far (a small R-tree of their own).
-  std::vector<std::uint32_t> offset(n0 + 1, 0), star;
-  for (const auto& t : t2v)
-    for (const std::uint32_t v : t)
-      if (v < n0) ++offset[v + 1];
-  for (std::size_t v = 0; v < n0; ++v) offset[v + 1] += offset[v];
-  star.resize(offset[n0]);
-  {
-    std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
-    for (std::uint32_t t = 0; t < t2v.size(); ++t)
-      for (const std::uint32_t v : t2v[t])
-        if (v < n0) star[fill[v]++] = t;
-  }
+  const detail::VertexStars stars(n0, t2v);
   const double r = options.min_distance;
   index::BoxTree added;
   std::vector<std::uint32_t> near;
@@ -89,12 +79,14 @@ std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField&
     if (!is_valid_metric(mm)) validate_metric(mm, {domain.source, 0, "spacing at a gap point"});
     bool ok = true;
     for (const std::uint32_t end : {e.a, e.b})
-      for (std::uint32_t k = offset[end]; k < offset[end + 1] && ok; ++k)
-        for (const std::uint32_t v : t2v[star[k]])
+      for (const std::uint32_t t : stars.of(end)) {
+        for (const std::uint32_t v : t2v[t])
           if (v < n0 && too_close(v, m, mm)) {
             ok = false;
             break;
           }
+        if (!ok) break;
+      }
     if (ok) {
       near.clear();
       added.query_box(box_of(m, mm, r), near);

@@ -20,6 +20,7 @@
 #include "bitemesh/core/fields/control_spacing.hpp"
 #include "bitemesh/core/domain/domain.hpp"
 #include "bitemesh/core/executor.hpp"
+#include "bitemesh/core/biting/edge_collapse.hpp"
 #include "bitemesh/core/biting/gap_filling.hpp"
 #include "bitemesh/core/mesh.hpp"
 #include "bitemesh/core/fields/metric_field.hpp"
@@ -49,6 +50,7 @@ struct PrepareOptions {
 /// The triangulation of a packing and its repairs (triangulate()).
 struct TriangulateOptions {
   FlipOptions flips;    ///< rho and the pass bound
+  CollapseOptions collapse;  ///< collapse of short edges after the first triangulation (min_length 0: off)
   GapOptions gaps;      ///< filling of long edges after triangulation (max_passes 0: off)
   SmoothOptions smooth; ///< vertex smoothing on the final triangulation (passes 0: off)
 };
@@ -92,6 +94,7 @@ struct Result {
   std::size_t merged_vertices = 0;  ///< boundary vertices dropped by collinear merging
   CurveReport curves;               ///< what curve resampling did
   Domain domain;                    ///< the domain that was meshed (merged and resampled)
+  std::size_t collapsed_points = 0;  ///< points removed by short-edge collapse
   std::size_t gap_points = 0;  ///< points added by gap filling
   int gap_passes = 0;          ///< gap-filling rounds that added points
   SmoothReport smoothing;

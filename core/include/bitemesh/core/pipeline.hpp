@@ -27,6 +27,7 @@
 #include "bitemesh/core/fields/control_spacing.hpp"
 #include "bitemesh/core/domain/domain.hpp"
 #include "bitemesh/core/executor.hpp"
+#include "bitemesh/core/biting/edge_collapse.hpp"
 #include "bitemesh/core/biting/gap_filling.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/mesh.hpp"
@@ -85,13 +86,16 @@ struct PackingMesh {
   std::vector<Metric> metrics;                    ///< the spacing at the final vertex positions
   FlipReport flips;
   SmoothReport smoothing;
+  std::size_t collapsed_points = 0;
   std::size_t gap_points = 0;
   int gap_passes = 0;
+  /// gap_seconds: gap filling and short-edge collapse.
   double triangulation_seconds = 0, flip_seconds = 0, gap_seconds = 0;
 };
 
 /// Step 6 and its repairs: the constrained Delaunay triangulation of the packing's points (holes
-/// removed), rho-Delaunay flips (Section 4.6), gap filling (fill_gaps: triangulated again while it
+/// removed), rho-Delaunay flips (Section 4.6), short-edge collapse (collapse_short_edges, once,
+/// then triangulated again), gap filling (fill_gaps: triangulated again while it
 /// adds points) and smoothing alternating with flips. Consumes the packing.
 /// \pre packing = bite(domain, spacing, ...).
 PackingMesh triangulate(const Domain& domain, Packing&& packing, const MetricField& spacing,
