@@ -171,18 +171,9 @@ void Subregions::compact(Piece& pc) {
       continue;
     }
     renumber[i] = static_cast<std::uint32_t>(w);
-    pk.points[w] = pk.points[i];
-    pk.metrics[w] = pk.metrics[i];
-    pk.scale[w] = pk.scale[i];
-    pk.kind[w] = pk.kind[i];
-    pk.entity[w] = pk.entity[i];
-    ++w;
+    pk.move_point(i, w++);
   }
-  pk.points.resize(w);
-  pk.metrics.resize(w);
-  pk.scale.resize(w);
-  pk.kind.resize(w);
-  pk.entity.resize(w);
+  pk.truncate(w);
   std::size_t c = 0;
   for (std::size_t seg = 0; seg + 1 < pk.chain_offsets.size(); ++seg) {
     const std::uint32_t begin = pk.chain_offsets[seg], end = pk.chain_offsets[seg + 1];

@@ -667,6 +667,22 @@ Packing Biter::run() {
 
 }  // namespace
 
+void Packing::move_point(std::size_t from, std::size_t to) {
+  points[to] = points[from];
+  metrics[to] = metrics[from];
+  scale[to] = scale[from];
+  kind[to] = kind[from];
+  entity[to] = entity[from];
+}
+
+void Packing::truncate(std::size_t n) {
+  points.resize(n);
+  metrics.resize(n);
+  scale.resize(n);
+  kind.resize(n);
+  entity.resize(n);
+}
+
 std::vector<std::array<std::uint32_t, 2>> Packing::constraints() const {
   std::vector<std::array<std::uint32_t, 2>> out;
   for (std::size_t s = 0; s + 1 < chain_offsets.size(); ++s)

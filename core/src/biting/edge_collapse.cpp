@@ -159,18 +159,9 @@ CollapseReport collapse_short_edges(Packing& packing, const Domain& domain, cons
   for (std::size_t v = 0; v < n; ++v) {
     index[v] = static_cast<std::uint32_t>(k);
     if (gone[v]) continue;
-    packing.points[k] = packing.points[v];
-    packing.metrics[k] = packing.metrics[v];
-    packing.scale[k] = packing.scale[v];
-    packing.kind[k] = packing.kind[v];
-    packing.entity[k] = packing.entity[v];
-    ++k;
+    packing.move_point(v, k++);
   }
-  packing.points.resize(k);
-  packing.metrics.resize(k);
-  packing.scale.resize(k);
-  packing.kind.resize(k);
-  packing.entity.resize(k);
+  packing.truncate(k);
   for (std::uint32_t& v : packing.chain_points) v = index[v];  // boundary points: never gone
   return report;
 }

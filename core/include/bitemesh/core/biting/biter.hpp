@@ -142,6 +142,11 @@ struct Packing {
   BiteStats stats;
 
   std::size_t size() const { return points.size(); }
+  /// Copies point `from` to slot `to` in every per-point array (compaction in place; the chains
+  /// are the caller's).
+  void move_point(std::size_t from, std::size_t to);
+  /// Keeps the first n points in every per-point array.
+  void truncate(std::size_t n);
   Ellipse ellipse(std::size_t i) const { return biting_ellipse(points[i], metrics[i], scale[i]); }
   /// The sub-segments of every input segment between consecutive points on it (the triangulator's
   /// constraints).
