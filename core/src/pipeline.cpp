@@ -182,6 +182,11 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const Metric
     last.smoothing.moves += before.moves;
     last.smoothing.passes += before.passes;
     last.smoothing.seconds += before.seconds;
+    // Another round only where this one changed much (a turning or graded metric): on a uniform
+    // metric a few points in a thousand change, and another triangulation of all of them would
+    // cost more than it gives.
+    if (static_cast<double>(added + cr.collapsed) < options.collapse.further_rounds_above * static_cast<double>(packing.size()))
+      break;
   }
   out.flips = last.flips;
   out.smoothing = last.smoothing;

@@ -45,6 +45,9 @@ CollapseReport collapse_short_edges(Packing& packing, const Domain& domain, cons
   // edges come from.
   auto length = [&](const Vec2& p, const Metric& mp, const Vec2& q, const Metric& mq) {
     const Vec2 d = q - p;
+    // Ends with the same metric (to 1 %): the metric is taken as constant along the edge, and the
+    // midpoint is not evaluated (on a uniform metric half the edges are below 1 by Def 4.1).
+    if ((mp - mq).squaredNorm() < 1e-4 * mp.squaredNorm()) return edge_length(p, mp, q, mq);
     const Metric mm = spacing.at_near(0.5 * (p + q), hint);
     if (!is_valid_metric(mm)) validate_metric(mm, {domain.source, 0, "spacing at an edge's midpoint"});
     return (metric_length(mp, d) + 4.0 * metric_length(mm, d) + metric_length(mq, d)) / 6.0;

@@ -30,6 +30,9 @@ struct CollapseOptions {
   double min_quality = 0.6;
   /// Rounds of triangulate() (each collapses, fills gaps, then triangulates and smooths again).
   int rounds = 3;
+  /// A round after the first only if the last one removed and added more than this fraction of
+  /// the points.
+  double further_rounds_above = 0.005;
 };
 
 /// What collapse_short_edges() did.
