@@ -13,7 +13,7 @@ bitemesh_library(bitemesh_core core
   # biting (steps 2-5) and gap filling
   src/biting/biter.cpp src/biting/gap_filling.cpp src/biting/edge_collapse.cpp
   # the triangulation of the packing (step 6): Delaunay, CDT, metric flips, smoothing
-  src/triangulation/cdt.cpp src/triangulation/metric_flips.cpp src/triangulation/smoothing.cpp src/triangulation/triangulation.cpp
+  src/triangulation/cdt.cpp src/triangulation/collapse.cpp src/triangulation/metric_flips.cpp src/triangulation/smoothing.cpp src/triangulation/triangulation.cpp
   # measures: quality (Section 5.3) and the mesh validator
   src/quality/mesh_validator.cpp src/quality/quality.cpp
   # readers and writers

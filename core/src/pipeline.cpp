@@ -7,6 +7,7 @@
 #include <chrono>
 
 #include "bitemesh/core/triangulation/cdt.hpp"
+#include "bitemesh/core/triangulation/collapse.hpp"
 #include "bitemesh/core/detail/triangulate_packing.hpp"
 
 namespace bitemesh {
@@ -29,25 +30,24 @@ struct Triangulated {
   double flip_seconds = 0;
 };
 
-Triangulated triangulate_once(const Domain& domain, const Packing& packing, const FlipOptions& flips,
-                              const MetricField* smooth_spacing = nullptr, const SmoothOptions& smooth = {}) {
-  Triangulated out;
-  for (std::size_t s = 0; s + 1 < packing.chain_offsets.size(); ++s)
-    for (std::uint32_t i = packing.chain_offsets[s]; i + 1 < packing.chain_offsets[s + 1]; ++i) {
-      out.e2v.push_back({packing.chain_points[i], packing.chain_points[i + 1]});
-      out.edge_refs.push_back(s < domain.segment_markers.size() ? domain.segment_markers[s] : 0);
-    }
+// Metric flips on out.ct (from the triangles `start`; empty: all), then with `smooth_spacing`
+// smoothing passes alternating with flips. Adds to out's reports. The packing gives the metrics
+// at out.ct's vertices and which of them move.
+void improve(Triangulated& out, const Packing& packing, const FlipOptions& flips, const MetricField* smooth_spacing,
+             const SmoothOptions& smooth, std::span<const std::uint32_t> first = {}) {
   ConstrainedTriangulation& ct = out.ct;
-  ct = constrained_delaunay(packing.points, out.e2v, domain.holes, true);
   const auto t0 = std::chrono::steady_clock::now();
+  const double smoothing_before = out.smoothing.seconds;
   // Every flip round but the first starts from the triangles of the vertices that smoothing moved
   // (the other edges were checked at the last convergence and their quadrilaterals are
   // unchanged), and the rho-Delaunay edges are counted once, at the end: 2 sweeps over all edges
   // instead of 2 per round.
   FlipOptions quiet = flips;
   quiet.count_edges = false;
-  FlipReport fr = metric_flips(ct, packing.metrics, quiet);
+  FlipReport fr = metric_flips(ct, packing.metrics, quiet, first);
+  fr.flips += out.flips.flips;
   std::vector<Metric>& metrics = out.metrics;
+  metrics.clear();
   std::vector<std::uint32_t> start;
   if (smooth_spacing && smooth.passes > 0) {
     // Smoothing and flips in turn: a move can make a neighbouring edge flippable.
@@ -83,8 +83,20 @@ Triangulated triangulate_once(const Domain& domain, const Packing& packing, cons
     fr.interior_edges = c.interior_edges;
     fr.rho_delaunay_edges = c.rho_delaunay_edges;
   }
-  out.flip_seconds = seconds_since(t0) - out.smoothing.seconds;
+  out.flip_seconds += seconds_since(t0) - (out.smoothing.seconds - smoothing_before);
   out.flips = fr;
+}
+
+Triangulated triangulate_once(const Domain& domain, const Packing& packing, const FlipOptions& flips,
+                              const MetricField* smooth_spacing = nullptr, const SmoothOptions& smooth = {}) {
+  Triangulated out;
+  for (std::size_t s = 0; s + 1 < packing.chain_offsets.size(); ++s)
+    for (std::uint32_t i = packing.chain_offsets[s]; i + 1 < packing.chain_offsets[s + 1]; ++i) {
+      out.e2v.push_back({packing.chain_points[i], packing.chain_points[i + 1]});
+      out.edge_refs.push_back(s < domain.segment_markers.size() ? domain.segment_markers[s] : 0);
+    }
+  out.ct = constrained_delaunay(packing.points, out.e2v, domain.holes, true);
+  improve(out, packing, flips, smooth_spacing, smooth);
   return out;
 }
 
@@ -171,21 +183,49 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const Metric
     if (!last.metrics.empty()) packing.metrics = last.metrics;
     const auto tc = std::chrono::steady_clock::now();
     const std::size_t added = fill_gaps(packing, domain, spacing, last.ct.tri.t2v, options.gaps, constraints.frozen_segments);
-    const CollapseReport cr = collapse_short_edges(packing, domain, spacing, last.ct.tri.t2v, options.collapse);
-    gap_seconds += seconds_since(tc);
+    std::size_t collapsed = 0;
+    if (added > 0) {  // new points: triangulate again
+      collapsed = collapse_short_edges(packing, domain, spacing, last.ct.tri.t2v, options.collapse).collapsed;
+      gap_seconds += seconds_since(tc);
+      const SmoothReport before = last.smoothing;
+      last = triangulate_once(domain, packing, options.flips, &spacing, options.smooth);
+      flip_seconds += last.flip_seconds;
+      last.smoothing.moves += before.moves;
+      last.smoothing.passes += before.passes;
+      last.smoothing.seconds += before.seconds;
+    } else {  // collapses only: in place, and flips from the stars that changed
+      const std::vector<EdgeCollapse> plan =
+          plan_edge_collapses(packing, domain, spacing, last.ct.tri.t2v, options.collapse);
+      if (plan.empty()) {
+        gap_seconds += seconds_since(tc);
+        break;
+      }
+      collapsed = plan.size();
+      std::vector<std::array<std::uint32_t, 2>> edges;
+      std::vector<Vec2> to;
+      for (const EdgeCollapse& c : plan) {
+        edges.push_back({c.kept, c.gone});
+        to.push_back(c.to);
+        packing.metrics[c.kept] = c.metric;
+      }
+      const CollapsedTriangulation changed = collapse_edges(last.ct, edges, to);
+      const std::vector<std::uint32_t>& index = changed.vertex_index;
+      for (std::size_t v = 0; v < index.size(); ++v)
+        if (index[v] != Triangulation::kNone) packing.move_point(v, index[v]);
+      packing.truncate(last.ct.tri.vertices.size());
+      packing.points = last.ct.tri.vertices;
+      for (std::uint32_t& v : packing.chain_points) v = index[v];  // boundary points: never gone
+      for (auto& e : last.e2v) e = {index[e[0]], index[e[1]]};
+      gap_seconds += seconds_since(tc);
+      const double flips_before = last.flip_seconds;
+      improve(last, packing, options.flips, &spacing, options.smooth, changed.touched);
+      flip_seconds += last.flip_seconds - flips_before;
+    }
     out.gap_points += added;
-    out.collapsed_points += cr.collapsed;
-    if (added == 0 && cr.collapsed == 0) break;
-    const SmoothReport before = last.smoothing;
-    last = triangulate_once(domain, packing, options.flips, &spacing, options.smooth);
-    flip_seconds += last.flip_seconds;
-    last.smoothing.moves += before.moves;
-    last.smoothing.passes += before.passes;
-    last.smoothing.seconds += before.seconds;
+    out.collapsed_points += collapsed;
     // Another round only where this one changed much (a turning or graded metric): on a uniform
-    // metric a few points in a thousand change, and another triangulation of all of them would
-    // cost more than it gives.
-    if (static_cast<double>(added + cr.collapsed) < options.collapse.further_rounds_above * static_cast<double>(packing.size()))
+    // metric a few points in a thousand change.
+    if (static_cast<double>(added + collapsed) < options.collapse.further_rounds_above * static_cast<double>(packing.size()))
       break;
   }
   out.flips = last.flips;

@@ -32,12 +32,14 @@ struct Move {
 
 }  // namespace
 
-CollapseReport collapse_short_edges(Packing& packing, const Domain& domain, const MetricField& spacing,
-                                    std::span<const std::array<std::uint32_t, 3>> t2v, const CollapseOptions& options) {
+std::vector<EdgeCollapse> plan_edge_collapses(const Packing& packing, const Domain& domain, const MetricField& spacing,
+                                              std::span<const std::array<std::uint32_t, 3>> t2v, const CollapseOptions& options,
+                                              CollapseReport* counts) {
   CollapseReport report;
+  std::vector<EdgeCollapse> plan;
   if (!(options.min_length >= 0.0) || !(options.max_length > options.min_length) || !(options.min_quality <= 1.0))
     throw InvalidInput("edge collapse needs 0 <= min_length < max_length and min_quality <= 1", {{}, 0, "collapse options"});
-  if (options.min_length == 0.0) return report;
+  if (options.min_length == 0.0) return plan;
   const std::size_t n = packing.size();
   std::uint32_t hint = MetricField::kNoHint;
   // An edge's length by Simpson's rule over the metric at its ends and its midpoint: the ends
@@ -65,13 +67,14 @@ CollapseReport collapse_short_edges(Packing& packing, const Domain& domain, cons
       if (ls < options.min_length) shorts.push_back({ls, a, b});
     }
   report.short_edges = shorts.size();
-  if (shorts.empty()) return report;
+  if (counts) *counts = report;
+  if (shorts.empty()) return plan;
   std::sort(shorts.begin(), shorts.end(), [](const Short& x, const Short& y) {
     return x.length != y.length ? x.length < y.length : (x.a != y.a ? x.a < y.a : x.b < y.b);
   });
 
   const detail::VertexStars stars(n, t2v);
-  std::vector<std::uint8_t> locked(n, 0), gone(n, 0);
+  std::vector<std::uint8_t> locked(n, 0);
   std::vector<std::uint32_t> around;  // the triangles of both stars
   auto triangle_q = [&](const Vec2& p, const Vec2& q, const Vec2& r, const Metric& mp, const Metric& mq,
                         const Metric& mr) { return triangle_quality(p, q, r, (mp + mq + mr) / 3.0); };
@@ -146,16 +149,30 @@ CollapseReport collapse_short_edges(Packing& packing, const Domain& domain, cons
     for (std::size_t i = 0; i < count; ++i) {
       if (!acceptable(moves[i], e.a, e.b)) continue;
       const Move& m = moves[i];
-      packing.points[m.kept] = m.x;
-      packing.metrics[m.kept] = m.mx;
-      gone[m.gone] = 1;
+      plan.push_back({m.kept, m.gone, m.x, m.mx});
+      // The collapses share no triangle of their stars: a later one is planned on the
+      // triangulation as it was (collapse_edges() needs it).
       for (const std::uint32_t t : around)
         for (const std::uint32_t v : t2v[t]) locked[v] = 1;
-      ++report.collapsed;
       break;
     }
   }
-  if (report.collapsed == 0) return report;
+  if (counts) counts->collapsed = plan.size();
+  return plan;
+}
+
+CollapseReport collapse_short_edges(Packing& packing, const Domain& domain, const MetricField& spacing,
+                                    std::span<const std::array<std::uint32_t, 3>> t2v, const CollapseOptions& options) {
+  CollapseReport report;
+  const std::vector<EdgeCollapse> plan = plan_edge_collapses(packing, domain, spacing, t2v, options, &report);
+  if (plan.empty()) return report;
+  const std::size_t n = packing.size();
+  std::vector<std::uint8_t> gone(n, 0);
+  for (const EdgeCollapse& c : plan) {
+    packing.points[c.kept] = c.to;
+    packing.metrics[c.kept] = c.metric;
+    gone[c.gone] = 1;
+  }
   // Remove the collapsed points; the others keep their order.
   std::vector<std::uint32_t> index(n);
   std::size_t k = 0;

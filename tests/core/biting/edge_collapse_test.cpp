@@ -15,6 +15,9 @@
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/fields/metric_field.hpp"
 #include "bitemesh/core/quality/mesh_validator.hpp"
+#include "bitemesh/core/triangulation/cdt.hpp"
+#include "bitemesh/core/triangulation/collapse.hpp"
+#include "bitemesh/core/triangulation/metric_flips.hpp"
 
 namespace bitemesh {
 namespace {
@@ -172,6 +175,79 @@ TEST(EdgeCollapse, FewerShortEdgesUnderATurningMetric) {
   Packing q = bitten;
   collapse_short_edges(q, d, f, before.t2v);
   EXPECT_EQ(q.points, p.points);
+}
+
+// The plan made in place on the triangulation (collapse_edges, what triangulate()'s rounds do):
+// a valid triangulation with symmetric neighbours and constraint flags, covering the domain, with
+// the planned points gone and the others renumbered in order, and the same points as the
+// packing's own collapse.
+TEST(EdgeCollapse, InPlaceOnTheTriangulationMatchesThePlan) {
+  const FunctionField f([](const Vec2& x) { return metric_from_radii(0.08, 0.008, 3.14159265358979 * x.x()); });
+  const Domain d = unit_square();
+  const Packing bitten = bite(d, f);
+  const std::vector<std::array<std::uint32_t, 2>> segments = bitten.constraints();
+  ConstrainedTriangulation ct = constrained_delaunay(bitten.points, segments, d.holes, true);
+  metric_flips(ct, bitten.metrics);
+  const std::vector<EdgeCollapse> plan = plan_edge_collapses(bitten, d, f, ct.tri.t2v);
+  ASSERT_GT(plan.size(), 5u);
+  std::vector<std::array<std::uint32_t, 2>> edges;
+  std::vector<Vec2> to;
+  for (const EdgeCollapse& c : plan) {
+    edges.push_back({c.kept, c.gone});
+    to.push_back(c.to);
+  }
+  const CollapsedTriangulation changed = collapse_edges(ct, edges, to);
+  ASSERT_EQ(ct.tri.vertices.size(), bitten.size() - plan.size());
+  ASSERT_EQ(changed.vertex_index.size(), bitten.size());
+  // Renumbered in order, the gone ones dropped, the kept ones moved.
+  std::vector<Vec2> expected = bitten.points;
+  std::vector<std::uint8_t> gone(bitten.size(), 0);
+  for (const EdgeCollapse& c : plan) {
+    expected[c.kept] = c.to;
+    gone[c.gone] = 1;
+  }
+  std::uint32_t k = 0;
+  for (std::size_t v = 0; v < bitten.size(); ++v) {
+    if (gone[v]) {
+      EXPECT_EQ(changed.vertex_index[v], Triangulation::kNone);
+      continue;
+    }
+    ASSERT_EQ(changed.vertex_index[v], k);
+    EXPECT_EQ(ct.tri.vertices[k], expected[v]);
+    ++k;
+  }
+  MeshCheckOptions o;
+  o.expected_area = 1.0;
+  o.area_tolerance = 1e-9;
+  for (const auto& s : segments) o.segments.push_back({bitten.points[s[0]], bitten.points[s[1]]});
+  const MeshCheck c = check_mesh(ct.tri.vertices, ct.tri.t2v, ct.tri.t2t, o);
+  EXPECT_TRUE(c.ok) << c.problem;
+  // The neighbours, by brute force: each edge's other triangle, or none on the boundary (a chain
+  // edge of the square).
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> owners;
+  for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t)
+    for (int i = 0; i < 3; ++i) owners[std::minmax(ct.tri.t2v[t][(i + 1) % 3], ct.tri.t2v[t][(i + 2) % 3])].push_back(t);
+  for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t)
+    for (int i = 0; i < 3; ++i) {
+      const auto& own = owners[std::minmax(ct.tri.t2v[t][(i + 1) % 3], ct.tri.t2v[t][(i + 2) % 3])];
+      ASSERT_LE(own.size(), 2u);
+      const std::uint32_t other = own.size() == 2 ? (own[0] == t ? own[1] : own[0]) : Triangulation::kNone;
+      EXPECT_EQ(ct.tri.t2t[t][i], other) << "triangle " << t << " edge " << i;
+    }
+  // The constraint flags: every chain edge is flagged on its triangle, and nothing else.
+  std::set<std::pair<std::uint32_t, std::uint32_t>> chain;
+  for (const auto& s : segments) chain.insert(std::minmax(changed.vertex_index[s[0]], changed.vertex_index[s[1]]));
+  for (std::size_t t = 0; t < ct.tri.t2v.size(); ++t)
+    for (int i = 0; i < 3; ++i) {
+      const auto e = std::minmax(ct.tri.t2v[t][(i + 1) % 3], ct.tri.t2v[t][(i + 2) % 3]);
+      EXPECT_EQ(ct.t2c[t][i] != 0, chain.count(e) == 1) << "triangle " << t << " edge " << i;
+    }
+  // The packing's own collapse removes the same points and moves the same ones.
+  Packing p = bitten;
+  ConstrainedTriangulation again = constrained_delaunay(bitten.points, segments, d.holes, true);
+  metric_flips(again, bitten.metrics);
+  collapse_short_edges(p, d, f, again.tri.t2v);
+  EXPECT_EQ(p.points, ct.tri.vertices);
 }
 
 TEST(EdgeCollapse, RefusesBadOptionsAndOffMeansOff) {

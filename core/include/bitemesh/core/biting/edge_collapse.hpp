@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "bitemesh/core/biting/biter.hpp"
 #include "bitemesh/core/domain/domain.hpp"
@@ -40,6 +41,21 @@ struct CollapseReport {
   std::size_t short_edges = 0;  ///< edges shorter than min_length with a free end
   std::size_t collapsed = 0;    ///< points removed
 };
+
+/// One collapse: point `gone` is removed, point `kept` moves to `to`, where the spacing is `metric`.
+struct EdgeCollapse {
+  std::uint32_t kept, gone;
+  Vec2 to;
+  Metric metric;
+};
+
+/// The collapses that collapse_short_edges() makes, without making them (the packing unchanged):
+/// for collapse_edges() (triangulation/collapse.hpp), which makes them in place on the
+/// triangulation `t2v` is from. No two of them share a triangle of the stars of their ends.
+/// \param counts  if given, gets the short edges and the number of collapses
+std::vector<EdgeCollapse> plan_edge_collapses(const Packing& packing, const Domain& domain, const MetricField& spacing,
+                                              std::span<const std::array<std::uint32_t, 3>> t2v,
+                                              const CollapseOptions& options = {}, CollapseReport* counts = nullptr);
 
 /// Collapses the short edges of `t2v` (a triangulation of the packing's points) as CollapseOptions
 /// says, and removes the collapsed points from the packing (the others keep their order; the
