@@ -9,6 +9,7 @@
 #include "bitemesh/core/algebra/predicates.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/quality/quality.hpp"
+#include "biting/edge_measure.hpp"
 #include "biting/stars.hpp"
 
 namespace bitemesh {
@@ -41,19 +42,7 @@ std::vector<EdgeCollapse> plan_edge_collapses(const Packing& packing, const Doma
     throw InvalidInput("edge collapse needs 0 <= min_length < max_length and min_quality <= 1", {{}, 0, "collapse options"});
   if (options.min_length == 0.0) return plan;
   const std::size_t n = packing.size();
-  std::uint32_t hint = MetricField::kNoHint;
-  // An edge's length by Simpson's rule over the metric at its ends and its midpoint: the ends
-  // alone (Def 4.1) miss how the metric turns or grades between them, which is where the short
-  // edges come from.
-  auto length = [&](const Vec2& p, const Metric& mp, const Vec2& q, const Metric& mq) {
-    const Vec2 d = q - p;
-    // Ends with the same metric (to 1 %): the metric is taken as constant along the edge, and the
-    // midpoint is not evaluated (on a uniform metric half the edges are below 1 by Def 4.1).
-    if ((mp - mq).squaredNorm() < 1e-4 * mp.squaredNorm()) return edge_length(p, mp, q, mq);
-    const Metric mm = spacing.at_near(0.5 * (p + q), hint);
-    if (!is_valid_metric(mm)) validate_metric(mm, {domain.source, 0, "spacing at an edge's midpoint"});
-    return (metric_length(mp, d) + 4.0 * metric_length(mm, d) + metric_length(mq, d)) / 6.0;
-  };
+  detail::EdgeMeasure length(spacing, domain);
   std::vector<Short> shorts;
   for (const auto& t : t2v)
     for (int i = 0; i < 3; ++i) {
