@@ -44,19 +44,29 @@ target_link_libraries(core_predicates_test PRIVATE Boost::headers)
 
 # The command line's main job and its errors, end to end.
 if(BITEMESH_BUILD_TOOLS)
-  add_test(NAME cli_demo_runs COMMAND bitemesh_cli demo)
-  set_tests_properties(cli_demo_runs PROPERTIES
-    PASS_REGULAR_EXPRESSION "M1 \\(\\+\\) M2")
-  add_test(NAME cli_demo_bad_metric COMMAND bitemesh_cli demo --m1 1,-2,0)
-  set_tests_properties(cli_demo_bad_metric PROPERTIES WILL_FAIL TRUE)
-  add_test(NAME cli_demo_bad_metric_message COMMAND bitemesh_cli demo --m1 1,-2,0)
-  set_tests_properties(cli_demo_bad_metric_message PROPERTIES
-    PASS_REGULAR_EXPRESSION "radii must be finite and positive")
-  add_test(NAME cli_unknown_command COMMAND bitemesh_cli frobnicate)
-  set_tests_properties(cli_unknown_command PROPERTIES WILL_FAIL TRUE)
+  # cli_expect(<name> <exit code> <regex> <args>...): the exact exit code of issue 6, and the output.
+  # Every command-line test checks both: a test on the output alone passes on a crash that printed
+  # it, and WILL_FAIL accepts any non-zero code (exit 4, an internal error, included).
+  # cli_expect_without(<name> <regex> <forbidden regex> <args>...): exit 0, and no match of the second.
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
+  file(MAKE_DIRECTORY ${out} ${out}/dir.msh)
+  function(cli_expect name code regex)
+    string(REPLACE ";" "|" cmd "$<TARGET_FILE:bitemesh_cli>;${ARGN}")
+    add_test(NAME cli_${name}
+      COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" -DCODE=${code} "-DREGEX=${regex}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+  endfunction()
+  function(cli_expect_without name regex forbidden)
+    string(REPLACE ";" "|" cmd "$<TARGET_FILE:bitemesh_cli>;${ARGN}")
+    add_test(NAME cli_${name}
+      COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" -DCODE=0 "-DREGEX=${regex}" "-DFORBIDDEN=${forbidden}"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+  endfunction()
+  set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  cli_expect(demo_runs 0 "M1 \\(\\+\\) M2" demo)
+  cli_expect(demo_bad_metric 2 "radii must be finite and positive" demo --m1 1,-2,0)
+  cli_expect(unknown_command 1 "unknown command 'frobnicate'" frobnicate)
 
   # bitemesh spacing: a good file, then bad input that must fail with a message naming file and line.
-  set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
   # The parallel path: parts bitten concurrently and stitched; the report lists them.
   # The MPI driver under mpirun: the same file as one process, byte for byte.
   if(TARGET bitemesh_mpi AND MPIEXEC_EXECUTABLE)
@@ -78,48 +88,27 @@ if(BITEMESH_BUILD_TOOLS)
                                    $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/conformity
                                    --table ${CMAKE_CURRENT_BINARY_DIR}/conformity/table.md)
   set_tests_properties(conformity PROPERTIES TIMEOUT 900)
-  add_test(NAME cli_mesh_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts 4 --threads 2)
-  set_tests_properties(cli_mesh_parts PROPERTIES PASS_REGULAR_EXPRESSION "4 parts on 2 threads")
-  add_test(NAME cli_mesh_bad_parts COMMAND bitemesh_cli mesh square --size 0.01 --parts -2)
-  set_tests_properties(cli_mesh_bad_parts PROPERTIES PASS_REGULAR_EXPRESSION "part count must be in")
+  cli_expect(mesh_parts 0 "4 parts on 2 threads" mesh square --size 0.01 --parts 4 --threads 2)
+  cli_expect(mesh_bad_parts 2 "--parts: the part count must be in" mesh square --size 0.01 --parts -2)
   # Boundaries as curves (issue 10): followed by default, kept with --keep-boundary.
-  add_test(NAME cli_mesh_follows_curves COMMAND bitemesh_cli mesh naca0012 --metric iso)
-  set_tests_properties(cli_mesh_follows_curves PROPERTIES
-                       PASS_REGULAR_EXPRESSION "boundary   84 input vertices -> [0-9]+ \\(5 corners, 0 merged\\); 1 of 5 curves resampled")
-  add_test(NAME cli_mesh_keep_boundary COMMAND bitemesh_cli mesh naca0012 --metric iso --keep-boundary)
-  set_tests_properties(cli_mesh_keep_boundary PROPERTIES PASS_REGULAR_EXPRESSION "quality    Q mean"
-                       FAIL_REGULAR_EXPRESSION "curves resampled")
-  add_test(NAME cli_mesh_required_marker COMMAND bitemesh_cli mesh ${data}/good/square_hole.poly --required-marker 2 --size 0.05)
-  set_tests_properties(cli_mesh_required_marker PROPERTIES PASS_REGULAR_EXPRESSION "quality    Q mean")
-  add_test(NAME cli_spacing_default COMMAND bitemesh_cli spacing)
-  set_tests_properties(cli_spacing_default PROPERTIES PASS_REGULAR_EXPRESSION "about [0-9]+ vertices")
-  add_test(NAME cli_spacing_poly COMMAND bitemesh_cli spacing --domain ${data}/good/square_hole.poly --size 0.05)
-  set_tests_properties(cli_spacing_poly PROPERTIES PASS_REGULAR_EXPRESSION "8 segments, 1 holes \\(valid\\)")
-  # cli_error(<name> <message regex> <args>...): the command fails, and says what and where.
-  function(cli_error name message)
-    add_test(NAME cli_error_${name} COMMAND bitemesh_cli ${ARGN})
-    set_tests_properties(cli_error_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${message}")
-    add_test(NAME cli_error_${name}_exit COMMAND bitemesh_cli ${ARGN})
-    set_tests_properties(cli_error_${name}_exit PROPERTIES WILL_FAIL TRUE)
-  endfunction()
-  cli_error(crossing "crossing.poly:[0-9]+: segment [0-9]+: segments [0-9]+ and [0-9]+ \\(line [0-9]+\\) cross"
-            spacing --domain ${data}/bad/crossing.poly)
-  cli_error(truncated "truncated.poly:3: unexpected end of file: expected vertex 3 of 4"
-            spacing --domain ${data}/bad/truncated.poly)
-  cli_error(missing "none.poly: cannot open the file" spacing --domain ${data}/none.poly)
-  cli_error(bad_expression "h1 = '0.1 \\+\\* x'" spacing --size "0.1 +* x")
-  cli_error(negative_size "sizes must be finite and positive" spacing --domain square --size "x - 0.5")
-  cli_error(budget "over the limit of 1000" spacing --domain square --size 0.001 --max-vertices 1000)
-  cli_error(two_metrics "give one metric" spacing --size 0.1 --h1 0.1 --h2 0.1)
+  cli_expect(mesh_follows_curves 0 "boundary   84 input vertices -> [0-9]+ \\(5 corners, 0 merged\\); 1 of 5 curves resampled"
+             mesh naca0012 --metric iso)
+  cli_expect_without(mesh_keep_boundary "quality    Q mean" "curves resampled" mesh naca0012 --metric iso --keep-boundary)
+  cli_expect(mesh_required_marker 0 "quality    Q mean" mesh ${data}/good/square_hole.poly --required-marker 2 --size 0.05)
+  cli_expect(spacing_default 0 "about [0-9]+ vertices" spacing)
+  cli_expect(spacing_poly 0 "8 segments, 1 holes \\(valid\\)" spacing --domain ${data}/good/square_hole.poly --size 0.05)
+  # The command fails with the exit code of its kind (2 bad input, 3 over the budget), and says
+  # what and where.
+  cli_expect(error_crossing 2 "crossing.poly:[0-9]+: segment [0-9]+: segments [0-9]+ and [0-9]+ \\(line [0-9]+\\) cross"
+             spacing --domain ${data}/bad/crossing.poly)
+  cli_expect(error_truncated 2 "truncated.poly:3: unexpected end of file: expected vertex 3 of 4"
+             spacing --domain ${data}/bad/truncated.poly)
+  cli_expect(error_missing 2 "none.poly: cannot open the file" spacing --domain ${data}/none.poly)
+  cli_expect(error_bad_expression 2 "h1 = '0.1 \\+\\* x'" spacing --size "0.1 +* x")
+  cli_expect(error_negative_size 2 "sizes must be finite and positive" spacing --domain square --size "x - 0.5")
+  cli_expect(error_budget 3 "over the limit of 1000" spacing --domain square --size 0.001 --max-vertices 1000)
+  cli_expect(error_two_metrics 2 "give one metric" spacing --size 0.1 --h1 0.1 --h2 0.1)
 
-  # cli_expect(<name> <exit code> <regex> <args>...): the exact exit code of issue 6, and the output.
-  set(out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
-  file(MAKE_DIRECTORY ${out} ${out}/dir.msh)
-  function(cli_expect name code regex)
-    string(REPLACE ";" "|" cmd "$<TARGET_FILE:bitemesh_cli>;${ARGN}")
-    add_test(NAME cli_${name}
-      COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" -DCODE=${code} "-DREGEX=${regex}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
-  endfunction()
   foreach(d square rectangle lshape annulus naca0012)
     cli_expect(mesh_${d}_aniso 0 "edges +[.0-9]+ % in .*the control spacing: (100\\.00|99\\.[0-9]+|98\\.[0-9]+) % of edges in range.*wrote +.*${d}.msh.*wrote +.*${d}.svg.*wrote +.*${d}.json"
                mesh ${d} --metric aniso -o ${out}/${d}.msh -o ${out}/${d}.svg --report ${out}/${d}.json)
