@@ -174,8 +174,27 @@ TEST(Parallel, UnionOfSubregionPackingsIsAPacking) {
       }
     EXPECT_GT(across, 0u);
     expect_chains_follow_their_segments(pp);
-    std::printf("%s/%s: %zu points dropped; smallest level of an earlier point in a later ellipse %.3f\n", c.domain,
-                c.metric, pp.dropped, worst_reverse);
+    // The other way round no packing holds (a later, larger ellipse may hold an earlier point),
+    // but the seams must not make it worse than the biter does on its own: the smallest level of
+    // an earlier point in a later ellipse, against the sequential packing of the same domain.
+    const Packing whole = bite(s.prepared.domain, *s.spacing, s.options.bite);
+    double sequential_reverse = 1e300;
+    for (std::size_t j = 0; j < whole.size(); ++j) {
+      const Ellipse ej = whole.ellipse(j);
+      for (std::size_t i = 0; i < j; ++i)
+        if (whole.kind[i] == PointKind::kInterior || whole.kind[j] == PointKind::kInterior)
+          sequential_reverse = std::min(sequential_reverse, ellipse_level(ej, whole.points[i]));
+    }
+    std::printf("%s/%s: %zu points dropped; smallest level of an earlier point in a later ellipse %.3f (sequential %.3f)\n",
+                c.domain, c.metric, pp.dropped, worst_reverse, sequential_reverse);
+    // Measured (session 12): 0.919, 0.483, 0.356, 0.438, 0.583 sequential; the union the same but
+    // on lshape/rotated, 0.042. There a part puts a point on the boundary x = 2 at y = 0.97778,
+    // between the protection points at 0.96296 and 0.98148, whose scales protect_boundary()
+    // shrank near the corner (2, 1): the gap between their ellipses is bitten, and the new,
+    // larger ellipse holds the point at 0.98148. The sequential biter can do the same; it did not
+    // on these cases. The floors catch a near-duplicate point (level 0) across a seam.
+    EXPECT_GT(sequential_reverse, 0.3);
+    EXPECT_GT(worst_reverse, 0.02);
   }
 }
 
