@@ -7,6 +7,8 @@
 #include <mutex>
 #include <thread>
 #include <random>
+#include <stdexcept>
+#include <vector>
 #include <string>
 
 #include "bitemesh/core/triangulation/cdt.hpp"
@@ -22,15 +24,65 @@
 
 namespace bitemesh::test {
 
-/// The area of a domain, the reference for the validator's area check: the constrained Delaunay
-/// triangulation of its own vertices and segments, outside and holes removed, summed exactly as the
-/// validator sums a mesh.
+/// The area of a domain, the reference for the validator's area check, computed without the
+/// mesher's code: the segments chained into loops, each loop's shoelace area, and the loops nested
+/// as a domain with holes nests them (depth 0 and every even depth add, odd depths subtract).
+/// Throws std::logic_error for what this cannot measure: a vertex on other than two segments, or
+/// a loop whose depth disagrees with the hole seeds (an odd-depth loop without a seed inside it,
+/// or an even one with one not inside a deeper loop).
 inline double domain_area(const Domain& d) {
-  const ConstrainedTriangulation ct = constrained_delaunay(d.vertices, d.segments, d.holes, true);
+  const std::size_t nv = d.vertices.size();
+  std::vector<std::vector<std::uint32_t>> next(nv);
+  for (const auto& s : d.segments) {
+    next[s[0]].push_back(s[1]);
+    next[s[1]].push_back(s[0]);
+  }
+  std::vector<std::vector<Vec2>> loops;
+  std::vector<bool> seen(nv, false);
+  for (std::uint32_t v0 = 0; v0 < nv; ++v0) {
+    if (next[v0].empty() || seen[v0]) continue;
+    std::vector<Vec2> loop;
+    std::uint32_t prev = v0, v = v0;
+    do {
+      if (next[v].size() != 2) throw std::logic_error("domain_area: vertex " + std::to_string(v) + " is on " +
+                                                      std::to_string(next[v].size()) + " segments");
+      seen[v] = true;
+      loop.push_back(d.vertices[v]);
+      const std::uint32_t w = next[v][0] != prev || next[v][0] == next[v][1] ? next[v][0] : next[v][1];
+      prev = v;
+      v = w;
+    } while (v != v0);
+    loops.push_back(std::move(loop));
+  }
+  auto inside = [](const std::vector<Vec2>& poly, const Vec2& p) {  // crossing number
+    bool in = false;
+    for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+      if ((poly[i].y() > p.y()) != (poly[j].y() > p.y()) &&
+          p.x() < poly[j].x() + (p.y() - poly[j].y()) * (poly[i].x() - poly[j].x()) / (poly[i].y() - poly[j].y()))
+        in = !in;
+    return in;
+  };
   double area = 0.0;
-  for (const auto& t : ct.tri.t2v) {
-    const Vec2 u = ct.tri.vertices[t[1]] - ct.tri.vertices[t[0]], v = ct.tri.vertices[t[2]] - ct.tri.vertices[t[0]];
-    area += 0.5 * (u.x() * v.y() - u.y() * v.x());
+  for (std::size_t l = 0; l < loops.size(); ++l) {
+    double twice = 0.0;
+    for (std::size_t i = 0, j = loops[l].size() - 1; i < loops[l].size(); j = i++)
+      twice += loops[l][j].x() * loops[l][i].y() - loops[l][i].x() * loops[l][j].y();
+    std::size_t depth = 0;
+    for (std::size_t k = 0; k < loops.size(); ++k)
+      if (k != l && inside(loops[k], loops[l][0])) ++depth;
+    // A seed directly inside loop l: inside it, and inside no loop that lies inside it.
+    bool seeded = false;
+    for (const Vec2& h : d.holes) {
+      if (!inside(loops[l], h)) continue;
+      bool deeper = false;
+      for (std::size_t k = 0; k < loops.size(); ++k)
+        if (k != l && inside(loops[l], loops[k][0]) && inside(loops[k], h)) deeper = true;
+      seeded = seeded || !deeper;
+    }
+    if (seeded != (depth % 2 == 1))
+      throw std::logic_error("domain_area: loop " + std::to_string(l) + " at depth " + std::to_string(depth) +
+                             (seeded ? " has a hole seed" : " has no hole seed"));
+    area += (depth % 2 == 0 ? 0.5 : -0.5) * std::abs(twice);
   }
   return area;
 }
@@ -92,11 +144,18 @@ inline std::vector<MeshEdge> spacing_edge_lengths(const Result& r, const MetricF
 /// vertices of the meshed domain (the chords' ends) on it (issue 10). Edge protection may still
 /// put points on a chord between its ends, where the final spacing asks for more than the
 /// resampling did: those lie within the tolerance, not on the polyline.
-inline MeshCheckOptions pipeline_check(const Domain& input, const Result& r, double area_tolerance = 1e-11) {
+/// `any_domain`: a domain that domain_area() cannot measure (a fuzzed one, with inner segments)
+/// skips the area check instead of throwing.
+inline MeshCheckOptions pipeline_check(const Domain& input, const Result& r, double area_tolerance = 1e-11,
+                                       bool any_domain = false) {
   MeshCheckOptions co;
   const Domain& d = r.domain;
   for (const auto& s : d.segments) co.segments.push_back({d.vertices[s[0]], d.vertices[s[1]]});
-  co.expected_area = domain_area(d);
+  try {
+    co.expected_area = domain_area(d);
+  } catch (const std::logic_error&) {
+    if (!any_domain) throw;
+  }
   co.area_tolerance = area_tolerance;
   for (const auto& s : input.segments) co.polyline.push_back({input.vertices[s[0]], input.vertices[s[1]]});
   co.hausdorff = r.curves.applied ? r.curves.hausdorff : 0.0;

@@ -76,7 +76,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   po.partition.parts = flags & 1 ? 2 + static_cast<int>((flags >> 4) & 3) : 1;
   return fuzz::guarded([&] {
     const Result r = parallel::generate(d, metric.get(), o, po);
-    const MeshCheck c = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, test::pipeline_check(d, r, 1e-10));
+    const MeshCheck c = check_mesh(r.mesh.vertices, r.mesh.t2v, {}, test::pipeline_check(d, r, 1e-10, true));
     fuzz::check(c.ok, "the mesh fails the validator: " + c.problem);
     if (flags & 64) {
       parallel::ParallelOptions one = po;
