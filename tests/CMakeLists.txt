@@ -88,6 +88,9 @@ if(BITEMESH_BUILD_TOOLS)
                                    $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/conformity
                                    --table ${CMAKE_CURRENT_BINARY_DIR}/conformity/table.md)
   set_tests_properties(conformity PROPERTIES TIMEOUT 900)
+  # Every mesh format read back by a reader that is not ours (Debian's meshio for .msh and .vtu).
+  add_test(NAME cli_read_back COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/read_back.py
+                                      $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/read_back)
   cli_expect(mesh_parts 0 "4 parts on 2 threads" mesh square --size 0.01 --parts 4 --threads 2)
   cli_expect(mesh_bad_parts 2 "--parts: the part count must be in" mesh square --size 0.01 --parts -2)
   # Boundaries as curves (issue 10): followed by default, kept with --keep-boundary.

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <set>
 #include <cmath>
 #include <random>
 
@@ -45,8 +46,20 @@ TEST(BoxTree, QueriesMatchBruteForce) {
       if (covers(boxes[i], x, y)) want.push_back(i);
     std::sort(got.begin(), got.end());
     ASSERT_EQ(got, want);
+    // The buffer form: the count of all matches, and the first min(count, 4) of them stored,
+    // each one a true match, none twice; with a buffer as large as the count, all of them.
     std::array<std::uint32_t, 4> buf;
-    ASSERT_EQ(tree.query_point(x, y, buf), want.size());
+    const std::size_t count = tree.query_point(x, y, buf);
+    ASSERT_EQ(count, want.size());
+    std::vector<std::uint32_t> stored(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(count, buf.size())));
+    std::sort(stored.begin(), stored.end());
+    ASSERT_TRUE(std::adjacent_find(stored.begin(), stored.end()) == stored.end());
+    for (const std::uint32_t i : stored) ASSERT_TRUE(std::binary_search(want.begin(), want.end(), i)) << i;
+    std::vector<std::uint32_t> large(want.size() + 1, 0xffffffffu);
+    ASSERT_EQ(tree.query_point(x, y, std::span<std::uint32_t>(large)), want.size());
+    large.resize(want.size());
+    std::sort(large.begin(), large.end());
+    ASSERT_EQ(large, want);
     const Box window{{x, y}, {x + 0.05, y + 0.05}};
     got.clear(), want.clear();
     tree.query_box(window, got);
@@ -61,6 +74,22 @@ TEST(BoxTree, QueriesMatchBruteForce) {
     double best = 1e300;
     for (const Box& b : boxes) best = std::min(best, distance2(b, x, y));
     ASSERT_DOUBLE_EQ(distance2(boxes[got[0]], x, y), best);
+    // k = 5: the five smallest brute-force distances, in both forms.
+    std::vector<double> all;
+    for (const Box& b : boxes) all.push_back(distance2(b, x, y));
+    std::sort(all.begin(), all.end());
+    got.clear();
+    tree.query_nearest(x, y, 5, got);
+    std::array<std::uint32_t, 5> five;
+    ASSERT_EQ(tree.query_nearest(x, y, five), 5u);
+    for (const auto& ids : {got, std::vector<std::uint32_t>(five.begin(), five.end())}) {
+      ASSERT_EQ(ids.size(), 5u);
+      std::vector<double> d;
+      for (const std::uint32_t i : ids) d.push_back(distance2(boxes[i], x, y));
+      std::sort(d.begin(), d.end());
+      for (int k = 0; k < 5; ++k) ASSERT_DOUBLE_EQ(d[k], all[k]) << "the " << k << "th nearest";
+      ASSERT_EQ(std::set<std::uint32_t>(ids.begin(), ids.end()).size(), 5u);
+    }
   }
 }
 

@@ -16,7 +16,10 @@
 #include "bitemesh/core/detail/triangulate_packing.hpp"
 #include "bitemesh/core/biting/gap_filling.hpp"
 #include "bitemesh/core/quality/mesh_validator.hpp"
+#include "bitemesh/core/triangulation/cdt.hpp"
+#include "bitemesh/core/triangulation/metric_flips.hpp"
 #include "bitemesh/core/triangulation/triangulation.hpp"
+#include "core/test_util.hpp"
 
 namespace bitemesh {
 namespace {
@@ -306,11 +309,15 @@ TEST(Biter, DegenerateDomains) {
     const Packing p = bite(c.domain, spacing);
     expect_packing(p);
     if (p.size() < 20000) expect_coverage(c.domain, p, 60);
-    // The triangulated packing is a valid mesh of the domain.
-    const Mesh mesh = detail::triangulate_packing(c.domain, p, {});
+    // The triangulated packing is a valid mesh of the domain: the segments unions of edges, the
+    // neighbours symmetric, and the area the shoelace area of the domain's loops.
+    ConstrainedTriangulation ct = constrained_delaunay(p.points, p.constraints(), c.domain.holes, true);
+    metric_flips(ct, p.metrics);
     MeshCheckOptions co;
     for (const auto& s : c.domain.segments) co.segments.push_back({c.domain.vertices[s[0]], c.domain.vertices[s[1]]});
-    const MeshCheck check = check_mesh(mesh.vertices, mesh.t2v, {}, co);
+    co.expected_area = test::domain_area(c.domain);
+    co.area_tolerance = 1e-12;
+    const MeshCheck check = check_mesh(ct.tri.vertices, ct.tri.t2v, ct.tri.t2t, co);
     EXPECT_TRUE(check.ok) << check.problem;
   }
 }

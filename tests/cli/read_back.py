@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""Every mesh format bitemesh writes, read back by a reader that is not bitemesh's (issue 23).
+
+Meshes the built-in L-shape (area 3) once into .mesh, .msh, .vtu and .node/.ele, then reads them:
+.msh and .vtu with Debian's meshio, .mesh and .node/.ele with the small parsers below (written from
+the formats' documentation, not from bitemesh's writers). Each must give the same vertices (the
+writers print shortest round-trip doubles, so exactly) and the same triangles, counter-clockwise,
+covering the area 3, and the .mesh and .msh the boundary edges with their references.
+
+usage: read_back.py BITEMESH WORKDIR
+"""
+import os
+import subprocess
+import sys
+
+import meshio
+import numpy as np
+
+
+def read_medit(path):
+    words = open(path).read().split()
+    out, i = {}, 0
+    while i < len(words):
+        w = words[i].lower()
+        if w in ("vertices", "triangles", "edges"):
+            n, i = int(words[i + 1]), i + 2
+            k = {"vertices": 3, "triangles": 4, "edges": 3}[w]  # Dimension 2: x y ref
+            out[w] = np.array(words[i:i + n * k], float).reshape(n, k)
+            i += n * k
+        else:
+            i += 1
+    return out
+
+
+def read_triangle(stem):
+    node = [l.split() for l in open(stem + ".node") if l.strip() and not l.startswith("#")]
+    n, base = int(node[0][0]), int(node[1][0])
+    v = np.array([[float(x) for x in l[1:3]] for l in node[1:1 + n]])
+    ele = [l.split() for l in open(stem + ".ele") if l.strip() and not l.startswith("#")]
+    t = np.array([[int(x) - base for x in l[1:4]] for l in ele[1:1 + int(ele[0][0])]])
+    return v, t
+
+
+def signed_areas(v, t):
+    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+
+def main():
+    exe, work = sys.argv[1], sys.argv[2]
+    os.makedirs(work, exist_ok=True)
+    stem = os.path.join(work, "l")
+    for ext in (".mesh", ".msh", ".vtu", ".node", ".ele"):
+        if os.path.exists(stem + ext):
+            os.remove(stem + ext)
+    subprocess.run([exe, "mesh", "lshape", "--metric", "aniso", "-q", "-o", stem + ".mesh", "-o", stem + ".msh",
+                    "-o", stem + ".vtu", "-o", stem + ".node"], check=True)
+    medit = read_medit(stem + ".mesh")
+    v, t = medit["vertices"][:, :2], medit["triangles"][:, :3].astype(int) - 1
+    edges = medit["edges"]
+    failures = []
+
+    def same(name, v2, t2):
+        if v2.shape != v.shape or not np.array_equal(v2, v):
+            failures.append(f"{name}: vertices differ from the .mesh's ({v2.shape} against {v.shape})")
+        elif t2.shape != t.shape or not np.array_equal(t2, t):
+            failures.append(f"{name}: triangles differ from the .mesh's ({t2.shape} against {t.shape})")
+
+    area = signed_areas(v, t)
+    if not (area > 0).all():
+        failures.append(f".mesh: {(area <= 0).sum()} triangles not counter-clockwise")
+    if abs(area.sum() - 3.0) > 1e-12:
+        failures.append(f".mesh: area {area.sum()!r}, not 3")
+    for ext in (".msh", ".vtu"):
+        m = meshio.read(stem + ext)
+        tri = [c.data for c in m.cells if c.type == "triangle"]
+        same(ext, np.asarray(m.points)[:, :2], np.concatenate(tri) if tri else np.zeros((0, 3), int))
+    same(".node/.ele", *read_triangle(stem))
+    # The boundary edges and their references, in the .mesh and in the .msh (gmsh:physical).
+    m = meshio.read(stem + ".msh")
+    lines = [(c.data, m.cell_data["gmsh:physical"][k]) for k, c in enumerate(m.cells) if c.type == "line"]
+    if not lines:
+        failures.append(".msh: no boundary edges")
+    else:
+        msh_edges = {(tuple(sorted(e)), int(r)) for data, refs in lines for e, r in zip(data.tolist(), refs.tolist())}
+        mesh_edges = {(tuple(sorted((int(a) - 1, int(b) - 1))), int(r)) for a, b, r in edges}
+        if msh_edges != mesh_edges:
+            failures.append(f".msh: {len(msh_edges ^ mesh_edges)} boundary edges or references differ from the .mesh's")
+    boundary_length = sum(np.linalg.norm(v[int(a) - 1] - v[int(b) - 1]) for a, b, _ in edges)
+    if abs(boundary_length - 8.0) > 1e-12:  # the L-shape's perimeter
+        failures.append(f".mesh: boundary length {boundary_length!r}, not 8")
+    for f in failures:
+        print("FAIL", f)
+    print(f"{len(v)} vertices, {len(t)} triangles, {len(edges)} boundary edges read back from 4 formats")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
