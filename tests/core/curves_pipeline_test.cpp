@@ -112,6 +112,8 @@ TEST(CurvesPipeline, CircleFrom300PointsFollowsTheCurve) {
   EXPECT_EQ(r.curves.curves, 1u);
   EXPECT_EQ(r.curves.kept_curves, 0u);
   expect_valid(d, r);  // chord ends on the polygon, boundary within the tolerance both ways
+  // The documented default tolerance: 1e-3 of the bounding box's diagonal, here [-1, 1]^2.
+  EXPECT_NEAR(r.curves.hausdorff, 1e-3 * 2.0 * std::sqrt(2.0), 1e-15);
   EXPECT_LE(r.curves.max_distance, r.curves.hausdorff);
   const double perimeter = 300 * 2 * std::sin(M_PI / 300);
   EXPECT_LT(r.curves.area_change, r.curves.hausdorff * perimeter);

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
 #include <cmath>
 #include <random>
 
@@ -136,6 +138,46 @@ TEST(LocalFeatureSize, CurveSearchMatchesTheBruteForceDefinition) {
       const Vec2 x(u(g), u(g));
       ASSERT_NEAR(lfs.at(x), lfs.at_brute_force(x), 1e-12) << x.transpose();
     }
+  }
+}
+
+// Ruppert's definition, written here from the paper and not from lfs.cpp: the radius of the
+// smallest disk centred at x that touches two disjoint features of the PSLG (its vertices and
+// segments; a segment touches its own end points and the segments that share one). On plain
+// segments, with a hole and a vertex on no segment, at() must give it to rounding.
+TEST(LocalFeatureSize, PlainSegmentsMatchRuppertsDefinitionWrittenApart) {
+  Domain d;
+  d.vertices = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.3, 0.3}, {0.6, 0.35}, {0.4, 0.6}, {0.8, 0.8}};
+  d.segments = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 4}};
+  d.holes = {{0.43, 0.42}};
+  const LocalFeatureSize lfs(d);
+  auto point_segment = [](const Vec2& x, const Vec2& a, const Vec2& b) {
+    const Vec2 ab = b - a;
+    const double t = std::clamp((x - a).dot(ab) / ab.dot(ab), 0.0, 1.0);
+    return (a + t * ab - x).norm();
+  };
+  const std::size_t nv = d.vertices.size(), ns = d.segments.size();
+  auto feature_distance = [&](std::size_t f, const Vec2& x) {
+    return f < nv ? (d.vertices[f] - x).norm()
+                  : point_segment(x, d.vertices[d.segments[f - nv][0]], d.vertices[d.segments[f - nv][1]]);
+  };
+  auto touch = [&](std::size_t f, std::size_t g) {
+    if (f > g) std::swap(f, g);
+    if (g < nv) return false;  // two distinct vertices
+    const auto& t = d.segments[g - nv];
+    if (f < nv) return t[0] == f || t[1] == f;
+    const auto& s = d.segments[f - nv];
+    return s[0] == t[0] || s[0] == t[1] || s[1] == t[0] || s[1] == t[1];
+  };
+  std::mt19937_64 g(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 300; ++k) {
+    const Vec2 x(u(g), u(g));
+    double want = std::numeric_limits<double>::infinity();
+    for (std::size_t f = 0; f < nv + ns; ++f)
+      for (std::size_t h = f + 1; h < nv + ns; ++h)
+        if (!touch(f, h)) want = std::min(want, std::max(feature_distance(f, x), feature_distance(h, x)));
+    ASSERT_NEAR(lfs.at(x), want, 1e-12) << x.transpose();
   }
 }
 

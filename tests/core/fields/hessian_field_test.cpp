@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "core/test_util.hpp"
@@ -79,21 +80,24 @@ TEST(HessianField, LinearSolutionsFallBackToHmax) {
   EXPECT_NEAR(e.r2, 0.25, 1e-9);
 }
 
+// A quadratic has one Hessian everywhere, so the normalised metric is known in closed form: with
+// |H| constant, M = c |H| with c fixed by the target count N = (2 / sqrt3) int sqrt(det M) over
+// the unit square, c = (sqrt3 / 2) N / sqrt(det |H|), whatever the exponent of the Lp norm.
+// (p = infinity is not an option yet: issue 26.)
 TEST(HessianField, LpNormalisationHitsTheTargetCount) {
-  const Mesh m = grid(16, 0.2);
-  HessianOptions o;
-  o.target_vertices = 5000;
-  const HessianField f(m, sample(m, [](const Vec2& p) { return std::exp(2 * p.x()) + 3 * p.y() * p.y(); }), o);
-  // (2/sqrt3) int sqrt(det M), by the same vertex-averaged rule on the background triangles.
-  double integral = 0;
-  for (const auto& t : m.t2v) {
-    const Vec2 &a = m.vertices[t[0]], &b = m.vertices[t[1]], &c = m.vertices[t[2]];
-    const double area = 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
-    double mean = 0;
-    for (auto w : t) mean += std::sqrt(metric_det(f.vertex_metrics()[w]));
-    integral += area * mean / 3;
+  const Mesh m = grid(16);
+  for (const double p : {1.0, 2.0, 4.0}) {
+    SCOPED_TRACE(p);
+    HessianOptions o;
+    o.target_vertices = 5000;
+    o.lp = p;
+    // H = diag(2, 6) - 2 (x y): |H| has eigenvalues 4 +- sqrt(8).
+    const HessianField f(m, sample(m, [](const Vec2& q) { return q.x() * q.x() + 3 * q.y() * q.y() - 2 * q.x() * q.y(); }), o);
+    Metric h;
+    h << 2, -2, -2, 6;
+    const Metric want = (std::sqrt(3.0) / 2.0 * 5000.0 / std::sqrt(metric_det(h))) * h;
+    for (const Metric& mv : f.vertex_metrics()) ASSERT_LT((mv - want).norm(), 1e-6 * want.norm()) << mv;
   }
-  EXPECT_NEAR(integral * 2 / std::sqrt(3.0), 5000, 50);
 }
 
 TEST(HessianField, BadInput) {
