@@ -140,8 +140,9 @@ class BenchCompareTest(unittest.TestCase):
                                       items_per_second=[1, 2, 3, 4, 5], triangles_per_s=[9, 1, 9, 1, 9],
                                       s_biting=[0.1, 0.5, 0.1, 0.5, 0.2]))
         self.assertEqual(self.run_tool(a, c)[0], 0)
-        # Even when the timings are advisory.
+        # Even when the timings are advisory; and not when --counters leaves it out.
         self.assertEqual(self.run_tool("--timings-advisory", a, b)[0], 1)
+        self.assertEqual(self.run_tool("--counters", "^triangles$", a, b)[0], 0)
 
     def test_advisory_timings_are_printed_not_failed(self):
         a = self.write("a.json", runs("BM_X", tight(100)))
