@@ -129,6 +129,20 @@ if(BITEMESH_BUILD_TOOLS)
   cli_expect(quality_other_mesh 0 "in \\[1/sqrt2, sqrt2\\]: [0-9.]+%"
              quality ${data}/good/grid20.mesh -sol ${data}/good/grid20.sol)
   cli_expect(info 0 "Boost +1\\.[0-9]+" info)
+  # The options the suite had not run (issue 23): --hessian, --background with another domain,
+  # --svg-window, -ar, --quiet, and quality on a .msh.
+  cli_expect(mesh_hessian 0 "metric Hessian metric of [^ ]*grid20.mesh \\(error 0.01\\).*wrote +[^ ]*hessian.mesh"
+             mesh ${data}/good/grid20.mesh --hessian ${data}/good/grid20_u.sol --hessian-error 0.01 -o ${out}/hessian.mesh)
+  cli_expect(mesh_background_other_domain 0 "built-in square .*metric background mesh [^ ]*grid20.mesh \\(441 vertices"
+             mesh square --background ${data}/good/grid20.mesh --sol ${data}/good/grid20.sol -o ${out}/background.mesh)
+  cli_expect(mesh_svg_window 0 "wrote +[^ ]*window.svg"
+             mesh lshape --metric layer --svg-window 0.8,1.2,0.8,1.2 -o ${out}/window.svg)
+  cli_expect(mesh_svg_window_bad 2 "--svg-window" mesh lshape --svg-window 1,0,0,1 -o ${out}/bad_window.svg)
+  cli_expect(mesh_feature_angle 0 "boundary   84 input vertices -> [0-9]+ \\(8 corners" mesh naca0012 --metric iso -ar 20)
+  cli_expect(mesh_feature_angle_default 0 "boundary   84 input vertices -> [0-9]+ \\(5 corners" mesh naca0012 --metric iso)
+  cli_expect_without(mesh_quiet "^$" "." mesh square --size 0.1 -q -o ${out}/quiet.msh)
+  cli_expect(quality_msh 0 "Q histogram.*L histogram" quality ${out}/quiet.msh --size 0.1)
+  set_tests_properties(cli_quality_msh PROPERTIES DEPENDS cli_mesh_quiet)
   # Bad input: exit 2 with the file, line or entity; budget: 3; usage: 1.
   cli_expect(mesh_missing_file 2 "none.poly: cannot open the file" mesh ${data}/none.poly)
   cli_expect(mesh_malformed_poly 2 "truncated.poly:3: unexpected end of file" mesh ${data}/bad/truncated.poly)
