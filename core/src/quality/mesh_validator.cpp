@@ -2,6 +2,7 @@
 #include "bitemesh/core/quality/mesh_validator.hpp"
 
 #include <algorithm>
+#include <string>
 #include <limits>
 #include <numeric>
 
@@ -152,6 +153,25 @@ MeshCheck check_mesh(std::span<const Vec2> v, std::span<const std::array<std::ui
   for (std::size_t k = 0; k + 1 < by_pos.size(); ++k)
     if (v[by_pos[k]] == v[by_pos[k + 1]])
       fail("vertices " + std::to_string(by_pos[k]) + " and " + std::to_string(by_pos[k + 1]) + " are at the same position");
+  // Every edge in one triangle, or in two that run it in opposite directions: an edge in three
+  // triangles, or twice the same way, is a fold (the orientations and the area may still pass).
+  {
+    std::vector<std::array<std::uint32_t, 3>> directed;  // (low, high, 1 if low -> high)
+    for (const auto& tri : t2v)
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t a = tri[i], b = tri[(i + 1) % 3];
+        directed.push_back({std::min(a, b), std::max(a, b), a < b ? 1u : 0u});
+      }
+    std::sort(directed.begin(), directed.end());
+    for (std::size_t k = 0; k < directed.size() && r.ok;) {
+      std::size_t e = k;
+      while (e < directed.size() && directed[e][0] == directed[k][0] && directed[e][1] == directed[k][1]) ++e;
+      const std::string edge = "edge " + std::to_string(directed[k][0]) + " - " + std::to_string(directed[k][1]);
+      if (e - k > 2) fail(edge + " is in " + std::to_string(e - k) + " triangles");
+      else if (e - k == 2 && directed[k][2] == directed[k + 1][2]) fail(edge + " runs the same way in both its triangles");
+      k = e;
+    }
+  }
   // Segments: the mesh vertices on each segment, in order along it, must be joined by mesh edges.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
   for (const auto& tri : t2v)

@@ -170,6 +170,22 @@ TEST(MeshValidator, CatchesBrokenMeshes) {
   const std::vector<std::array<std::uint32_t, 3>> apart{{0, 1, 2}, {3, 4, 5}};
   EXPECT_NE(check_mesh(dup, apart, {}, {}).problem.find("vertices 1 and 3 are at the same position"), std::string::npos)
       << check_mesh(dup, apart, {}, {}).problem;
+  // A vertex index out of range, and a t2t of the wrong size.
+  const std::vector<std::array<std::uint32_t, 3>> out_of_range{{0, 1, 7}};
+  EXPECT_NE(check_mesh(v, out_of_range, {}, {}).problem.find("refers to vertex 7 of 4"), std::string::npos);
+  EXPECT_NE(check_mesh(v, good, std::vector<std::array<std::uint32_t, 3>>(1), {}).problem.find("t2t has 1 rows for 2"),
+            std::string::npos);
+  // Folds that every triangle's orientation lets through: an edge in three triangles (a fan of
+  // three over 0-1, each counter-clockwise), and two triangles stacked on the same side of an
+  // edge (0-1 runs the same way in both).
+  const std::vector<Vec2> fan{{0, 0}, {1, 0}, {0.5, 1}, {0.4, 2}, {0.6, 3}};
+  const std::vector<std::array<std::uint32_t, 3>> three{{0, 1, 2}, {0, 1, 3}, {0, 1, 4}};
+  EXPECT_NE(check_mesh(fan, three, {}, {}).problem.find("edge 0 - 1 is in 3 triangles"), std::string::npos)
+      << check_mesh(fan, three, {}, {}).problem;
+  const std::vector<std::array<std::uint32_t, 3>> stacked{{0, 1, 2}, {0, 1, 3}};
+  EXPECT_NE(check_mesh(fan, stacked, {}, {}).problem.find("edge 0 - 1 runs the same way in both its triangles"),
+            std::string::npos)
+      << check_mesh(fan, stacked, {}, {}).problem;
 }
 
 // Issue 10: a mesh whose boundary is chords of an input polyline. The unit square's bottom side
