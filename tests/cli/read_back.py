@@ -11,6 +11,7 @@ covering the area 3, and the .mesh and .msh the boundary edges with their refere
 usage: read_back.py BITEMESH WORKDIR
 """
 import os
+import re
 import subprocess
 import sys
 
@@ -51,11 +52,11 @@ def main():
     exe, work = sys.argv[1], sys.argv[2]
     os.makedirs(work, exist_ok=True)
     stem = os.path.join(work, "l")
-    for ext in (".mesh", ".msh", ".vtu", ".node", ".ele"):
+    for ext in (".mesh", ".msh", ".vtu", ".node", ".ele", ".svg"):
         if os.path.exists(stem + ext):
             os.remove(stem + ext)
     subprocess.run([exe, "mesh", "lshape", "--metric", "aniso", "-q", "-o", stem + ".mesh", "-o", stem + ".msh",
-                    "-o", stem + ".vtu", "-o", stem + ".node"], check=True)
+                    "-o", stem + ".vtu", "-o", stem + ".node", "-o", stem + ".svg"], check=True)
     medit = read_medit(stem + ".mesh")
     v, t = medit["vertices"][:, :2], medit["triangles"][:, :3].astype(int) - 1
     edges = medit["edges"]
@@ -90,9 +91,29 @@ def main():
     boundary_length = sum(np.linalg.norm(v[int(a) - 1] - v[int(b) - 1]) for a, b, _ in edges)
     if abs(boundary_length - 8.0) > 1e-12:  # the L-shape's perimeter
         failures.append(f".mesh: boundary length {boundary_length!r}, not 8")
+    # The picture: one polygon per triangle, in the mesh's order, each the triangle's vertices under
+    # one map x -> (a + s x, c - s y) (the same scale both ways, y up), to the 2 decimals printed
+    # (0.02 px with the fit; a wrong vertex or order is pixels off).
+    svg = open(stem + ".svg").read()
+    title = re.search(r"\((\d+) triangles\)</text>", svg)
+    polys = [np.array([[float(c) for c in p.split(",")] for p in m.split()])
+             for m in re.findall(r'<polygon points="([^"]+)"', svg)]
+    if not title or int(title.group(1)) != len(t):
+        failures.append(f".svg: the title does not say {len(t)} triangles")
+    if len(polys) != len(t):
+        failures.append(f".svg: {len(polys)} polygons for {len(t)} triangles")
+    else:
+        px = np.concatenate(polys)
+        xy = v[t.reshape(-1)]
+        A = np.column_stack([np.ones(len(xy)), xy[:, 0]])
+        (a, sx), *_ = np.linalg.lstsq(A, px[:, 0], rcond=None)
+        (c, sy), *_ = np.linalg.lstsq(np.column_stack([np.ones(len(xy)), xy[:, 1]]), px[:, 1], rcond=None)
+        worst = max(np.abs(a + sx * xy[:, 0] - px[:, 0]).max(), np.abs(c + sy * xy[:, 1] - px[:, 1]).max())
+        if not (sx > 0 and abs(sy + sx) < 1e-4 * sx and worst <= 0.02):
+            failures.append(f".svg: the polygons are not the triangles under one map (scales {sx}, {sy}, off by {worst} px)")
     for f in failures:
         print("FAIL", f)
-    print(f"{len(v)} vertices, {len(t)} triangles, {len(edges)} boundary edges read back from 4 formats")
+    print(f"{len(v)} vertices, {len(t)} triangles, {len(edges)} boundary edges read back from 4 formats and the picture")
     sys.exit(1 if failures else 0)
 
 
