@@ -377,7 +377,7 @@ CASES = [
     ("holes-shock-jitter", "holes", "0.008", holes_shock, (0.991, 0.95, 0.62, 0.95, 1.03)),
     ("lshape-layer-jitter", "lshape", "0.003 + 0.1*min(abs(x-0.5), abs(y-0.5))", lshape_layer,
      (0.990, 0.96, 0.40, 0.98, 1.06)),
-    ("naca-layer-jitter", "naca", "0.003 + 0.08*sqrt((x-0.5)^2+y^2)", naca_layer, (0.985, 0.96, 0.2, 0.97, 1.05)),
+    ("naca-layer-jitter", "naca", "0.003 + 0.08*sqrt((x-0.5)^2+y^2)", naca_layer, (0.995, 0.97, 0.45, 0.97, 1.05)),
 ]
 TARGETS = (0.995, 0.97, 0.5, 0.95, 1.05)  # issue 22, "Done when"
 

@@ -7,7 +7,7 @@
 
 namespace bitemesh {
 
-LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn)
+LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn, const CornerMetric& corner_metric)
     : vertices_(d.vertices), segments_(d.segments), curve_turn_(curve_turn) {
   const std::size_t nv = vertices_.size(), ns = segments_.size();
   segment_curve_.assign(ns, Domain::kNoCurve);
@@ -23,12 +23,22 @@ LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn)
     constexpr std::uint32_t kNone = 0xffffffffu;
     std::vector<std::array<std::uint32_t, 2>> adj(nv, {kNone, kNone});  // a group's segments at each vertex
     std::vector<std::uint32_t> chain;
+    auto angle = [](const Vec2& u, const Vec2& w) { return std::atan2(std::abs(u.x() * w.y() - u.y() * w.x()), u.dot(w)); };
+    // A corner's turn is the smaller of its turns in the plane and in the numerical metric there
+    // (u and w mapped by M^{1/2}): a corner that the metric opens up is no corner.
     auto turn_at = [&](std::uint32_t in, std::uint32_t v, std::uint32_t out) {
       const auto& a = segments_[in];
       const auto& b = segments_[out];
       const Vec2 u = vertices_[v] - vertices_[a[0] == v ? a[1] : a[0]];
       const Vec2 w = vertices_[b[0] == v ? b[1] : b[0]] - vertices_[v];
-      return std::atan2(std::abs(u.x() * w.y() - u.y() * w.x()), u.dot(w));
+      const double t = angle(u, w);
+      if (t < curve_turn_ || !corner_metric) return t;
+      const Metric r = metric_sqrt(corner_metric(vertices_[v]));
+      return std::min(t, angle(r * u, r * w));
+    };
+    auto in_metric = [&](std::uint32_t v, const Vec2& dir) -> Vec2 {
+      if (!corner_metric) return dir;
+      return (metric_sqrt(corner_metric(vertices_[v])) * dir).normalized();
     };
     for (std::size_t lo = 0; lo < by_curve.size();) {
       std::size_t hi = lo;
@@ -70,6 +80,7 @@ LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn)
         {
           const auto& s0 = segments_[chain.front()];
           c.first_dir = (vertices_[s0[0] == start ? s0[1] : s0[0]] - vertices_[start]).normalized();
+          c.first_dir_m = in_metric(start, c.first_dir);
         }
         const auto id = static_cast<std::uint32_t>(curves_.size());
         double tau = 0.0;
@@ -90,6 +101,7 @@ LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn)
         {
           const auto& s1 = segments_[chain.back()];
           c.last_dir = (vertices_[s1[0] == v ? s1[1] : s1[0]] - vertices_[v]).normalized();
+          c.last_dir_m = in_metric(v, c.last_dir);
         }
         if (c.closed) {
           const double t = turn_at(chain.back(), start, chain.front());
@@ -139,10 +151,10 @@ double LocalFeatureSize::turn_between(std::uint32_t s, std::uint32_t t) const {
 std::array<LocalFeatureSize::End, 2> LocalFeatureSize::ends(std::uint32_t s) const {
   if (segment_curve_[s] == Domain::kNoCurve) {
     const Vec2 d = (vertices_[segments_[s][1]] - vertices_[segments_[s][0]]).normalized();
-    return {End{segments_[s][0], 0.0, d}, End{segments_[s][1], 0.0, -d}};
+    return {End{segments_[s][0], 0.0, d, d}, End{segments_[s][1], 0.0, -d, -d}};
   }
   const Curve& c = curves_[segment_curve_[s]];
-  return {End{c.first, tau_[s], c.first_dir}, End{c.last, c.last_tau - tau_[s], c.last_dir}};
+  return {End{c.first, tau_[s], c.first_dir, c.first_dir_m}, End{c.last, c.last_tau - tau_[s], c.last_dir, c.last_dir_m}};
 }
 
 bool LocalFeatureSize::incident(std::uint32_t f, std::uint32_t g) const {
@@ -159,7 +171,9 @@ bool LocalFeatureSize::incident(std::uint32_t f, std::uint32_t g) const {
     // nearly straight feature through it, as two segments sharing an endpoint are in Ruppert's lfs.
     for (const End& x : ends(a))
       for (const End& y : ends(b))
-        if (x.vertex == y.vertex && x.turn < curve_turn_ && y.turn < curve_turn_ && x.dir.dot(y.dir) < 0.5) return true;
+        if (x.vertex == y.vertex && x.turn < curve_turn_ && y.turn < curve_turn_ &&
+            (x.dir.dot(y.dir) < 0.5 || x.dir_m.dot(y.dir_m) < 0.5))
+          return true;
     return false;
   }
   const std::uint32_t v = f < nv ? f : g;
@@ -190,7 +204,7 @@ double LocalFeatureSize::at_brute_force(const Vec2& p) const {
   return std::isfinite(best) ? best : fallback_;
 }
 
-double LocalFeatureSize::at(const Vec2& p) const {
+double LocalFeatureSize::at(const Vec2& p, double cap) const {
   const std::size_t total = features_.size();
   struct Near {
     double d;
@@ -264,8 +278,10 @@ double LocalFeatureSize::at(const Vec2& p) const {
         if (u > it->u_hi) it->hi = s, it->u_hi = u;
       }
     }
-    if (answer <= frontier) return answer;
-    if (k == total) return std::isfinite(answer) ? answer : fallback_;
+    if (answer <= frontier) return std::min(answer, cap);
+    // Every pair not examined is at least `frontier` away, and answer > frontier: lfs >= cap.
+    if (frontier >= cap) return cap;
+    if (k == total) return std::min(std::isfinite(answer) ? answer : fallback_, cap);
   }
 }
 

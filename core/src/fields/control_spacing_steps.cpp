@@ -23,7 +23,15 @@ Quadtree Quadtree::around(const Vec2& lo, const Vec2& hi) {
 
 Demand::Demand(const Domain& domain, const MetricField* numerical, const SpacingOptions& options, const Executor* executor)
     : numerical_(numerical), o_(options), executor_(executor) {
-  if (options.lfs_divisor > 0) lfs_ = std::make_unique<LocalFeatureSize>(domain);
+  if (options.lfs_divisor > 0) {
+    // With a numerical metric, a corner is judged in it (lfs.hpp): the trailing edge of an airfoil
+    // under a boundary layer along it is 16 degrees in the plane and 134 in the metric, and its
+    // two sides, kept apart as a sharp corner's, shrank the spacing along them to the distance
+    // between them (the naca conformity case: min Q 0.242 against the input, 0.505 without).
+    LocalFeatureSize::CornerMetric corner;
+    if (numerical) corner = [numerical](const Vec2& x) { return numerical->at(x); };
+    lfs_ = std::make_unique<LocalFeatureSize>(domain, LocalFeatureSize::kDefaultCurveTurn, corner);
+  }
   for (const Domain::SizePoint& sp : domain.size_points) {
     size_points_.push_back(sp.at);
     sizes_.push_back(sp.size);
@@ -58,7 +66,14 @@ double Demand::size_at(const Vec2& p) const {
 Metric Demand::geometric(const Vec2& p, const Metric* num) const {
   Metric m;
   if (lfs_) {
-    const Metric g = metric_isotropic(lfs_->at(p) / o_.lfs_divisor);
+    // A size above hmax or above the numerical metric's largest radius changes nothing (the
+    // intersection keeps the smaller radius in every direction, the clamp takes hmax), so the lfs
+    // search may stop there. Near a curve that is one feature over a long way (a circle, an airfoil
+    // whose trailing edge the metric opens) the exact lfs is found far away: on naca0012/wall
+    // the cap saves 1.1 G of 6.2 G instructions.
+    double cap = o_.hmax;
+    if (num) cap = std::min(cap, 1.0 / std::sqrt(std::max(sym_eigen(*num).l_min, 0.0)));
+    const Metric g = metric_isotropic(lfs_->at(p, cap * o_.lfs_divisor) / o_.lfs_divisor);
     m = num ? intersect(*num, g) : g;
   } else {
     m = *num;

@@ -58,6 +58,60 @@ TEST(LocalFeatureSize, AirfoilIsFineAtTheTrailingEdge) {
 }
 
 
+// A thin wedge as one closed curve (tip (1, 0), half-angle atan 0.14 = 7.97 degrees, a straight
+// back at x = 0), in chords of about 0.05.
+Domain wedge_curve() {
+  Domain d;
+  d.source = "wedge";
+  for (int i = 0; i < 20; ++i) d.vertices.emplace_back(1.0 - i / 20.0, 0.14 * i / 20.0);      // upper side
+  for (int i = 0; i < 4; ++i) d.vertices.emplace_back(0.0, 0.14 - 0.07 * i);                  // back
+  for (int i = 0; i < 20; ++i) d.vertices.emplace_back(i / 20.0, -0.14 * (1.0 - i / 20.0));   // lower side
+  const auto n = static_cast<std::uint32_t>(d.vertices.size());
+  for (std::uint32_t i = 0; i < n; ++i) d.segments.push_back({i, (i + 1) % n});
+  d.segment_curves.assign(n, 0);
+  return d;
+}
+
+// A corner is judged in the numerical metric when one is given (issue 22: the trailing edge under a
+// boundary layer). The wedge's tip is 15.9 degrees in the plane; in a metric of ratio r along the
+// wedge it is 2 atan(0.14 r), which is 60 degrees at r = tan(30 deg) / 0.14 = 4.12. Sharp, its two
+// sides are separate features and the lfs at the tip is their distance; opened, they are one.
+TEST(LocalFeatureSize, ACornerOpenedByTheMetricIsNoCorner) {
+  const Domain d = wedge_curve();
+  const Vec2 near_tip(0.95, 0.007);  // on the upper side, 0.05 from the tip
+  const double across = 0.014 * std::cos(std::atan(0.14));  // to the lower side
+  const LocalFeatureSize plain(d);
+  EXPECT_NEAR(plain.at(near_tip), across, 1e-12);
+  auto along = [](double ratio) {
+    return [ratio](const Vec2&) { return metric_from_radii(0.034, 0.034 / ratio, 0.0); };
+  };
+  // Below the threshold the tip stays sharp; so does any metric that makes it sharper (long across
+  // it) or keeps its angles (isotropic): the same lfs everywhere.
+  const LocalFeatureSize sharp(d, LocalFeatureSize::kDefaultCurveTurn, along(3.9));
+  const LocalFeatureSize sharper(d, LocalFeatureSize::kDefaultCurveTurn,
+                                 [](const Vec2&) { return metric_from_radii(0.034, 0.002, M_PI / 2); });
+  const LocalFeatureSize round(d, LocalFeatureSize::kDefaultCurveTurn,
+                               [](const Vec2&) { return metric_isotropic(0.01); });
+  const LocalFeatureSize opened(d, LocalFeatureSize::kDefaultCurveTurn, along(4.4));
+  const LocalFeatureSize layer(d, LocalFeatureSize::kDefaultCurveTurn, along(17.0));
+  std::mt19937_64 g(23);
+  std::uniform_real_distribution<double> x(-0.1, 1.1), y(-0.2, 0.2);
+  for (int k = 0; k < 300; ++k) {
+    const Vec2 p(x(g), y(g));
+    const double a = plain.at(p);
+    ASSERT_EQ(sharp.at(p), a) << p.transpose();
+    ASSERT_EQ(sharper.at(p), a) << p.transpose();
+    ASSERT_EQ(round.at(p), a) << p.transpose();
+    ASSERT_NEAR(layer.at(p), layer.at_brute_force(p), 1e-12) << p.transpose();
+    ASSERT_NEAR(opened.at(p), opened.at_brute_force(p), 1e-12) << p.transpose();
+  }
+  // Opened, the sides near the tip are one feature with each other and with the back (a turn of
+  // 98 degrees either way round), so no two features are apart: the lfs is the fallback, the
+  // bounding box's diagonal.
+  EXPECT_NEAR(opened.at(near_tip), std::hypot(1.0, 0.28), 1e-12);
+  EXPECT_NEAR(layer.at(near_tip), std::hypot(1.0, 0.28), 1e-12);
+}
+
 // Curves (issue 10): with Domain::segment_curves, the chords of one curve are one feature within a
 // 120-degree turn, so a fine circle has the lfs of a circle (R), not of its chords (their length).
 Domain polygon_circle(int n, double r, bool as_curve) {
@@ -136,7 +190,11 @@ TEST(LocalFeatureSize, CurveSearchMatchesTheBruteForceDefinition) {
     std::uniform_real_distribution<double> u(-1.1, 1.1);
     for (int k = 0; k < 400; ++k) {
       const Vec2 x(u(g), u(g));
-      ASSERT_NEAR(lfs.at(x), lfs.at_brute_force(x), 1e-12) << x.transpose();
+      const double exact = lfs.at_brute_force(x);
+      ASSERT_NEAR(lfs.at(x), exact, 1e-12) << x.transpose();
+      // A cap stops the search early but must give min(lfs, cap), on either side of the answer.
+      for (const double cap : {0.5 * exact, exact, 1.5 * exact, 0.01})
+        ASSERT_NEAR(lfs.at(x, cap), std::min(exact, cap), 1e-12) << x.transpose() << " cap " << cap;
     }
   }
 }

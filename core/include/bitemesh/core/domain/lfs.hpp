@@ -15,7 +15,11 @@
 /// pieces near the corner are one nearly straight feature each, through the corner, as two segments
 /// sharing an endpoint are in Ruppert's lfs), unless the corner is sharp (the curves leave it less
 /// than 60 degrees apart, a trailing edge): there the two sides stay separate features, so the lfs
-/// shrinks to the distance between them, as Ruppert's lfs of a fine polyline did. A vertex inside a
+/// shrinks to the distance between them, as Ruppert's lfs of a fine polyline did. Given the numerical
+/// metric (corner_metric), a corner is judged in it as well, and the smaller turn counts: a corner
+/// the metric opens (a trailing edge of 16 degrees under a 1:17 layer along it is 134 degrees in
+/// the metric) joins its sides as any other corner does, while one that the metric makes sharp
+/// keeps its sides as joined as the plane does. A vertex inside a
 /// curve (two segments of the same curve meet there and turn by less than curve_turn) is no
 /// feature. So the lfs of a curve is set by its curvature and by the distance to other curves and
 /// corners, not by the length of its chords, which otherwise would feed back into the resampling.
@@ -31,6 +35,8 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
+#include <limits>
 #include <vector>
 
 #include "bitemesh/core/domain/domain.hpp"
@@ -41,12 +47,20 @@ namespace bitemesh {
 class LocalFeatureSize {
  public:
   /// \pre domain passed validate_domain (at least two non-incident features exist then).
-  explicit LocalFeatureSize(const Domain& domain, double curve_turn = kDefaultCurveTurn);
+  /// corner_metric, if given, is the numerical metric; it is evaluated at the corners only.
+  using CornerMetric = std::function<Metric(const Vec2&)>;
+  explicit LocalFeatureSize(const Domain& domain, double curve_turn = kDefaultCurveTurn,
+                            const CornerMetric& corner_metric = {});
 
   static constexpr double kDefaultCurveTurn = 2.0943951023931957;  ///< 120 degrees
 
   /// lfs(p). Positive everywhere for a valid PSLG: two non-incident features never touch.
-  double at(const Vec2& p) const;
+  double at(const Vec2& p) const { return at(p, std::numeric_limits<double>::infinity()); }
+
+  /// min(lfs(p), cap), which stops the search at cap: a caller that needs no size above some
+  /// radius (the numerical metric's largest, hmax) saves the far features' examination.
+  double at(const Vec2& p, double cap) const;
+
 
   /// The definition itself, by brute force over all pairs of features (quadratic in their number):
   /// the reference that tests hold at() to.
@@ -62,6 +76,7 @@ class LocalFeatureSize {
     std::uint32_t vertex;
     double turn;  // from that end of the segment's curve to the segment
     Vec2 dir;     // the curve's unit direction at that end, pointing into the curve
+    Vec2 dir_m;   // the same in the numerical metric at that end (dir without one)
   };
   std::array<End, 2> ends(std::uint32_t s) const;  // a segment on no curve: its endpoints, turn 0
 
@@ -70,6 +85,7 @@ class LocalFeatureSize {
     bool closed = false;
     double last_tau = 0.0;  // tau of the last segment
     Vec2 first_dir{1.0, 0.0}, last_dir{1.0, 0.0};  // unit directions into the curve at its ends
+    Vec2 first_dir_m{1.0, 0.0}, last_dir_m{1.0, 0.0};  // the same in the numerical metric there
     double total = 0.0;     // closed: the whole turn round it
   };
   std::vector<Vec2> vertices_;
