@@ -143,6 +143,8 @@ if(BITEMESH_BUILD_TOOLS)
   cli_expect_without(mesh_quiet "^$" "." mesh square --size 0.1 -q -o ${out}/quiet.msh)
   cli_expect(quality_msh 0 "Q histogram.*L histogram" quality ${out}/quiet.msh --size 0.1)
   set_tests_properties(cli_quality_msh PROPERTIES DEPENDS cli_mesh_quiet)
+  cli_expect(quality_domain_missing 2 "none.poly: cannot open the file"
+             quality ${data}/good/grid20.mesh --metric wall --domain ${data}/none.poly)
   # Bad input: exit 2 with the file, line or entity; budget: 3; usage: 1.
   cli_expect(mesh_missing_file 2 "none.poly: cannot open the file" mesh ${data}/none.poly)
   cli_expect(mesh_malformed_poly 2 "truncated.poly:3: unexpected end of file" mesh ${data}/bad/truncated.poly)

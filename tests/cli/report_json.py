@@ -72,12 +72,17 @@ assert printed == f"{r['quality']['ideal_triangles']:.0f}", (printed, r["quality
 assert r["spacing"]["input_area"] > 0 and r["spacing"]["metric_area"] >= r["spacing"]["input_area"] * 0.9, r["spacing"]
 # The wall preset follows the domain's walls: `quality` takes them from the mesh's boundary (it once
 # took a frame of vertices alone, no walls, and judged the README's mesh 57.7 % in range against the
-# 82.0 % that `mesh` reported). The mesh's boundary is the resampled one, so to 1e-3.
+# 82.0 % that `mesh` reported). Given the same domain (--domain) they are the same metric and agree
+# as the mmg2d form does; from the mesh's boundary, which is the resampled one (0.0005 off the input,
+# a quarter of the wall layer's first size), to 1 percentage point.
 msh = os.path.join(work, "wall.msh")
 run("mesh", "naca0012", "--metric", "wall", "-o", msh, "--report", report)
+a = json.load(open(report))["quality"]
+run("quality", msh, "--metric", "wall", "--domain", "naca0012", "--report", qreport)
+agree(a, json.load(open(qreport)), "wall, --domain")
 run("quality", msh, "--metric", "wall", "--report", qreport)
-a, b = json.load(open(report))["quality"], json.load(open(qreport))
+b = json.load(open(qreport))
 for k in ("edges_in_range", "q_mean", "length_mean"):
-    assert abs(a[k] - b[k]) <= 1e-3, ("wall", k, a[k], b[k])
-assert abs(a["ideal_triangles"] / b["ideal_triangles"] - 1) <= 1e-3, (a["ideal_triangles"], b["ideal_triangles"])
+    assert abs(a[k] - b[k]) <= 1e-2, ("wall", k, a[k], b[k])
+assert abs(a["ideal_triangles"] / b["ideal_triangles"] - 1) <= 1e-2, (a["ideal_triangles"], b["ideal_triangles"])
 print("report JSON: valid, its counts are the mesh's, its headline is `bitemesh quality`'s")

@@ -19,10 +19,13 @@ int run_quality(const std::vector<std::string>& args) {
   po::options_description opts(
       "bitemesh quality MESH [options]: judge any triangle mesh (.mesh or .msh, from any tool) against a\n"
       "metric, with the same report as bitemesh mesh");
-  std::string mesh_path, report;
+  std::string mesh_path, report, domain_spec;
   MetricSource ms;
   opts.add_options()("help,h", "show this help")("mesh", po::value(&mesh_path), "the mesh to judge (positional)")(
       "metric,m", po::value(&ms.preset), "a preset (scaled to the mesh's bounding box)")(
+      "domain", po::value(&domain_spec),
+      "the domain whose box and walls the presets follow, as bitemesh mesh took them (a built-in name, "
+      ".poly or .mesh; default: the mesh's own boundary)")(
       "size", po::value(&ms.size), "isotropic size h(x, y)")("h1", po::value(&ms.h1), "anisotropic radius h1(x, y) ...")(
       "h2", po::value(&ms.h2), "... h2(x, y) ...")("theta", po::value(&ms.theta), "... and direction theta(x, y)")(
       "sol", po::value(&ms.sol), "a .sol at the vertices of --background (default: MESH itself)")(
@@ -32,6 +35,7 @@ int run_quality(const std::vector<std::string>& args) {
   if (vm.count("help")) {
     std::cout << opts << "\nExamples:\n"
               << "  bitemesh quality other.msh --metric wall\n"
+              << "  bitemesh quality naca.msh --metric wall --domain naca0012   # the walls bitemesh mesh had\n"
               << "  bitemesh quality adapted.mesh -sol adapted.sol --report q.json\n";
     return kExitOk;
   }
@@ -41,8 +45,15 @@ int run_quality(const std::vector<std::string>& args) {
   if (mesh.t2v.empty()) throw InvalidInput("the mesh has no triangles", {mesh_path, 0, ""});
   // For the presets: the domain the mesh bounds, whose box scales them and whose walls (the
   // segments marked 2) the wall preset follows, as bitemesh mesh gave them the domain it meshed.
-  Domain frame = domain_from_mesh_boundary(mesh);
-  frame.source = mesh_path;
+  // With --domain, the domain itself: the mesh's boundary is the resampled one, a little off the
+  // input's walls, and the wall preset's first layer (0.002 across) sees that.
+  Domain frame;
+  if (domain_spec.empty()) {
+    frame = domain_from_mesh_boundary(mesh);
+    frame.source = mesh_path;
+  } else {
+    frame = load_domain(domain_spec);
+  }
   if (ms.background.empty() && !ms.sol.empty()) ms.background = mesh_path;
   const std::unique_ptr<MetricField> metric = load_metric(ms, frame, mesh_path);
   if (!metric) throw InvalidInput("give the metric to judge against", {{}, 0, "options"});
