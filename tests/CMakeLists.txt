@@ -21,7 +21,7 @@ set(core_tests
   domain/domain domain/lfs domain/boundary_curves
   fields/metric_field fields/background_field fields/control_spacing fields/control_spacing_steps fields/hessian_field
   biting/biter biting/candidate_queue biting/edge_collapse
-  triangulation/triangulation triangulation/cdt triangulation/metric_flips
+  triangulation/triangulation triangulation/cdt triangulation/metric_flips triangulation/smoothing
   quality/quality
   io/poly_io io/medit_io io/writers)
 foreach(test IN LISTS core_tests)

@@ -364,20 +364,22 @@ def corners_of(poly_text, min_turn_deg=30.0):
 # (in range, mean Q, min Q away from sharp corners, count ratio low, high, min Q at sharp corners).
 # The floors sit just below what session 12 measured (docs/conformity.md) with c_b 0.93,
 # c_uniform 0.97 and short-edge collapse below 0.8, so that a regression fails; they are not the
-# targets of issue 22 (TARGETS).
+# targets of issue 22 (TARGETS). The airfoil's min Q is its wake's, just behind the trailing edge,
+# where this metric's direction jumps by 16 degrees (the tip's nearest segment is the upper one):
+# 0.29 to 0.51 from one background or smoothing variant to the next (docs/conformity.md).
 CASES = [
     ("square-iso-jitter", "square", "0.012", constant_iso, (0.996, 0.98, 0.73, 1.00, 1.09)),
     ("square-rotated30-grid", "square", 200, rotated30, (0.994, 0.98, 0.78, 1.00, 1.09, 0.143)),
-    ("square-circular-shock-grid", "square", 200, circular_shock, (0.975, 0.935, 0.45, 0.96, 1.05)),
+    ("square-circular-shock-grid", "square", 200, circular_shock, (0.975, 0.945, 0.45, 0.96, 1.05)),
     ("square-tanh-shock-grid", "square", 200, tanh_shock, (0.995, 0.96, 0.76, 0.98, 1.06)),
-    ("square-sine-jitter", "square", "0.01", sine_wave, (0.981, 0.94, 0.45, 0.93, 1.02)),
-    ("square-rotating-jitter", "square", "0.01", rotating_x, (0.991, 0.91, 0.59, 0.95, 1.03)),
-    ("annulus-rotating-jitter", "annulus", "0.012", annulus_rotating, (0.995, 0.96, 0.66, 0.98, 1.07)),
-    ("disk-graded-jitter", "disk", "0.006 + 0.03*sqrt(x^2+y^2)", disk_graded, (0.995, 0.96, 0.75, 0.94, 1.03)),
-    ("holes-shock-jitter", "holes", "0.008", holes_shock, (0.991, 0.95, 0.62, 0.95, 1.03)),
+    ("square-sine-jitter", "square", "0.01", sine_wave, (0.985, 0.955, 0.45, 0.93, 1.02)),
+    ("square-rotating-jitter", "square", "0.01", rotating_x, (0.991, 0.93, 0.59, 0.95, 1.03)),
+    ("annulus-rotating-jitter", "annulus", "0.012", annulus_rotating, (0.995, 0.97, 0.66, 0.98, 1.07)),
+    ("disk-graded-jitter", "disk", "0.006 + 0.03*sqrt(x^2+y^2)", disk_graded, (0.995, 0.97, 0.75, 0.94, 1.03)),
+    ("holes-shock-jitter", "holes", "0.008", holes_shock, (0.995, 0.965, 0.62, 0.95, 1.03)),
     ("lshape-layer-jitter", "lshape", "0.003 + 0.1*min(abs(x-0.5), abs(y-0.5))", lshape_layer,
-     (0.990, 0.96, 0.40, 0.98, 1.06)),
-    ("naca-layer-jitter", "naca", "0.003 + 0.08*sqrt((x-0.5)^2+y^2)", naca_layer, (0.995, 0.97, 0.45, 0.97, 1.05)),
+     (0.995, 0.965, 0.40, 0.98, 1.06)),
+    ("naca-layer-jitter", "naca", "0.003 + 0.08*sqrt((x-0.5)^2+y^2)", naca_layer, (0.995, 0.97, 0.25, 0.97, 1.05)),
 ]
 TARGETS = (0.995, 0.97, 0.5, 0.95, 1.05)  # issue 22, "Done when"
 

@@ -24,19 +24,28 @@ SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
     for (std::uint32_t t = 0; t < t2v.size(); ++t)
       for (const std::uint32_t v : t2v[t]) star[fill[v]++] = t;
   }
-  // The star's worst Q with vertex v at p (metric mp); 0 if a triangle is not positive.
+  // The star's worst Q and the harmonic mean of its Qs with vertex v at p (metric mp); both 0 if
+  // a triangle is not positive.
+  struct StarQuality {
+    double worst = 0.0, harmonic = 0.0;
+  };
   auto star_quality = [&](std::uint32_t v, const Vec2& p, const Metric& mp) {
-    double worst = 1.0;
+    StarQuality sq{1.0, 0.0};
+    double inverse_sum = 0.0;
     for (std::uint32_t k = offset[v]; k < offset[v + 1]; ++k) {
       const auto& t = t2v[star[k]];
       std::array<Vec2, 3> q{x[t[0]], x[t[1]], x[t[2]]};
       std::array<Metric, 3> mm{m[t[0]], m[t[1]], m[t[2]]};
       for (int i = 0; i < 3; ++i)
         if (t[i] == v) q[i] = p, mm[i] = mp;
-      if (orient2d(q[0], q[1], q[2]) <= 0) return 0.0;
-      worst = std::min(worst, triangle_quality(q[0], q[1], q[2], (mm[0] + mm[1] + mm[2]) / 3.0));
+      if (orient2d(q[0], q[1], q[2]) <= 0) return StarQuality{};
+      const double qt = triangle_quality(q[0], q[1], q[2], (mm[0] + mm[1] + mm[2]) / 3.0);
+      if (!(qt > 0.0)) return StarQuality{};
+      sq.worst = std::min(sq.worst, qt);
+      inverse_sum += 1.0 / qt;
     }
-    return worst;
+    sq.harmonic = static_cast<double>(offset[v + 1] - offset[v]) / inverse_sum;
+    return sq;
   };
   std::uint32_t hint = MetricField::kNoHint;  // the trial points of a vertex are near each other
   for (int pass = 0; pass < options.passes; ++pass) {
@@ -54,7 +63,11 @@ SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
     std::size_t moved = 0;
     for (std::uint32_t v = 0; v < nv; ++v) {
       if (!movable[v] || !active[v] || offset[v] == offset[v + 1]) continue;
-      const double now = star_quality(v, x[v], m[v]);
+      const StarQuality now = star_quality(v, x[v], m[v]);
+      // A star with a triangle below `rescue_below` raises its worst; any other raises its
+      // harmonic mean and keeps its worst at least min(now, rescue_below).
+      const bool rescue = now.worst < options.rescue_below;
+      const double floor = std::min(now.worst, options.rescue_below);
       // Two targets, averaged over the opposite edges (j, k) of the star (v, j, k counter-clockwise):
       // the apex whose edges to j and k are one unit long (sizes), and the apex of the equilateral
       // triangle on jk (shape), both in the frame of the edge's metric me^{1/2}.
@@ -76,7 +89,7 @@ SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
       unit /= n;
       equilateral /= n;
       // Keep the best of a few steps towards either target, if it beats the current star.
-      double best = now + 1e-9;
+      double best = (rescue ? now.worst : now.harmonic) + 1e-9;
       Vec2 best_p = x[v];
       Metric best_m = m[v];
       for (const Vec2& target : {unit, equilateral})
@@ -84,7 +97,9 @@ SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
           const Vec2 p = x[v] + step * (target - x[v]);
           const Metric mp = spacing.at_near(p, hint);
           if (!is_valid_metric(mp)) continue;
-          const double q = star_quality(v, p, mp);
+          const StarQuality trial = star_quality(v, p, mp);
+          if (!rescue && trial.worst < floor) continue;
+          const double q = rescue ? trial.worst : trial.harmonic;
           if (q > best) {
             best = q;
             best_p = p;

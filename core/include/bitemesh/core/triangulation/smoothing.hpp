@@ -6,9 +6,14 @@
 /// Each free vertex is moved towards one of two averages over its star's opposite edges jk, in the
 /// metric of each edge (the mean of M_j and M_k): the apex whose edges to j and k are one unit
 /// long (it fixes sizes), and the apex of the equilateral triangle on jk (it fixes shapes). Steps of
-/// 1, 1/2 and 1/4 towards each are tried, and the one that gives the star the best worst quality Q
-/// (the quality report's Q: M averaged over the three vertices) is kept if it beats the current
-/// position and every triangle of the star stays positively oriented (exact orient2d). The moved
+/// 1, 1/2 and 1/4 towards each are tried, and the best is kept if it beats the current position
+/// and every triangle of the star stays positively oriented (exact orient2d). Best means, with Q
+/// the quality report's (M averaged over the three vertices): the largest harmonic mean of the
+/// star's Qs, among positions that keep the star's worst Q at least min(its current worst,
+/// SmoothOptions::rescue_below); for a star whose worst is below rescue_below, the largest worst.
+/// The harmonic mean weighs a bad triangle heavily and still rewards the rest of the star, which
+/// the worst alone does not (issue 22, docs/conformity.md "Smoothing's objective": mean Q against
+/// the input up on 10 of the 11 conformity cases, e.g. square-rotating 0.930 -> 0.943). The moved
 /// vertex takes the spacing's metric at its new position.
 ///
 /// Only the vertices near a triangle worse than SmoothOptions::below move (the vertices of the
@@ -33,6 +38,9 @@ struct SmoothOptions {
   /// alone, which keeps smoothing cheap on large meshes (most triangles of a biting mesh are near
   /// equilateral).
   double below = 0.9;
+  /// A star whose worst Q is below this maximises its worst Q; every other star its harmonic mean,
+  /// keeping its worst at least min(current, rescue_below). 1 gives the worst-Q objective alone.
+  double rescue_below = 0.7;
 };
 
 struct SmoothReport {
