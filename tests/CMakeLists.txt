@@ -198,7 +198,7 @@ add_executable(capi_test capi/capi_test.c)
 target_link_libraries(capi_test PRIVATE bitemesh::bitemesh m)
 set_target_properties(capi_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON LINKER_LANGUAGE CXX)
 bitemesh_warnings(capi_test)
-add_test(NAME capi_test COMMAND capi_test)
+add_test(NAME capi_test COMMAND capi_test ${CMAKE_CURRENT_SOURCE_DIR}/data/good ${CMAKE_CURRENT_BINARY_DIR})
 
 # The benchmark comparison tool's own tests (python3, standard library).
 find_program(BITEMESH_PYTHON3 python3)

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /* The C API used from C (C11): a built-in domain with a preset, a domain from arrays with a
- * callback metric, a large one on several threads (the same mesh), and the failures (bad domain, bad metric, budget, NULL arguments) as status
- * codes with messages. Exits non-zero on the first failed check. */
+ * callback metric, a large one on several threads (the same mesh), a domain read from a file, a
+ * metric on a background mesh, a mesh written and read back, and the failures (bad domain, bad
+ * metric, budget, NULL arguments) as status codes with messages. Exits non-zero if a check failed.
+ * Arguments: the directory of tests/data/good, and a directory to write in. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -46,7 +48,49 @@ static void not_a_metric(void* user, double x, double y, double m[3]) {
   m[0] = -1.0, m[1] = 0.0, m[2] = 1.0;
 }
 
-int main(void) {
+/* The count that follows `keyword` in a Medit .mesh (0 if absent or unreadable). */
+static size_t medit_count(const char* path, const char* keyword) {
+  FILE* f = fopen(path, "r");
+  if (!f) return 0;
+  char word[64];
+  size_t n = 0;
+  while (fscanf(f, "%63s", word) == 1)
+    if (strcmp(word, keyword) == 0) {
+      if (fscanf(f, "%zu", &n) != 1) n = 0;
+      break;
+    }
+  fclose(f);
+  return n;
+}
+
+/* The sum of the triangles' areas; -1 if one is not counter-clockwise or an index is out of range. */
+static double mesh_area(const bitemesh_mesh* mesh) {
+  double* xy;
+  uint32_t* tri;
+  copy_out(mesh, &xy, &tri);
+  const size_t nv = bitemesh_mesh_vertex_count(mesh), nt = bitemesh_mesh_triangle_count(mesh);
+  double sum = 0.0;
+  for (size_t t = 0; t < nt && sum >= 0.0; ++t) {
+    const uint32_t a = tri[3 * t], b = tri[3 * t + 1], c = tri[3 * t + 2];
+    if (a >= nv || b >= nv || c >= nv) {
+      sum = -1.0;
+      break;
+    }
+    const double area = 0.5 * ((xy[2 * b] - xy[2 * a]) * (xy[2 * c + 1] - xy[2 * a + 1]) -
+                               (xy[2 * b + 1] - xy[2 * a + 1]) * (xy[2 * c] - xy[2 * a]));
+    sum = area > 0.0 ? sum + area : -1.0;
+  }
+  free(xy);
+  free(tri);
+  return sum;
+}
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    fprintf(stderr, "usage: capi_test DATA_GOOD_DIR OUT_DIR\n");
+    return 2;
+  }
+  char path[4096], out_path[4096];
   bitemesh_context* ctx = bitemesh_context_new();
   CHECK(ctx != NULL);
   CHECK(strlen(bitemesh_version()) > 0);
@@ -157,6 +201,63 @@ int main(void) {
     CHECK(bitemesh_generate(ctx, sq, fine, &p, &one) == BITEMESH_BAD_ARGUMENT);
     CHECK(strstr(bitemesh_context_error(ctx), "threads") != NULL);
     bitemesh_metric_free(fine);
+  }
+
+  /* A domain read from a .poly (the unit square with a square hole of side 0.5, the hole's
+   * segments marked 2), meshed for a metric given at the vertices of a background mesh (two
+   * triangles over the square, h = 0.05 at its corners), written as .mesh and read back. */
+  {
+    bitemesh_domain* holed = NULL;
+    snprintf(path, sizeof path, "%s/square_hole.poly", argv[1]);
+    CHECK(bitemesh_domain_read(ctx, path, &holed) == BITEMESH_OK);
+    const double corners[] = {0, 0, 1, 0, 1, 1, 0, 1};
+    const uint32_t halves[] = {0, 1, 2, 0, 2, 3};
+    const double iso20[] = {400, 0, 400, 400, 0, 400, 400, 0, 400, 400, 0, 400};
+    bitemesh_metric* bg = NULL;
+    CHECK(bitemesh_metric_background(ctx, corners, 4, halves, 2, iso20, &bg) == BITEMESH_OK);
+    bitemesh_options b;
+    bitemesh_options_default(&b);
+    bitemesh_mesh* m = NULL;
+    CHECK(bitemesh_generate(ctx, holed, bg, &b, &m) == BITEMESH_OK);
+    if (m) {
+      CHECK(fabs(mesh_area(m) - 0.75) < 1e-9);
+      /* the ideal count for h = 0.05: area / (sqrt3 / 4 h^2) = 693 triangles */
+      const size_t nt2 = bitemesh_mesh_triangle_count(m);
+      CHECK(nt2 > 600 && nt2 < 800);
+      bitemesh_mesh_quality(m, &q);
+      CHECK(q.edges_in_range > 0.98 && q.q_min > 0.5);
+      const size_t ne2 = bitemesh_mesh_edge_count(m);
+      int* r = malloc(ne2 * sizeof *r);
+      bitemesh_mesh_edges(m, NULL, r);
+      size_t inner = 0, outer = 0;
+      for (size_t e = 0; e < ne2; ++e) inner += r[e] == 2, outer += r[e] == 1;
+      CHECK(inner >= 40 && outer >= 80); /* perimeters 2 and 4 at h = 0.05 */
+      free(r);
+      snprintf(out_path, sizeof out_path, "%s/capi_out.mesh", argv[2]);
+      remove(out_path);
+      CHECK(bitemesh_mesh_write(ctx, m, out_path) == BITEMESH_OK);
+      CHECK(medit_count(out_path, "Vertices") == bitemesh_mesh_vertex_count(m));
+      CHECK(medit_count(out_path, "Triangles") == nt2);
+      CHECK(medit_count(out_path, "Edges") == ne2);
+    }
+    bitemesh_mesh_free(m);
+    bitemesh_metric_free(bg);
+    bitemesh_domain_free(holed);
+    /* The boundary of a .mesh is a domain too (the 20 x 20 grid of tests/data/good). */
+    snprintf(path, sizeof path, "%s/grid20.mesh", argv[1]);
+    CHECK(bitemesh_domain_read(ctx, path, &holed) == BITEMESH_OK);
+    bitemesh_domain_free(holed);
+    holed = NULL;
+    /* and the failures: a missing file, a background with a non-SPD metric or a vertex out of range */
+    snprintf(path, sizeof path, "%s/none.poly", argv[1]);
+    CHECK(bitemesh_domain_read(ctx, path, &holed) == BITEMESH_BAD_INPUT);
+    CHECK(holed == NULL && strstr(bitemesh_context_error(ctx), "none.poly") != NULL);
+    const double not_spd[] = {400, 0, 400, 400, 0, 400, 1, 5, 1, 400, 0, 400};
+    CHECK(bitemesh_metric_background(ctx, corners, 4, halves, 2, not_spd, &bg) == BITEMESH_BAD_INPUT);
+    CHECK(bg == NULL && strlen(bitemesh_context_error(ctx)) > 0);
+    const uint32_t beyond[] = {0, 1, 2, 0, 2, 4};
+    CHECK(bitemesh_metric_background(ctx, corners, 4, beyond, 2, iso20, &bg) != BITEMESH_OK);
+    CHECK(bg == NULL && strlen(bitemesh_context_error(ctx)) > 0);
   }
 
   /* Failures: status codes and messages, never a crash. */
