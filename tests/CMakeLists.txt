@@ -92,6 +92,10 @@ if(BITEMESH_BUILD_TOOLS)
   add_test(NAME cli_read_back COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/read_back.py
                                       $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/read_back)
   cli_expect(mesh_parts 0 "4 parts on 2 threads" mesh square --size 0.01 --parts 4 --threads 2)
+  # A neighbour's protection point outside a subregion, with no segment near, bit outwards until
+  # memory ran out (24 GB, then the OOM killer); now 3142 triangles in 0.1 s.
+  cli_expect(mesh_parts_fixed_outside 0 "mesh       [0-9]+ vertices, 31[0-9][0-9] triangles"
+             mesh naca0012 --metric iso --parts 5 --threads 1 --max-vertices 1e5)
   cli_expect(mesh_bad_parts 2 "--parts: the part count must be in" mesh square --size 0.01 --parts -2)
   # Boundaries as curves (issue 10): followed by default, kept with --keep-boundary.
   cli_expect(mesh_follows_curves 0 "boundary   84 input vertices -> [0-9]+ \\(5 corners, 0 merged\\); 1 of 5 curves resampled"

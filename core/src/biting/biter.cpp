@@ -297,6 +297,11 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
   // A piece between the crossings of k0 and k1 that is covered is most often covered by one of
   // them, so they are asked first (ids < 0 are segments or none): the answer is the same, in a
   // fraction of the level tests (16.6 neighbours per point on a constant metric, most of them dead).
+  // With no segment near, the ellipse is inside the domain or outside it whole. Only a fixed point
+  // can be outside (a neighbouring subregion's protection): it is an obstacle, and its arcs are
+  // no front (naca0012 --metric iso --parts 5 once bit outwards from one until memory ran out).
+  const bool outside =
+      near_segments_.empty() && pack_.kind[n] == PointKind::kFixed && interior_.classify(cn) == 0;
   auto live = [&](double t, std::int32_t k0, std::int32_t k1) {
     const Vec2 p = cn + wn * pseudo_angle_direction(t);
     for (const std::int32_t end : {k0, k1}) {
@@ -305,7 +310,7 @@ void Biter::insert(std::uint32_t n, bool near_ready) {
     }
     for (const std::uint32_t k : near_)
       if (k != n && level(centre(k), a_[k], p) < 1.0) return false;
-    return near_segments_.empty() || interior_.classify(p) != 0;
+    return near_segments_.empty() ? !outside : interior_.classify(p) != 0;
   };
   scratch_arcs_.clear();
   if (breaks_.empty()) {
