@@ -210,11 +210,9 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const Metric
       }
       const CollapsedTriangulation changed = collapse_edges(last.ct, edges, to);
       const std::vector<std::uint32_t>& index = changed.vertex_index;
-      for (std::size_t v = 0; v < index.size(); ++v)
-        if (index[v] != Triangulation::kNone) packing.move_point(v, index[v]);
-      packing.truncate(last.ct.tri.vertices.size());
+      static_assert(Triangulation::kNone == Packing::kRemoved);
+      packing.remove_points(index);  // free points: never on a chain
       packing.points = last.ct.tri.vertices;
-      for (std::uint32_t& v : packing.chain_points) v = index[v];  // boundary points: never gone
       for (auto& e : last.e2v) e = {index[e[0]], index[e[1]]};
       gap_seconds += seconds_since(tc);
       const double flips_before = last.flip_seconds;

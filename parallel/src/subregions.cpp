@@ -157,32 +157,20 @@ std::size_t Subregions::resolve_conflicts() {
 // Removes pc.drop (own points, after the fixed ones) from pc's packing.
 void Subregions::compact(Piece& pc) {
   Packing& pk = pc.packing;
-  // Old index -> new, kDropped for a dropped point. The segment chains hold indices too: a dropped
-  // point on a segment leaves its chain, and every later index moves down (the pipeline fuzzer
-  // found a mesh that lost part of a boundary segment when the chains kept the old indices).
-  constexpr std::uint32_t kDropped = 0xffffffffu;
+  // Old index -> new. The segment chains hold indices too: a dropped point on a segment leaves its
+  // chain, and every later index moves down (the pipeline fuzzer found a mesh that lost part of a
+  // boundary segment when the chains kept the old indices).
   std::vector<std::uint32_t> renumber(pk.size());
-  std::size_t w = pc.drop.front(), d = 0;
-  for (std::size_t i = 0; i < w; ++i) renumber[i] = static_cast<std::uint32_t>(i);
-  for (std::size_t i = w; i < pk.size(); ++i) {
+  std::size_t w = 0, d = 0;
+  for (std::size_t i = 0; i < pk.size(); ++i) {
     if (d < pc.drop.size() && pc.drop[d] == i) {
       ++d;
-      renumber[i] = kDropped;
+      renumber[i] = Packing::kRemoved;
       continue;
     }
-    renumber[i] = static_cast<std::uint32_t>(w);
-    pk.move_point(i, w++);
+    renumber[i] = static_cast<std::uint32_t>(w++);
   }
-  pk.truncate(w);
-  std::size_t c = 0;
-  for (std::size_t seg = 0; seg + 1 < pk.chain_offsets.size(); ++seg) {
-    const std::uint32_t begin = pk.chain_offsets[seg], end = pk.chain_offsets[seg + 1];
-    pk.chain_offsets[seg] = static_cast<std::uint32_t>(c);
-    for (std::uint32_t k = begin; k < end; ++k)
-      if (renumber[pk.chain_points[k]] != kDropped) pk.chain_points[c++] = renumber[pk.chain_points[k]];
-  }
-  if (!pk.chain_offsets.empty()) pk.chain_offsets.back() = static_cast<std::uint32_t>(c);
-  pk.chain_points.resize(c);
+  pk.remove_points(renumber);
 }
 
 void Subregions::mesh_piece(std::size_t p, const TriangulateOptions& options) {

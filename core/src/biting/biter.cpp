@@ -672,20 +672,32 @@ Packing Biter::run() {
 
 }  // namespace
 
-void Packing::move_point(std::size_t from, std::size_t to) {
-  points[to] = points[from];
-  metrics[to] = metrics[from];
-  scale[to] = scale[from];
-  kind[to] = kind[from];
-  entity[to] = entity[from];
-}
-
-void Packing::truncate(std::size_t n) {
-  points.resize(n);
-  metrics.resize(n);
-  scale.resize(n);
-  kind.resize(n);
-  entity.resize(n);
+void Packing::remove_points(std::span<const std::uint32_t> index) {
+  std::size_t k = 0;
+  for (std::size_t v = 0; v < index.size(); ++v) {
+    if (index[v] == kRemoved) continue;
+    const std::size_t to = index[v];  // == k, and <= v
+    points[to] = points[v];
+    metrics[to] = metrics[v];
+    scale[to] = scale[v];
+    kind[to] = kind[v];
+    entity[to] = entity[v];
+    k = to + 1;
+  }
+  points.resize(k);
+  metrics.resize(k);
+  scale.resize(k);
+  kind.resize(k);
+  entity.resize(k);
+  std::size_t c = 0;
+  for (std::size_t seg = 0; seg + 1 < chain_offsets.size(); ++seg) {
+    const std::uint32_t begin = chain_offsets[seg], end = chain_offsets[seg + 1];
+    chain_offsets[seg] = static_cast<std::uint32_t>(c);
+    for (std::uint32_t i = begin; i < end; ++i)
+      if (index[chain_points[i]] != kRemoved) chain_points[c++] = index[chain_points[i]];
+  }
+  if (!chain_offsets.empty()) chain_offsets.back() = static_cast<std::uint32_t>(c);
+  chain_points.resize(c);
 }
 
 std::vector<std::array<std::uint32_t, 2>> Packing::constraints() const {

@@ -24,13 +24,6 @@ struct Short {
   std::uint32_t a, b;
 };
 
-// One way of collapsing edge ab: `gone` is removed, `kept` moves to x (metric mx).
-struct Move {
-  std::uint32_t kept, gone;
-  Vec2 x;
-  Metric mx;
-};
-
 }  // namespace
 
 std::vector<EdgeCollapse> plan_edge_collapses(const Packing& packing, const Domain& domain, const MetricField& spacing,
@@ -51,7 +44,7 @@ std::vector<EdgeCollapse> plan_edge_collapses(const Packing& packing, const Doma
       // interior, since the boundary's edges join boundary points.
       if (a > b || a >= n || b >= n || !(is_free(packing, a) || is_free(packing, b))) continue;
       const double l = edge_length(packing.points[a], packing.metrics[a], packing.points[b], packing.metrics[b]);
-      if (l >= 1.0 || l >= options.min_length * 1.25) continue;
+      if (l >= options.min_length * 1.25) continue;  // not measured again 25 % over the threshold
       const double ls = length(packing.points[a], packing.metrics[a], packing.points[b], packing.metrics[b]);
       if (ls < options.min_length) shorts.push_back({ls, a, b});
     }
@@ -68,7 +61,7 @@ std::vector<EdgeCollapse> plan_edge_collapses(const Packing& packing, const Doma
   auto triangle_q = [&](const Vec2& p, const Vec2& q, const Vec2& r, const Metric& mp, const Metric& mq,
                         const Metric& mr) { return triangle_quality(p, q, r, (mp + mq + mr) / 3.0); };
   // Whether the triangles around ab, with `m` applied, are acceptable.
-  auto acceptable = [&](const Move& m, std::uint32_t a, std::uint32_t b) {
+  auto acceptable = [&](const EdgeCollapse& m, std::uint32_t a, std::uint32_t b) {
     double q_before = 1.0, q_after = 1.0;
     for (const std::uint32_t t : around) {
       const auto& tri = t2v[t];
@@ -83,12 +76,12 @@ std::vector<EdgeCollapse> plan_edge_collapses(const Packing& packing, const Doma
       for (int i = 0; i < 3; ++i) {
         const std::uint32_t v = tri[i];
         const bool moved = v == a || v == b;
-        p[i] = moved ? m.x : packing.points[v];
-        mm[i] = moved ? m.mx : packing.metrics[v];
+        p[i] = moved ? m.to : packing.points[v];
+        mm[i] = moved ? m.metric : packing.metrics[v];
         if (moved) {
           for (int j = 1; j < 3; ++j) {
             const std::uint32_t w = tri[(i + j) % 3];
-            if (length(m.x, m.mx, packing.points[w], packing.metrics[w]) > options.max_length) return false;
+            if (length(m.to, m.metric, packing.points[w], packing.metrics[w]) > options.max_length) return false;
           }
         }
       }
@@ -125,7 +118,7 @@ std::vector<EdgeCollapse> plan_edge_collapses(const Packing& packing, const Doma
     std::merge(stars.of(e.a).begin(), stars.of(e.a).end(), stars.of(e.b).begin(), stars.of(e.b).end(),
                std::back_inserter(around));
     around.erase(std::unique(around.begin(), around.end()), around.end());
-    std::array<Move, 3> moves;
+    std::array<EdgeCollapse, 3> moves;  // the ways of collapsing ab
     std::size_t count = 0;
     if (is_free(packing, e.a) && is_free(packing, e.b)) {
       const Vec2 x = 0.5 * (packing.points[e.a] + packing.points[e.b]);
@@ -137,8 +130,7 @@ std::vector<EdgeCollapse> plan_edge_collapses(const Packing& packing, const Doma
     if (is_free(packing, e.a)) moves[count++] = {e.b, e.a, packing.points[e.b], packing.metrics[e.b]};
     for (std::size_t i = 0; i < count; ++i) {
       if (!acceptable(moves[i], e.a, e.b)) continue;
-      const Move& m = moves[i];
-      plan.push_back({m.kept, m.gone, m.x, m.mx});
+      plan.push_back(moves[i]);
       // The collapses share no triangle of their stars: a later one is planned on the
       // triangulation as it was (collapse_edges() needs it).
       for (const std::uint32_t t : around)
@@ -162,16 +154,11 @@ CollapseReport collapse_short_edges(Packing& packing, const Domain& domain, cons
     packing.metrics[c.kept] = c.metric;
     gone[c.gone] = 1;
   }
-  // Remove the collapsed points; the others keep their order.
+  // Remove the collapsed points (free points: never on a chain); the others keep their order.
   std::vector<std::uint32_t> index(n);
-  std::size_t k = 0;
-  for (std::size_t v = 0; v < n; ++v) {
-    index[v] = static_cast<std::uint32_t>(k);
-    if (gone[v]) continue;
-    packing.move_point(v, k++);
-  }
-  packing.truncate(k);
-  for (std::uint32_t& v : packing.chain_points) v = index[v];  // boundary points: never gone
+  std::uint32_t k = 0;
+  for (std::size_t v = 0; v < n; ++v) index[v] = gone[v] ? Packing::kRemoved : k++;
+  packing.remove_points(index);
   return report;
 }
 

@@ -142,11 +142,11 @@ struct Packing {
   BiteStats stats;
 
   std::size_t size() const { return points.size(); }
-  /// Copies point `from` to slot `to` in every per-point array (compaction in place; the chains
-  /// are the caller's).
-  void move_point(std::size_t from, std::size_t to);
-  /// Keeps the first n points in every per-point array.
-  void truncate(std::size_t n);
+  static constexpr std::uint32_t kRemoved = 0xffffffffu;
+  /// Point v moves to index[v], or is removed where index[v] is kRemoved, in every per-point array
+  /// and in the segment chains (a removed point leaves its chain; the chains keep their order).
+  /// \pre index.size() == size(), and the kept points' new indices are 0, 1, 2, ... in their order.
+  void remove_points(std::span<const std::uint32_t> index);
   Ellipse ellipse(std::size_t i) const { return biting_ellipse(points[i], metrics[i], scale[i]); }
   /// The sub-segments of every input segment between consecutive points on it (the triangulator's
   /// constraints).
