@@ -23,6 +23,7 @@ LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn, const Cor
     constexpr std::uint32_t kNone = 0xffffffffu;
     std::vector<std::array<std::uint32_t, 2>> adj(nv, {kNone, kNone});  // a group's segments at each vertex
     std::vector<std::uint32_t> chain;
+    auto root_at = [&](std::uint32_t v) { return metric_sqrt(corner_metric(vertices_[v])); };  // M^{1/2}
     auto angle = [](const Vec2& u, const Vec2& w) { return std::atan2(std::abs(u.x() * w.y() - u.y() * w.x()), u.dot(w)); };
     // A corner's turn is the smaller of its turns in the plane and in the numerical metric there
     // (u and w mapped by M^{1/2}): a corner that the metric opens up is no corner.
@@ -33,12 +34,11 @@ LocalFeatureSize::LocalFeatureSize(const Domain& d, double curve_turn, const Cor
       const Vec2 w = vertices_[b[0] == v ? b[1] : b[0]] - vertices_[v];
       const double t = angle(u, w);
       if (t < curve_turn_ || !corner_metric) return t;
-      const Metric r = metric_sqrt(corner_metric(vertices_[v]));
+      const Metric r = root_at(v);
       return std::min(t, angle(r * u, r * w));
     };
     auto in_metric = [&](std::uint32_t v, const Vec2& dir) -> Vec2 {
-      if (!corner_metric) return dir;
-      return (metric_sqrt(corner_metric(vertices_[v])) * dir).normalized();
+      return corner_metric ? Vec2((root_at(v) * dir).normalized()) : dir;
     };
     for (std::size_t lo = 0; lo < by_curve.size();) {
       std::size_t hi = lo;

@@ -61,7 +61,6 @@ class LocalFeatureSize {
   /// radius (the numerical metric's largest, hmax) saves the far features' examination.
   double at(const Vec2& p, double cap) const;
 
-
   /// The definition itself, by brute force over all pairs of features (quadratic in their number):
   /// the reference that tests hold at() to.
   double at_brute_force(const Vec2& p) const;
