@@ -37,6 +37,11 @@ void bite_and_mesh(const Arena& arena, Subregions& sub, const PartTask& bite_one
   std::mutex resolving;
   std::vector<std::uint8_t> bitten(k, 0);
   std::size_t resolved = 0, own = 0;
+  // Set, under the lock, by the resolution that threw: the tasks still biting then stand down
+  // instead of resolving again. Without it a later task re-resolved the failed part and threw
+  // InternalError("out of order"), and TBB rethrew whichever error reached the group first
+  // (seen once in CI: the point budget's BudgetExceeded masked by the InternalError).
+  bool failed = false;
   std::atomic<std::size_t> next_bite{0};
   arena.run_graph([&](const Arena::Spawn& spawn) {
     for (std::size_t i = 0; i < k; ++i)
@@ -46,12 +51,18 @@ void bite_and_mesh(const Arena& arena, Subregions& sub, const PartTask& bite_one
         std::vector<std::size_t> ready;
         {
           const std::lock_guard<std::mutex> lock(resolving);
+          if (failed) return;
           bitten[p] = 1;
-          for (; resolved < k && bitten[resolved]; ++resolved) {
-            rep.dropped += sub.resolve_part(resolved);
-            own += sub.pieces[resolved].own_points();
-            sub.check_total(own);  // a prefix of the subregions is over the limit iff all are
-            ready.push_back(resolved);
+          try {
+            for (; resolved < k && bitten[resolved]; ++resolved) {
+              rep.dropped += sub.resolve_part(resolved);
+              own += sub.pieces[resolved].own_points();
+              sub.check_total(own);  // a prefix of the subregions is over the limit iff all are
+              ready.push_back(resolved);
+            }
+          } catch (...) {
+            failed = true;
+            throw;
           }
         }
         for (const std::size_t q : ready) spawn([&mesh_one, q] { mesh_one(q); });
