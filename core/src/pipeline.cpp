@@ -182,7 +182,9 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const Metric
     packing.points = last.ct.tri.vertices;  // vertex i is packing point i
     if (!last.metrics.empty()) packing.metrics = last.metrics;
     const auto tc = std::chrono::steady_clock::now();
-    const std::size_t added = fill_gaps(packing, domain, spacing, last.ct.tri.t2v, options.gaps, constraints.frozen_segments);
+    GapOptions round_gaps = options.gaps;
+    round_gaps.min_distance = std::min(round_gaps.min_distance, options.collapse.gap_min_distance);
+    const std::size_t added = fill_gaps(packing, domain, spacing, last.ct.tri.t2v, round_gaps, constraints.frozen_segments);
     std::size_t collapsed = 0;
     if (added > 0) {  // new points: triangulate again
       collapsed = collapse_short_edges(packing, domain, spacing, last.ct.tri.t2v, options.collapse).collapsed;

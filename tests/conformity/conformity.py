@@ -136,19 +136,44 @@ NACA = np.array(naca_polygon())
 
 
 def distance_to_polygon(x, y, poly):
-    """The distance to the closed polygon, and the direction of its nearest segment."""
+    """The distance to the closed polygon, and a direction along it: the nearest segment's where
+    the nearest point is inside a segment; where it is a vertex (the cone between the normals of
+    the vertex's two segments), the two segments' directions blended by the angle across the cone,
+    so that the direction is continuous. (Until session 14 the first segment won the tie at a
+    vertex: behind the airfoil's trailing edge the direction jumped by 16 degrees across the
+    normal of the lower surface's last segment, a discontinuity of the metric that no mesh can
+    follow and that no solver's metric has.)"""
     a = poly
     b = np.roll(poly, -1, axis=0)
     best = np.full(x.shape, np.inf)
     direction = np.zeros(x.shape)
+    vertex = np.full(x.shape, -1)  # the polygon vertex that is the nearest point, if one is
     ex, ey = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
     ll = ex * ex + ey * ey
-    for k in range(len(a)):
+    n = len(a)
+    for k in range(n):
         t = np.clip(((x - a[k, 0]) * ex[k] + (y - a[k, 1]) * ey[k]) / ll[k], 0.0, 1.0)
         dk = np.hypot(x - a[k, 0] - t * ex[k], y - a[k, 1] - t * ey[k])
         nearer = dk < best
         best = np.where(nearer, dk, best)
         direction = np.where(nearer, math.atan2(ey[k], ex[k]), direction)
+        vertex = np.where(nearer, np.where(t <= 0.0, k, np.where(t >= 1.0, (k + 1) % n, -1)), vertex)
+    orient = 1.0 if np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1]) > 0.0 else -1.0  # counter-clockwise
+    for i in np.nonzero(vertex >= 0)[0]:
+        k = vertex[i]
+        ux, uy = x[i] - a[k, 0], y[i] - a[k, 1]
+        if ux == 0.0 and uy == 0.0:
+            continue
+        p, q = (k - 1) % n, k  # the segments ending and starting at vertex k
+        # The normals on the side of (x, y): a vertex's cone is on its convex side.
+        side = 1.0 if orient * (ex[p] * ey[q] - ey[p] * ex[q]) >= 0.0 else -1.0
+        (ax, ay), (bx, by) = [(side * orient * ey[s], -side * orient * ex[s]) for s in (p, q)]
+        cone = math.atan2(ax * by - ay * bx, ax * bx + ay * by)
+        part = math.atan2(ax * uy - ay * ux, ax * ux + ay * uy)
+        w = min(max(part / cone, 0.0), 1.0) if cone != 0.0 else 0.0
+        tp, tq = math.atan2(ey[p], ex[p]), math.atan2(ey[q], ex[q])
+        turn = (tq - tp + math.pi / 2) % math.pi - math.pi / 2  # as axes: the short way round
+        direction[i] = tp + w * turn
     return best, direction
 
 
@@ -362,24 +387,24 @@ def corners_of(poly_text, min_turn_deg=30.0):
 
 # name, domain, background (grid n, or jittered isotropic size expression), metric, floors:
 # (in range, mean Q, min Q away from sharp corners, count ratio low, high, min Q at sharp corners).
-# The floors sit just below what session 12 measured (docs/conformity.md) with c_b 0.93,
-# c_uniform 0.97 and short-edge collapse below 0.8, so that a regression fails; they are not the
-# targets of issue 22 (TARGETS). The airfoil's min Q is its wake's, just behind the trailing edge,
-# where this metric's direction jumps by 16 degrees (the tip's nearest segment is the upper one):
-# 0.29 to 0.51 from one background or smoothing variant to the next (docs/conformity.md).
+# The floors sit just below what session 14 measured (docs/conformity.md) with c_b 0.93,
+# c_uniform 0.97, short-edge collapse below 0.8 and the rounds' gap points 0.6 apart, so that a
+# regression fails; they are not the targets of issue 22 (TARGETS). The min Q of the L-shape (at
+# its re-entrant corner, where the 10729-vertex background under-resolves the layer: 0.59 against
+# the .sol) moves by 0.1 to 0.2 from one smoothing variant to the next (docs/conformity.md).
 CASES = [
     ("square-iso-jitter", "square", "0.012", constant_iso, (0.996, 0.98, 0.73, 1.00, 1.09)),
     ("square-rotated30-grid", "square", 200, rotated30, (0.994, 0.98, 0.78, 1.00, 1.09, 0.143)),
     ("square-circular-shock-grid", "square", 200, circular_shock, (0.975, 0.945, 0.45, 0.96, 1.05)),
     ("square-tanh-shock-grid", "square", 200, tanh_shock, (0.995, 0.96, 0.76, 0.98, 1.06)),
-    ("square-sine-jitter", "square", "0.01", sine_wave, (0.985, 0.955, 0.45, 0.93, 1.02)),
+    ("square-sine-jitter", "square", "0.01", sine_wave, (0.993, 0.96, 0.52, 0.95, 1.02)),
     ("square-rotating-jitter", "square", "0.01", rotating_x, (0.991, 0.93, 0.59, 0.95, 1.03)),
     ("annulus-rotating-jitter", "annulus", "0.012", annulus_rotating, (0.995, 0.97, 0.66, 0.98, 1.07)),
     ("disk-graded-jitter", "disk", "0.006 + 0.03*sqrt(x^2+y^2)", disk_graded, (0.995, 0.97, 0.75, 0.94, 1.03)),
-    ("holes-shock-jitter", "holes", "0.008", holes_shock, (0.995, 0.965, 0.62, 0.95, 1.03)),
+    ("holes-shock-jitter", "holes", "0.008", holes_shock, (0.996, 0.965, 0.62, 0.95, 1.03)),
     ("lshape-layer-jitter", "lshape", "0.003 + 0.1*min(abs(x-0.5), abs(y-0.5))", lshape_layer,
      (0.995, 0.965, 0.40, 0.98, 1.06)),
-    ("naca-layer-jitter", "naca", "0.003 + 0.08*sqrt((x-0.5)^2+y^2)", naca_layer, (0.995, 0.97, 0.25, 0.97, 1.05)),
+    ("naca-layer-jitter", "naca", "0.003 + 0.08*sqrt((x-0.5)^2+y^2)", naca_layer, (0.995, 0.97, 0.5, 0.97, 1.05)),
 ]
 TARGETS = (0.995, 0.97, 0.5, 0.95, 1.05)  # issue 22, "Done when"
 

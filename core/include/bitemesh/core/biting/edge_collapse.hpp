@@ -34,6 +34,11 @@ struct CollapseOptions {
   /// A round after the first only if the last one removed and added more than this fraction of
   /// the points.
   double further_rounds_above = 0.005;
+  /// The gap filling of each round keeps its new points this far (in the metric) from the others,
+  /// instead of GapOptions::min_distance (0.7, for the biting packing). After smoothing, a long
+  /// edge's midpoint is often 0.6 to 0.7 from a vertex of its stars, and 0.7 refused 284 of the
+  /// 332 long edges of the sine case (docs/conformity.md, "Gaps after smoothing").
+  double gap_min_distance = 0.6;
 };
 
 /// What collapse_short_edges() did.
