@@ -33,6 +33,7 @@ endforeach()
 foreach(name control_spacing_steps candidate_queue flat_map)
   target_include_directories(core_${name}_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 endforeach()
+target_compile_definitions(core_medit_io_test PRIVATE BITEMESH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 bitemesh_test(index_box_tree_test index/box_tree_test.cpp)
 bitemesh_test(parallel_test parallel/parallel_test.cpp)
 find_package(TBB REQUIRED)
@@ -135,6 +136,11 @@ if(BITEMESH_BUILD_TOOLS)
   cli_expect(info 0 "Boost +1\\.[0-9]+" info)
   # The options the suite had not run (issue 23): --hessian, --background with another domain,
   # --svg-window, -ar, --quiet, and quality on a .msh.
+  # Meshes written by FreeFem (BAMG's dialect) and Gmsh, meshed as domains (tests/data/dialects).
+  cli_expect(mesh_ffbamg_dialect 0 "ffbamg_adapted.mesh \\(32 vertices, 32 segments, 0 holes\\).*wrote +[^ ]*ffbamg_out.mesh"
+             mesh ${data}/dialects/ffbamg_adapted.mesh --size 0.05 -o ${out}/ffbamg_out.mesh)
+  cli_expect(mesh_gmsh_medit_dialect 0 "gmsh_square.mesh \\(12 vertices, 12 segments, 0 holes\\).*wrote +[^ ]*gmsh_medit_out.mesh"
+             mesh ${data}/dialects/gmsh_square.mesh --size 0.05 -o ${out}/gmsh_medit_out.mesh)
   cli_expect(mesh_hessian 0 "metric Hessian metric of [^ ]*grid20.mesh \\(error 0.01\\).*wrote +[^ ]*hessian.mesh"
              mesh ${data}/good/grid20.mesh --hessian ${data}/good/grid20_u.sol --hessian-error 0.01 -o ${out}/hessian.mesh)
   cli_expect(mesh_background_other_domain 0 "built-in square .*metric background mesh [^ ]*grid20.mesh \\(441 vertices"

@@ -50,12 +50,55 @@ void read_header(Tokens& t, const std::string& kw, int& dim) {
 bool next_section(Tokens& t, int& dim, std::string& kw, std::size_t& kw_line) {
   while (!t.done()) {
     kw_line = t.line();
-    kw = lower(t.word("a keyword"));
+    kw = lower(std::string(t.word("a keyword")));
     if (kw == "end") return false;
     if (kw != "meshversionformatted" && kw != "dimension") return true;
     read_header(t, kw, dim);
   }
   return false;
+}
+
+// The sections bitemesh reads past, by the layout of their entries: 'i' an integer, 'r' a real,
+// 'd' Dimension reals. Those of mmg (RequiredEdges, Ridges: edge numbers; Normals, Tangents and their
+// vertex maps) and of BAMG (FreeFem's savemesh and ffbamg: the geometry and support maps).
+using Layout = std::string_view;
+const Layout* layout_of(const std::string& kw) {
+  static const std::map<std::string, Layout, std::less<>> layouts = {
+      {"quadrilaterals", "iiiii"},
+      {"tetrahedra", "iiiii"},
+      {"requirededges", "i"},
+      {"ridges", "i"},
+      {"requiredtriangles", "i"},
+      {"normals", "d"},
+      {"tangents", "d"},
+      {"normalatvertices", "ii"},
+      {"tangentatvertices", "ii"},
+      {"subdomainfrommesh", "iiii"},
+      {"subdomainfromgeom", "iiii"},
+      {"vertexongeometricvertex", "ii"},
+      {"vertexongeometricedge", "iir"},
+      {"edgeongeometricedge", "ii"},
+      {"vertexonsupportvertex", "ii"},
+      {"vertexonsupportedge", "iir"},
+      {"vertexonsupporttriangle", "iirr"},
+  };
+  const auto it = layouts.find(kw);
+  return it == layouts.end() ? nullptr : &it->second;
+}
+
+bool is_string_keyword(const std::string& kw) {
+  return kw == "identifier" || kw == "geometry" || kw == "meshsupportofvertices" || kw == "identityofmeshsupport";
+}
+
+void skip_entries(Tokens& t, const std::string& kw, long long n, Layout layout, int dim) {
+  for (long long k = 0; k < n; ++k)
+    for (const char c : layout) {
+      if (c == 'i') {
+        t.integer(kw + " entry " + std::to_string(k + 1));
+      } else {
+        for (int j = 0; j < (c == 'd' ? dim : 1); ++j) t.real(kw + " entry " + std::to_string(k + 1));
+      }
+    }
 }
 
 }  // namespace
@@ -70,8 +113,13 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
   std::size_t kw_line = 0;
   while (next_section(t, dim, kw, kw_line)) {
     if (dim == 0) throw InvalidInput(detail::quoted(kw) + " before Dimension", {name, kw_line, ""});
-    const bool needs_vertices = kw != "vertices";
-    if (needs_vertices && nv < 0)
+    if (is_string_keyword(kw)) {  // BAMG's provenance strings: no count, one quoted string
+      const std::string_view v = t.word(kw + " string");
+      if (v.size() < 2 || v.front() != '"' || v.back() != '"')
+        throw InvalidInput(kw + " must be followed by a quoted string, not " + detail::quoted(v), {name, t.last_line(), ""});
+      continue;
+    }
+    if (kw != "vertices" && nv < 0)
       throw InvalidInput("section " + detail::quoted(kw) + " before Vertices", {name, kw_line, ""});
     const long long n = t.count(kw + " count");
     if (kw == "vertices") {
@@ -99,18 +147,17 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
         m.t2v.push_back(tri);
         m.triangle_refs.push_back(static_cast<int>(t.integer(what + " reference")));
       }
-    } else if (kw == "corners" || kw == "requiredvertices" || kw == "ridges" || kw == "requirededges") {
+    } else if (kw == "corners" || kw == "requiredvertices") {
       for (long long k = 0; k < n; ++k) {
-        const std::uint32_t v = kw == "ridges" || kw == "requirededges"
-                                    ? static_cast<std::uint32_t>(t.count(kw + " entry"))
-                                    : vertex_index(t, nv, kw + " entry");
-        if (kw == "corners") m.corners.push_back(v);
-        if (kw == "requiredvertices") m.required_vertices.push_back(v);
+        const std::uint32_t v = vertex_index(t, nv, kw + " entry");
+        (kw == "corners" ? m.corners : m.required_vertices).push_back(v);
       }
-    } else if (kw == "quadrilaterals" || kw == "tetrahedra") {
-      for (long long k = 0; k < 5 * n; ++k) t.integer(kw + " entry");
+    } else if (const Layout* layout = layout_of(kw)) {
+      skip_entries(t, kw, n, *layout, dim);
     } else {
-      throw InvalidInput("unknown or unsupported keyword " + detail::quoted(kw), {name, kw_line, ""});
+      throw InvalidInput("unknown or unsupported keyword " + detail::quoted(kw) +
+                             " (its layout is unknown, so it cannot be skipped)",
+                         {name, kw_line, ""});
     }
   }
   if (nv < 0) throw InvalidInput("no Vertices section", {name, 0, ""});

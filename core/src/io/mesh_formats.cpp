@@ -128,7 +128,7 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
   };
   while (!t.done()) {
     const std::size_t sec_line = t.line();
-    const std::string sec = t.word("a section");
+    const std::string sec(t.word("a section"));
     if (version == 0 && sec != "$MeshFormat" && sec.size() > 1 && sec[0] == '$')
       throw InvalidInput(detail::quoted(sec) + " before $MeshFormat: not a Gmsh mesh (or its header is missing)",
                          {path, sec_line, ""});

@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstdio>
 #include <istream>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -67,41 +66,66 @@ inline std::string integer_problem(std::string_view t, long long& v) {
   return {};
 }
 
-// Whitespace-separated tokens with their line numbers; '#' starts a comment.
+// Whitespace-separated tokens, read from the stream through one bounded buffer (kBuffer bytes;
+// no copy of the whole file, no string per token), each with its line for messages. '#' starts a
+// comment to the end of the line, and a token that starts with '"' runs to the next '"' on its
+// line, spaces included (BAMG's Identifier and Geometry strings). Numbers are parsed in place
+// with std::from_chars. A token may not be longer than the buffer.
 class Tokens {
  public:
-  Tokens(std::istream& in, std::string name) : name_(std::move(name)) {
-    std::string line;
-    std::size_t n = 0;
-    while (std::getline(in, line)) {
-      ++n;
-      if (const auto h = line.find('#'); h != std::string::npos) line.resize(h);
-      std::istringstream ls(line);
-      std::string t;
-      while (ls >> t) {
-        tok_.push_back(std::move(t));
-        line_.push_back(n);
-      }
-    }
-    last_line_ = n;
+  static constexpr std::size_t kBuffer = std::size_t{1} << 20;
+
+  Tokens(std::istream& in, std::string name) : in_(in), name_(std::move(name)), buf_(kBuffer) {}
+
+  bool done() {
+    skip();
+    return pos_ == end_;
   }
-
-  bool done() const { return i_ >= tok_.size(); }
-  std::size_t line() const { return i_ < line_.size() ? line_[i_] : last_line_; }
+  // The line of the next token (the last line at the end of the file).
+  std::size_t line() {
+    skip();
+    return pos_ == end_ && last_newline_ ? line_ - 1 : line_;
+  }
   const std::string& name() const { return name_; }
+  // The line of the token word() returned last.
+  std::size_t last_line() const { return last_line_; }
 
-  [[noreturn]] void fail(const std::string& reason, const std::string& entity = "") const {
+  [[noreturn]] void fail(const std::string& reason, const std::string& entity = "") {
     throw InvalidInput(reason, {name_, line(), entity});
   }
 
-  std::string word(const std::string& what) {
-    if (done()) fail("unexpected end of file: expected " + what);
-    return tok_[i_++];
+  // The next token; valid until the next call.
+  std::string_view word(const std::string& what) {
+    skip();
+    if (pos_ == end_) fail("unexpected end of file: expected " + what);
+    last_line_ = line_;
+    std::size_t i = pos_;
+    const bool quoted_string = buf_[i] == '"';
+    for (;;) {
+      if (i == end_) {
+        const std::size_t offset = i - pos_;
+        if (!refill()) break;
+        i = pos_ + offset;
+        continue;
+      }
+      const char c = buf_[i];
+      if (quoted_string) {
+        if (c == '\n') break;
+        ++i;
+        if (c == '"' && i - pos_ > 1) break;
+        continue;
+      }
+      if (c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\f' || c == '\v' || c == '#') break;
+      ++i;
+    }
+    const std::string_view t(buf_.data() + pos_, i - pos_);
+    pos_ = i;
+    return t;
   }
 
   double real(const std::string& what) {
     const std::size_t at = line();
-    const std::string t = word(what);
+    const std::string_view t = word(what);
     double v = 0.0;
     if (const std::string why = real_problem(t, v); !why.empty()) throw InvalidInput(what + " " + why, {name_, at, ""});
     return v;
@@ -109,7 +133,7 @@ class Tokens {
 
   long long integer(const std::string& what) {
     const std::size_t at = line();
-    const std::string t = word(what);
+    const std::string_view t = word(what);
     long long v = 0;
     if (const std::string why = integer_problem(t, v); !why.empty()) throw InvalidInput(what + " " + why, {name_, at, ""});
     return v;
@@ -123,10 +147,50 @@ class Tokens {
   }
 
  private:
+  // Keeps [pos_, end_) and reads more after it; false at the end of the stream.
+  bool refill() {
+    if (eof_) return false;
+    if (pos_ > 0) {
+      std::copy(buf_.begin() + static_cast<std::ptrdiff_t>(pos_), buf_.begin() + static_cast<std::ptrdiff_t>(end_), buf_.begin());
+      end_ -= pos_;
+      pos_ = 0;
+    }
+    if (end_ == buf_.size())
+      throw InvalidInput("a token longer than " + std::to_string(kBuffer) + " bytes: not a text mesh file", {name_, line_, ""});
+    in_.read(buf_.data() + end_, static_cast<std::streamsize>(buf_.size() - end_));
+    const auto got = static_cast<std::size_t>(in_.gcount());
+    end_ += got;
+    if (got == 0) eof_ = true;
+    return got > 0;
+  }
+
+  // Past whitespace and comments, counting lines.
+  void skip() {
+    for (;;) {
+      if (pos_ == end_ && !refill()) return;
+      const char c = buf_[pos_];
+      if (c == '\n') {
+        ++line_;
+        last_newline_ = true;
+        ++pos_;
+        continue;
+      }
+      last_newline_ = false;  // the last line has something on it (as std::getline counts lines)
+      if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
+        ++pos_;
+      } else if (c == '#') {
+        while ((pos_ < end_ || refill()) && buf_[pos_] != '\n') ++pos_;
+      } else {
+        return;
+      }
+    }
+  }
+
+  std::istream& in_;
   std::string name_;
-  std::vector<std::string> tok_;
-  std::vector<std::size_t> line_;
-  std::size_t i_ = 0, last_line_ = 0;
+  std::vector<char> buf_;
+  std::size_t pos_ = 0, end_ = 0, line_ = 1, last_line_ = 0;
+  bool eof_ = false, last_newline_ = false;
 };
 
 inline std::string lower(std::string s) {

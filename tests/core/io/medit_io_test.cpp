@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iomanip>
+#include <map>
 #include <sstream>
 
 #include "core/test_util.hpp"
@@ -85,6 +87,95 @@ TEST(MeditMesh, MalformedFiles) {
   // A huge but accepted count is not allocated up front: the error comes at the end of the data.
   EXPECT_NE(error_of([] { mesh_of("Dimension 2\nVertices 2000000000\n0 0 0\n"); }).find("unexpected end of file"), std::string::npos);
   EXPECT_NE(error_of([] { mesh_of("Dimension 3\nVertices 1\n0 0 1 0\n"); }).find("not a planar mesh"), std::string::npos);
+}
+
+// --- files written by other tools (tests/data/dialects/README.md says how each was made) ---------
+
+std::string dialect(const std::string& file) { return std::string(BITEMESH_TEST_DATA) + "/dialects/" + file; }
+
+std::map<int, int> ref_counts(const std::vector<int>& refs) {
+  std::map<int, int> c;
+  for (const int r : refs) ++c[r];
+  return c;
+}
+
+TEST(MeditDialects, FreeFemSavemeshIsRead) {
+  // BAMG's dialect: quoted Identifier and Geometry strings before Vertices, and its geometry maps
+  // after Triangles. The counts and references are those the file declares (counted with awk).
+  const Mesh m = read_medit_mesh(dialect("freefem_two_regions.mesh"));
+  EXPECT_EQ(m.vertices.size(), 57u);
+  EXPECT_EQ(m.e2v.size(), 32u);
+  EXPECT_EQ(m.t2v.size(), 92u);
+  EXPECT_EQ(ref_counts(m.triangle_refs), (std::map<int, int>{{0, 26}, {1, 66}}));
+  EXPECT_EQ(ref_counts(m.edge_refs), (std::map<int, int>{{1, 5}, {2, 5}, {3, 5}, {4, 5}, {5, 12}}));
+}
+
+TEST(MeditDialects, FfbamgOutputIsRead) {
+  // ffbamg adds the support maps (a quoted MeshSupportOfVertices, VertexOnSupportTriangle, ...).
+  const Mesh m = read_medit_mesh(dialect("ffbamg_adapted.mesh"));
+  EXPECT_EQ(m.vertices.size(), 42u);
+  EXPECT_EQ(m.e2v.size(), 32u);
+  EXPECT_EQ(m.t2v.size(), 62u);
+  EXPECT_EQ(ref_counts(m.triangle_refs), (std::map<int, int>{{0, 14}, {1, 48}}));
+  EXPECT_EQ(m.vertices[0], Vec2(0, 1));  // the file's first vertex, "0 1 17"
+  EXPECT_EQ(m.vertex_refs[0], 17);
+}
+
+TEST(MeditDialects, GmshMeditOutputIsRead) {
+  const Mesh m = read_medit_mesh(dialect("gmsh_square.mesh"));  // Dimension 3, every z = 0
+  EXPECT_EQ(m.vertices.size(), 20u);
+  EXPECT_EQ(m.e2v.size(), 12u);
+  EXPECT_EQ(m.t2v.size(), 26u);
+  EXPECT_EQ(m.vertices[2], Vec2(1, 1));
+}
+
+TEST(MeditDialects, MmgKeywordsAreReadOrSkippedByTheirLayout) {
+  const Mesh m = read_medit_mesh(dialect("mmg_keywords.mesh"));
+  EXPECT_EQ(m.vertices.size(), 5u);
+  EXPECT_EQ(m.t2v.size(), 4u);
+  EXPECT_EQ(m.corners, (std::vector<std::uint32_t>{0, 1, 2, 3}));
+  EXPECT_EQ(m.required_vertices, (std::vector<std::uint32_t>{4}));
+  // A keyword read by the wrong layout would misread what follows: End must come out right after.
+  const std::string tail = "Dimension 2\nVertices 2\n0 0 0\n1 0 0\nNormals 1\n0 1\nTangents 1\n1 0\nVertexOnSupportEdge 1\n1 1 0.5\n"
+                           "Identifier\n\"a # not a comment\"\nEnd\n";
+  EXPECT_EQ(mesh_of(tail).vertices.size(), 2u);
+  // One value too few in a 3-value layout: the next keyword is read as the missing real.
+  EXPECT_NE(error_of([] { mesh_of("Dimension 2\nVertices 1\n0 0 0\nVertexOnGeometricEdge 1\n1 1\nEnd\n"); })
+                .find("m.mesh:6: vertexongeometricedge entry 1 'End' is not a number"),
+            std::string::npos);
+}
+
+TEST(MeditDialects, StringsAndUnknownKeywordsFailClearly) {
+  const std::string unterminated = error_of([] { mesh_of("MeshVersionFormatted 1\nDimension 2\nIdentifier\n\"no end\nVertices 0\n"); });
+  EXPECT_NE(unterminated.find("m.mesh:4: identifier must be followed by a quoted string, not '\"no end'"), std::string::npos)
+      << unterminated;
+  const std::string bare = error_of([] { mesh_of("Dimension 2\nGeometry\nfile.geo\n"); });
+  EXPECT_NE(bare.find("m.mesh:3: geometry must be followed by a quoted string"), std::string::npos) << bare;
+  const std::string unknown = error_of([] { mesh_of("Dimension 2\nVertices 1\n0 0 0\nCrackedEdges 1\n1 2 3 4\n"); });
+  EXPECT_NE(unknown.find("m.mesh:4: unknown or unsupported keyword 'crackededges' (its layout is unknown"), std::string::npos)
+      << unknown;
+}
+
+TEST(MeditMesh, ReadsPastItsBufferWithTheRightLines) {
+  // More than the reader's 1 MiB buffer: tokens cut by a refill are whole, and lines still count.
+  const int n = 120000;
+  std::ostringstream o;
+  o << std::setprecision(17) << "MeshVersionFormatted 2\nDimension 2\nVertices\n" << n << "\n";
+  for (int i = 0; i < n; ++i) o << 0.001 * i << " " << 0.5 + 1e-7 * i << " " << i % 7 << "\n";
+  o << "Triangles\n1\n1 2 x 0\n";
+  std::istringstream in(o.str());
+  ASSERT_GT(o.str().size(), std::size_t{2} << 20);
+  const std::string e = error_of([&] { parse_medit_mesh(in, "big.mesh"); });
+  EXPECT_NE(e.find("big.mesh:" + std::to_string(n + 7) + ": triangle 1 vertex 'x' is not an integer"), std::string::npos) << e;
+  std::istringstream ok(o.str().substr(0, o.str().rfind("Triangles")));
+  const Mesh m = parse_medit_mesh(ok, "big.mesh");
+  ASSERT_EQ(m.vertices.size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(m.vertices[n - 1], Vec2(0.001 * (n - 1), 0.5 + 1e-7 * (n - 1)));
+  EXPECT_EQ(m.vertex_refs[n - 1], (n - 1) % 7);
+  // A token longer than the buffer is refused, not grown into.
+  std::istringstream huge("Dimension 2\nVertices 1\n" + std::string((1 << 20) + 10, '7') + " 0 0\n");
+  EXPECT_NE(error_of([&] { parse_medit_mesh(huge, "huge.mesh"); }).find("huge.mesh:3: a token longer than 1048576 bytes"),
+            std::string::npos);
 }
 
 TEST(MeditSol, TensorAndScalar) {

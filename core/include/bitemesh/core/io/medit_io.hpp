@@ -3,13 +3,19 @@
 /// \file
 /// Medit (INRIA / MMG) ASCII files: the 2D `.mesh` and the `.sol` of values at its vertices.
 ///
-/// .mesh: the keywords MeshVersionFormatted, Dimension (2, or 3 with z ignored), Vertices, Edges,
-/// Triangles, Corners, RequiredVertices, Ridges (skipped), End; other sections are skipped by their
-/// counts where their size is known, otherwise refused. Tokens may be spread over lines freely, and
-/// `#` starts a comment. .sol: SolAtVertices with one solution of type 1 (a scalar: the isotropic
-/// size h) or 3 (a symmetric tensor in MMG's order m11 m12 m22).
+/// .mesh: MeshVersionFormatted, Dimension (2, or 3 with every z = 0), Vertices, Edges, Triangles,
+/// Corners, RequiredVertices and End are read. The other keywords of the dialects that users bring
+/// are skipped by their known layouts: mmg2d's (RequiredEdges, Ridges, RequiredTriangles, Normals,
+/// Tangents, NormalAtVertices, TangentAtVertices), BAMG's as FreeFem's savemesh and ffbamg write
+/// them (the quoted strings Identifier, Geometry, MeshSupportOfVertices, IdentityOfMeshSupport, and
+/// SubDomainFromMesh, SubDomainFromGeom, VertexOnGeometricVertex/Edge, EdgeOnGeometricEdge,
+/// VertexOnSupportVertex/Edge/Triangle), Quadrilaterals and Tetrahedra. A keyword whose layout is
+/// not known is refused, naming it and its line. Tokens may be spread over lines freely, and `#`
+/// starts a comment (outside a quoted string). .sol: SolAtVertices with one solution of type 1 (a
+/// scalar: the isotropic size h) or 3 (a symmetric tensor in MMG's order m11 m12 m22).
 ///
-/// Every error names the file and line. Header counts are not trusted for allocation.
+/// Read through one bounded buffer (text_tokens.hpp). Every error names the file and line. Header
+/// counts are not trusted for allocation.
 
 #include <istream>
 #include <span>
