@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <numeric>
 
+#include "bitemesh/core/algebra/predicates.hpp"
+#include "bitemesh/core/error.hpp"
 #include "bitemesh/core/triangulation/cdt.hpp"
 #include "bitemesh/core/triangulation/collapse.hpp"
 #include "bitemesh/core/detail/triangulate_packing.hpp"
@@ -243,10 +246,62 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const Metric
   return out;
 }
 
+namespace {
+
+// Domain::regions as triangle references: each region point's tag on every triangle that can be
+// reached from the triangle holding it without crossing a constrained edge (a segment's chain).
+// A triangle that no region point reaches keeps 0; where two region points fall in one region,
+// the first one's tag wins. Point location: the region points sorted by x, each triangle's x range
+// looked up, exact orient2d on the hits.
+void tag_regions(Mesh& mesh, std::span<const std::array<std::uint32_t, 3>> t2t,
+                 std::span<const std::array<std::uint8_t, 3>> t2c, std::span<const Domain::Region> regions) {
+  constexpr std::uint32_t kNone = Triangulation::kNone;
+  const std::size_t nt = mesh.t2v.size();
+  if (regions.empty() || nt == 0) return;
+  if (t2t.size() != nt || t2c.size() != nt) throw InternalError("region tags need the triangles' neighbours");
+  std::vector<std::uint32_t> by_x(regions.size());
+  std::iota(by_x.begin(), by_x.end(), 0u);
+  std::sort(by_x.begin(), by_x.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return regions[a].point.x() != regions[b].point.x() ? regions[a].point.x() < regions[b].point.x() : a < b;
+  });
+  std::vector<std::uint32_t> seed(regions.size(), kNone);  // the triangle holding each region point
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    const auto& v = mesh.t2v[t];
+    const Vec2 &a = mesh.vertices[v[0]], &b = mesh.vertices[v[1]], &c = mesh.vertices[v[2]];
+    const double x0 = std::min({a.x(), b.x(), c.x()}), x1 = std::max({a.x(), b.x(), c.x()});
+    auto it = std::lower_bound(by_x.begin(), by_x.end(), x0, [&](std::uint32_t r, double x) { return regions[r].point.x() < x; });
+    for (; it != by_x.end() && regions[*it].point.x() <= x1; ++it) {
+      const Vec2& p = regions[*it].point;
+      if (seed[*it] == kNone && orient2d(a, b, p) >= 0 && orient2d(b, c, p) >= 0 && orient2d(c, a, p) >= 0) seed[*it] = t;
+    }
+  }
+  std::vector<std::uint8_t> done(nt, 0);
+  std::vector<std::uint32_t> stack;
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    if (seed[r] == kNone || done[seed[r]]) continue;
+    stack.assign(1, seed[r]);
+    done[seed[r]] = 1;
+    while (!stack.empty()) {
+      const std::uint32_t t = stack.back();
+      stack.pop_back();
+      mesh.triangle_refs[t] = regions[r].tag;
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t u = t2t[t][i];
+        if (u == kNone || t2c[t][i] != 0 || done[u]) continue;
+        done[u] = 1;
+        stack.push_back(u);
+      }
+    }
+  }
+}
+
+}  // namespace
+
 Mesh finish(PackingMesh& pm, const Domain& domain, std::size_t input_vertices) {
   Mesh mesh = std::move(pm.mesh);
   pm.mesh = Mesh{};
   mesh.triangle_refs.assign(mesh.t2v.size(), 0);
+  tag_regions(mesh, pm.t2t, pm.t2c, domain.regions);
   mesh.vertex_refs.assign(mesh.vertices.size(), 0);
   constexpr std::uint32_t kNone = Triangulation::kNone;
   std::vector<std::uint32_t> point_of(domain.required_vertices.empty() ? 0 : input_vertices, kNone);
@@ -308,7 +363,10 @@ namespace detail {
 
 Mesh triangulate_packing(const Domain& domain, const Packing& packing, const FlipOptions& flips) {
   PackingMesh pm;
-  pm.mesh = mesh_of(triangulate_once(domain, packing, flips), domain);
+  Triangulated t = triangulate_once(domain, packing, flips);
+  pm.t2t = std::move(t.ct.tri.t2t);
+  pm.t2c = std::move(t.ct.t2c);
+  pm.mesh = mesh_of(std::move(t), domain);
   pm.kind = packing.kind;
   pm.entity = packing.entity;
   return finish(pm, domain, domain.vertices.size());

@@ -382,7 +382,11 @@ PackingMesh stitch(Subregions& sub, const Partition& part, const ControlSpacing&
   out.kind = std::move(m.kind);
   out.entity = std::move(m.entity);
   out.metrics = std::move(m.metrics);
-  m = Merged{};  // the adjacency is not needed past the stitch
+  if (!part.domain.regions.empty()) {  // finish() floods the regions' tags over the neighbours
+    out.t2t = std::move(m.ct.tri.t2t);
+    out.t2c = std::move(m.ct.t2c);
+  }
+  m = Merged{};  // otherwise the adjacency is not needed past the stitch
   release_free_memory();
   return out;
 }

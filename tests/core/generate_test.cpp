@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/core/io/medit_io.hpp"
 #include "bitemesh/core/quality/mesh_validator.hpp"
 #include "bitemesh/core/fields/metric_presets.hpp"
 #include "core/test_util.hpp"
@@ -120,6 +121,61 @@ TEST(Generate, RefusalsAreTyped) {
 
 // A boundary given finer than the metric (a 40 x 40 grid's sides) is merged to four segments, so
 // that its vertices do not force short edges.
+// Domain::regions tag the triangles: a square with an inner square as an internal boundary and a
+// region point on each side, with and without the parts of the parallel path elsewhere. Every
+// triangle inside the inner square gets its tag, every other the outer one (exact: the inner square
+// is a constraint, so no triangle straddles it).
+Domain two_regions() {
+  Domain d;
+  d.source = "two regions";
+  d.vertices = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.3, 0.3}, {0.7, 0.3}, {0.7, 0.7}, {0.3, 0.7}};
+  d.segments = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}};
+  d.vertex_markers.assign(8, 0);
+  d.segment_markers = {1, 1, 1, 1, 2, 2, 2, 2};
+  d.regions = {{{0.1, 0.1}, 11, -1.0}, {{0.5, 0.5}, 22, -1.0}};
+  return d;
+}
+
+TEST(Generate, RegionPointsTagTheirTriangles) {
+  const Domain d = two_regions();
+  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.05); });
+  const Result r = generate(d, &iso);
+  ASSERT_EQ(r.mesh.triangle_refs.size(), r.mesh.t2v.size());
+  std::size_t inner = 0;
+  for (std::size_t t = 0; t < r.mesh.t2v.size(); ++t) {
+    const auto& v = r.mesh.t2v[t];
+    const Vec2 c = (r.mesh.vertices[v[0]] + r.mesh.vertices[v[1]] + r.mesh.vertices[v[2]]) / 3.0;
+    const bool in = c.x() > 0.3 && c.x() < 0.7 && c.y() > 0.3 && c.y() < 0.7;
+    inner += in;
+    EXPECT_EQ(r.mesh.triangle_refs[t], in ? 22 : 11) << "triangle " << t << " at " << c.transpose();
+  }
+  EXPECT_GT(inner, 50u);
+  // Without region points every triangle keeps 0.
+  Domain untagged = two_regions();
+  untagged.regions.clear();
+  const Result u = generate(untagged, &iso);
+  for (const int ref : u.mesh.triangle_refs) EXPECT_EQ(ref, 0);
+}
+
+// A FreeFem mesh of two materials (tests/data/dialects): meshed as mmg2d takes a mesh, the output
+// keeps them. The disc of radius 1/4 is reference 0 in the file and the rest 1; away from the
+// circle (where curve resampling may move it by its tolerance) every triangle has its material's.
+TEST(Generate, SubdomainsOfAMeshAreKept) {
+  const Domain d = domain_from_mesh_boundary(read_medit_mesh(std::string(BITEMESH_TEST_DATA) + "/dialects/freefem_two_regions.mesh"));
+  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.02); });
+  const Result r = generate(d, &iso);
+  std::size_t checked = 0;
+  for (std::size_t t = 0; t < r.mesh.t2v.size(); ++t) {
+    const auto& v = r.mesh.t2v[t];
+    const Vec2 c = (r.mesh.vertices[v[0]] + r.mesh.vertices[v[1]] + r.mesh.vertices[v[2]]) / 3.0;
+    const double from_circle = (c - Vec2(0.5, 0.5)).norm() - 0.25;
+    if (std::abs(from_circle) < 0.03) continue;
+    ++checked;
+    EXPECT_EQ(r.mesh.triangle_refs[t], from_circle < 0 ? 0 : 1) << "triangle at " << c.transpose();
+  }
+  EXPECT_GT(checked, r.mesh.t2v.size() / 2);
+}
+
 TEST(Generate, FineStraightBoundariesAreMerged) {
   Domain d;
   d.source = "fine square";

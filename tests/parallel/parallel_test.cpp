@@ -414,6 +414,38 @@ TEST(Parallel, SameMeshForAnyThreadCount) {
   }
 }
 
+// Region points tag the triangles on the parallel path too: the seams are constraints of the
+// parts but not of the stitched mesh, so a region's tag floods across them; an inner square as an
+// internal boundary keeps its own. The same tags on 1 and 2 threads.
+TEST(Parallel, RegionTagsCrossSeamsAndStopAtSegments) {
+  Domain d;
+  d.source = "two regions";
+  d.vertices = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.3, 0.3}, {0.7, 0.3}, {0.7, 0.7}, {0.3, 0.7}};
+  d.segments = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}};
+  d.vertex_markers.assign(8, 0);
+  d.segment_markers = {1, 1, 1, 1, 2, 2, 2, 2};
+  d.regions = {{{0.1, 0.1}, 11, -1.0}, {{0.5, 0.5}, 22, -1.0}};
+  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.01); });
+  ParallelOptions po;
+  po.partition.parts = 4;
+  std::string reference;
+  for (const int threads : {1, 2}) {
+    po.threads = threads;
+    ParallelReport rep;
+    const Result r = generate(d, &iso, {}, po, &rep);
+    ASSERT_EQ(rep.parts, 4);
+    for (std::size_t t = 0; t < r.mesh.t2v.size(); ++t) {
+      const auto& v = r.mesh.t2v[t];
+      const Vec2 c = (r.mesh.vertices[v[0]] + r.mesh.vertices[v[1]] + r.mesh.vertices[v[2]]) / 3.0;
+      const bool in = c.x() > 0.3 && c.x() < 0.7 && c.y() > 0.3 && c.y() < 0.7;
+      ASSERT_EQ(r.mesh.triangle_refs[t], in ? 22 : 11) << "triangle " << t << " on " << threads << " threads";
+    }
+    const std::string b = bytes_of(r.mesh);
+    if (reference.empty()) reference = b;
+    EXPECT_TRUE(b == reference) << threads << " threads gave another mesh";
+  }
+}
+
 TEST(Parallel, SmallProblemsTakeTheSequentialPath) {
   const Domain d = builtin_domain("naca0012");
   const auto metric = builtin_metric("wall", d);

@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <set>
 #include <sstream>
 
 #include "bitemesh/core/io/atomic_file.hpp"
@@ -309,23 +310,31 @@ double distance_to_segments(const Domain& d, const Vec2& p) {
 Domain domain_from_mesh_boundary(const Mesh& mesh) {
   if (mesh.e2v.empty() && mesh.t2v.empty())
     throw InvalidInput("the mesh has neither Edges nor Triangles, so it bounds no domain", {mesh.source, 0, ""});
-  // Boundary edges of the triangles, oriented with their triangle on the left.
-  std::vector<std::array<std::uint32_t, 2>> tri_boundary;
-  {
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<int, std::array<std::uint32_t, 2>>> count;
-    for (const auto& t : mesh.t2v) {
-      const bool ccw = orient2d(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]) >= 0;
-      for (int i = 0; i < 3; ++i) {
-        std::uint32_t a = t[i], b = t[(i + 1) % 3];
-        if (!ccw) std::swap(a, b);
-        auto& c = count[{std::min(a, b), std::max(a, b)}];
-        ++c.first;
-        c.second = {a, b};
-      }
+  // The triangles' edges: how many triangles share each, the first one's orientation (its
+  // triangle on the left) and the two triangles. Those of one triangle are the boundary.
+  struct EdgeUse {
+    int count = 0;
+    std::array<std::uint32_t, 2> oriented{};
+    std::array<std::uint32_t, 2> triangles{};
+  };
+  using Key = std::pair<std::uint32_t, std::uint32_t>;
+  std::map<Key, EdgeUse> edge_use;
+  for (std::uint32_t ti = 0; ti < mesh.t2v.size(); ++ti) {
+    const auto& t = mesh.t2v[ti];
+    const bool ccw = orient2d(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]) >= 0;
+    for (int i = 0; i < 3; ++i) {
+      std::uint32_t a = t[i], b = t[(i + 1) % 3];
+      if (!ccw) std::swap(a, b);
+      EdgeUse& u = edge_use[{std::min(a, b), std::max(a, b)}];
+      if (u.count < 2) u.triangles[static_cast<std::size_t>(u.count)] = ti;
+      if (u.count == 0) u.oriented = {a, b};
+      ++u.count;
     }
-    for (const auto& [key, c] : count)
-      if (c.first == 1) tri_boundary.push_back(c.second);
   }
+  std::vector<std::array<std::uint32_t, 2>> tri_boundary;
+  for (const auto& [key, u] : edge_use)
+    if (u.count == 1) tri_boundary.push_back(u.oriented);
+  auto ref_of = [&](std::uint32_t t) { return t < mesh.triangle_refs.size() ? mesh.triangle_refs[t] : 0; };
   Domain d;
   d.source = mesh.source;
   std::vector<std::int64_t> renumber(mesh.vertices.size(), -1);
@@ -342,6 +351,47 @@ Domain domain_from_mesh_boundary(const Mesh& mesh) {
   for (std::size_t e = 0; e < edges.size(); ++e) {
     d.segments.push_back({use(edges[e][0]), use(edges[e][1])});
     d.segment_markers.push_back(from_edges && e < mesh.edge_refs.size() ? mesh.edge_refs[e] : 0);
+  }
+  // Subdomains (issue 24): an edge between two triangles of different references is an internal
+  // boundary, constrained and protected like any other (reference 0 unless Edges gives one), and
+  // each connected subdomain gets a region point with its reference, which the mesh's triangles
+  // take (pipeline.hpp, finish()), as mmg2d keeps them.
+  std::set<Key> is_segment;
+  for (const auto& e : edges) is_segment.insert({std::min(e[0], e[1]), std::max(e[0], e[1])});
+  for (const auto& [key, u] : edge_use)
+    if (u.count == 2 && ref_of(u.triangles[0]) != ref_of(u.triangles[1]) && is_segment.insert(key).second) {
+      d.segments.push_back({use(key.first), use(key.second)});
+      d.segment_markers.push_back(0);
+    }
+  if (!mesh.t2v.empty()) {
+    std::vector<std::uint32_t> component(mesh.t2v.size());
+    std::iota(component.begin(), component.end(), 0u);
+    auto root = [&](std::uint32_t t) {
+      while (component[t] != t) t = component[t] = component[component[t]];
+      return t;
+    };
+    for (const auto& [key, u] : edge_use)
+      if (u.count == 2 && !is_segment.count(key)) component[root(u.triangles[0])] = root(u.triangles[1]);
+    // Each subdomain's point: the incentre of its triangle with the largest inscribed circle, the
+    // point furthest from the subdomain's boundary that a triangle offers (curve resampling moves
+    // the boundary by up to its tolerance).
+    std::map<std::uint32_t, std::pair<double, std::uint32_t>> best;  // root -> (inradius, triangle)
+    for (std::uint32_t ti = 0; ti < mesh.t2v.size(); ++ti) {
+      const auto& t = mesh.t2v[ti];
+      const Vec2 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+      const double perimeter = (b - a).norm() + (c - b).norm() + (a - c).norm();
+      const double area = 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
+      const double inradius = perimeter > 0.0 ? 2.0 * area / perimeter : 0.0;
+      auto [it, fresh] = best.try_emplace(root(ti), inradius, ti);
+      if (!fresh && inradius > it->second.first) it->second = {inradius, ti};
+    }
+    for (const auto& [r, b] : best) {
+      if (!(b.first > 0.0)) continue;  // only degenerate triangles: no point inside
+      const auto& t = mesh.t2v[b.second];
+      const Vec2 &p = mesh.vertices[t[0]], &q = mesh.vertices[t[1]], &w = mesh.vertices[t[2]];
+      const double la = (w - q).norm(), lb = (p - w).norm(), lc = (q - p).norm();
+      d.regions.push_back({(la * p + lb * q + lc * w) / (la + lb + lc), ref_of(b.second), -1.0});
+    }
   }
   for (const auto* list : {&mesh.corners, &mesh.required_vertices})
     for (std::uint32_t v : *list)

@@ -199,6 +199,41 @@ TEST(MeditSol, Errors) {
   EXPECT_NE(error_of([] { sol_of("Dimension 2\nSolAtVertices 2 1 1\n1\n", 2); }).find("unexpected end of file"), std::string::npos);
 }
 
+TEST(MeshBoundary, SubdomainsBecomeInternalSegmentsAndRegions) {
+  // A 6 x 6 grid whose left half has reference 3 and right half 5 (mmg's multi-material input):
+  // the 6 edges on x = 1/2 become segments (reference 0), and each half a region point, inside it,
+  // with its reference. With the outer boundary given as Edges, the interface is added the same.
+  for (const bool edges : {false, true}) {
+    Mesh m = mesh_of(grid_mesh(6, false, edges));
+    for (std::size_t t = 0; t < m.t2v.size(); ++t) {
+      const auto& v = m.t2v[t];
+      m.triangle_refs[t] = (m.vertices[v[0]] + m.vertices[v[1]] + m.vertices[v[2]]).x() / 3 < 0.5 ? 3 : 5;
+    }
+    const Domain d = domain_from_mesh_boundary(m);
+    std::size_t interface = 0;
+    for (std::size_t s = 0; s < d.segments.size(); ++s) {
+      const Vec2 &a = d.vertices[d.segments[s][0]], &b = d.vertices[d.segments[s][1]];
+      if (std::abs(a.x() - 0.5) < 1e-12 && std::abs(b.x() - 0.5) < 1e-12) {
+        ++interface;
+        EXPECT_EQ(d.segment_markers[s], 0);
+      }
+    }
+    EXPECT_EQ(interface, 6u);
+    EXPECT_EQ(d.segments.size(), 24u + 6u);
+    ASSERT_EQ(d.regions.size(), 2u);
+    for (const Domain::Region& r : d.regions) {
+      EXPECT_EQ(r.tag, r.point.x() < 0.5 ? 3 : 5);
+      EXPECT_GT(std::min(std::abs(r.point.x() - 0.5), std::min(r.point.x(), 1 - r.point.x())), 0.01);
+    }
+    EXPECT_TRUE(d.holes.empty());
+  }
+  // One reference: no interface, one region, with that reference.
+  const Domain one = domain_from_mesh_boundary(mesh_of(grid_mesh(6, true, false)));
+  ASSERT_EQ(one.regions.size(), 1u);
+  EXPECT_EQ(one.regions[0].tag, 7);
+  EXPECT_EQ(one.holes.size(), 1u);
+}
+
 TEST(MeshBoundary, FromEdgesKeepsReferencesAndCorners) {
   const Domain d = domain_from_mesh_boundary(mesh_of(grid_mesh(6, false, true)));
   EXPECT_EQ(d.segments.size(), 24u);

@@ -107,7 +107,10 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing, const MetricFie
 /// `domain` (whose vertex and segment markers it names): a protection point of an input vertex
 /// takes the vertex's marker and is a corner if the vertex is one of the first `input_vertices`
 /// (the parallel layer's seam junctions come after those); a point on a segment takes the
-/// segment's marker. Triangles get reference 0. Moves the mesh out of `pm`.
+/// segment's marker. Triangles get the tag of the domain's region point whose region they are in
+/// (flooded over `pm.t2t` without crossing a constraint, `pm.t2c`; the first point wins where a
+/// region has two), or 0. Moves the mesh out of `pm`.
+/// \throws InternalError if the domain has region points and `pm` lacks the adjacency.
 Mesh finish(PackingMesh& pm, const Domain& domain, std::size_t input_vertices);
 
 /// Section 5.3's report on `mesh` against `spacing`; `vertex_metrics` (#V, or empty) is the spacing

@@ -23,7 +23,8 @@ namespace bitemesh {
 
 /// A domain given by a user or built in. Flat arrays; indices are 0-based.
 struct Domain {
-  /// A point that tags the region around it (Triangle's regional attribute).
+  /// A point that tags the region around it (Triangle's regional attribute): the mesh's triangles
+  /// there take `tag` as their reference (pipeline.hpp, finish()).
   struct Region {
     Vec2 point{0.0, 0.0};
     int tag = 0;

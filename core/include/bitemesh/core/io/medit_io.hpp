@@ -61,8 +61,12 @@ void write_medit_mesh(const Mesh& mesh, const std::string& path, bool overwrite 
 void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite = true);
 
 /// The domain bounded by a mesh, as mmg2d takes it: its Edges with their references if it has any,
-/// otherwise the triangle edges that belong to one triangle only (reference 0). Corners and
-/// RequiredVertices become Domain::required_vertices (corners for the boundary resampling). Vertices that no boundary edge uses are dropped.
+/// otherwise the triangle edges that belong to one triangle only (reference 0). Subdomains are
+/// kept: an edge between two triangles of different references is a segment too (reference 0
+/// unless Edges lists it), and each connected subdomain gets a region point (the incentre of its
+/// triangle with the largest inscribed circle) with its triangles' reference, which the output's
+/// triangles take. Corners and RequiredVertices become Domain::required_vertices (corners for the
+/// boundary resampling). Vertices that no segment uses are dropped.
 /// \throws InvalidInput if the mesh has neither edges nor triangles.
 Domain domain_from_mesh_boundary(const Mesh& mesh);
 
