@@ -138,6 +138,21 @@ if(BITEMESH_BUILD_TOOLS)
   cli_expect(info 0 "Boost +1\\.[0-9]+" info)
   # The options the suite had not run (issue 23): --hessian, --background with another domain,
   # --svg-window, -ar, --quiet, and quality on a .msh.
+  # mmg2d's conventions (issue 24, item 5): -in and -met; without -out, in.o.mesh beside in.mesh
+  # (a copy in the build tree, so that nothing is written into the sources); -v 0 prints nothing;
+  # -hsiz a constant size; mmg2d's other options refused by name, their arguments not taken for DOMAIN.
+  file(COPY ${data}/good/grid20.mesh DESTINATION ${out}/mmg_default)
+  cli_expect(mmg2d_in_met_default_output 0 "grid20.mesh \\(80 vertices.*wrote +[^ ]*mmg_default/grid20.o.mesh"
+             mesh -in ${out}/mmg_default/grid20.mesh -met ${data}/good/grid20.sol -hgrad 1.3)
+  cli_expect_without(mmg2d_quiet "^$" "." mesh ${data}/good/grid20.mesh -met ${data}/good/grid20.sol -v 0 -out ${out}/mmg_quiet.mesh)
+  cli_expect(mmg2d_hsiz 0 "metric expression h1 = 0.05, h2 = 0.05.*wrote +[^ ]*mmg_hsiz.mesh"
+             mesh ${data}/good/grid20.mesh -hsiz 0.05 -nr -out ${out}/mmg_hsiz.mesh)
+  cli_expect(mmg2d_unsupported 2 "-noinsert: mmg2d's option -noinsert is not supported: bitemesh places every point by biting"
+             mesh ${data}/good/grid20.mesh -met ${data}/good/grid20.sol -noinsert)
+  cli_expect(mmg2d_unsupported_with_argument 2 "-nsd: mmg2d's option -nsd is not supported: subdomains are all kept"
+             mesh ${data}/good/grid20.mesh -nsd 3)
+  cli_expect(mmg2d_in_conflict 2 "-in 'other.mesh' and DOMAIN '[^']*grid20.mesh' name two different files"
+             mesh ${data}/good/grid20.mesh -in other.mesh)
   # Meshes written by FreeFem (BAMG's dialect) and Gmsh, meshed as domains (tests/data/dialects).
   cli_expect(mesh_ffbamg_dialect 0 "ffbamg_adapted.mesh \\(32 vertices, 32 segments, 0 holes\\).*wrote +[^ ]*ffbamg_out.mesh"
              mesh ${data}/dialects/ffbamg_adapted.mesh --size 0.05 -o ${out}/ffbamg_out.mesh)

@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // bitemesh mesh: the main job. Parses the request, meshes it through the parallel pipeline (or,
 // in bitemesh-mpi, the MPI driver), writes the outputs and prints the summary.
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <memory>
 
 #include "bitemesh/core/io/atomic_file.hpp"
@@ -28,6 +30,9 @@ struct MeshRequest {
   MetricSource metric;
   std::vector<std::string> outputs, mmg_outputs;  // -o and mmg2d's -out (one variable each: two options
                                                    // storing into one vector kept only the last's)
+  std::string mmg_in, mmg_met;  // mmg2d's -in and -met, checked against DOMAIN and --sol
+  double mmg_hsiz = 0.0;        // mmg2d's -hsiz: a constant size
+  int mmg_verbosity = 1;        // mmg2d's -v: 0 or less prints nothing but errors
   Options options;
   parallel::ParallelOptions parallel;
   bool quiet = false, keep_boundary = false;
@@ -81,8 +86,43 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
   }
 }
 
+// mmg2d's options that bitemesh does not take, each with why and what to use instead (the mmg2d
+// form otherwise reads as mmg2d does: -in, -sol/-met, -out, -hmin, -hmax, -hsiz, -hgrad, -hausd,
+// -ar, -nr, -v). Refused before the parse, so that an option's argument is not taken for DOMAIN.
+void refuse_unsupported_mmg_options(const std::vector<std::string>& args) {
+  static const std::map<std::string, std::string> unsupported = {
+      {"-noinsert", "bitemesh places every point by biting; it has no mode that keeps the input's points"},
+      {"-noswap", "bitemesh places every point by biting; it has no mode that keeps the input's connectivity"},
+      {"-nomove", "bitemesh places every point by biting; it has no mode that keeps the input's points"},
+      {"-nosurf", "the boundary is followed as curves; --keep-boundary protects every input boundary vertex"},
+      {"-optim", "bitemesh has no optimisation-only mode: give the metric (-sol) to mesh for"},
+      {"-ls", "level-set discretisation is not supported"},
+      {"-lssurf", "level-set discretisation is not supported"},
+      {"-lag", "Lagrangian motion is not supported"},
+      {"-nsd", "subdomains are all kept, each with its reference; selecting one is not supported"},
+      {"-3dMedit", "Dimension 3 files whose z are all 0 are read as 2D without it; bitemesh writes Dimension 2"},
+      {"-opnbdy", "open boundaries (edges inside the domain that are not interfaces) are not supported"},
+      {"-rmc", "removing small connected components is not supported"},
+      {"-nreg", "normal regularisation is not supported"},
+      {"-xreg", "boundary vertex relocation is not supported"},
+      {"-hgradreq", "one gradation applies everywhere (-hgrad)"},
+      {"-m", "there is no memory option: --max-vertices bounds the size (exit 3 above it)"},
+      {"-octree", "there is no octree option"},
+      {"-A", "an anisotropic metric is read from a type-3 .sol; there is no separate switch"},
+      {"-val", "the defaults are in bitemesh mesh --help"},
+      {"-default", "there is no parameter file; the defaults are in bitemesh mesh --help"},
+      {"-d", "there is no debug mode; --report writes everything measured as JSON"},
+  };
+  for (const std::string& a : args) {
+    const auto it = unsupported.find(a);
+    if (it != unsupported.end())
+      throw InvalidInput("mmg2d's option " + a + " is not supported: " + it->second, {{}, 0, a});
+  }
+}
+
 // Parses the command line into `q`; false when it asked for the help, which is printed.
 bool parse(const std::vector<std::string>& args, MeshRequest& q) {
+  refuse_unsupported_mmg_options(args);
   po::options_description opts(
       "bitemesh mesh [DOMAIN] [options]: an anisotropic mesh of DOMAIN for a metric, by ellipse biting\n\n"
       "DOMAIN is a built-in name (square, rectangle, lshape, annulus, naca0012; default naca0012), a\n"
@@ -100,7 +140,13 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "hessian-error", po::value(&q.metric.hessian_error)->default_value(q.metric.hessian_error), "target interpolation error")(
       "background", po::value(&q.metric.background), "the .mesh that --sol or --hessian lives on (default: DOMAIN)")(
       "output,o", po::value(&q.outputs)->composing(), "output file, repeatable; format by extension: .mesh .msh .vtu .node .svg")(
-      "out", po::value(&q.mmg_outputs)->composing(), "the same as -o (mmg2d)")(
+      "out", po::value(&q.mmg_outputs)->composing(),
+      "the same as -o (mmg2d); without -o or -out, a .mesh DOMAIN in.mesh writes in.o.mesh beside it, as mmg2d does")(
+      "in", po::value(&q.mmg_in), "the same as DOMAIN (mmg2d)")(
+      "met", po::value(&q.mmg_met), "the same as --sol (mmg2d)")(
+      "hsiz", po::value(&q.mmg_hsiz), "a constant size, the same as --size H (mmg2d)")(
+      "nr", "no angle detection: the same as -ar 180 (mmg2d)")(
+      "v", po::value(&q.mmg_verbosity)->default_value(1), "verbosity (mmg2d): 0 or less prints nothing but errors")(
       "report", po::value(&q.report), "write the quality report and the timings as JSON")(
       "threads", po::value(&q.parallel.threads)->default_value(q.parallel.threads), "threads, 0: all cores (the mesh does not depend on it)")(
       "parts", po::value(&q.parallel.partition.parts)->default_value(0),
@@ -139,7 +185,30 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
     return false;
   }
   po::notify(vm);
+  auto alias = [&](const char* mmg, std::string& value, std::string& target, const char* ours, bool ours_given) {
+    if (value.empty()) return;
+    if (ours_given && target != value)
+      throw InvalidInput(std::string("-") + mmg + " '" + value + "' and " + ours + " '" + target + "' name two different files",
+                         {{}, 0, std::string("-") + mmg});
+    target = value;
+  };
+  alias("in", q.mmg_in, q.domain_spec, "DOMAIN", vm.count("domain") > 0);
+  alias("met", q.mmg_met, q.metric.sol, "--sol", vm.count("sol") > 0);
+  if (vm.count("hsiz")) {
+    if (!(q.mmg_hsiz > 0.0 && std::isfinite(q.mmg_hsiz))) throw InvalidInput("the size must be a positive length", {{}, 0, "-hsiz"});
+    if (vm.count("size")) throw InvalidInput("give -hsiz or --size, not both", {{}, 0, "-hsiz"});
+    char buf[32];
+    q.metric.size.assign(buf, std::to_chars(buf, buf + sizeof buf, q.mmg_hsiz).ptr);  // shortest round trip
+  }
+  if (vm.count("nr")) {
+    if (!vm["ar"].defaulted()) throw InvalidInput("give -nr or -ar, not both", {{}, 0, "-nr"});
+    q.feature_deg = 180.0;
+  }
+  if (q.mmg_verbosity <= 0) q.quiet = true;
   q.outputs.insert(q.outputs.end(), q.mmg_outputs.begin(), q.mmg_outputs.end());
+  // mmg2d's default output: in.mesh -> in.o.mesh beside it.
+  if (q.outputs.empty() && ends_with(q.domain_spec, ".mesh"))
+    q.outputs.push_back(q.domain_spec.substr(0, q.domain_spec.size() - 5) + ".o.mesh");
   translate(vm, q);
   return true;
 }
