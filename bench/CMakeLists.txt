@@ -28,6 +28,7 @@ bitemesh_bench(bench_predicates predicates_bench.cpp)
 bitemesh_bench(bench_inputs inputs_bench.cpp)
 bitemesh_bench(bench_triangulation triangulation_bench.cpp)
 bitemesh_bench(bench_biting biting_bench.cpp)
+bitemesh_bench(bench_io io_bench.cpp)
 bitemesh_bench(bench_parallel parallel_bench.cpp)
 bitemesh_scalable_malloc(bench_parallel)  # as the command line runs
 # The R-tree replay compares Boost.Geometry parameters directly (index/ hides them from core).

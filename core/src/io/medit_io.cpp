@@ -16,22 +16,25 @@
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/algebra/predicates.hpp"
 #include "io/text_tokens.hpp"
+#include "io/text_writer.hpp"
 
 namespace bitemesh {
 namespace {
 
-using detail::kMaxReserve;
 using detail::lower;
+using detail::Real;
 using detail::Tokens;
 
+using detail::What;
+
 // Reads a 1-based vertex index and checks it against nv (known once Vertices was read).
-std::uint32_t vertex_index(Tokens& t, long long nv, const std::string& what) {
-  const std::size_t at = t.line();
+template <class W>
+std::uint32_t vertex_index(Tokens& t, long long nv, const W& what) {
   const long long v = t.integer(what);
   if (v < 1 || v > nv)
-    throw InvalidInput(what + " " + std::to_string(v) + " is not a vertex (the mesh has " + std::to_string(nv) +
-                           " vertices, numbered from 1)",
-                       {t.name(), at, ""});
+    throw InvalidInput(detail::describe(what) + " " + std::to_string(v) + " is not a vertex (the mesh has " +
+                           std::to_string(nv) + " vertices, numbered from 1)",
+                       {t.name(), t.last_line(), ""});
   return static_cast<std::uint32_t>(v - 1);
 }
 
@@ -92,12 +95,13 @@ bool is_string_keyword(const std::string& kw) {
 }
 
 void skip_entries(Tokens& t, const std::string& kw, long long n, Layout layout, int dim) {
+  const std::string label = kw + " entry";
   for (long long k = 0; k < n; ++k)
     for (const char c : layout) {
       if (c == 'i') {
-        t.integer(kw + " entry " + std::to_string(k + 1));
+        t.integer(detail::What{label.c_str(), k + 1});
       } else {
-        for (int j = 0; j < (c == 'd' ? dim : 1); ++j) t.real(kw + " entry " + std::to_string(k + 1));
+        for (int j = 0; j < (c == 'd' ? dim : 1); ++j) t.real(detail::What{label.c_str(), k + 1});
       }
     }
 }
@@ -125,28 +129,32 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
     const long long n = t.count(kw + " count");
     if (kw == "vertices") {
       nv = n;
-      m.vertices.reserve(std::min<std::size_t>(n, kMaxReserve));
+      m.vertices.reserve(t.reservation(n, 6));  // "x y r\n": 6 bytes at least
+      m.vertex_refs.reserve(t.reservation(n, 6));
       for (long long k = 0; k < n; ++k) {
-        const std::string what = "vertex " + std::to_string(k + 1);
-        const double x = t.real(what + " x"), y = t.real(what + " y");
-        if (dim == 3 && t.real(what + " z") != 0.0) t.fail(what + " has z != 0: not a planar mesh");
+        const double x = t.real(What{"vertex", k + 1, "x"}), y = t.real(What{"vertex", k + 1, "y"});
+        if (dim == 3 && t.real(What{"vertex", k + 1, "z"}) != 0.0)
+          t.fail("vertex " + std::to_string(k + 1) + " has z != 0: not a planar mesh");
         m.vertices.emplace_back(x, y);
-        m.vertex_refs.push_back(static_cast<int>(t.integer(what + " reference")));
+        m.vertex_refs.push_back(static_cast<int>(t.integer(What{"vertex", k + 1, "reference"})));
       }
     } else if (kw == "edges") {
+      m.e2v.reserve(m.e2v.size() + t.reservation(n, 6));
+      m.edge_refs.reserve(m.edge_refs.size() + t.reservation(n, 6));
       for (long long k = 0; k < n; ++k) {
-        const std::string what = "edge " + std::to_string(k + 1);
-        const std::uint32_t a = vertex_index(t, nv, what + " vertex"), b = vertex_index(t, nv, what + " vertex");
+        const std::uint32_t a = vertex_index(t, nv, What{"edge", k + 1, "vertex"});
+        const std::uint32_t b = vertex_index(t, nv, What{"edge", k + 1, "vertex"});
         m.e2v.push_back({a, b});
-        m.edge_refs.push_back(static_cast<int>(t.integer(what + " reference")));
+        m.edge_refs.push_back(static_cast<int>(t.integer(What{"edge", k + 1, "reference"})));
       }
     } else if (kw == "triangles") {
+      m.t2v.reserve(m.t2v.size() + t.reservation(n, 8));
+      m.triangle_refs.reserve(m.triangle_refs.size() + t.reservation(n, 8));
       for (long long k = 0; k < n; ++k) {
-        const std::string what = "triangle " + std::to_string(k + 1);
         std::array<std::uint32_t, 3> tri{};
-        for (auto& v : tri) v = vertex_index(t, nv, what + " vertex");
+        for (auto& v : tri) v = vertex_index(t, nv, What{"triangle", k + 1, "vertex"});
         m.t2v.push_back(tri);
-        m.triangle_refs.push_back(static_cast<int>(t.integer(what + " reference")));
+        m.triangle_refs.push_back(static_cast<int>(t.integer(What{"triangle", k + 1, "reference"})));
       }
     } else if (kw == "corners" || kw == "requiredvertices") {
       for (long long k = 0; k < n; ++k) {
@@ -195,10 +203,12 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
     if (type == 2) throw InvalidInput("a vector solution (type 2) is not a metric: use type 1 (size) or 3 (tensor)", {name, type_line, ""});
     if (type != 1 && type != 3) throw InvalidInput("unknown solution type " + std::to_string(type), {name, type_line, ""});
     out.type = static_cast<int>(type);
-    out.values.reserve(std::min<std::size_t>(n * type, kMaxReserve));
+    out.values.reserve(t.reservation(n * type, 2));
+    out.lines.reserve(t.reservation(n, 2 * static_cast<std::size_t>(type)));
+    static const char* const kOfVertex[] = {"value 1 of vertex", "value 2 of vertex", "value 3 of vertex"};
     for (long long k = 0; k < n; ++k) {
       out.lines.push_back(t.line());
-      for (long long c = 0; c < type; ++c) out.values.push_back(t.real("value " + std::to_string(c + 1) + " of vertex " + std::to_string(k + 1)));
+      for (long long c = 0; c < type; ++c) out.values.push_back(t.real(What{kOfVertex[c], k + 1}));
     }
     have = true;
   }
@@ -237,41 +247,38 @@ std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected
 }
 
 void write_medit_mesh(const Mesh& m, const std::string& path, bool overwrite) {
-  write_file_atomically(path, [&](std::ostream& f) {
-    char buf[96];
-    f << "MeshVersionFormatted 2\nDimension 2\n\nVertices\n" << m.vertices.size() << "\n";
-    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
-      std::snprintf(buf, sizeof buf, "%.17g %.17g %d\n", m.vertices[v].x(), m.vertices[v].y(),
-                    v < m.vertex_refs.size() ? m.vertex_refs[v] : 0);
-      f << buf;
-    }
+  write_file_atomically(path, [&](std::ostream& os) {
+    detail::TextWriter f(os);
+    f << "MeshVersionFormatted 2\nDimension 2\n\nVertices\n" << m.vertices.size() << '\n';
+    for (std::size_t v = 0; v < m.vertices.size(); ++v)
+      f << Real{m.vertices[v].x()} << ' ' << Real{m.vertices[v].y()} << ' ' << (v < m.vertex_refs.size() ? m.vertex_refs[v] : 0)
+        << '\n';
     if (!m.e2v.empty()) {
-      f << "\nEdges\n" << m.e2v.size() << "\n";
+      f << "\nEdges\n" << m.e2v.size() << '\n';
       for (std::size_t e = 0; e < m.e2v.size(); ++e)
         f << m.e2v[e][0] + 1 << ' ' << m.e2v[e][1] + 1 << ' ' << (e < m.edge_refs.size() ? m.edge_refs[e] : 0) << '\n';
     }
-    f << "\nTriangles\n" << m.t2v.size() << "\n";
+    f << "\nTriangles\n" << m.t2v.size() << '\n';
     for (std::size_t t = 0; t < m.t2v.size(); ++t)
       f << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' ' << m.t2v[t][2] + 1 << ' '
         << (t < m.triangle_refs.size() ? m.triangle_refs[t] : 0) << '\n';
     for (const auto& [name, list] : {std::pair{"Corners", &m.corners}, std::pair{"RequiredVertices", &m.required_vertices}}) {
       if (list->empty()) continue;
-      f << "\n" << name << "\n" << list->size() << "\n";
+      f << '\n' << name << '\n' << list->size() << '\n';
       for (std::uint32_t v : *list) f << v + 1 << '\n';
     }
     f << "\nEnd\n";
+    f.flush();
   }, overwrite);
 }
 
 void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite) {
-  write_file_atomically(path, [&](std::ostream& f) {
-    char buf[96];
+  write_file_atomically(path, [&](std::ostream& os) {
+    detail::TextWriter f(os);
     f << "MeshVersionFormatted 2\nDimension 2\n\nSolAtVertices\n" << metrics.size() << "\n1 3\n";
-    for (const Metric& m : metrics) {
-      std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", m(0, 0), m(0, 1), m(1, 1));
-      f << buf;
-    }
+    for (const Metric& m : metrics) f << Real{m(0, 0)} << ' ' << Real{m(0, 1)} << ' ' << Real{m(1, 1)} << '\n';
     f << "\nEnd\n";
+    f.flush();
   }, overwrite);
 }
 

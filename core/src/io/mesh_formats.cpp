@@ -2,18 +2,23 @@
 #include "bitemesh/core/io/mesh_formats.hpp"
 
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
 
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/io/medit_io.hpp"
 #include "bitemesh/core/io/svg.hpp"
 #include "io/text_tokens.hpp"
+#include "io/text_writer.hpp"
 
 namespace bitemesh {
 namespace {
 
+using detail::Real;
 using detail::Tokens;
 
 int ref_of(const std::vector<int>& refs, std::size_t i) { return i < refs.size() ? refs[i] : 0; }
@@ -28,10 +33,10 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-std::string fmt17(double x) {
+// Shortest round trip, as TextWriter writes a Real.
+std::string shortest(double x) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
 }
 
 // The header of a Gmsh 4 $Nodes or $Elements section: its block count (returned), then the item
@@ -53,11 +58,12 @@ void write_gmsh(const Mesh& m, const std::string& path, GmshVersion version, boo
   for (std::size_t t = 0; t < m.t2v.size(); ++t) tri_refs[t] = ref_of(m.triangle_refs, t);
   for (std::size_t e = 0; e < m.e2v.size(); ++e) edge_refs[e] = ref_of(m.edge_refs, e);
   const std::vector<int> surfaces = distinct(tri_refs), curves = distinct(edge_refs);
-  write_file_atomically(path, [&](std::ostream& f) {
+  write_file_atomically(path, [&](std::ostream& os) {
+    detail::TextWriter f(os);
     if (version == GmshVersion::k22) {
       f << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n" << m.vertices.size() << "\n";
       for (std::size_t v = 0; v < m.vertices.size(); ++v)
-        f << v + 1 << ' ' << fmt17(m.vertices[v].x()) << ' ' << fmt17(m.vertices[v].y()) << " 0\n";
+        f << v + 1 << ' ' << Real{m.vertices[v].x()} << ' ' << Real{m.vertices[v].y()} << " 0\n";
       f << "$EndNodes\n$Elements\n" << m.e2v.size() + m.t2v.size() << "\n";
       std::size_t id = 1;
       for (std::size_t e = 0; e < m.e2v.size(); ++e)
@@ -66,6 +72,7 @@ void write_gmsh(const Mesh& m, const std::string& path, GmshVersion version, boo
         f << id++ << " 2 2 " << tri_refs[t] << ' ' << tri_refs[t] << ' ' << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' '
           << m.t2v[t][2] + 1 << '\n';
       f << "$EndElements\n";
+      f.flush();
       return;
     }
     // 4.1: one curve entity per edge reference, one surface entity per triangle reference; each
@@ -75,13 +82,13 @@ void write_gmsh(const Mesh& m, const std::string& path, GmshVersion version, boo
       lo = hi = m.vertices[0];
       for (const Vec2& p : m.vertices) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
     }
-    const std::string box = fmt17(lo.x()) + ' ' + fmt17(lo.y()) + " 0 " + fmt17(hi.x()) + ' ' + fmt17(hi.y()) + " 0";
+    const std::string box = shortest(lo.x()) + ' ' + shortest(lo.y()) + " 0 " + shortest(hi.x()) + ' ' + shortest(hi.y()) + " 0";
     f << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 " << curves.size() << ' ' << surfaces.size() << " 0\n";
     for (std::size_t c = 0; c < curves.size(); ++c) f << c + 1 << ' ' << box << " 1 " << curves[c] << " 0\n";
     for (std::size_t s = 0; s < surfaces.size(); ++s) f << s + 1 << ' ' << box << " 1 " << surfaces[s] << " 0\n";
     f << "$EndEntities\n$Nodes\n1 " << m.vertices.size() << " 1 " << m.vertices.size() << "\n2 1 0 " << m.vertices.size() << "\n";
     for (std::size_t v = 0; v < m.vertices.size(); ++v) f << v + 1 << '\n';
-    for (const Vec2& p : m.vertices) f << fmt17(p.x()) << ' ' << fmt17(p.y()) << " 0\n";
+    for (const Vec2& p : m.vertices) f << Real{p.x()} << ' ' << Real{p.y()} << " 0\n";
     f << "$EndNodes\n$Elements\n" << curves.size() + surfaces.size() << ' ' << m.e2v.size() + m.t2v.size() << " 1 "
       << m.e2v.size() + m.t2v.size() << "\n";
     std::size_t id = 1;
@@ -101,6 +108,7 @@ void write_gmsh(const Mesh& m, const std::string& path, GmshVersion version, boo
           f << id++ << ' ' << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' ' << m.t2v[t][2] + 1 << '\n';
     }
     f << "$EndElements\n";
+    f.flush();
   }, overwrite);
 }
 
@@ -116,10 +124,26 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
   m.source = path;
   double version = 0;
   std::map<std::pair<int, long long>, int> physical;  // (dim, entity tag) -> physical tag (4.1)
-  std::map<long long, std::uint32_t> node_index;       // file node tag -> vertex
+  // File node tag -> vertex: a vector for the tags up to a few times the nodes read (Gmsh numbers
+  // them 1..N), a map for the others; grown as nodes come, never from a header's count.
+  constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> dense_index;
+  std::map<long long, std::uint32_t> sparse_index;
+  auto set_node = [&](long long tag, std::uint32_t v) {
+    const auto limit = static_cast<long long>(4 * m.vertices.size() + 1024);
+    if (tag >= 0 && tag < limit) {
+      if (static_cast<std::size_t>(tag) >= dense_index.size())
+        dense_index.resize(std::max<std::size_t>(static_cast<std::size_t>(tag) + 1, 2 * dense_index.size()), kUnset);
+      dense_index[static_cast<std::size_t>(tag)] = v;
+    } else {
+      sparse_index[tag] = v;
+    }
+  };
   auto vertex_of = [&](long long tag) {
-    const auto it = node_index.find(tag);
-    if (it == node_index.end()) t.fail("element refers to node " + std::to_string(tag) + ", which is not defined");
+    if (tag >= 0 && static_cast<std::size_t>(tag) < dense_index.size() && dense_index[static_cast<std::size_t>(tag)] != kUnset)
+      return dense_index[static_cast<std::size_t>(tag)];
+    const auto it = sparse_index.find(tag);
+    if (it == sparse_index.end()) t.fail("element refers to node " + std::to_string(tag) + ", which is not defined");
     return it->second;
   };
   auto skip_to_end = [&](const std::string& section) {
@@ -162,11 +186,12 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
     } else if (sec == "$Nodes") {
       if (version == 2.2) {
         const long long n = t.count("node count");
+        m.vertices.reserve(m.vertices.size() + t.reservation(n, 8));
         for (long long k = 0; k < n; ++k) {
           const long long tag = t.integer("node tag");
           const double x = t.real("x"), y = t.real("y");
           if (t.real("z") != 0.0) t.fail("node " + std::to_string(tag) + " has z != 0: not a planar mesh");
-          node_index[tag] = static_cast<std::uint32_t>(m.vertices.size());
+          set_node(tag, static_cast<std::uint32_t>(m.vertices.size()));
           m.vertices.emplace_back(x, y);
           m.vertex_refs.push_back(0);
         }
@@ -177,12 +202,14 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
           t.integer("entity tag");
           if (t.integer("parametric flag") != 0) t.fail("parametric nodes are not supported");
           const long long n = t.count("nodes in block");
+          m.vertices.reserve(m.vertices.size() + t.reservation(n, 8));
           std::vector<long long> tags;
+          tags.reserve(t.reservation(n, 8));
           for (long long k = 0; k < n; ++k) tags.push_back(t.integer("node tag"));
           for (long long k = 0; k < n; ++k) {
             const double x = t.real("x"), y = t.real("y");
             if (t.real("z") != 0.0) t.fail("node " + std::to_string(tags[k]) + " has z != 0: not a planar mesh");
-            node_index[tags[k]] = static_cast<std::uint32_t>(m.vertices.size());
+            set_node(tags[k], static_cast<std::uint32_t>(m.vertices.size()));
             m.vertices.emplace_back(x, y);
             m.vertex_refs.push_back(0);
           }
@@ -190,7 +217,7 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
       }
       skip_to_end("Nodes");
     } else if (sec == "$Elements") {
-      auto add = [&](long long type, const std::vector<long long>& nodes, int ref) {
+      auto add = [&](long long type, const std::array<long long, 4>& nodes, int ref) {
         if (type == 1) {
           m.e2v.push_back({vertex_of(nodes[0]), vertex_of(nodes[1])});
           m.edge_refs.push_back(ref);
@@ -221,8 +248,8 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
           }
           const int nn = nodes_of(type);
           if (nn < 0) t.fail("unsupported element type " + std::to_string(type) + " (points, lines, triangles, quadrangles are read)");
-          std::vector<long long> nodes;
-          for (int i = 0; i < nn; ++i) nodes.push_back(t.integer("element node"));
+          std::array<long long, 4> nodes{};
+          for (int i = 0; i < nn; ++i) nodes[static_cast<std::size_t>(i)] = t.integer("element node");
           add(type, nodes, ref);
         }
       } else {
@@ -230,14 +257,15 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
         for (long long b = 0; b < blocks; ++b) {
           const long long dim = t.integer("entity dimension"), tag = t.integer("entity tag"), type = t.integer("element type");
           const long long n = t.count("elements in block");
+          if (type == 2) m.t2v.reserve(m.t2v.size() + t.reservation(n, 8));
           const auto ph = physical.find({static_cast<int>(dim), tag});
           const int ref = ph != physical.end() ? ph->second : static_cast<int>(tag);
           const int nn = nodes_of(type);
           if (nn < 0) t.fail("unsupported element type " + std::to_string(type));
-          std::vector<long long> nodes(static_cast<std::size_t>(nn));
+          std::array<long long, 4> nodes{};
           for (long long k = 0; k < n; ++k) {
             t.integer("element tag");
-            for (auto& x : nodes) x = t.integer("element node");
+            for (int i = 0; i < nn; ++i) nodes[static_cast<std::size_t>(i)] = t.integer("element node");
             add(type, nodes, ref);
           }
         }
@@ -260,11 +288,12 @@ void write_vtu(const Mesh& m, const CellFields& fields, const std::string& path,
     if (values.size() != m.t2v.size())
       throw InvalidInput("cell field '" + name + "' has " + std::to_string(values.size()) + " values for " +
                          std::to_string(m.t2v.size()) + " triangles");
-  write_file_atomically(path, [&](std::ostream& f) {
+  write_file_atomically(path, [&](std::ostream& os) {
+    detail::TextWriter f(os);
     f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << m.vertices.size() << "\" NumberOfCells=\"" << m.t2v.size() << "\">\n"
       << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (const Vec2& p : m.vertices) f << fmt17(p.x()) << ' ' << fmt17(p.y()) << " 0\n";
+    for (const Vec2& p : m.vertices) f << Real{p.x()} << ' ' << Real{p.y()} << " 0\n";
     f << "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
     for (const auto& t : m.t2v) f << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
     f << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
@@ -276,25 +305,30 @@ void write_vtu(const Mesh& m, const CellFields& fields, const std::string& path,
     f << "</DataArray>\n";
     for (const auto& [name, values] : fields) {
       f << "<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
-      for (double x : values) f << fmt17(x) << '\n';
+      for (double x : values) f << Real{x} << '\n';
       f << "</DataArray>\n";
     }
     f << "</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+    f.flush();
   }, overwrite);
 }
 
 // --- Triangle ---------------------------------------------------------------------------------
 
 void write_triangle_files(const Mesh& m, const std::string& base, bool overwrite) {
-  write_file_atomically(base + ".node", [&](std::ostream& f) {
+  write_file_atomically(base + ".node", [&](std::ostream& os) {
+    detail::TextWriter f(os);
     f << m.vertices.size() << " 2 0 1\n";
     for (std::size_t v = 0; v < m.vertices.size(); ++v)
-      f << v + 1 << ' ' << fmt17(m.vertices[v].x()) << ' ' << fmt17(m.vertices[v].y()) << ' ' << ref_of(m.vertex_refs, v) << '\n';
+      f << v + 1 << ' ' << Real{m.vertices[v].x()} << ' ' << Real{m.vertices[v].y()} << ' ' << ref_of(m.vertex_refs, v) << '\n';
+    f.flush();
   }, overwrite);
-  write_file_atomically(base + ".ele", [&](std::ostream& f) {
+  write_file_atomically(base + ".ele", [&](std::ostream& os) {
+    detail::TextWriter f(os);
     f << m.t2v.size() << " 3 1\n";
     for (std::size_t t = 0; t < m.t2v.size(); ++t)
       f << t + 1 << ' ' << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' ' << m.t2v[t][2] + 1 << ' ' << ref_of(m.triangle_refs, t) << '\n';
+    f.flush();
   }, overwrite);
 }
 

@@ -5,10 +5,12 @@
 // Not installed.
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <istream>
 #include <string>
 #include <string_view>
@@ -18,8 +20,10 @@
 
 namespace bitemesh::detail {
 
-// Counts above kMaxCount are refused outright; below it, reservations are still capped at
-// kMaxReserve, so that a lying header cannot make a reader allocate much before the data shows up.
+// Counts above kMaxCount are refused outright; below it, reservations follow a count only as far
+// as the file's size could hold that many items (Tokens::reservation), or kMaxReserve where the
+// size is not known, so that a lying header cannot make a reader allocate much before the data
+// shows up.
 inline constexpr long long kMaxCount = 1LL << 31;
 inline constexpr std::size_t kMaxReserve = 1 << 16;
 
@@ -66,6 +70,21 @@ inline std::string integer_problem(std::string_view t, long long& v) {
   return {};
 }
 
+// What a reader expects next, for its messages, formatted only when one is needed (the hot loops
+// pass one per number): "<label> <index> <detail>", e.g. {"vertex", 12, "y"} -> "vertex 12 y".
+struct What {
+  const char* label;
+  long long index = -1;  // < 0: none
+  const char* detail = "";
+};
+inline std::string describe(const std::string& what) { return what; }
+inline std::string describe(const What& w) {
+  std::string s = w.label;
+  if (w.index >= 0) (s += ' ') += std::to_string(w.index);
+  if (*w.detail) (s += ' ') += w.detail;
+  return s;
+}
+
 // Whitespace-separated tokens, read from the stream through one bounded buffer (kBuffer bytes;
 // no copy of the whole file, no string per token), each with its line for messages. '#' starts a
 // comment to the end of the line, and a token that starts with '"' runs to the next '"' on its
@@ -75,7 +94,24 @@ class Tokens {
  public:
   static constexpr std::size_t kBuffer = std::size_t{1} << 20;
 
-  Tokens(std::istream& in, std::string name) : in_(in), name_(std::move(name)), buf_(kBuffer) {}
+  Tokens(std::istream& in, std::string name) : in_(in), name_(std::move(name)), buf_(kBuffer) {
+    // The stream's size where it can seek (a file): reservations may then follow a header's count
+    // as far as the file could hold that many items, and no further.
+    const std::istream::pos_type here = in_.tellg();
+    if (here != std::istream::pos_type(-1) && in_.seekg(0, std::ios::end)) {
+      const std::istream::pos_type end = in_.tellg();
+      if (end != std::istream::pos_type(-1) && end >= here) size_ = static_cast<std::size_t>(end - here);
+    }
+    in_.clear();
+    in_.seekg(here);
+  }
+
+  // How many of `count` items to reserve room for, each at least `min_bytes` of text: what the
+  // stream can hold, or kMaxReserve when its size is not known.
+  std::size_t reservation(long long count, std::size_t min_bytes) const {
+    const std::size_t fits = size_ > 0 ? size_ / min_bytes : kMaxReserve;
+    return std::min(static_cast<std::size_t>(std::max(0LL, count)), fits);
+  }
 
   bool done() {
     skip();
@@ -94,55 +130,76 @@ class Tokens {
     throw InvalidInput(reason, {name_, line(), entity});
   }
 
-  // The next token; valid until the next call.
-  std::string_view word(const std::string& what) {
+  // The next token; valid until the next call. `what` (a std::string or a What) names it in the
+  // message at the end of the file.
+  template <class W>
+  std::string_view word(const W& what) {
     skip();
-    if (pos_ == end_) fail("unexpected end of file: expected " + what);
+    if (pos_ == end_) fail("unexpected end of file: expected " + describe(what));
     last_line_ = line_;
     std::size_t i = pos_;
-    const bool quoted_string = buf_[i] == '"';
-    for (;;) {
-      if (i == end_) {
+    if (buf_[i] == '"') {  // a quoted string: to the next '"' on the line
+      for (++i;; ++i) {
+        if (i == end_) {
+          const std::size_t offset = i - pos_;
+          if (!refill()) break;
+          i = pos_ + offset;
+        }
+        if (buf_[i] == '\n') break;
+        if (buf_[i] == '"') {
+          ++i;
+          break;
+        }
+      }
+    } else {
+      for (;;) {
+        while (i < end_ && kind(buf_[i]) == kToken) ++i;
+        if (i < end_) break;
         const std::size_t offset = i - pos_;
         if (!refill()) break;
         i = pos_ + offset;
-        continue;
       }
-      const char c = buf_[i];
-      if (quoted_string) {
-        if (c == '\n') break;
-        ++i;
-        if (c == '"' && i - pos_ > 1) break;
-        continue;
-      }
-      if (c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\f' || c == '\v' || c == '#') break;
-      ++i;
     }
     const std::string_view t(buf_.data() + pos_, i - pos_);
     pos_ = i;
     return t;
   }
 
-  double real(const std::string& what) {
-    const std::size_t at = line();
+  template <class W>
+  double real(const W& what) {
     const std::string_view t = word(what);
     double v = 0.0;
-    if (const std::string why = real_problem(t, v); !why.empty()) throw InvalidInput(what + " " + why, {name_, at, ""});
-    return v;
+    const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec == std::errc() && p == t.data() + t.size() && std::isfinite(v)) return v;
+    const std::string why = real_problem(t, v);
+    throw InvalidInput(describe(what) + " " + why, {name_, last_line_, ""});
   }
 
-  long long integer(const std::string& what) {
-    const std::size_t at = line();
+  template <class W>
+  long long integer(const W& what) {
     const std::string_view t = word(what);
+    // The common case by hand: up to 18 digits, no sign (cannot overflow).
+    if (!t.empty() && t.size() <= 18) {
+      long long v = 0;
+      bool digits = true;
+      for (const char c : t) {
+        const auto d = static_cast<unsigned>(c - '0');
+        digits = digits && d < 10;
+        v = 10 * v + static_cast<long long>(d);
+      }
+      if (digits) return v;
+    }
     long long v = 0;
-    if (const std::string why = integer_problem(t, v); !why.empty()) throw InvalidInput(what + " " + why, {name_, at, ""});
-    return v;
+    const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec == std::errc() && p == t.data() + t.size()) return v;
+    const std::string why = integer_problem(t, v);
+    throw InvalidInput(describe(what) + " " + why, {name_, last_line_, ""});
   }
 
-  long long count(const std::string& what) {
-    const std::size_t at = line();
+  template <class W>
+  long long count(const W& what) {
     const long long v = integer(what);
-    if (v < 0 || v > kMaxCount) throw InvalidInput(what + " " + std::to_string(v) + " is out of range", {name_, at, ""});
+    if (v < 0 || v > kMaxCount) throw InvalidInput(describe(what) + " " + std::to_string(v) + " is out of range", {name_, last_line_, ""});
     return v;
   }
 
@@ -164,24 +221,39 @@ class Tokens {
     return got > 0;
   }
 
+  enum : std::uint8_t { kToken, kSpace, kNewline, kComment };
+  static std::uint8_t kind(char c) {
+    static const auto table = [] {
+      std::array<std::uint8_t, 256> t{};
+      for (const unsigned char s : {' ', '\t', '\r', '\f', '\v'}) t[s] = kSpace;
+      t[static_cast<unsigned char>('\n')] = kNewline;
+      t[static_cast<unsigned char>('#')] = kComment;
+      return t;
+    }();
+    return table[static_cast<unsigned char>(c)];
+  }
+
   // Past whitespace and comments, counting lines.
   void skip() {
     for (;;) {
       if (pos_ == end_ && !refill()) return;
-      const char c = buf_[pos_];
-      if (c == '\n') {
-        ++line_;
-        last_newline_ = true;
-        ++pos_;
-        continue;
-      }
-      last_newline_ = false;  // the last line has something on it (as std::getline counts lines)
-      if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
-        ++pos_;
-      } else if (c == '#') {
-        while ((pos_ < end_ || refill()) && buf_[pos_] != '\n') ++pos_;
-      } else {
-        return;
+      for (; pos_ < end_; ++pos_) {
+        const std::uint8_t k = kind(buf_[pos_]);
+        if (k == kToken) {
+          last_newline_ = false;
+          return;
+        }
+        if (k == kNewline) {
+          ++line_;
+          last_newline_ = true;
+          continue;
+        }
+        last_newline_ = false;  // the last line has something on it (as std::getline counts lines)
+        if (k == kComment) {
+          while ((pos_ < end_ || refill()) && buf_[pos_] != '\n') ++pos_;
+          if (pos_ == end_) return;
+          --pos_;  // the newline is counted by the loop
+        }
       }
     }
   }
@@ -189,7 +261,7 @@ class Tokens {
   std::istream& in_;
   std::string name_;
   std::vector<char> buf_;
-  std::size_t pos_ = 0, end_ = 0, line_ = 1, last_line_ = 0;
+  std::size_t pos_ = 0, end_ = 0, line_ = 1, last_line_ = 0, size_ = 0;
   bool eof_ = false, last_newline_ = false;
 };
 

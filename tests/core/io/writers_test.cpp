@@ -2,6 +2,7 @@
 // Tests of the writers: Medit .mesh/.sol round trips, atomic writes, the SVG picture.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -55,7 +56,7 @@ TEST(MeditWriter, RoundTrip) {
   const Mesh a = annulus_mesh();
   write_medit_mesh(a, dir.file("a.mesh"));
   const Mesh b = read_medit_mesh(dir.file("a.mesh"));
-  EXPECT_EQ(a.vertices, b.vertices);  // %.17g round-trips exactly
+  EXPECT_EQ(a.vertices, b.vertices);  // shortest round trip: exactly
   EXPECT_EQ(a.t2v, b.t2v);
   EXPECT_EQ(a.e2v, b.e2v);
   EXPECT_EQ(a.edge_refs, b.edge_refs);
@@ -73,6 +74,34 @@ TEST(MeditWriter, RoundTrip) {
   ASSERT_EQ(back.size(), metrics.size());
   for (std::size_t v = 0; v < metrics.size(); ++v) EXPECT_EQ(back[v], metrics[v]);
   EXPECT_EQ(dir.entries(), 2u);  // no temporary files left behind
+}
+
+// Doubles are written shortest round trip (std::to_chars), through a 1 MiB buffer: extremes read
+// back to the same bits, 0.1 is written "0.1" (not %.17g's 0.10000000000000001), and a file of many
+// buffers' length comes back whole.
+TEST(MeditWriter, ShortestRoundTripThroughTheBuffer) {
+  const TempDir dir;
+  Mesh m;
+  const std::vector<double> extremes = {0.1, 0.25, 1.0 / 3.0, -1e300, 1e-300, 4.9406564584124654e-324, -0.0, 123456789.125};
+  for (std::size_t i = 0; i + 1 < extremes.size(); i += 2) m.vertices.emplace_back(extremes[i], extremes[i + 1]);
+  std::mt19937_64 g(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  while (m.vertices.size() < 120000) m.vertices.emplace_back(u(g), u(g) * 1e-7);
+  m.vertex_refs.assign(m.vertices.size(), 5);
+  for (std::uint32_t i = 0; i + 2 < m.vertices.size(); i += 3) m.t2v.push_back({i, i + 1, i + 2});
+  m.triangle_refs.assign(m.t2v.size(), -7);
+  write_medit_mesh(m, dir.file("b.mesh"));
+  ASSERT_GT(fs::file_size(dir.file("b.mesh")), std::uintmax_t{3} << 20);
+  const Mesh b = read_medit_mesh(dir.file("b.mesh"));
+  ASSERT_EQ(b.vertices.size(), m.vertices.size());
+  for (std::size_t v = 0; v < m.vertices.size(); ++v)
+    ASSERT_TRUE(std::memcmp(&b.vertices[v], &m.vertices[v], sizeof(Vec2)) == 0) << "vertex " << v;  // bits, -0.0 too
+  EXPECT_EQ(b.t2v, m.t2v);
+  EXPECT_EQ(b.triangle_refs, m.triangle_refs);
+  std::ifstream f(dir.file("b.mesh"));
+  std::string line;
+  for (int i = 0; i < 6; ++i) std::getline(f, line);  // past the 5 lines of the header
+  EXPECT_EQ(line, "0.1 0.25 5");  // the first vertex
 }
 
 TEST(AtomicWrite, NeverClobbersOrLeavesPartialFiles) {

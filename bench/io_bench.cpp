@@ -1,0 +1,143 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Benchmarks of mesh I/O (issue 24): writing and reading Medit .mesh and .sol and Gmsh .msh 4.1
+// text files of a jittered grid, in MB/s of file (the `MB_per_s` counter, from
+// SetBytesProcessed). The files go to a scratch directory under TMPDIR (default /tmp), removed at
+// the end. Coordinates are irrational-looking doubles, as a mesher's are: written in full
+// precision they are 17-18 characters each, the costly case for both directions.
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "bitemesh/core/io/medit_io.hpp"
+#include "bitemesh/core/io/mesh_formats.hpp"
+
+namespace {
+
+using namespace bitemesh;
+
+// A grid of about `triangles` triangles on the unit square, interior vertices jittered, with
+// boundary edges and references.
+Mesh jittered_grid(std::int64_t triangles) {
+  const int n = std::max(2, static_cast<int>(std::sqrt(static_cast<double>(triangles) / 2.0)));
+  std::mt19937_64 g(7);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  Mesh m;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const bool edge = i == 0 || j == 0 || i == n || j == n;
+      m.vertices.emplace_back((i + (edge ? 0.0 : u(g))) / n, (j + (edge ? 0.0 : u(g))) / n);
+      m.vertex_refs.push_back(edge ? 1 : 0);
+    }
+  auto id = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.t2v.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.t2v.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  m.triangle_refs.assign(m.t2v.size(), 3);
+  for (int i = 0; i < n; ++i) {
+    m.e2v.push_back({id(i, 0), id(i + 1, 0)});
+    m.e2v.push_back({id(n, i), id(n, i + 1)});
+    m.e2v.push_back({id(i + 1, n), id(i, n)});
+    m.e2v.push_back({id(0, i + 1), id(0, i)});
+  }
+  m.edge_refs.assign(m.e2v.size(), 2);
+  return m;
+}
+
+std::vector<Metric> metrics_of(const Mesh& m) {
+  std::vector<Metric> out;
+  for (const Vec2& p : m.vertices) out.push_back(metric_from_radii(0.01 + 0.1 * p.x(), 0.001 + 0.05 * p.y(), 3.0 * p.x()));
+  return out;
+}
+
+// A scratch directory for the benchmarks' files, removed at exit.
+const std::filesystem::path& scratch() {
+  static const struct Dir {
+    std::filesystem::path path;
+    Dir() {
+      const char* tmp = std::getenv("TMPDIR");
+      std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/bitemesh_io_bench_XXXXXX";
+      if (mkdtemp(pattern.data()) == nullptr) std::abort();
+      path = pattern;
+    }
+    ~Dir() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  } dir;
+  return dir.path;
+}
+
+// GCC 12 warns (-Wrestrict, a false positive) on "a" + std::to_string(n) + "b".
+std::filesystem::path file_in_scratch(const char* prefix, std::int64_t n, const char* extension) {
+  std::string name = prefix;
+  name += std::to_string(n);
+  name += extension;
+  return scratch() / name;
+}
+
+void rate(benchmark::State& state, const std::filesystem::path& file) {
+  const auto bytes = static_cast<std::int64_t>(std::filesystem::file_size(file));
+  state.SetBytesProcessed(state.iterations() * bytes);
+  state.counters["MB_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * bytes) / 1e6, benchmark::Counter::kIsRate);
+  state.counters["file_MB"] = static_cast<double>(bytes) / 1e6;
+}
+
+void BM_WriteMedit(benchmark::State& state) {
+  const Mesh m = jittered_grid(state.range(0));
+  const auto file = file_in_scratch("w", state.range(0), ".mesh");
+  for (auto _ : state) write_medit_mesh(m, file.string());
+  rate(state, file);
+}
+BENCHMARK(BM_WriteMedit)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ReadMedit(benchmark::State& state) {
+  const auto file = file_in_scratch("r", state.range(0), ".mesh");
+  write_medit_mesh(jittered_grid(state.range(0)), file.string());
+  for (auto _ : state) benchmark::DoNotOptimize(read_medit_mesh(file.string()));
+  rate(state, file);
+}
+BENCHMARK(BM_ReadMedit)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_WriteSol(benchmark::State& state) {
+  const std::vector<Metric> metrics = metrics_of(jittered_grid(state.range(0)));
+  const auto file = file_in_scratch("w", state.range(0), ".sol");
+  for (auto _ : state) write_medit_sol(metrics, file.string());
+  rate(state, file);
+}
+BENCHMARK(BM_WriteSol)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ReadSol(benchmark::State& state) {
+  const std::vector<Metric> metrics = metrics_of(jittered_grid(state.range(0)));
+  const auto file = file_in_scratch("r", state.range(0), ".sol");
+  write_medit_sol(metrics, file.string());
+  for (auto _ : state) benchmark::DoNotOptimize(read_medit_sol(file.string(), metrics.size()));
+  rate(state, file);
+}
+BENCHMARK(BM_ReadSol)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_WriteGmsh(benchmark::State& state) {
+  const Mesh m = jittered_grid(state.range(0));
+  const auto file = file_in_scratch("w", state.range(0), ".msh");
+  for (auto _ : state) write_gmsh(m, file.string());
+  rate(state, file);
+}
+BENCHMARK(BM_WriteGmsh)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ReadGmsh(benchmark::State& state) {
+  const auto file = file_in_scratch("r", state.range(0), ".msh");
+  write_gmsh(jittered_grid(state.range(0)), file.string());
+  for (auto _ : state) benchmark::DoNotOptimize(read_gmsh(file.string()));
+  rate(state, file);
+}
+BENCHMARK(BM_ReadGmsh)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
