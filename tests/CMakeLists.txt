@@ -153,6 +153,17 @@ if(BITEMESH_BUILD_TOOLS)
              mesh ${data}/good/grid20.mesh -nsd 3)
   cli_expect(mmg2d_in_conflict 2 "-in 'other.mesh' and DOMAIN '[^']*grid20.mesh' name two different files"
              mesh ${data}/good/grid20.mesh -in other.mesh)
+  # Binary Medit (issue 24, item 2): written, read back by `quality`, and meshed as a domain, whose
+  # mmg2d default output is then in.o.meshb.
+  file(MAKE_DIRECTORY ${out}/meshb)
+  cli_expect(mesh_writes_meshb 0 "mesh +525 vertices, 968 triangles.*wrote +[^ ]*meshb/grid20_b.meshb"
+             mesh ${data}/good/grid20.mesh --size 0.05 -out ${out}/meshb/grid20_b.meshb -o ${out}/meshb/grid20_b.mesh)
+  set_tests_properties(cli_mesh_writes_meshb PROPERTIES FIXTURES_SETUP meshb)
+  cli_expect(quality_reads_meshb 0 "grid20_b.meshb against .*mesh +525 vertices, 968 triangles"
+             quality ${out}/meshb/grid20_b.meshb --size 0.05)
+  cli_expect(mmg2d_meshb_default_output 0 "grid20_b.meshb \\([0-9]+ vertices.*wrote +[^ ]*meshb/grid20_b.o.meshb"
+             mesh ${out}/meshb/grid20_b.meshb --size 0.05)
+  set_tests_properties(cli_quality_reads_meshb cli_mmg2d_meshb_default_output PROPERTIES FIXTURES_REQUIRED meshb)
   # Meshes written by FreeFem (BAMG's dialect) and Gmsh, meshed as domains (tests/data/dialects).
   cli_expect(mesh_ffbamg_dialect 0 "ffbamg_adapted.mesh \\(32 vertices, 32 segments, 0 holes\\).*wrote +[^ ]*ffbamg_out.mesh"
              mesh ${data}/dialects/ffbamg_adapted.mesh --size 0.05 -o ${out}/ffbamg_out.mesh)

@@ -2,9 +2,10 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Every mesh format bitemesh writes, read back by a reader that is not bitemesh's (issue 23).
 
-Meshes the built-in L-shape (area 3) once into .mesh, .msh, .vtu and .node/.ele, then reads them:
-.msh and .vtu with Debian's meshio, .mesh and .node/.ele with the small parsers below (written from
-the formats' documentation, not from bitemesh's writers). Each must give the same vertices (the
+Meshes the built-in L-shape (area 3) once into .mesh, .meshb, .msh, .vtu and .node/.ele, then reads
+them: .meshb, .msh and .vtu with Debian's meshio, .mesh and .node/.ele with the small parsers below
+(written from the formats' documentation, not from bitemesh's writers). The other way, a .meshb that
+meshio writes is read by `bitemesh quality` with the same counts. Each must give the same vertices (the
 writers print shortest round-trip doubles, so exactly) and the same triangles, counter-clockwise,
 covering the area 3, and the .mesh and .msh the boundary edges with their references.
 
@@ -52,10 +53,10 @@ def main():
     exe, work = sys.argv[1], sys.argv[2]
     os.makedirs(work, exist_ok=True)
     stem = os.path.join(work, "l")
-    for ext in (".mesh", ".msh", ".vtu", ".node", ".ele", ".svg"):
+    for ext in (".mesh", ".meshb", ".msh", ".vtu", ".node", ".ele", ".svg"):
         if os.path.exists(stem + ext):
             os.remove(stem + ext)
-    subprocess.run([exe, "mesh", "lshape", "--metric", "aniso", "-q", "-o", stem + ".mesh", "-o", stem + ".msh",
+    subprocess.run([exe, "mesh", "lshape", "--metric", "aniso", "-q", "-o", stem + ".mesh", "-o", stem + ".meshb", "-o", stem + ".msh",
                     "-o", stem + ".vtu", "-o", stem + ".node", "-o", stem + ".svg"], check=True)
     medit = read_medit(stem + ".mesh")
     v, t = medit["vertices"][:, :2], medit["triangles"][:, :3].astype(int) - 1
@@ -73,7 +74,7 @@ def main():
         failures.append(f".mesh: {(area <= 0).sum()} triangles not counter-clockwise")
     if abs(area.sum() - 3.0) > 1e-12:
         failures.append(f".mesh: area {area.sum()!r}, not 3")
-    for ext in (".msh", ".vtu"):
+    for ext in (".meshb", ".msh", ".vtu"):
         m = meshio.read(stem + ext)
         tri = [c.data for c in m.cells if c.type == "triangle"]
         same(ext, np.asarray(m.points)[:, :2], np.concatenate(tri) if tri else np.zeros((0, 3), int))
@@ -88,6 +89,13 @@ def main():
         mesh_edges = {(tuple(sorted((int(a) - 1, int(b) - 1))), int(r)) for a, b, r in edges}
         if msh_edges != mesh_edges:
             failures.append(f".msh: {len(msh_edges ^ mesh_edges)} boundary edges or references differ from the .mesh's")
+    # meshio's own .meshb, read by bitemesh.
+    theirs = os.path.join(work, "meshio.meshb")
+    meshio.write(theirs, meshio.Mesh(v, [("triangle", t)]))
+    out = subprocess.run([exe, "quality", theirs, "--size", "0.1"], capture_output=True, text=True)
+    if out.returncode != 0 or f"mesh         {len(v)} vertices, {len(t)} triangles" not in out.stdout:
+        failures.append(f"meshio's .meshb: bitemesh quality did not read {len(v)} vertices, {len(t)} triangles: "
+                        f"{out.stdout[:200]}{out.stderr[:200]}")
     boundary_length = sum(np.linalg.norm(v[int(a) - 1] - v[int(b) - 1]) for a, b, _ in edges)
     if abs(boundary_length - 8.0) > 1e-12:  # the L-shape's perimeter
         failures.append(f".mesh: boundary length {boundary_length!r}, not 8")
@@ -113,7 +121,7 @@ def main():
             failures.append(f".svg: the polygons are not the triangles under one map (scales {sx}, {sy}, off by {worst} px)")
     for f in failures:
         print("FAIL", f)
-    print(f"{len(v)} vertices, {len(t)} triangles, {len(edges)} boundary edges read back from 4 formats and the picture")
+    print(f"{len(v)} vertices, {len(t)} triangles, {len(edges)} boundary edges read back from 5 formats and the picture")
     sys.exit(1 if failures else 0)
 
 

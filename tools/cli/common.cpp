@@ -52,10 +52,10 @@ po::variables_map parse_mmg_style(const std::vector<std::string>& args, const po
 }
 
 void check_output(const std::string& path, const std::vector<std::string>& inputs) {
-  static const char* kExtensions[] = {".mesh", ".msh", ".vtu", ".node", ".svg"};
+  static const char* kExtensions[] = {".mesh", ".meshb", ".msh", ".vtu", ".node", ".svg"};
   bool known = false;
   for (const char* e : kExtensions) known = known || ends_with(path, e);
-  if (!known) throw InvalidInput("unknown output format (use .mesh, .msh, .vtu, .node or .svg)", {path, 0, "output"});
+  if (!known) throw InvalidInput("unknown output format (use .mesh, .meshb, .msh, .vtu, .node or .svg)", {path, 0, "output"});
   struct stat st {};
   if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw InvalidInput("is a directory", {path, 0, "output"});
   for (const std::string& in : inputs) {

@@ -141,7 +141,7 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "background", po::value(&q.metric.background), "the .mesh that --sol or --hessian lives on (default: DOMAIN)")(
       "output,o", po::value(&q.outputs)->composing(), "output file, repeatable; format by extension: .mesh .msh .vtu .node .svg")(
       "out", po::value(&q.mmg_outputs)->composing(),
-      "the same as -o (mmg2d); without -o or -out, a .mesh DOMAIN in.mesh writes in.o.mesh beside it, as mmg2d does")(
+      "the same as -o (mmg2d); without -o or -out, a DOMAIN in.mesh (in.meshb) writes in.o.mesh (in.o.meshb) beside it, as mmg2d does")(
       "in", po::value(&q.mmg_in), "the same as DOMAIN (mmg2d)")(
       "met", po::value(&q.mmg_met), "the same as --sol (mmg2d)")(
       "hsiz", po::value(&q.mmg_hsiz), "a constant size, the same as --size H (mmg2d)")(
@@ -209,6 +209,8 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
   // mmg2d's default output: in.mesh -> in.o.mesh beside it.
   if (q.outputs.empty() && ends_with(q.domain_spec, ".mesh"))
     q.outputs.push_back(q.domain_spec.substr(0, q.domain_spec.size() - 5) + ".o.mesh");
+  if (q.outputs.empty() && ends_with(q.domain_spec, ".meshb"))
+    q.outputs.push_back(q.domain_spec.substr(0, q.domain_spec.size() - 6) + ".o.meshb");
   translate(vm, q);
   return true;
 }

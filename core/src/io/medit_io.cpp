@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -173,7 +174,15 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
   return m;
 }
 
+namespace {
+bool has_extension(const std::string& s, const char* ext) {
+  const std::size_t n = std::strlen(ext);
+  return s.size() >= n && s.compare(s.size() - n, n, ext) == 0;
+}
+}  // namespace
+
 Mesh read_medit_mesh(const std::string& path) {
+  if (has_extension(path, ".meshb")) return read_meshb(path);
   std::ifstream f(path);
   if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
   return parse_medit_mesh(f, path);
@@ -217,13 +226,16 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
 }
 
 SolValues read_medit_sol_values(const std::string& path, std::size_t expected_vertices) {
+  if (has_extension(path, ".solb")) return read_solb_values(path, expected_vertices);
   std::ifstream f(path);
   if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
   return parse_medit_sol_values(f, path, expected_vertices);
 }
 
-std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices) {
-  const SolValues sol = parse_medit_sol_values(in, name, expected_vertices);
+namespace {
+
+// The metrics of a .sol's values: a size h becomes I / h^2. \throws InvalidMetric naming the vertex.
+std::vector<Metric> metrics_of(const SolValues& sol, const std::string& name) {
   std::vector<Metric> out;
   out.reserve(sol.lines.size());
   for (std::size_t k = 0; k < sol.lines.size(); ++k) {
@@ -240,7 +252,14 @@ std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, s
   return out;
 }
 
+}  // namespace
+
+std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices) {
+  return metrics_of(parse_medit_sol_values(in, name, expected_vertices), name);
+}
+
 std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices) {
+  if (has_extension(path, ".solb")) return metrics_of(read_solb_values(path, expected_vertices), path);
   std::ifstream f(path);
   if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
   return parse_medit_sol(f, path, expected_vertices);

@@ -335,6 +335,7 @@ void write_triangle_files(const Mesh& m, const std::string& base, bool overwrite
 void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields, bool overwrite,
                 const std::vector<double>& svg_window) {
   if (ends_with(path, ".mesh")) return write_medit_mesh(m, path, overwrite);
+  if (ends_with(path, ".meshb")) return write_meshb(m, path, 2, overwrite);
   if (ends_with(path, ".msh")) return write_gmsh(m, path, GmshVersion::k41, overwrite);
   if (ends_with(path, ".vtu")) return write_vtu(m, fields, path, overwrite);
   if (ends_with(path, ".node")) return write_triangle_files(m, path.substr(0, path.size() - 5), overwrite);
@@ -346,7 +347,7 @@ void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields
     const auto q = fields.find("quality");
     return write_svg(m.vertices, m.t2v, q != fields.end() ? q->second : std::span<const double>(), m.e2v, path, o);
   }
-  throw InvalidInput("unknown output format: use .mesh, .msh, .vtu, .node or .svg", {path, 0, ""});
+  throw InvalidInput("unknown output format: use .mesh, .meshb, .msh, .vtu, .node or .svg", {path, 0, ""});
 }
 
 }  // namespace bitemesh

@@ -5,6 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -258,6 +262,138 @@ TEST(MeshBoundary, FromTrianglesFindsTheHole) {
   const Vec2 h = d.holes[0];
   const double depth = std::min({h.x() - 1.0 / 3, 2.0 / 3 - h.x(), h.y() - 1.0 / 3, 2.0 / 3 - h.y()});
   EXPECT_GT(depth, 1.0 / 6 - 1e-9);
+}
+
+}  // namespace
+}  // namespace bitemesh
+
+namespace bitemesh {
+namespace {
+
+// --- binary Medit (.meshb, .solb) ---------------------------------------------------------------
+
+struct BinaryFile {
+  std::string path;
+  explicit BinaryFile(const std::string& name) : path((std::filesystem::temp_directory_path() / name).string()) {}
+  ~BinaryFile() { std::filesystem::remove(path); }
+  void write(const std::vector<unsigned char>& bytes) const {
+    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  }
+};
+
+// Little-endian words, as the format's specification lays a file out (the test's own encoder).
+struct Bytes {
+  std::vector<unsigned char> b;
+  bool big = false;
+  void word(std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) b.push_back(static_cast<unsigned char>(v >> (8 * (big ? n - 1 - i : i))));
+  }
+  void i32(std::int64_t v) { word(static_cast<std::uint32_t>(static_cast<std::int32_t>(v)), 4); }
+  void f64(double x) {
+    std::uint64_t u;
+    std::memcpy(&u, &x, 8);
+    word(u, 8);
+  }
+};
+
+// A version 2 file by hand: Dimension 2, three vertices, an unknown Normals record (code 60)
+// that the reader must skip by its offset, one triangle, End.
+Bytes hand_built_meshb(bool big_endian) {
+  Bytes f;
+  f.big = big_endian;
+  f.i32(1), f.i32(2);
+  f.i32(3), f.i32(20), f.i32(2);  // Dimension: the next record at byte 20
+  f.i32(4), f.i32(20 + 12 + 3 * 20), f.i32(3);  // Vertices: 3 lines of x y (doubles) and a reference
+  const double xy[3][2] = {{0, 0}, {1, 0}, {0.25, 0.75}};
+  for (int k = 0; k < 3; ++k) f.f64(xy[k][0]), f.f64(xy[k][1]), f.i32(10 + k);
+  f.i32(60), f.i32(92 + 12 + 16), f.i32(1), f.f64(0), f.f64(1);  // Normals: skipped
+  f.i32(6), f.i32(120 + 12 + 16), f.i32(1), f.i32(1), f.i32(2), f.i32(3), f.i32(7);  // Triangles
+  f.i32(54), f.i32(0);  // End
+  return f;
+}
+
+TEST(Meshb, HandBuiltFileInEitherByteOrder) {
+  for (const bool big : {false, true}) {
+    const BinaryFile file(big ? "bitemesh_hand_be.meshb" : "bitemesh_hand_le.meshb");
+    const Bytes bytes = hand_built_meshb(big);
+    ASSERT_EQ(bytes.b.size(), 156u);
+    file.write(bytes.b);
+    const Mesh m = read_medit_mesh(file.path);  // dispatched by the extension
+    ASSERT_EQ(m.vertices.size(), 3u);
+    EXPECT_EQ(m.vertices[2], Vec2(0.25, 0.75));
+    EXPECT_EQ(m.vertex_refs, (std::vector<int>{10, 11, 12}));
+    ASSERT_EQ(m.t2v.size(), 1u);
+    EXPECT_EQ(m.t2v[0], (std::array<std::uint32_t, 3>{0, 1, 2}));
+    EXPECT_EQ(m.triangle_refs[0], 7);
+  }
+}
+
+TEST(Meshb, EveryVersionRoundTrips) {
+  Mesh a = mesh_of(grid_mesh(5, true, true));
+  for (std::size_t v = 0; v < a.vertices.size(); ++v) a.vertices[v] += Vec2(1e-9, -3e-10) * static_cast<double>(v);  // bits to keep
+  a.required_vertices = {3, 9};
+  for (const int version : {1, 2, 3, 4}) {
+    SCOPED_TRACE(version);
+    const BinaryFile file("bitemesh_round.meshb");
+    write_meshb(a, file.path, version);
+    const Mesh b = read_meshb(file.path);
+    ASSERT_EQ(b.vertices.size(), a.vertices.size());
+    // 32-bit reals in version 1, the same bits otherwise.
+    auto stored = [&](double x) { return version == 1 ? static_cast<double>(static_cast<float>(x)) : x; };
+    for (std::size_t v = 0; v < a.vertices.size(); ++v) {
+      ASSERT_EQ(b.vertices[v].x(), stored(a.vertices[v].x())) << "vertex " << v;
+      ASSERT_EQ(b.vertices[v].y(), stored(a.vertices[v].y())) << "vertex " << v;
+    }
+    EXPECT_EQ(b.t2v, a.t2v);
+    EXPECT_EQ(b.e2v, a.e2v);
+    EXPECT_EQ(b.edge_refs, a.edge_refs);
+    EXPECT_EQ(b.triangle_refs, a.triangle_refs);
+    EXPECT_EQ(b.corners, a.corners);
+    EXPECT_EQ(b.required_vertices, a.required_vertices);
+    const std::size_t int_bytes = version == 4 ? 8 : 4, real_bytes = version == 1 ? 4 : 8, off = version >= 3 ? 8 : 4;
+    const std::size_t records = 6;  // Dimension, Vertices, Edges, Triangles, Corners, RequiredVertices
+    const std::size_t expect = 8 + (records + 1) * (4 + off) + 4 + (records - 1) * int_bytes +
+                               a.vertices.size() * (2 * real_bytes + int_bytes) + a.e2v.size() * 3 * int_bytes +
+                               a.t2v.size() * 4 * int_bytes + (a.corners.size() + a.required_vertices.size()) * int_bytes;
+    EXPECT_EQ(std::filesystem::file_size(file.path), expect);
+  }
+  // .solb: tensors and back, through read_medit_sol's dispatch.
+  std::vector<Metric> metrics;
+  for (const Vec2& p : a.vertices) metrics.push_back(metric_from_radii(0.1 + p.x(), 0.01 + 0.1 * p.y(), 2.0 * p.x()));
+  const BinaryFile sol("bitemesh_round.solb");
+  write_solb(metrics, sol.path);
+  EXPECT_EQ(read_medit_sol(sol.path, metrics.size()), metrics);
+  EXPECT_NE(error_of([&] { read_medit_sol(sol.path, metrics.size() + 1); }).find("values but the mesh has"), std::string::npos);
+}
+
+TEST(Meshb, MalformedFilesFailClearly) {
+  const BinaryFile file("bitemesh_bad.meshb");
+  auto error_for = [&](const std::vector<unsigned char>& bytes) {
+    file.write(bytes);
+    return error_of([&] { read_meshb(file.path); });
+  };
+  const std::vector<unsigned char> good = hand_built_meshb(false).b;
+  // Truncated anywhere: a message, never a crash.
+  for (std::size_t cut = 0; cut < good.size(); cut += 7) {
+    const std::string e = error_for({good.begin(), good.begin() + static_cast<std::ptrdiff_t>(cut)});
+    EXPECT_NE(e.find("bitemesh_bad.meshb"), std::string::npos) << cut;
+    EXPECT_FALSE(e.empty()) << cut;
+  }
+  Bytes text;
+  text.b = {'M', 'e', 's', 'h', 'V', 'e', 'r', 's'};
+  EXPECT_NE(error_for(text.b).find("not a binary Medit file"), std::string::npos);
+  Bytes v5;
+  v5.i32(1), v5.i32(5);
+  EXPECT_NE(error_for(v5.b).find("unsupported binary Medit version 5"), std::string::npos);
+  // A count the file cannot hold is refused before anything is allocated for it.
+  Bytes huge;
+  huge.i32(1), huge.i32(2), huge.i32(3), huge.i32(20), huge.i32(2), huge.i32(4), huge.i32(0), huge.i32(2000000000);
+  const std::string e = error_for(huge.b);
+  EXPECT_NE(e.find("truncated: Vertices declares 2000000000 lines of 20 bytes, the file has 0 left"), std::string::npos) << e;
+  // An unknown record whose offset goes backwards.
+  Bytes back;
+  back.i32(1), back.i32(2), back.i32(3), back.i32(20), back.i32(2), back.i32(60), back.i32(4);
+  EXPECT_NE(error_for(back.b).find("its next-record offset 4 is not after it"), std::string::npos);
 }
 
 }  // namespace

@@ -60,6 +60,18 @@ void write_medit_mesh(const Mesh& mesh, const std::string& path, bool overwrite 
 /// Writes the metrics at the vertices as a .sol of type 3 (m11 m12 m22), as MMG reads it. Atomic.
 void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite = true);
 
+/// Binary Medit files (.meshb, .solb: the Gamma Mesh Format of libMeshb, versions 1 to 4, either
+/// byte order): the same keywords as the text form. read_medit_mesh() and read_medit_sol*() take a
+/// .meshb / .solb path by its extension; write_mesh() (mesh_formats.hpp) writes .meshb.
+/// \throws InvalidInput naming the file and the byte where it is wrong (truncation, a count the
+///         file cannot hold, a version or keyword out of range).
+Mesh read_meshb(const std::string& path);
+SolValues read_solb_values(const std::string& path, std::size_t expected_vertices);
+/// \param version  1 (32-bit reals), 2 (the default: 64-bit reals, files under 4 GB), 3 (64-bit
+///                 offsets), 4 (64-bit integers too)
+void write_meshb(const Mesh& mesh, const std::string& path, int version = 2, bool overwrite = true);
+void write_solb(std::span<const Metric> metrics, const std::string& path, int version = 2, bool overwrite = true);
+
 /// The domain bounded by a mesh, as mmg2d takes it: its Edges with their references if it has any,
 /// otherwise the triangle edges that belong to one triangle only (reference 0). Subdomains are
 /// kept: an edge between two triangles of different references is a segment too (reference 0

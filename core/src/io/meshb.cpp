@@ -1,0 +1,343 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Binary Medit files, .meshb and .solb (the Gamma Mesh Format that libMeshb reads and writes;
+// medit_io.hpp). The layout, as the format's documentation gives it:
+//   int32 1 (the byte order: a reader that sees 16777216 swaps every word), int32 version;
+//   then records: int32 keyword code, the absolute offset of the next record (int32 for versions
+//   1 and 2, int64 for 3 and 4), and for the keywords that have lines their count (int32, int64 for
+//   version 4), for a solution keyword its number of types and the types (int32 each), then the
+//   lines. Reals are float32 in version 1 and float64 otherwise; integers int32 up to version 3 and
+//   int64 in 4. Dimension is one int32; End (code 54) ends the file.
+// Keywords bitemesh does not use are skipped through their next-record offset. Every count is
+// checked against the bytes the file has left before anything is allocated for it.
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "bitemesh/core/error.hpp"
+#include "bitemesh/core/io/atomic_file.hpp"
+#include "bitemesh/core/io/medit_io.hpp"
+
+namespace bitemesh {
+namespace {
+
+enum Keyword : std::int32_t {
+  kDimension = 3,
+  kVertices = 4,
+  kEdges = 5,
+  kTriangles = 6,
+  kCorners = 13,
+  kRequiredVertices = 15,
+  kEnd = 54,
+  kSolAtVertices = 62,
+};
+
+// The whole file in memory (a binary mesh is read at disk speed in one go), read with bounds
+// checks and the file's byte order.
+class BinaryReader {
+ public:
+  explicit BinaryReader(const std::string& path) : path_(path) {
+    std::ifstream f(path, std::ios::binary | std::ios::ate);
+    if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+    const std::streamoff size = f.tellg();
+    if (size < 0) throw InvalidInput("cannot read the file", {path, 0, ""});
+    bytes_.resize(static_cast<std::size_t>(size));
+    f.seekg(0);
+    if (size > 0 && !f.read(reinterpret_cast<char*>(bytes_.data()), size)) throw InvalidInput("cannot read the file", {path, 0, ""});
+    const std::uint32_t code = u32("the byte-order word");
+    if (code == 0x01000000u) {
+      swap_ = true;
+    } else if (code != 1u) {
+      fail("not a binary Medit file (its first word is " + std::to_string(code) + ", not 1)");
+    }
+    version_ = static_cast<int>(u32("the version"));
+    if (version_ < 1 || version_ > 4) fail("unsupported binary Medit version " + std::to_string(version_) + " (1 to 4 are)");
+  }
+
+  int version() const { return version_; }
+  std::size_t position() const { return pos_; }
+  std::size_t left() const { return bytes_.size() - pos_; }
+  [[noreturn]] void fail(const std::string& why) const {
+    throw InvalidInput(why + " (at byte " + std::to_string(pos_) + ")", {path_, 0, ""});
+  }
+
+  void need(std::size_t n, const std::string& what) const {
+    if (n > left()) fail("truncated: " + what + " needs " + std::to_string(n) + " bytes, the file has " + std::to_string(left()) + " left");
+  }
+  std::uint32_t u32(const std::string& what) {
+    need(4, what);
+    std::uint32_t v;
+    std::memcpy(&v, bytes_.data() + pos_, 4);
+    pos_ += 4;
+    return swap_ ? __builtin_bswap32(v) : v;
+  }
+  std::uint64_t u64(const std::string& what) {
+    need(8, what);
+    std::uint64_t v;
+    std::memcpy(&v, bytes_.data() + pos_, 8);
+    pos_ += 8;
+    return swap_ ? __builtin_bswap64(v) : v;
+  }
+  std::int64_t integer(const std::string& what) {
+    return version_ == 4 ? static_cast<std::int64_t>(u64(what)) : static_cast<std::int32_t>(u32(what));
+  }
+  double real(const std::string& what) {
+    if (version_ == 1) return static_cast<double>(std::bit_cast<float>(u32(what)));
+    return std::bit_cast<double>(u64(what));
+  }
+  std::uint64_t offset(const std::string& what) { return version_ >= 3 ? u64(what) : u32(what); }
+  std::size_t int_size() const { return version_ == 4 ? 8 : 4; }
+  std::size_t real_size() const { return version_ == 1 ? 4 : 8; }
+
+  // A line count, checked against what the file can hold at `line_bytes` a line.
+  std::size_t count(const std::string& keyword, std::size_t line_bytes) {
+    const std::int64_t n = integer(keyword + " count");
+    if (n < 0) fail(keyword + " count " + std::to_string(n) + " is negative");
+    if (static_cast<std::uint64_t>(n) > left() / line_bytes)
+      fail("truncated: " + keyword + " declares " + std::to_string(n) + " lines of " + std::to_string(line_bytes) +
+           " bytes, the file has " + std::to_string(left()) + " left");
+    return static_cast<std::size_t>(n);
+  }
+
+  void jump(std::uint64_t to, const std::string& keyword) {
+    if (to <= pos_ || to > bytes_.size())
+      fail("keyword " + keyword + ": its next-record offset " + std::to_string(to) + " is not after it in the file");
+    pos_ = static_cast<std::size_t>(to);
+  }
+
+ private:
+  std::string path_;
+  std::vector<unsigned char> bytes_;
+  std::size_t pos_ = 0;
+  bool swap_ = false;
+  int version_ = 0;
+};
+
+std::uint32_t index_of(BinaryReader& r, std::int64_t nv, const std::string& what) {
+  const std::int64_t v = r.integer(what);
+  if (v < 1 || v > nv)
+    r.fail(what + " " + std::to_string(v) + " is not a vertex (the mesh has " + std::to_string(nv) + " vertices, numbered from 1)");
+  return static_cast<std::uint32_t>(v - 1);
+}
+
+// Walks the records; `on` gets each known keyword with its next-record offset and returns true if
+// it read the record's content, false to skip it.
+template <class On>
+void records(BinaryReader& r, int& dim, On&& on) {
+  for (;;) {
+    const auto kw = static_cast<std::int32_t>(r.u32("a keyword code"));
+    const std::uint64_t next = r.offset("the next-record offset");
+    if (kw == kEnd) return;
+    if (kw == kDimension) {
+      const auto d = static_cast<std::int32_t>(r.u32("the dimension"));
+      if (d != 2 && d != 3) r.fail("dimension must be 2 (or 3 with z = 0), not " + std::to_string(d));
+      dim = d;
+      continue;
+    }
+    if (!on(kw)) {
+      if (next == 0) return;  // a last record without End
+      r.jump(next, "code " + std::to_string(kw));
+    }
+  }
+}
+
+}  // namespace
+
+Mesh read_meshb(const std::string& path) {
+  BinaryReader r(path);
+  Mesh m;
+  m.source = path;
+  int dim = 0;
+  std::int64_t nv = -1;
+  const std::size_t is = r.int_size(), rs = r.real_size();
+  records(r, dim, [&](std::int32_t kw) {
+    if (kw != kVertices && kw != kEdges && kw != kTriangles && kw != kCorners && kw != kRequiredVertices) return false;
+    if (dim == 0) r.fail("keyword " + std::to_string(kw) + " before Dimension");
+    if (kw != kVertices && nv < 0) r.fail("keyword " + std::to_string(kw) + " before Vertices");
+    if (kw == kVertices) {
+      const std::size_t n = r.count("Vertices", static_cast<std::size_t>(dim) * rs + is);
+      nv = static_cast<std::int64_t>(n);
+      m.vertices.reserve(n);
+      m.vertex_refs.reserve(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        const double x = r.real("x"), y = r.real("y");
+        if (dim == 3 && r.real("z") != 0.0) r.fail("vertex " + std::to_string(k + 1) + " has z != 0: not a planar mesh");
+        if (!std::isfinite(x) || !std::isfinite(y)) r.fail("vertex " + std::to_string(k + 1) + " is not finite");
+        m.vertices.emplace_back(x, y);
+        m.vertex_refs.push_back(static_cast<int>(r.integer("reference")));
+      }
+    } else if (kw == kEdges) {
+      const std::size_t n = r.count("Edges", 3 * is);
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::uint32_t a = index_of(r, nv, "edge vertex"), b = index_of(r, nv, "edge vertex");
+        m.e2v.push_back({a, b});
+        m.edge_refs.push_back(static_cast<int>(r.integer("reference")));
+      }
+    } else if (kw == kTriangles) {
+      const std::size_t n = r.count("Triangles", 4 * is);
+      m.t2v.reserve(m.t2v.size() + n);
+      for (std::size_t k = 0; k < n; ++k) {
+        std::array<std::uint32_t, 3> t{};
+        for (auto& v : t) v = index_of(r, nv, "triangle vertex");
+        m.t2v.push_back(t);
+        m.triangle_refs.push_back(static_cast<int>(r.integer("reference")));
+      }
+    } else {
+      const std::size_t n = r.count(kw == kCorners ? "Corners" : "RequiredVertices", is);
+      for (std::size_t k = 0; k < n; ++k) (kw == kCorners ? m.corners : m.required_vertices).push_back(index_of(r, nv, "entry"));
+    }
+    return true;
+  });
+  if (nv < 0) throw InvalidInput("no Vertices record", {path, 0, ""});
+  return m;
+}
+
+SolValues read_solb_values(const std::string& path, std::size_t expected_vertices) {
+  BinaryReader r(path);
+  SolValues out;
+  int dim = 0;
+  bool have = false;
+  records(r, dim, [&](std::int32_t kw) {
+    if (kw != kSolAtVertices) return false;
+    if (have) r.fail("a second SolAtVertices record");
+    if (dim != 2) r.fail("SolAtVertices needs Dimension 2 before it");
+    const std::int64_t n = r.integer("SolAtVertices count");
+    if (n < 0 || static_cast<std::uint64_t>(n) != expected_vertices)
+      r.fail("has " + std::to_string(n) + " values but the mesh has " + std::to_string(expected_vertices) + " vertices");
+    const auto types = static_cast<std::int32_t>(r.u32("the number of solutions"));
+    if (types != 1) r.fail("only one solution per vertex is supported, not " + std::to_string(types));
+    const auto type = static_cast<std::int32_t>(r.u32("the solution type"));
+    if (type == 2) r.fail("a vector solution (type 2) is not a metric: use type 1 (size) or 3 (tensor)");
+    if (type != 1 && type != 3) r.fail("unknown solution type " + std::to_string(type));
+    const auto per = static_cast<std::size_t>(type);
+    if (static_cast<std::uint64_t>(n) > r.left() / (per * r.real_size()))
+      r.fail("truncated: SolAtVertices declares " + std::to_string(n) + " vertices, the file has " + std::to_string(r.left()) +
+             " bytes left");
+    out.type = type;
+    out.values.reserve(static_cast<std::size_t>(n) * per);
+    out.lines.assign(static_cast<std::size_t>(n), 0);  // no lines in a binary file
+    for (std::size_t k = 0; k < static_cast<std::size_t>(n) * per; ++k) out.values.push_back(r.real("a value"));
+    have = true;
+    return true;
+  });
+  if (!have) throw InvalidInput("no SolAtVertices record", {path, 0, ""});
+  return out;
+}
+
+namespace {
+
+// Writes the records of one binary file, version 1 to 4, in this machine's byte order.
+class BinaryWriter {
+ public:
+  BinaryWriter(std::ostream& out, int version) : out_(out), version_(version) {
+    if (version < 1 || version > 4) throw InvalidInput("binary Medit versions are 1 to 4, not " + std::to_string(version));
+    u32(1);
+    u32(static_cast<std::uint32_t>(version));
+  }
+  // A record's header: its code, the offset of the next record (known from `bytes` of content
+  // after the header), and its line count unless it has none.
+  void header(std::int32_t kw, std::uint64_t lines, bool has_lines, std::size_t content) {
+    const std::size_t off = version_ >= 3 ? 8 : 4;
+    const std::size_t count = has_lines ? (version_ == 4 ? 8 : 4) : 0;
+    const std::uint64_t next = kw == kEnd ? 0 : written_ + 4 + off + count + content;
+    if (version_ < 3 && next > std::numeric_limits<std::uint32_t>::max())
+      throw InvalidInput("the file passes 4 GB: binary Medit versions 1 and 2 cannot hold it (use version 3 or 4)");
+    u32(static_cast<std::uint32_t>(kw));
+    version_ >= 3 ? u64(next) : u32(static_cast<std::uint32_t>(next));
+    if (has_lines) integer(static_cast<std::int64_t>(lines));
+  }
+  void u32(std::uint32_t v) { put(&v, 4); }
+  void u64(std::uint64_t v) { put(&v, 8); }
+  void integer(std::int64_t v) {
+    if (version_ == 4) return u64(static_cast<std::uint64_t>(v));
+    if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::int32_t>::max())
+      throw InvalidInput("an index or reference " + std::to_string(v) + " does not fit binary Medit version " +
+                         std::to_string(version_) + "'s 32 bits (use version 4)");
+    u32(static_cast<std::uint32_t>(static_cast<std::int32_t>(v)));
+  }
+  void real(double x) {
+    if (version_ == 1) return u32(std::bit_cast<std::uint32_t>(static_cast<float>(x)));
+    u64(std::bit_cast<std::uint64_t>(x));
+  }
+  std::size_t int_size() const { return version_ == 4 ? 8 : 4; }
+  std::size_t real_size() const { return version_ == 1 ? 4 : 8; }
+  void flush() {
+    out_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+    buf_.clear();
+  }
+
+ private:
+  void put(const void* p, std::size_t n) {
+    const auto* c = static_cast<const char*>(p);
+    buf_.insert(buf_.end(), c, c + n);
+    written_ += n;
+    if (buf_.size() >= (std::size_t{1} << 20)) flush();
+  }
+
+  std::ostream& out_;
+  int version_;
+  std::vector<char> buf_;
+  std::uint64_t written_ = 0;
+};
+
+}  // namespace
+
+void write_meshb(const Mesh& m, const std::string& path, int version, bool overwrite) {
+  write_file_atomically(path, [&](std::ostream& os) {
+    BinaryWriter w(os, version);
+    const std::size_t is = w.int_size(), rs = w.real_size();
+    w.header(kDimension, 0, false, 4);
+    w.u32(2);
+    w.header(kVertices, m.vertices.size(), true, m.vertices.size() * (2 * rs + is));
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+      w.real(m.vertices[v].x());
+      w.real(m.vertices[v].y());
+      w.integer(v < m.vertex_refs.size() ? m.vertex_refs[v] : 0);
+    }
+    if (!m.e2v.empty()) {
+      w.header(kEdges, m.e2v.size(), true, m.e2v.size() * 3 * is);
+      for (std::size_t e = 0; e < m.e2v.size(); ++e) {
+        w.integer(m.e2v[e][0] + 1);
+        w.integer(m.e2v[e][1] + 1);
+        w.integer(e < m.edge_refs.size() ? m.edge_refs[e] : 0);
+      }
+    }
+    w.header(kTriangles, m.t2v.size(), true, m.t2v.size() * 4 * is);
+    for (std::size_t t = 0; t < m.t2v.size(); ++t) {
+      for (const std::uint32_t v : m.t2v[t]) w.integer(static_cast<std::int64_t>(v) + 1);
+      w.integer(t < m.triangle_refs.size() ? m.triangle_refs[t] : 0);
+    }
+    for (const auto& [kw, list] : {std::pair{kCorners, &m.corners}, std::pair{kRequiredVertices, &m.required_vertices}}) {
+      if (list->empty()) continue;
+      w.header(kw, list->size(), true, list->size() * is);
+      for (const std::uint32_t v : *list) w.integer(static_cast<std::int64_t>(v) + 1);
+    }
+    w.header(kEnd, 0, false, 0);
+    w.flush();
+  }, overwrite);
+}
+
+void write_solb(std::span<const Metric> metrics, const std::string& path, int version, bool overwrite) {
+  write_file_atomically(path, [&](std::ostream& os) {
+    BinaryWriter w(os, version);
+    w.header(kDimension, 0, false, 4);
+    w.u32(2);
+    w.header(kSolAtVertices, metrics.size(), true, 8 + metrics.size() * 3 * w.real_size());
+    w.u32(1);  // one solution
+    w.u32(3);  // a symmetric tensor: m11 m12 m22
+    for (const Metric& m : metrics) {
+      w.real(m(0, 0));
+      w.real(m(0, 1));
+      w.real(m(1, 1));
+    }
+    w.header(kEnd, 0, false, 0);
+    w.flush();
+  }, overwrite);
+}
+
+}  // namespace bitemesh
