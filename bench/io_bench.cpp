@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Benchmarks of mesh I/O (issue 24): writing and reading Medit .mesh and .sol and Gmsh .msh 4.1
-// text files of a jittered grid, in MB/s of file (the `MB_per_s` counter, from
+// text files, and binary .meshb, of a jittered grid, in MB/s of file (the `MB_per_s` counter, from
 // SetBytesProcessed). The files go to a scratch directory under TMPDIR (default /tmp), removed at
 // the end. Coordinates are irrational-looking doubles, as a mesher's are: written in full
 // precision they are 17-18 characters each, the costly case for both directions.
@@ -139,5 +139,21 @@ void BM_ReadGmsh(benchmark::State& state) {
   rate(state, file);
 }
 BENCHMARK(BM_ReadGmsh)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_WriteMeshb(benchmark::State& state) {
+  const Mesh m = jittered_grid(state.range(0));
+  const auto file = file_in_scratch("w", state.range(0), ".meshb");
+  for (auto _ : state) write_meshb(m, file.string());
+  rate(state, file);
+}
+BENCHMARK(BM_WriteMeshb)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ReadMeshb(benchmark::State& state) {
+  const auto file = file_in_scratch("r", state.range(0), ".meshb");
+  write_meshb(jittered_grid(state.range(0)), file.string());
+  for (auto _ : state) benchmark::DoNotOptimize(read_meshb(file.string()));
+  rate(state, file);
+}
+BENCHMARK(BM_ReadMeshb)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

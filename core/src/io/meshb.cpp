@@ -9,6 +9,7 @@
 //   int64 in 4. Dimension is one int32; End (code 54) ends the file.
 // Keywords bitemesh does not use are skipped through their next-record offset. Every count is
 // checked against the bytes the file has left before anything is allocated for it.
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -37,18 +38,18 @@ enum Keyword : std::int32_t {
   kSolAtVertices = 62,
 };
 
-// The whole file in memory (a binary mesh is read at disk speed in one go), read with bounds
-// checks and the file's byte order.
+// The file through one 1 MiB buffer (a reader holds the arrays it returns and that buffer), read
+// with bounds checks against the file's size and in the file's byte order.
 class BinaryReader {
  public:
-  explicit BinaryReader(const std::string& path) : path_(path) {
-    std::ifstream f(path, std::ios::binary | std::ios::ate);
-    if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
-    const std::streamoff size = f.tellg();
+  static constexpr std::size_t kBuffer = std::size_t{1} << 20;
+
+  explicit BinaryReader(const std::string& path) : path_(path), in_(path, std::ios::binary | std::ios::ate), buf_(kBuffer) {
+    if (!in_) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+    const std::streamoff size = in_.tellg();
     if (size < 0) throw InvalidInput("cannot read the file", {path, 0, ""});
-    bytes_.resize(static_cast<std::size_t>(size));
-    f.seekg(0);
-    if (size > 0 && !f.read(reinterpret_cast<char*>(bytes_.data()), size)) throw InvalidInput("cannot read the file", {path, 0, ""});
+    size_ = static_cast<std::size_t>(size);
+    in_.seekg(0);
     const std::uint32_t code = u32("the byte-order word");
     if (code == 0x01000000u) {
       swap_ = true;
@@ -60,43 +61,53 @@ class BinaryReader {
   }
 
   int version() const { return version_; }
-  std::size_t position() const { return pos_; }
-  std::size_t left() const { return bytes_.size() - pos_; }
+  std::size_t position() const { return base_ + at_; }
+  std::size_t left() const { return size_ - position(); }
   [[noreturn]] void fail(const std::string& why) const {
-    throw InvalidInput(why + " (at byte " + std::to_string(pos_) + ")", {path_, 0, ""});
+    throw InvalidInput(why + " (at byte " + std::to_string(position()) + ")", {path_, 0, ""});
   }
 
-  void need(std::size_t n, const std::string& what) const {
-    if (n > left()) fail("truncated: " + what + " needs " + std::to_string(n) + " bytes, the file has " + std::to_string(left()) + " left");
+  // n more bytes in the buffer from at_, or a message.
+  void need(std::size_t n, const char* what) {
+    if (n > left()) fail(std::string("truncated: ") + what + " needs " + std::to_string(n) + " bytes, the file has " + std::to_string(left()) + " left");
+    if (at_ + n <= end_) return;
+    std::copy(buf_.begin() + static_cast<std::ptrdiff_t>(at_), buf_.begin() + static_cast<std::ptrdiff_t>(end_), buf_.begin());
+    base_ += at_;
+    end_ -= at_;
+    at_ = 0;
+    const std::size_t want = std::min(buf_.size() - end_, size_ - base_ - end_);
+    if (!in_.read(reinterpret_cast<char*>(buf_.data() + end_), static_cast<std::streamsize>(want)))
+      throw InvalidInput("cannot read the file", {path_, 0, ""});
+    end_ += want;
   }
-  std::uint32_t u32(const std::string& what) {
+  std::uint32_t u32(const char* what) {
     need(4, what);
     std::uint32_t v;
-    std::memcpy(&v, bytes_.data() + pos_, 4);
-    pos_ += 4;
+    std::memcpy(&v, buf_.data() + at_, 4);
+    at_ += 4;
     return swap_ ? __builtin_bswap32(v) : v;
   }
-  std::uint64_t u64(const std::string& what) {
+  std::uint64_t u64(const char* what) {
     need(8, what);
     std::uint64_t v;
-    std::memcpy(&v, bytes_.data() + pos_, 8);
-    pos_ += 8;
+    std::memcpy(&v, buf_.data() + at_, 8);
+    at_ += 8;
     return swap_ ? __builtin_bswap64(v) : v;
   }
-  std::int64_t integer(const std::string& what) {
+  std::int64_t integer(const char* what) {
     return version_ == 4 ? static_cast<std::int64_t>(u64(what)) : static_cast<std::int32_t>(u32(what));
   }
-  double real(const std::string& what) {
+  double real(const char* what) {
     if (version_ == 1) return static_cast<double>(std::bit_cast<float>(u32(what)));
     return std::bit_cast<double>(u64(what));
   }
-  std::uint64_t offset(const std::string& what) { return version_ >= 3 ? u64(what) : u32(what); }
+  std::uint64_t offset(const char* what) { return version_ >= 3 ? u64(what) : u32(what); }
   std::size_t int_size() const { return version_ == 4 ? 8 : 4; }
   std::size_t real_size() const { return version_ == 1 ? 4 : 8; }
 
   // A line count, checked against what the file can hold at `line_bytes` a line.
   std::size_t count(const std::string& keyword, std::size_t line_bytes) {
-    const std::int64_t n = integer(keyword + " count");
+    const std::int64_t n = integer("a line count");
     if (n < 0) fail(keyword + " count " + std::to_string(n) + " is negative");
     if (static_cast<std::uint64_t>(n) > left() / line_bytes)
       fail("truncated: " + keyword + " declares " + std::to_string(n) + " lines of " + std::to_string(line_bytes) +
@@ -105,23 +116,31 @@ class BinaryReader {
   }
 
   void jump(std::uint64_t to, const std::string& keyword) {
-    if (to <= pos_ || to > bytes_.size())
+    if (to <= position() || to > size_)
       fail("keyword " + keyword + ": its next-record offset " + std::to_string(to) + " is not after it in the file");
-    pos_ = static_cast<std::size_t>(to);
+    if (to <= base_ + end_) {  // still in the buffer
+      at_ = static_cast<std::size_t>(to - base_);
+      return;
+    }
+    base_ = static_cast<std::size_t>(to);
+    at_ = end_ = 0;
+    in_.clear();
+    in_.seekg(static_cast<std::streamoff>(to));
   }
 
  private:
   std::string path_;
-  std::vector<unsigned char> bytes_;
-  std::size_t pos_ = 0;
+  std::ifstream in_;
+  std::vector<unsigned char> buf_;
+  std::size_t size_ = 0, base_ = 0, at_ = 0, end_ = 0;  // the buffer holds bytes [base_, base_ + end_)
   bool swap_ = false;
   int version_ = 0;
 };
 
-std::uint32_t index_of(BinaryReader& r, std::int64_t nv, const std::string& what) {
+std::uint32_t index_of(BinaryReader& r, std::int64_t nv, const char* what) {
   const std::int64_t v = r.integer(what);
   if (v < 1 || v > nv)
-    r.fail(what + " " + std::to_string(v) + " is not a vertex (the mesh has " + std::to_string(nv) + " vertices, numbered from 1)");
+    r.fail(std::string(what) + " " + std::to_string(v) + " is not a vertex (the mesh has " + std::to_string(nv) + " vertices, numbered from 1)");
   return static_cast<std::uint32_t>(v - 1);
 }
 
