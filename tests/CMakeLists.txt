@@ -167,6 +167,9 @@ if(BITEMESH_BUILD_TOOLS)
   # Meshes written by FreeFem (BAMG's dialect) and Gmsh, meshed as domains (tests/data/dialects).
   cli_expect(mesh_ffbamg_dialect 0 "ffbamg_adapted.mesh \\(32 vertices, 32 segments, 0 holes\\).*wrote +[^ ]*ffbamg_out.mesh"
              mesh ${data}/dialects/ffbamg_adapted.mesh --size 0.05 -o ${out}/ffbamg_out.mesh)
+  # (stdout, then stderr: the warning comes after what was written)
+  cli_expect(mesh_required_edges_warning 0 "wrote +[^ ]*required_edges.mesh.*warning: [^ ]*mmg_keywords.mesh has 2 RequiredEdges: their end vertices are kept"
+             mesh ${data}/dialects/mmg_keywords.mesh --size 0.1 -o ${out}/required_edges.mesh)
   cli_expect(mesh_gmsh_medit_dialect 0 "gmsh_square.mesh \\(12 vertices, 12 segments, 0 holes\\).*wrote +[^ ]*gmsh_medit_out.mesh"
              mesh ${data}/dialects/gmsh_square.mesh --size 0.05 -o ${out}/gmsh_medit_out.mesh)
   cli_expect(mesh_hessian 0 "metric Hessian metric of [^ ]*grid20.mesh \\(error 0.01\\).*wrote +[^ ]*hessian.mesh"

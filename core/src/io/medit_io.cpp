@@ -64,14 +64,13 @@ bool next_section(Tokens& t, int& dim, std::string& kw, std::size_t& kw_line) {
 }
 
 // The sections bitemesh reads past, by the layout of their entries: 'i' an integer, 'r' a real,
-// 'd' Dimension reals. Those of mmg (RequiredEdges, Ridges: edge numbers; Normals, Tangents and their
+// 'd' Dimension reals. Those of mmg (Ridges: edge numbers; Normals, Tangents and their
 // vertex maps) and of BAMG (FreeFem's savemesh and ffbamg: the geometry and support maps).
 using Layout = std::string_view;
 const Layout* layout_of(const std::string& kw) {
   static const std::map<std::string, Layout, std::less<>> layouts = {
       {"quadrilaterals", "iiiii"},
       {"tetrahedra", "iiiii"},
-      {"requirededges", "i"},
       {"ridges", "i"},
       {"requiredtriangles", "i"},
       {"normals", "d"},
@@ -156,6 +155,15 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
         for (auto& v : tri) v = vertex_index(t, nv, What{"triangle", k + 1, "vertex"});
         m.t2v.push_back(tri);
         m.triangle_refs.push_back(static_cast<int>(t.integer(What{"triangle", k + 1, "reference"})));
+      }
+    } else if (kw == "requirededges") {
+      for (long long k = 0; k < n; ++k) {
+        const long long e = t.integer(What{"requirededges entry", k + 1});
+        if (e < 1 || e > static_cast<long long>(m.e2v.size()))
+          throw InvalidInput("RequiredEdges entry " + std::to_string(k + 1) + ": " + std::to_string(e) +
+                                 " is not an edge (the mesh has " + std::to_string(m.e2v.size()) + " edges before it, numbered from 1)",
+                             {name, t.last_line(), ""});
+        m.required_edges.push_back(static_cast<std::uint32_t>(e - 1));
       }
     } else if (kw == "corners" || kw == "requiredvertices") {
       for (long long k = 0; k < n; ++k) {
@@ -281,7 +289,8 @@ void write_medit_mesh(const Mesh& m, const std::string& path, bool overwrite) {
     for (std::size_t t = 0; t < m.t2v.size(); ++t)
       f << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' ' << m.t2v[t][2] + 1 << ' '
         << (t < m.triangle_refs.size() ? m.triangle_refs[t] : 0) << '\n';
-    for (const auto& [name, list] : {std::pair{"Corners", &m.corners}, std::pair{"RequiredVertices", &m.required_vertices}}) {
+    for (const auto& [name, list] : {std::pair{"Corners", &m.corners}, std::pair{"RequiredVertices", &m.required_vertices},
+                                     std::pair{"RequiredEdges", &m.required_edges}}) {
       if (list->empty()) continue;
       f << '\n' << name << '\n' << list->size() << '\n';
       for (std::uint32_t v : *list) f << v + 1 << '\n';
@@ -422,6 +431,14 @@ Domain domain_from_mesh_boundary(const Mesh& mesh) {
   for (const auto* list : {&mesh.corners, &mesh.required_vertices})
     for (std::uint32_t v : *list)
       if (renumber[v] >= 0) d.required_vertices.push_back(static_cast<std::uint32_t>(renumber[v]));
+  // Required edges: their ends are kept exactly (required vertices), the edges themselves may be
+  // split; the count says so to the caller.
+  for (const std::uint32_t e : mesh.required_edges) {
+    if (e >= mesh.e2v.size()) continue;
+    ++d.unkept_required_edges;
+    for (const std::uint32_t v : mesh.e2v[e])
+      if (renumber[v] >= 0) d.required_vertices.push_back(static_cast<std::uint32_t>(renumber[v]));
+  }
   std::sort(d.required_vertices.begin(), d.required_vertices.end());
   d.required_vertices.erase(std::unique(d.required_vertices.begin(), d.required_vertices.end()), d.required_vertices.end());
   // Hole seeds: just right of a triangle boundary edge lies outside the mesh; if that point is

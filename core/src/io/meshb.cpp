@@ -34,6 +34,7 @@ enum Keyword : std::int32_t {
   kTriangles = 6,
   kCorners = 13,
   kRequiredVertices = 15,
+  kRequiredEdges = 16,
   kEnd = 54,
   kSolAtVertices = 62,
 };
@@ -175,7 +176,8 @@ Mesh read_meshb(const std::string& path) {
   std::int64_t nv = -1;
   const std::size_t is = r.int_size(), rs = r.real_size();
   records(r, dim, [&](std::int32_t kw) {
-    if (kw != kVertices && kw != kEdges && kw != kTriangles && kw != kCorners && kw != kRequiredVertices) return false;
+    if (kw != kVertices && kw != kEdges && kw != kTriangles && kw != kCorners && kw != kRequiredVertices && kw != kRequiredEdges)
+      return false;
     if (dim == 0) r.fail("keyword " + std::to_string(kw) + " before Dimension");
     if (kw != kVertices && nv < 0) r.fail("keyword " + std::to_string(kw) + " before Vertices");
     if (kw == kVertices) {
@@ -205,6 +207,15 @@ Mesh read_meshb(const std::string& path) {
         for (auto& v : t) v = index_of(r, nv, "triangle vertex");
         m.t2v.push_back(t);
         m.triangle_refs.push_back(static_cast<int>(r.integer("reference")));
+      }
+    } else if (kw == kRequiredEdges) {
+      const std::size_t n = r.count("RequiredEdges", is);
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::int64_t e = r.integer("a required edge");
+        if (e < 1 || e > static_cast<std::int64_t>(m.e2v.size()))
+          r.fail("required edge " + std::to_string(e) + " is not an edge (the mesh has " + std::to_string(m.e2v.size()) +
+                 " edges before it, numbered from 1)");
+        m.required_edges.push_back(static_cast<std::uint32_t>(e - 1));
       }
     } else {
       const std::size_t n = r.count(kw == kCorners ? "Corners" : "RequiredVertices", is);
@@ -331,7 +342,8 @@ void write_meshb(const Mesh& m, const std::string& path, int version, bool overw
       for (const std::uint32_t v : m.t2v[t]) w.integer(static_cast<std::int64_t>(v) + 1);
       w.integer(t < m.triangle_refs.size() ? m.triangle_refs[t] : 0);
     }
-    for (const auto& [kw, list] : {std::pair{kCorners, &m.corners}, std::pair{kRequiredVertices, &m.required_vertices}}) {
+    for (const auto& [kw, list] : {std::pair{kCorners, &m.corners}, std::pair{kRequiredVertices, &m.required_vertices},
+                                   std::pair{kRequiredEdges, &m.required_edges}}) {
       if (list->empty()) continue;
       w.header(kw, list->size(), true, list->size() * is);
       for (const std::uint32_t v : *list) w.integer(static_cast<std::int64_t>(v) + 1);

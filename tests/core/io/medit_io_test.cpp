@@ -139,6 +139,12 @@ TEST(MeditDialects, MmgKeywordsAreReadOrSkippedByTheirLayout) {
   EXPECT_EQ(m.t2v.size(), 4u);
   EXPECT_EQ(m.corners, (std::vector<std::uint32_t>{0, 1, 2, 3}));
   EXPECT_EQ(m.required_vertices, (std::vector<std::uint32_t>{4}));
+  EXPECT_EQ(m.required_edges, (std::vector<std::uint32_t>{0, 2}));  // "RequiredEdges 2 1 3"
+  const Domain d = domain_from_mesh_boundary(m);
+  EXPECT_EQ(d.unkept_required_edges, 2u);  // said, not dropped silently
+  EXPECT_NE(error_of([] { mesh_of("Dimension 2\nVertices 2\n0 0 0\n1 0 0\nEdges 1\n1 2 0\nRequiredEdges 1\n2\n"); })
+                .find("m.mesh:8: RequiredEdges entry 1: 2 is not an edge (the mesh has 1 edges before it"),
+            std::string::npos);
   // A keyword read by the wrong layout would misread what follows: End must come out right after.
   const std::string tail = "Dimension 2\nVertices 2\n0 0 0\n1 0 0\nNormals 1\n0 1\nTangents 1\n1 0\nVertexOnSupportEdge 1\n1 1 0.5\n"
                            "Identifier\n\"a # not a comment\"\nEnd\n";
@@ -332,6 +338,7 @@ TEST(Meshb, EveryVersionRoundTrips) {
   Mesh a = mesh_of(grid_mesh(5, true, true));
   for (std::size_t v = 0; v < a.vertices.size(); ++v) a.vertices[v] += Vec2(1e-9, -3e-10) * static_cast<double>(v);  // bits to keep
   a.required_vertices = {3, 9};
+  a.required_edges = {1, 4};
   for (const int version : {1, 2, 3, 4}) {
     SCOPED_TRACE(version);
     const BinaryFile file("bitemesh_round.meshb");
@@ -350,11 +357,13 @@ TEST(Meshb, EveryVersionRoundTrips) {
     EXPECT_EQ(b.triangle_refs, a.triangle_refs);
     EXPECT_EQ(b.corners, a.corners);
     EXPECT_EQ(b.required_vertices, a.required_vertices);
+    EXPECT_EQ(b.required_edges, a.required_edges);
     const std::size_t int_bytes = version == 4 ? 8 : 4, real_bytes = version == 1 ? 4 : 8, off = version >= 3 ? 8 : 4;
-    const std::size_t records = 6;  // Dimension, Vertices, Edges, Triangles, Corners, RequiredVertices
+    const std::size_t records = 7;  // Dimension, Vertices, Edges, Triangles, Corners, RequiredVertices, RequiredEdges
     const std::size_t expect = 8 + (records + 1) * (4 + off) + 4 + (records - 1) * int_bytes +
                                a.vertices.size() * (2 * real_bytes + int_bytes) + a.e2v.size() * 3 * int_bytes +
-                               a.t2v.size() * 4 * int_bytes + (a.corners.size() + a.required_vertices.size()) * int_bytes;
+                               a.t2v.size() * 4 * int_bytes +
+                               (a.corners.size() + a.required_vertices.size() + a.required_edges.size()) * int_bytes;
     EXPECT_EQ(std::filesystem::file_size(file.path), expect);
   }
   // .solb: tensors and back, through read_medit_sol's dispatch.

@@ -23,6 +23,7 @@ struct Mesh {
   std::vector<int> edge_refs;                         ///< #E references
   std::vector<std::uint32_t> corners;                 ///< vertices marked as corners (Medit Corners)
   std::vector<std::uint32_t> required_vertices;       ///< vertices marked required (Medit RequiredVertices)
+  std::vector<std::uint32_t> required_edges;          ///< indices into e2v marked required (Medit RequiredEdges; read only)
   std::string source;                                 ///< file it was read from, for messages
 };
 

@@ -4,8 +4,10 @@
 /// Medit (INRIA / MMG) ASCII files: the 2D `.mesh` and the `.sol` of values at its vertices.
 ///
 /// .mesh: MeshVersionFormatted, Dimension (2, or 3 with every z = 0), Vertices, Edges, Triangles,
-/// Corners, RequiredVertices and End are read. The other keywords of the dialects that users bring
-/// are skipped by their known layouts: mmg2d's (RequiredEdges, Ridges, RequiredTriangles, Normals,
+/// Corners, RequiredVertices, RequiredEdges (Mesh::required_edges: their ends become required
+/// vertices of the domain, but the edges may be split, Domain::unkept_required_edges) and End are
+/// read. The other keywords of the dialects that users bring are skipped by their known layouts:
+/// mmg2d's (Ridges, RequiredTriangles, Normals,
 /// Tangents, NormalAtVertices, TangentAtVertices), BAMG's as FreeFem's savemesh and ffbamg write
 /// them (the quoted strings Identifier, Geometry, MeshSupportOfVertices, IdentityOfMeshSupport, and
 /// SubDomainFromMesh, SubDomainFromGeom, VertexOnGeometricVertex/Edge, EdgeOnGeometricEdge,
