@@ -125,19 +125,9 @@ TEST(Generate, RefusalsAreTyped) {
 // region point on each side, with and without the parts of the parallel path elsewhere. Every
 // triangle inside the inner square gets its tag, every other the outer one (exact: the inner square
 // is a constraint, so no triangle straddles it).
-Domain two_regions() {
-  Domain d;
-  d.source = "two regions";
-  d.vertices = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.3, 0.3}, {0.7, 0.3}, {0.7, 0.7}, {0.3, 0.7}};
-  d.segments = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}};
-  d.vertex_markers.assign(8, 0);
-  d.segment_markers = {1, 1, 1, 1, 2, 2, 2, 2};
-  d.regions = {{{0.1, 0.1}, 11, -1.0}, {{0.5, 0.5}, 22, -1.0}};
-  return d;
-}
 
 TEST(Generate, RegionPointsTagTheirTriangles) {
-  const Domain d = two_regions();
+  const Domain d = test::two_regions_domain();
   const FunctionField iso([](const Vec2&) { return metric_isotropic(0.05); });
   const Result r = generate(d, &iso);
   ASSERT_EQ(r.mesh.triangle_refs.size(), r.mesh.t2v.size());
@@ -151,7 +141,7 @@ TEST(Generate, RegionPointsTagTheirTriangles) {
   }
   EXPECT_GT(inner, 50u);
   // Without region points every triangle keeps 0.
-  Domain untagged = two_regions();
+  Domain untagged = test::two_regions_domain();
   untagged.regions.clear();
   const Result u = generate(untagged, &iso);
   for (const int ref : u.mesh.triangle_refs) EXPECT_EQ(ref, 0);

@@ -226,4 +226,17 @@ inline double max_on_boundary(const Metric& inner, const Metric& m, int samples 
   return worst;
 }
 
+/// The unit square with the square [0.3, 0.7]^2 inside it as an internal boundary (markers 1 and
+/// 2), and a region point on each side: tag 11 outside the inner square, 22 inside it.
+inline Domain two_regions_domain() {
+  Domain d;
+  d.source = "two regions";
+  d.vertices = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.3, 0.3}, {0.7, 0.3}, {0.7, 0.7}, {0.3, 0.7}};
+  d.segments = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}};
+  d.vertex_markers.assign(8, 0);
+  d.segment_markers = {1, 1, 1, 1, 2, 2, 2, 2};
+  d.regions = {{{0.1, 0.1}, 11, -1.0}, {{0.5, 0.5}, 22, -1.0}};
+  return d;
+}
+
 }  // namespace bitemesh::test

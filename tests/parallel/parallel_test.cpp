@@ -418,13 +418,7 @@ TEST(Parallel, SameMeshForAnyThreadCount) {
 // parts but not of the stitched mesh, so a region's tag floods across them; an inner square as an
 // internal boundary keeps its own. The same tags on 1 and 2 threads.
 TEST(Parallel, RegionTagsCrossSeamsAndStopAtSegments) {
-  Domain d;
-  d.source = "two regions";
-  d.vertices = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.3, 0.3}, {0.7, 0.3}, {0.7, 0.7}, {0.3, 0.7}};
-  d.segments = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}};
-  d.vertex_markers.assign(8, 0);
-  d.segment_markers = {1, 1, 1, 1, 2, 2, 2, 2};
-  d.regions = {{{0.1, 0.1}, 11, -1.0}, {{0.5, 0.5}, 22, -1.0}};
+  const Domain d = test::two_regions_domain();
   const FunctionField iso([](const Vec2&) { return metric_isotropic(0.01); });
   ParallelOptions po;
   po.partition.parts = 4;
