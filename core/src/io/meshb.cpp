@@ -81,20 +81,19 @@ class BinaryReader {
       throw InvalidInput("cannot read the file", {path_, 0, ""});
     end_ += want;
   }
-  std::uint32_t u32(const char* what) {
-    need(4, what);
-    std::uint32_t v;
-    std::memcpy(&v, buf_.data() + at_, 4);
-    at_ += 4;
-    return swap_ ? __builtin_bswap32(v) : v;
+  // One 32- or 64-bit word in the file's byte order.
+  template <class U>
+  U word(const char* what) {
+    need(sizeof(U), what);
+    U v;
+    std::memcpy(&v, buf_.data() + at_, sizeof(U));
+    at_ += sizeof(U);
+    if (!swap_) return v;
+    if constexpr (sizeof(U) == 4) return __builtin_bswap32(v);
+    else return __builtin_bswap64(v);
   }
-  std::uint64_t u64(const char* what) {
-    need(8, what);
-    std::uint64_t v;
-    std::memcpy(&v, buf_.data() + at_, 8);
-    at_ += 8;
-    return swap_ ? __builtin_bswap64(v) : v;
-  }
+  std::uint32_t u32(const char* what) { return word<std::uint32_t>(what); }
+  std::uint64_t u64(const char* what) { return word<std::uint64_t>(what); }
   std::int64_t integer(const char* what) {
     return version_ == 4 ? static_cast<std::int64_t>(u64(what)) : static_cast<std::int32_t>(u32(what));
   }
