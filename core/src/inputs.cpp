@@ -17,17 +17,13 @@
 namespace bitemesh {
 namespace {
 
-bool ends_with(std::string_view s, std::string_view suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 InputLocation options_entity() { return {{}, 0, "options"}; }
 
 }  // namespace
 
 Domain load_domain(const std::string& spec) {
-  if (ends_with(spec, ".poly")) return read_poly(spec);
-  if (ends_with(spec, ".mesh") || ends_with(spec, ".meshb")) return domain_from_mesh_boundary(read_medit_mesh(spec));
+  if (spec.ends_with(".poly")) return read_poly(spec);
+  if (spec.ends_with(".mesh") || spec.ends_with(".meshb")) return domain_from_mesh_boundary(read_medit_mesh(spec));
   return builtin_domain(spec);
 }
 
@@ -43,7 +39,7 @@ std::unique_ptr<MetricField> load_metric(const MetricSource& c, const Domain& do
   if (!c.size.empty()) return std::make_unique<ExpressionField>(ExpressionField::isotropic(c.size));
   if (!c.h1.empty()) return std::make_unique<ExpressionField>(ExpressionField::Form::kSizes, c.h1, c.h2, c.theta);
   if (c.sol.empty() && c.hessian.empty()) return nullptr;  // geometry only
-  const std::string bg_path = !c.background.empty() ? c.background : (ends_with(domain_spec, ".mesh") || ends_with(domain_spec, ".meshb") ? domain_spec : "");
+  const std::string bg_path = !c.background.empty() ? c.background : (domain_spec.ends_with(".mesh") || domain_spec.ends_with(".meshb") ? domain_spec : "");
   if (bg_path.empty())
     throw InvalidInput("a .sol needs the mesh it lives on: give --background, or a .mesh domain", options_entity());
   Mesh bg = read_medit_mesh(bg_path);

@@ -182,15 +182,8 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
   return m;
 }
 
-namespace {
-bool has_extension(const std::string& s, const char* ext) {
-  const std::size_t n = std::strlen(ext);
-  return s.size() >= n && s.compare(s.size() - n, n, ext) == 0;
-}
-}  // namespace
-
 Mesh read_medit_mesh(const std::string& path) {
-  if (has_extension(path, ".meshb")) return read_meshb(path);
+  if (path.ends_with(".meshb")) return read_meshb(path);
   std::ifstream f(path);
   if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
   return parse_medit_mesh(f, path);
@@ -234,7 +227,7 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
 }
 
 SolValues read_medit_sol_values(const std::string& path, std::size_t expected_vertices) {
-  if (has_extension(path, ".solb")) return read_solb_values(path, expected_vertices);
+  if (path.ends_with(".solb")) return read_solb_values(path, expected_vertices);
   std::ifstream f(path);
   if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
   return parse_medit_sol_values(f, path, expected_vertices);
@@ -267,7 +260,7 @@ std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, s
 }
 
 std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices) {
-  if (has_extension(path, ".solb")) return metrics_of(read_solb_values(path, expected_vertices), path);
+  if (path.ends_with(".solb")) return metrics_of(read_solb_values(path, expected_vertices), path);
   std::ifstream f(path);
   if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
   return parse_medit_sol(f, path, expected_vertices);

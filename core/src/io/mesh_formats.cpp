@@ -29,10 +29,6 @@ std::vector<int> distinct(std::vector<int> v) {
   return v;
 }
 
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 // Shortest round trip, as TextWriter writes a Real.
 std::string shortest(double x) {
   char buf[32];
@@ -334,12 +330,12 @@ void write_triangle_files(const Mesh& m, const std::string& base, bool overwrite
 
 void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields, bool overwrite,
                 const std::vector<double>& svg_window) {
-  if (ends_with(path, ".mesh")) return write_medit_mesh(m, path, overwrite);
-  if (ends_with(path, ".meshb")) return write_meshb(m, path, 2, overwrite);
-  if (ends_with(path, ".msh")) return write_gmsh(m, path, GmshVersion::k41, overwrite);
-  if (ends_with(path, ".vtu")) return write_vtu(m, fields, path, overwrite);
-  if (ends_with(path, ".node")) return write_triangle_files(m, path.substr(0, path.size() - 5), overwrite);
-  if (ends_with(path, ".svg")) {
+  if (path.ends_with(".mesh")) return write_medit_mesh(m, path, overwrite);
+  if (path.ends_with(".meshb")) return write_meshb(m, path, 2, overwrite);
+  if (path.ends_with(".msh")) return write_gmsh(m, path, GmshVersion::k41, overwrite);
+  if (path.ends_with(".vtu")) return write_vtu(m, fields, path, overwrite);
+  if (path.ends_with(".node")) return write_triangle_files(m, path.substr(0, path.size() - 5), overwrite);
+  if (path.ends_with(".svg")) {
     SvgOptions o;
     o.overwrite = overwrite;
     o.title = m.source;
