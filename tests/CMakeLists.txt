@@ -174,6 +174,16 @@ if(BITEMESH_BUILD_TOOLS)
              mesh ${data}/dialects/gmsh_square.mesh --size 0.05 -o ${out}/gmsh_medit_out.mesh)
   cli_expect(mesh_hessian 0 "metric Hessian metric of [^ ]*grid20.mesh \\(error 0.01\\).*wrote +[^ ]*hessian.mesh"
              mesh ${data}/good/grid20.mesh --hessian ${data}/good/grid20_u.sol --hessian-error 0.01 -o ${out}/hessian.mesh)
+  # A .sol with two solutions (a scalar u, then a metric, as FreeFem's savesol writes them): the
+  # metric is the tensor, the Hessian's field the scalar, and --sol-field picks by position.
+  cli_expect(quality_sol_two_solutions 0 "ideal 685: ratio 1\\.168.*36\\.1%.*min 0\\.103 mean 0\\.630"
+             quality ${data}/good/grid20.mesh -sol ${data}/good/grid20_u_metric.sol)
+  cli_expect(mesh_sol_field_picks 2 "grid20_u_metric.sol:8: vertex 1: size -0\\.999909204 is not positive"
+             mesh ${data}/good/grid20.mesh -sol ${data}/good/grid20_u_metric.sol --sol-field 1 -out ${out}/x.mesh)
+  cli_expect(mesh_hessian_two_solutions 0 "metric Hessian metric of [^ ]*grid20.mesh \\(error 0.01\\).*wrote +[^ ]*hessian2.mesh"
+             mesh ${data}/good/grid20.mesh --hessian ${data}/good/grid20_u_metric.sol --hessian-error 0.01 -o ${out}/hessian2.mesh)
+  cli_expect(mesh_sol_field_wrong_type 2 "solution 2 has type 3, not a scalar \\(type 1\\)"
+             mesh ${data}/good/grid20.mesh --hessian ${data}/good/grid20_u_metric.sol --sol-field 2 -o ${out}/x.mesh)
   cli_expect(mesh_background_other_domain 0 "built-in square .*metric background mesh [^ ]*grid20.mesh \\(441 vertices"
              mesh square --background ${data}/good/grid20.mesh --sol ${data}/good/grid20.sol -o ${out}/background.mesh)
   cli_expect(mesh_svg_window 0 "wrote +[^ ]*window.svg"

@@ -33,6 +33,9 @@ std::unique_ptr<MetricField> load_metric(const MetricSource& c, const Domain& do
   if (given > 1)
     throw InvalidInput("give one metric: --metric, --size, --h1/--h2/--theta, --sol or --hessian", options_entity());
   if (c.h1.empty() != c.h2.empty()) throw InvalidInput("--h1 and --h2 go together", options_entity());
+  if (c.sol_field < 0) throw InvalidInput("--sol-field counts from 1", options_entity());
+  if (c.sol_field > 0 && c.sol.empty() && c.hessian.empty())
+    throw InvalidInput("--sol-field picks a solution of --sol or --hessian: give one of them", options_entity());
   if (!c.background.empty() && c.sol.empty() && c.hessian.empty())
     throw InvalidInput("--background carries the metric of --sol or --hessian: give one of them", options_entity());
   if (!c.preset.empty()) return builtin_metric(c.preset, domain);
@@ -44,11 +47,10 @@ std::unique_ptr<MetricField> load_metric(const MetricSource& c, const Domain& do
     throw InvalidInput("a .sol needs the mesh it lives on: give --background, or a .mesh domain", options_entity());
   Mesh bg = read_medit_mesh(bg_path);
   if (!c.sol.empty()) {
-    std::vector<Metric> metrics = read_medit_sol(c.sol, bg.vertices.size());
+    std::vector<Metric> metrics = read_medit_sol(c.sol, bg.vertices.size(), c.sol_field);
     return std::make_unique<BackgroundMeshField>(std::move(bg), std::move(metrics));
   }
-  const SolValues u = read_medit_sol_values(c.hessian, bg.vertices.size());
-  if (u.type != 1) throw InvalidInput("the Hessian needs a scalar .sol (type 1)", {c.hessian, 0, "solution"});
+  const SolValues u = read_medit_sol_values(c.hessian, bg.vertices.size(), {SolSelect::Want::kScalar, c.sol_field});
   HessianOptions ho;
   ho.error = c.hessian_error;
   return std::make_unique<HessianField>(std::move(bg), u.values, ho);

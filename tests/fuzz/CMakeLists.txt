@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# tests/fuzz: one fuzz target per reader (.poly, .mesh, .sol, .msh), the metric expression, and the
+# tests/fuzz: one fuzz target per reader (.poly, .mesh, .sol, .meshb and .solb, .msh), the metric expression, and the
 # whole pipeline on tiny PSLGs (issue 9).
 #
 # Every target is built twice over:
@@ -7,7 +7,7 @@
 #   (corpus/<name>/) through it once, so the plain and the sanitizer builds check every input that
 #   ever found a bug;
 # - fuzz_<name>, with libFuzzer, when BITEMESH_FUZZ is ON (clang only; see README, "Fuzzing").
-set(fuzz_targets poly medit_mesh medit_sol gmsh expression pipeline)
+set(fuzz_targets poly medit_mesh medit_sol meshb gmsh expression pipeline)
 foreach(name ${fuzz_targets})
   add_executable(replay_${name} fuzz_${name}.cpp replay_main.cpp)
   target_link_libraries(replay_${name} PRIVATE bitemesh::bitemesh)

@@ -136,6 +136,7 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "h2", po::value(&q.metric.h2), "... radius h2(x, y) across it ...")(
       "theta", po::value(&q.metric.theta), "... and the direction theta(x, y) of h1, radians")(
       "sol", po::value(&q.metric.sol), "a .sol at the background vertices: sizes (type 1) or tensors (type 3)")(
+      "sol-field", po::value(&q.metric.sol_field), "which solution of a .sol that holds several (1, 2, ...; default: the only metric in it)")(
       "hessian", po::value(&q.metric.hessian), "a scalar .sol at the background vertices: mesh for its Hessian")(
       "hessian-error", po::value(&q.metric.hessian_error)->default_value(q.metric.hessian_error), "target interpolation error")(
       "background", po::value(&q.metric.background), "the .mesh that --sol or --hessian lives on (default: DOMAIN)")(

@@ -29,6 +29,7 @@ int run_quality(const std::vector<std::string>& args) {
       "size", po::value(&ms.size), "isotropic size h(x, y)")("h1", po::value(&ms.h1), "anisotropic radius h1(x, y) ...")(
       "h2", po::value(&ms.h2), "... h2(x, y) ...")("theta", po::value(&ms.theta), "... and direction theta(x, y)")(
       "sol", po::value(&ms.sol), "a .sol at the vertices of --background (default: MESH itself)")(
+      "sol-field", po::value(&ms.sol_field), "which solution of a .sol that holds several (1, 2, ...; default: the only metric in it)")(
       "background", po::value(&ms.background), "the .mesh that --sol lives on")(
       "report", po::value(&report), "write the report as JSON");
   po::variables_map vm = parse_mmg_style(args, opts, "mesh");

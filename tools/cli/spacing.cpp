@@ -28,6 +28,7 @@ int run_spacing(const std::vector<std::string>& args) {
       "theta", po::value(&ms.theta)->default_value("0"), "... and theta(x, y) in radians")(
       "background", po::value(&ms.background), "a background .mesh carrying the metric of --sol")(
       "sol", po::value(&ms.sol), "a .sol at the background vertices: type 1 (sizes) or 3 (m11 m12 m22)")(
+      "sol-field", po::value(&ms.sol_field), "which solution of a .sol that holds several (1, 2, ...; default: the only metric in it)")(
       "hmin", po::value(&so.hmin)->default_value(so.hmin), "smallest radius")(
       "hmax", po::value(&so.hmax), "largest radius (default: none)")(
       "alpha", po::value(&so.alpha)->default_value(so.alpha), "Lipschitz coefficient (about hgrad - 1); 0: no smoothing")(

@@ -16,6 +16,7 @@
 
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/algebra/predicates.hpp"
+#include "io/sol_select.hpp"
 #include "io/text_tokens.hpp"
 #include "io/text_writer.hpp"
 
@@ -189,7 +190,8 @@ Mesh read_medit_mesh(const std::string& path) {
   return parse_medit_mesh(f, path);
 }
 
-SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std::size_t expected_vertices) {
+SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std::size_t expected_vertices,
+                                 const SolSelect& select) {
   Tokens t(in, name);
   int dim = 0;
   SolValues out;
@@ -206,19 +208,38 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
       throw InvalidInput("has " + std::to_string(n) + " values but the mesh has " + std::to_string(expected_vertices) +
                              " vertices",
                          {name, count_line, ""});
+    const std::size_t types_line = t.line();
     const long long ntypes = t.count("number of solutions");
-    if (ntypes != 1) t.fail("only one solution per vertex is supported, not " + std::to_string(ntypes));
-    const std::size_t type_line = t.line();
-    const long long type = t.integer("solution type");
-    if (type == 2) throw InvalidInput("a vector solution (type 2) is not a metric: use type 1 (size) or 3 (tensor)", {name, type_line, ""});
-    if (type != 1 && type != 3) throw InvalidInput("unknown solution type " + std::to_string(type), {name, type_line, ""});
-    out.type = static_cast<int>(type);
-    out.values.reserve(t.reservation(n * type, 2));
-    out.lines.reserve(t.reservation(n, 2 * static_cast<std::size_t>(type)));
-    static const char* const kOfVertex[] = {"value 1 of vertex", "value 2 of vertex", "value 3 of vertex"};
+    if (ntypes < 1 || ntypes > 64) t.fail("the number of solutions must be 1 to 64, not " + std::to_string(ntypes));
+    std::vector<int> types;
+    std::size_t width = 0;  // values per vertex, all solutions
+    for (long long k = 0; k < ntypes; ++k) {
+      const long long type = t.integer("solution type");
+      if (detail::sol_width(type) == 0)
+        throw InvalidInput("unknown solution type " + std::to_string(type) + " (1 to 4 are)", {name, t.last_line(), ""});
+      types.push_back(static_cast<int>(type));
+      width += detail::sol_width(type);
+    }
+    std::string why;
+    const std::size_t pick = detail::pick_solution(types, select, why);
+    if (!why.empty()) throw InvalidInput(why, {name, types_line, ""});
+    std::size_t first = 0;  // the picked solution's first value within a vertex's line
+    for (std::size_t k = 0; k < pick; ++k) first += detail::sol_width(types[k]);
+    const std::size_t per = detail::sol_width(types[pick]);
+    out.type = types[pick];
+    out.values.reserve(t.reservation(n * static_cast<long long>(per), 2 * width / per));
+    out.lines.reserve(t.reservation(n, 2 * width));
+    static const char* const kOfVertex[] = {"value 1 of vertex", "value 2 of vertex", "value 3 of vertex", "value 4 of vertex"};
     for (long long k = 0; k < n; ++k) {
       out.lines.push_back(t.line());
-      for (long long c = 0; c < type; ++c) out.values.push_back(t.real(What{kOfVertex[c], k + 1}));
+      if (width == per) {  // the common case: one solution
+        for (std::size_t c = 0; c < per; ++c) out.values.push_back(t.real(What{kOfVertex[c], k + 1}));
+        continue;
+      }
+      for (std::size_t c = 0; c < width; ++c) {
+        const double x = t.real(What{"a value of vertex", k + 1});
+        if (c >= first && c < first + per) out.values.push_back(x);
+      }
     }
     have = true;
   }
@@ -226,11 +247,11 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
   return out;
 }
 
-SolValues read_medit_sol_values(const std::string& path, std::size_t expected_vertices) {
-  if (path.ends_with(".solb")) return read_solb_values(path, expected_vertices);
+SolValues read_medit_sol_values(const std::string& path, std::size_t expected_vertices, const SolSelect& select) {
+  if (path.ends_with(".solb")) return read_solb_values(path, expected_vertices, select);
   std::ifstream f(path);
   if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
-  return parse_medit_sol_values(f, path, expected_vertices);
+  return parse_medit_sol_values(f, path, expected_vertices, select);
 }
 
 namespace {
@@ -255,15 +276,15 @@ std::vector<Metric> metrics_of(const SolValues& sol, const std::string& name) {
 
 }  // namespace
 
-std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices) {
-  return metrics_of(parse_medit_sol_values(in, name, expected_vertices), name);
+std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices, int index) {
+  return metrics_of(parse_medit_sol_values(in, name, expected_vertices, {SolSelect::Want::kMetric, index}), name);
 }
 
-std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices) {
-  if (path.ends_with(".solb")) return metrics_of(read_solb_values(path, expected_vertices), path);
+std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices, int index) {
+  if (path.ends_with(".solb")) return metrics_of(read_solb_values(path, expected_vertices, {SolSelect::Want::kMetric, index}), path);
   std::ifstream f(path);
   if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
-  return parse_medit_sol(f, path, expected_vertices);
+  return parse_medit_sol(f, path, expected_vertices, index);
 }
 
 void write_medit_mesh(const Mesh& m, const std::string& path, bool overwrite) {

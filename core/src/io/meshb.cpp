@@ -23,6 +23,7 @@
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/io/medit_io.hpp"
+#include "io/sol_select.hpp"
 
 namespace bitemesh {
 namespace {
@@ -45,10 +46,11 @@ class BinaryReader {
  public:
   static constexpr std::size_t kBuffer = std::size_t{1} << 20;
 
-  explicit BinaryReader(const std::string& path) : path_(path), in_(path, std::ios::binary | std::ios::ate), buf_(kBuffer) {
-    if (!in_) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+  // Reads `in` (a file opened in binary mode, or any stream that can seek), named `name` in messages.
+  BinaryReader(std::istream& in, const std::string& name) : path_(name), in_(in), buf_(kBuffer) {
+    if (!in_.seekg(0, std::ios::end)) throw InvalidInput("cannot read the file", {name, 0, ""});
     const std::streamoff size = in_.tellg();
-    if (size < 0) throw InvalidInput("cannot read the file", {path, 0, ""});
+    if (size < 0) throw InvalidInput("cannot read the file", {name, 0, ""});
     size_ = static_cast<std::size_t>(size);
     in_.seekg(0);
     const std::uint32_t code = u32("the byte-order word");
@@ -130,7 +132,7 @@ class BinaryReader {
 
  private:
   std::string path_;
-  std::ifstream in_;
+  std::istream& in_;
   std::vector<unsigned char> buf_;
   std::size_t size_ = 0, base_ = 0, at_ = 0, end_ = 0;  // the buffer holds bytes [base_, base_ + end_)
   bool swap_ = false;
@@ -167,8 +169,28 @@ void records(BinaryReader& r, int& dim, On&& on) {
 
 }  // namespace
 
+namespace {
+
+std::ifstream open_binary(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
+  return f;
+}
+
+}  // namespace
+
 Mesh read_meshb(const std::string& path) {
-  BinaryReader r(path);
+  std::ifstream f = open_binary(path);
+  return parse_meshb(f, path);
+}
+
+SolValues read_solb_values(const std::string& path, std::size_t expected_vertices, const SolSelect& select) {
+  std::ifstream f = open_binary(path);
+  return parse_solb_values(f, path, expected_vertices, select);
+}
+
+Mesh parse_meshb(std::istream& in, const std::string& path) {
+  BinaryReader r(in, path);
   Mesh m;
   m.source = path;
   int dim = 0;
@@ -226,8 +248,8 @@ Mesh read_meshb(const std::string& path) {
   return m;
 }
 
-SolValues read_solb_values(const std::string& path, std::size_t expected_vertices) {
-  BinaryReader r(path);
+SolValues parse_solb_values(std::istream& in, const std::string& path, std::size_t expected_vertices, const SolSelect& select) {
+  BinaryReader r(in, path);
   SolValues out;
   int dim = 0;
   bool have = false;
@@ -238,19 +260,37 @@ SolValues read_solb_values(const std::string& path, std::size_t expected_vertice
     const std::int64_t n = r.integer("SolAtVertices count");
     if (n < 0 || static_cast<std::uint64_t>(n) != expected_vertices)
       r.fail("has " + std::to_string(n) + " values but the mesh has " + std::to_string(expected_vertices) + " vertices");
-    const auto types = static_cast<std::int32_t>(r.u32("the number of solutions"));
-    if (types != 1) r.fail("only one solution per vertex is supported, not " + std::to_string(types));
-    const auto type = static_cast<std::int32_t>(r.u32("the solution type"));
-    if (type == 2) r.fail("a vector solution (type 2) is not a metric: use type 1 (size) or 3 (tensor)");
-    if (type != 1 && type != 3) r.fail("unknown solution type " + std::to_string(type));
-    const auto per = static_cast<std::size_t>(type);
-    if (static_cast<std::uint64_t>(n) > r.left() / (per * r.real_size()))
+    const std::uint32_t ntypes = r.u32("the number of solutions");
+    if (ntypes < 1 || ntypes > 64) r.fail("the number of solutions must be 1 to 64, not " + std::to_string(ntypes));
+    std::vector<int> types;
+    std::size_t width = 0;  // values per vertex, all solutions
+    for (std::uint32_t k = 0; k < ntypes; ++k) {
+      const std::uint32_t type = r.u32("a solution type");
+      if (detail::sol_width(type) == 0) r.fail("unknown solution type " + std::to_string(type) + " (1 to 4 are)");
+      types.push_back(static_cast<int>(type));
+      width += detail::sol_width(type);
+    }
+    std::string why;
+    const std::size_t pick = detail::pick_solution(types, select, why);
+    if (!why.empty()) r.fail(why);
+    std::size_t first = 0;  // the picked solution's first value within a vertex's values
+    for (std::size_t k = 0; k < pick; ++k) first += detail::sol_width(types[k]);
+    const std::size_t per = detail::sol_width(types[pick]);
+    if (static_cast<std::uint64_t>(n) > r.left() / (width * r.real_size()))
       r.fail("truncated: SolAtVertices declares " + std::to_string(n) + " vertices, the file has " + std::to_string(r.left()) +
              " bytes left");
-    out.type = type;
+    out.type = types[pick];
     out.values.reserve(static_cast<std::size_t>(n) * per);
     out.lines.assign(static_cast<std::size_t>(n), 0);  // no lines in a binary file
-    for (std::size_t k = 0; k < static_cast<std::size_t>(n) * per; ++k) out.values.push_back(r.real("a value"));
+    if (width == per) {
+      for (std::size_t k = 0; k < static_cast<std::size_t>(n) * per; ++k) out.values.push_back(r.real("a value"));
+    } else {
+      for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k)
+        for (std::size_t c = 0; c < width; ++c) {
+          const double x = r.real("a value");
+          if (c >= first && c < first + per) out.values.push_back(x);
+        }
+    }
     have = true;
     return true;
   });

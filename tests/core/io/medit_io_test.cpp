@@ -205,8 +205,59 @@ TEST(MeditSol, Errors) {
   EXPECT_THROW(sol_of("Dimension 2\nSolAtVertices 1 1 1\n-1\n", 1), InvalidMetric);
   EXPECT_THROW(sol_of("Dimension 2\nSolAtVertices 1 1 3\n1 0 nan\n", 1), InvalidInput);
   EXPECT_NE(error_of([] { sol_of("Dimension 2\nSolAtVertices 1 1 2\n1 0\n", 1); }).find("vector solution"), std::string::npos);
-  EXPECT_NE(error_of([] { sol_of("Dimension 2\nSolAtVertices 1 2 1 1\n1 1\n", 1); }).find("only one solution"), std::string::npos);
+  EXPECT_NE(error_of([] { sol_of("Dimension 2\nSolAtVertices 1 1 5\n1\n", 1); }).find("m.sol:2: unknown solution type 5 (1 to 4 are)"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { sol_of("Dimension 2\nSolAtVertices 1 0\n", 1); }).find("the number of solutions must be 1 to 64, not 0"),
+            std::string::npos);
   EXPECT_NE(error_of([] { sol_of("Dimension 2\nSolAtVertices 2 1 1\n1\n", 2); }).find("unexpected end of file"), std::string::npos);
+}
+
+// A SolAtVertices with several solutions (as FreeFem's savesol writes a field beside its metric):
+// each vertex's line holds them in the order of the types line.
+constexpr const char* kThreeSolutions =
+    "MeshVersionFormatted 2\nDimension 2\nSolAtVertices\n2\n3 1 2 3\n"
+    "0.5 7 8 100 1 4\n"   // vertex 1: u = 0.5, v = (7, 8), M = [100 1; 1 4]
+    "0.25 9 10 9 2 1\n"   // vertex 2: u = 0.25, v = (9, 10), M = [9 2; 2 1]
+    "End\n";
+
+TEST(MeditSol, SeveralSolutionsThePickedOneIsRead) {
+  // The metric: the only tensor, found without an index, and the same when asked for by position.
+  for (const int index : {0, 3}) {
+    std::istringstream in(kThreeSolutions);
+    const auto m = parse_medit_sol(in, "f.sol", 2, index);
+    Metric want;
+    want << 9, 2, 2, 1;
+    EXPECT_EQ(m[1], want) << index;
+  }
+  // The scalar field: the only type 1 (the Hessian's input), or a size picked by position.
+  std::istringstream in(kThreeSolutions);
+  const SolValues u = parse_medit_sol_values(in, "f.sol", 2, {SolSelect::Want::kScalar, 0});
+  EXPECT_EQ(u.type, 1);
+  EXPECT_EQ(u.values, (std::vector<double>{0.5, 0.25}));
+  std::istringstream in1(kThreeSolutions);
+  EXPECT_EQ(parse_medit_sol(in1, "f.sol", 2, 1)[1], metric_isotropic(0.25));
+}
+
+TEST(MeditSol, SeveralSolutionsRefuseWhatCannotBePicked) {
+  const auto fails = [](const std::string& text, int index, SolSelect::Want want) {
+    return error_of([&] {
+      std::istringstream in(text);
+      parse_medit_sol_values(in, "f.sol", 2, {want, index});
+    });
+  };
+  const auto kMetric = SolSelect::Want::kMetric, kScalar = SolSelect::Want::kScalar;
+  EXPECT_NE(fails(kThreeSolutions, 2, kMetric).find("f.sol:5: solution 2 has type 2, not a size (type 1) or a metric tensor (type 3)"),
+            std::string::npos);
+  EXPECT_NE(fails(kThreeSolutions, 3, kScalar).find("solution 3 has type 3, not a scalar (type 1)"), std::string::npos);
+  EXPECT_NE(fails(kThreeSolutions, 4, kMetric).find("solution 4 was asked for, but the file has 3"), std::string::npos);
+  const std::string two_tensors = "Dimension 2\nSolAtVertices 2 2 3 3\n1 0 1 1 0 1\n1 0 1 1 0 1\n";
+  EXPECT_NE(fails(two_tensors, 0, kMetric).find("holds 2 solutions of types 3, 3, 2 of type 3: pick one by its position"),
+            std::string::npos);
+  EXPECT_NE(fails(two_tensors, 0, kScalar).find("holds solutions of types 3, 3, none of them a scalar (type 1)"), std::string::npos);
+  EXPECT_NE(fails("Dimension 2\nSolAtVertices 2 2 1 1\n1 1\n1 1\n", 0, kScalar).find("2 of type 1: pick one"), std::string::npos);
+  // Truncated inside the second vertex's line of several solutions.
+  EXPECT_NE(fails("Dimension 2\nSolAtVertices 2 2 1 3\n1 1 0 1\n1 1\n", 0, kMetric).find("unexpected end of file: expected a value of vertex 2"),
+            std::string::npos);
 }
 
 TEST(MeshBoundary, SubdomainsBecomeInternalSegmentsAndRegions) {
@@ -373,6 +424,27 @@ TEST(Meshb, EveryVersionRoundTrips) {
   write_solb(metrics, sol.path);
   EXPECT_EQ(read_medit_sol(sol.path, metrics.size()), metrics);
   EXPECT_NE(error_of([&] { read_medit_sol(sol.path, metrics.size() + 1); }).find("values but the mesh has"), std::string::npos);
+}
+
+// A version 2 .solb by hand with three solutions (types 1, 2, 3), the values of kThreeSolutions.
+TEST(Meshb, SolbWithSeveralSolutions) {
+  Bytes f;
+  f.i32(1), f.i32(2);
+  f.i32(3), f.i32(20), f.i32(2);
+  f.i32(62), f.i32(20 + 28 + 2 * 6 * 8), f.i32(2), f.i32(3), f.i32(1), f.i32(2), f.i32(3);
+  for (const double x : {0.5, 7.0, 8.0, 100.0, 1.0, 4.0, 0.25, 9.0, 10.0, 9.0, 2.0, 1.0}) f.f64(x);
+  f.i32(54), f.i32(0);
+  const BinaryFile file("bitemesh_three.solb");
+  file.write(f.b);
+  Metric want;
+  want << 9, 2, 2, 1;
+  EXPECT_EQ(read_medit_sol(file.path, 2)[1], want);
+  EXPECT_EQ(read_medit_sol_values(file.path, 2, {SolSelect::Want::kScalar, 0}).values, (std::vector<double>{0.5, 0.25}));
+  EXPECT_NE(error_of([&] { read_medit_sol(file.path, 2, 2); }).find("solution 2 has type 2"), std::string::npos);
+  // Two vertices declared, one vertex's values present: refused before reading.
+  f.b.resize(20 + 28 + 6 * 8);
+  file.write(f.b);
+  EXPECT_NE(error_of([&] { read_medit_sol(file.path, 2); }).find("truncated: SolAtVertices declares 2 vertices"), std::string::npos);
 }
 
 TEST(Meshb, MalformedFilesFailClearly) {

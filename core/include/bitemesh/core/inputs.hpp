@@ -30,6 +30,9 @@ struct MetricSource {
   std::string sol;            ///< a Medit .sol at the background's vertices: sizes (type 1) or tensors (type 3)
   std::string hessian;        ///< a scalar .sol at the background's vertices: the metric of its Hessian
   double hessian_error = 0.01;  ///< the interpolation error the Hessian's metric asks for
+  /// Which solution of the .sol (sol or hessian) to read, where it holds several: 1-based, 0 for
+  /// the only one that fits (SolSelect).
+  int sol_field = 0;
   /// The .mesh that sol or hessian lives on; empty: the domain's own file when that is a .mesh.
   std::string background;
 };

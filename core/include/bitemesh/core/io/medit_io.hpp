@@ -19,6 +19,7 @@
 /// Read through one bounded buffer (text_tokens.hpp). Every error names the file and line. Header
 /// counts are not trusted for allocation.
 
+#include <cstdint>
 #include <istream>
 #include <span>
 #include <string>
@@ -42,17 +43,32 @@ struct SolValues {
   std::vector<std::size_t> lines;  ///< #V lines
 };
 
-/// Reads the values of a .sol without interpreting them (e.g. a scalar solution for the Hessian).
-/// \throws InvalidInput naming the file and line (wrong count, type, non-number, truncation).
-SolValues read_medit_sol_values(const std::string& path, std::size_t expected_vertices);
-SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std::size_t expected_vertices);
+/// Which solution to read from a .sol whose SolAtVertices holds several (its types line lists more
+/// than one, e.g. a metric and the fields it came from): `index` (1-based, in the file's order)
+/// picks one; 0 takes the only one that fits `want`. For a metric that is the only tensor (type
+/// 3), or where there is none, the only size (type 1); for a scalar, the only type 1. Where
+/// several fit, the reader refuses and asks for an index.
+struct SolSelect {
+  enum class Want : std::uint8_t { kMetric, kScalar };
+  Want want = Want::kMetric;
+  int index = 0;
+};
+
+/// Reads the values of a .sol without interpreting them (e.g. a scalar solution for the Hessian):
+/// the one solution that `select` picks, of type 1 or 3.
+/// \throws InvalidInput naming the file and line (wrong count, type, non-number, truncation, no
+///         solution or several that fit).
+SolValues read_medit_sol_values(const std::string& path, std::size_t expected_vertices, const SolSelect& select = {});
+SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std::size_t expected_vertices,
+                                 const SolSelect& select = {});
 
 /// Reads the metric at each vertex from a .sol. A scalar h becomes I / h^2.
 /// \param expected_vertices  the vertex count of the mesh the .sol belongs to; a different count in
 ///                           the file is an error
 /// \throws InvalidInput / InvalidMetric naming the file, line and vertex.
-std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices);
-std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices);
+/// \param index  which solution (SolSelect::index; 0: the only tensor, else the only size)
+std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices, int index = 0);
+std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices, int index = 0);
 
 /// Writes a 2D Medit mesh (MeshVersionFormatted 2): Vertices, Edges, Triangles with their
 /// references, Corners and RequiredVertices. Atomic (see atomic_file.hpp).
@@ -68,7 +84,12 @@ void write_medit_sol(std::span<const Metric> metrics, const std::string& path, b
 /// \throws InvalidInput naming the file and the byte where it is wrong (truncation, a count the
 ///         file cannot hold, a version or keyword out of range).
 Mesh read_meshb(const std::string& path);
-SolValues read_solb_values(const std::string& path, std::size_t expected_vertices);
+SolValues read_solb_values(const std::string& path, std::size_t expected_vertices, const SolSelect& select = {});
+/// The same from a stream that can seek (a file opened in binary mode, an istringstream of the
+/// bytes); `name` names it in messages.
+Mesh parse_meshb(std::istream& in, const std::string& name);
+SolValues parse_solb_values(std::istream& in, const std::string& name, std::size_t expected_vertices,
+                            const SolSelect& select = {});
 /// \param version  1 (32-bit reals), 2 (the default: 64-bit reals, files under 4 GB), 3 (64-bit
 ///                 offsets), 4 (64-bit integers too)
 void write_meshb(const Mesh& mesh, const std::string& path, int version = 2, bool overwrite = true);
