@@ -92,8 +92,14 @@ if(BITEMESH_BUILD_TOOLS)
                                    --table ${CMAKE_CURRENT_BINARY_DIR}/conformity/table.md)
   set_tests_properties(conformity PROPERTIES TIMEOUT 900)
   # Every mesh format read back by a reader that is not ours (Debian's meshio for .msh and .vtu).
+  # Gmsh reads our .mesh and .msh back where it is installed (tools/bootstrap installs it).
+  find_program(BITEMESH_GMSH gmsh)
+  if(NOT BITEMESH_GMSH)
+    message(WARNING "gmsh not found: cli_read_back checks our files with meshio only (tools/bootstrap installs gmsh)")
+    set(BITEMESH_GMSH "")
+  endif()
   add_test(NAME cli_read_back COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/read_back.py
-                                      $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/read_back)
+                                      $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/read_back ${BITEMESH_GMSH})
   cli_expect(mesh_parts 0 "4 parts on 2 threads" mesh square --size 0.01 --parts 4 --threads 2)
   # A neighbour's protection point outside a subregion, with no segment near, bit outwards until
   # memory ran out (24 GB, then the OOM killer); now 3142 triangles in 0.1 s.
@@ -184,6 +190,13 @@ if(BITEMESH_BUILD_TOOLS)
              mesh ${data}/good/grid20.mesh --hessian ${data}/good/grid20_u_metric.sol --hessian-error 0.01 -o ${out}/hessian2.mesh)
   cli_expect(mesh_sol_field_wrong_type 2 "solution 2 has type 3, not a scalar \\(type 1\\)"
              mesh ${data}/good/grid20.mesh --hessian ${data}/good/grid20_u_metric.sol --sol-field 2 -o ${out}/x.mesh)
+  # mmg2d's out.sol beside its out.mesh: the metric at the new vertices; --sol-out none skips it.
+  cli_expect(mesh_sol_beside_out 0 "wrote +[^ ]*sol_beside.mesh.*wrote +[^ ]*sol_beside.sol \\(the input metric at its vertices\\)"
+             mesh ${data}/good/grid20.mesh -sol ${data}/good/grid20.sol -out ${out}/sol_beside.mesh)
+  cli_expect_without(mesh_sol_out_none "wrote +[^ ]*no_sol.mesh" "no_sol.sol"
+             mesh ${data}/good/grid20.mesh -sol ${data}/good/grid20.sol -out ${out}/no_sol.mesh --sol-out none)
+  cli_expect(mesh_version_text_3 2 "v3.mesh: --mesh-version: a text .mesh is MeshVersionFormatted 1 or 2, not 3"
+             mesh square --size 0.2 -o ${out}/v3.mesh --mesh-version 3)
   cli_expect(mesh_background_other_domain 0 "built-in square .*metric background mesh [^ ]*grid20.mesh \\(441 vertices"
              mesh square --background ${data}/good/grid20.mesh --sol ${data}/good/grid20.sol -o ${out}/background.mesh)
   cli_expect(mesh_svg_window 0 "wrote +[^ ]*window.svg"

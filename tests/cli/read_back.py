@@ -9,7 +9,11 @@ meshio writes is read by `bitemesh quality` with the same counts. Each must give
 writers print shortest round-trip doubles, so exactly) and the same triangles, counter-clockwise,
 covering the area 3, and the .mesh and .msh the boundary edges with their references.
 
-usage: read_back.py BITEMESH WORKDIR
+Where Gmsh is given (tools/bootstrap installs Debian's), Gmsh reads the .mesh and the .msh too and
+saves them again (`gmsh -0 IN -o OUT.msh -format msh22`): the same vertices and triangles must come
+out. Debian's Gmsh 4.8 reads neither .meshb nor .vtu; meshio covers those.
+
+usage: read_back.py BITEMESH WORKDIR [GMSH]
 """
 import os
 import re
@@ -89,6 +93,31 @@ def main():
         mesh_edges = {(tuple(sorted((int(a) - 1, int(b) - 1))), int(r)) for a, b, r in edges}
         if msh_edges != mesh_edges:
             failures.append(f".msh: {len(msh_edges ^ mesh_edges)} boundary edges or references differ from the .mesh's")
+    # Gmsh: reads the .mesh and the .msh, and saves them as it understood them.
+    if len(sys.argv) > 3:
+        for ext in (".mesh", ".msh"):
+            saved = os.path.join(work, "gmsh_of" + ext.replace(".", "_") + ".msh")
+            g = subprocess.run([sys.argv[3], "-0", stem + ext, "-o", saved, "-format", "msh22"], capture_output=True, text=True)
+            if g.returncode != 0 or not os.path.exists(saved):
+                failures.append(f"gmsh could not read {ext}: exit {g.returncode} {g.stdout[-300:]}{g.stderr[-300:]}")
+                continue
+            gm = meshio.read(saved)
+            tri = np.concatenate([c.data for c in gm.cells if c.type == "triangle"])
+            gl = sum(len(c.data) for c in gm.cells if c.type == "line")
+            gv = np.asarray(gm.points)[:, :2]
+            # Gmsh may renumber, and prints 16 digits: each of its vertices must be one of ours within
+            # 1e-12 (the L-shape spans 2), and its triangles ours under that map.
+            same_counts = len(gv) == len(v) and len(tri) == len(t)
+            if same_counts:
+                d2 = ((gv[:, None, :] - v[None, :, :]) ** 2).sum(axis=2)
+                ours = d2.argmin(axis=1)
+                same_counts = bool((d2[np.arange(len(gv)), ours] <= 1e-24).all()) and len(set(ours.tolist())) == len(v)
+                same_counts = same_counts and {tuple(sorted(r)) for r in ours[tri].tolist()} == {tuple(sorted(r)) for r in t.tolist()}
+            if not same_counts:
+                failures.append(f"gmsh's reading of {ext}: {len(gv)} vertices, {len(tri)} triangles, not the same as the .mesh's "
+                                f"{len(v)}, {len(t)}")
+            if gl != len(edges):
+                failures.append(f"gmsh's reading of {ext}: {gl} boundary edges, not {len(edges)}")
     # meshio's own .meshb, read by bitemesh.
     theirs = os.path.join(work, "meshio.meshb")
     meshio.write(theirs, meshio.Mesh(v, [("triangle", t)]))

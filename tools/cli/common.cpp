@@ -56,6 +56,10 @@ void check_output(const std::string& path, const std::vector<std::string>& input
   bool known = false;
   for (const char* e : kExtensions) known = known || ends_with(path, e);
   if (!known) throw InvalidInput("unknown output format (use .mesh, .meshb, .msh, .vtu, .node or .svg)", {path, 0, "output"});
+  check_writable(path, inputs);
+}
+
+void check_writable(const std::string& path, const std::vector<std::string>& inputs) {
   struct stat st {};
   if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw InvalidInput("is a directory", {path, 0, "output"});
   for (const std::string& in : inputs) {

@@ -39,6 +39,8 @@ po::variables_map parse_mmg_style(const std::vector<std::string>& args, const po
 // Fails early, before any meshing, if `path` cannot be an output: an unknown extension, a
 // directory, a missing or unwritable parent directory, or one of the input files.
 void check_output(const std::string& path, const std::vector<std::string>& inputs);
+// The same without the extension check (a .sol written beside a mesh).
+void check_writable(const std::string& path, const std::vector<std::string>& inputs);
 
 // A progress bar on stderr, shown only on a terminal and only once a run has taken a second.
 class ProgressBar {

@@ -12,6 +12,7 @@
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/inputs.hpp"
+#include "bitemesh/core/io/medit_io.hpp"
 #include "bitemesh/core/io/mesh_formats.hpp"
 #include "bitemesh/parallel/generate.hpp"
 #ifdef BITEMESH_MPI_DRIVER
@@ -38,6 +39,9 @@ struct MeshRequest {
   bool quiet = false, keep_boundary = false;
   std::vector<int> required_markers;
   std::vector<double> window;  // of the .svg outputs; empty: all
+  int mesh_version = 2;        // MeshVersionFormatted of the Medit outputs
+  std::string sol_out = "auto";
+  std::vector<std::string> sol_outputs;  // the metric at the output's vertices (mmg2d's out.sol)
   MeshRequest() { parallel.threads = 0; }
 };
 
@@ -80,6 +84,24 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
   }
   const std::vector<std::string> inputs{q.domain_spec, q.metric.sol, q.metric.hessian, q.metric.background};
   for (const std::string& out : q.outputs) check_output(out, inputs);
+  if (q.mesh_version < 1 || q.mesh_version > 4)
+    throw InvalidInput("MeshVersionFormatted is 1, 2 (.mesh and .meshb), 3 or 4 (.meshb)", {{}, 0, "--mesh-version"});
+  for (const std::string& out : q.outputs)
+    if (ends_with(out, ".mesh") && q.mesh_version > 2)
+      throw InvalidInput("a text .mesh is MeshVersionFormatted 1 or 2, not " + std::to_string(q.mesh_version), {out, 0, "--mesh-version"});
+  // mmg2d's out.sol: with a metric from a file, each Medit output gets the metric at its vertices
+  // beside it (STEM.sol, or STEM.solb beside a .meshb).
+  if (q.sol_out != "auto" && q.sol_out != "none")
+    throw InvalidInput("'" + q.sol_out + "': give auto or none", {{}, 0, "--sol-out"});
+  if (q.sol_out == "auto" && (!q.metric.sol.empty() || !q.metric.hessian.empty()))
+    for (const std::string& out : q.outputs) {
+      std::string sol;
+      if (ends_with(out, ".mesh")) sol = out.substr(0, out.size() - 5) + ".sol";
+      if (ends_with(out, ".meshb")) sol = out.substr(0, out.size() - 6) + ".solb";
+      if (sol.empty()) continue;
+      check_writable(sol, inputs);
+      q.sol_outputs.push_back(sol);
+    }
   if (!q.report.empty()) {
     if (!ends_with(q.report, ".json")) throw InvalidInput("the report is JSON: name it .json", {q.report, 0, "--report"});
     check_output(q.report.substr(0, q.report.size() - 5) + ".svg", inputs);  // the same directory checks
@@ -174,6 +196,11 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "hausd", po::value(&q.options.prepare.curves.hausdorff),
       "largest distance between a boundary edge and the input polyline (default 1e-3 x diagonal)")(
       "svg-window", po::value(&q.svg_window), "draw only x0,x1,y0,y1 in .svg outputs (zoom on a layer)")(
+      "mesh-version", po::value(&q.mesh_version)->default_value(q.mesh_version),
+      "MeshVersionFormatted of .mesh (1: single-precision reals, 2) and .meshb (1 to 4) outputs")(
+      "sol-out", po::value(&q.sol_out)->default_value(q.sol_out),
+      "auto: with a metric from a file (-sol, --hessian), each .mesh (.meshb) output gets the metric at its vertices "
+      "beside it, STEM.sol (STEM.solb), as mmg2d writes it; none: not written")(
       "quiet,q", po::bool_switch(&q.quiet), "print nothing but errors");
   po::variables_map vm = parse_mmg_style(args, opts, "domain");
   if (vm.count("help")) {
@@ -261,13 +288,22 @@ int run_mesh(const std::vector<std::string>& args) {
   CellFields fields;
   fields["quality"] = r.quality.quality;
   fields["nonconformity"] = r.quality.nonconformity;
-  for (const std::string& out : q.outputs) write_mesh(r.mesh, out, fields, true, q.window);
+  for (const std::string& out : q.outputs) write_mesh(r.mesh, out, fields, true, q.window, q.mesh_version);
+  if (!q.sol_outputs.empty()) {  // the metric the user gave, at the new vertices
+    std::vector<Metric> at_vertices(r.mesh.vertices.size());
+    metric->at_many(r.mesh.vertices, at_vertices);
+    for (const std::string& sol : q.sol_outputs) {
+      if (ends_with(sol, ".solb")) write_solb(at_vertices, sol, q.mesh_version);
+      else write_medit_sol(at_vertices, sol, true, q.mesh_version);
+    }
+  }
   const std::string metric_name = metric ? metric->describe() : "geometry only (lfs)";
   if (!q.report.empty())
     write_file_atomically(q.report, [&](std::ostream& f) { f << mesh_json(domain.source, metric_name, r, pr).dump(2) << "\n"; });
   if (q.quiet) return kExitOk;
   print_mesh_summary(domain, metric_name, r, pr, q.options.spacing.alpha);
   for (const std::string& out : q.outputs) std::printf("  wrote      %s\n", out.c_str());
+  for (const std::string& sol : q.sol_outputs) std::printf("  wrote      %s (the input metric at its vertices)\n", sol.c_str());
   if (!q.report.empty()) std::printf("  wrote      %s\n", q.report.c_str());
   return kExitOk;
 }

@@ -287,12 +287,23 @@ std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected
   return parse_medit_sol(f, path, expected_vertices, index);
 }
 
-void write_medit_mesh(const Mesh& m, const std::string& path, bool overwrite) {
+namespace {
+
+void check_version(int version, const std::string& path) {
+  if (version != 1 && version != 2)
+    throw InvalidInput("MeshVersionFormatted " + std::to_string(version) + " cannot be written as text (1 or 2 can)", {path, 0, ""});
+}
+
+}  // namespace
+
+void write_medit_mesh(const Mesh& m, const std::string& path, bool overwrite, int version) {
+  check_version(version, path);
+  const bool single = version == 1;
   write_file_atomically(path, [&](std::ostream& os) {
     detail::TextWriter f(os);
-    f << "MeshVersionFormatted 2\nDimension 2\n\nVertices\n" << m.vertices.size() << '\n';
+    f << "MeshVersionFormatted " << version << "\nDimension 2\n\nVertices\n" << m.vertices.size() << '\n';
     for (std::size_t v = 0; v < m.vertices.size(); ++v)
-      f << Real{m.vertices[v].x()} << ' ' << Real{m.vertices[v].y()} << ' ' << (v < m.vertex_refs.size() ? m.vertex_refs[v] : 0)
+      f << Real{m.vertices[v].x(), single} << ' ' << Real{m.vertices[v].y(), single} << ' ' << (v < m.vertex_refs.size() ? m.vertex_refs[v] : 0)
         << '\n';
     if (!m.e2v.empty()) {
       f << "\nEdges\n" << m.e2v.size() << '\n';
@@ -314,11 +325,13 @@ void write_medit_mesh(const Mesh& m, const std::string& path, bool overwrite) {
   }, overwrite);
 }
 
-void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite) {
+void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite, int version) {
+  check_version(version, path);
+  const bool single = version == 1;
   write_file_atomically(path, [&](std::ostream& os) {
     detail::TextWriter f(os);
-    f << "MeshVersionFormatted 2\nDimension 2\n\nSolAtVertices\n" << metrics.size() << "\n1 3\n";
-    for (const Metric& m : metrics) f << Real{m(0, 0)} << ' ' << Real{m(0, 1)} << ' ' << Real{m(1, 1)} << '\n';
+    f << "MeshVersionFormatted " << version << "\nDimension 2\n\nSolAtVertices\n" << metrics.size() << "\n1 3\n";
+    for (const Metric& m : metrics) f << Real{m(0, 0), single} << ' ' << Real{m(0, 1), single} << ' ' << Real{m(1, 1), single} << '\n';
     f << "\nEnd\n";
     f.flush();
   }, overwrite);

@@ -329,9 +329,9 @@ void write_triangle_files(const Mesh& m, const std::string& base, bool overwrite
 }
 
 void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields, bool overwrite,
-                const std::vector<double>& svg_window) {
-  if (path.ends_with(".mesh")) return write_medit_mesh(m, path, overwrite);
-  if (path.ends_with(".meshb")) return write_meshb(m, path, 2, overwrite);
+                const std::vector<double>& svg_window, int medit_version) {
+  if (path.ends_with(".mesh")) return write_medit_mesh(m, path, overwrite, medit_version);
+  if (path.ends_with(".meshb")) return write_meshb(m, path, medit_version, overwrite);
   if (path.ends_with(".msh")) return write_gmsh(m, path, GmshVersion::k41, overwrite);
   if (path.ends_with(".vtu")) return write_vtu(m, fields, path, overwrite);
   if (path.ends_with(".node")) return write_triangle_files(m, path.substr(0, path.size() - 5), overwrite);

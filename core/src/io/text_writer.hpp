@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstddef>
 #include <ostream>
 #include <string_view>
@@ -15,9 +16,11 @@
 
 namespace bitemesh::detail {
 
-// A double to be written shortest round trip.
+// A double to be written shortest round trip; `single`: as the float nearest to it, shortest
+// (MeshVersionFormatted 1), unless that float overflows.
 struct Real {
   double value;
+  bool single = false;
 };
 
 class TextWriter {
@@ -63,7 +66,11 @@ class TextWriter {
   }
   TextWriter& operator<<(Real r) {
     room();
-    used_ = static_cast<std::size_t>(std::to_chars(buf_.data() + used_, buf_.data() + buf_.size(), r.value).ptr - buf_.data());
+    char* const at = buf_.data() + used_;
+    char* const end = buf_.data() + buf_.size();
+    const float f = static_cast<float>(r.value);
+    const bool single = r.single && (std::isfinite(f) || !std::isfinite(r.value));
+    used_ = static_cast<std::size_t>((single ? std::to_chars(at, end, f) : std::to_chars(at, end, r.value)).ptr - buf_.data());
     return *this;
   }
 

@@ -76,6 +76,30 @@ TEST(MeditWriter, RoundTrip) {
   EXPECT_EQ(dir.entries(), 2u);  // no temporary files left behind
 }
 
+// MeshVersionFormatted 1 (mmg2d's single-precision files): each real is the float nearest to it,
+// written shortest, so a single-precision reader gets that float exactly; 2 keeps the double.
+TEST(MeditWriter, VersionOneWritesTheNearestFloats) {
+  const TempDir dir;
+  Mesh m;
+  m.vertices = {{0.1, 1.0 / 3.0}, {1.0, 0.0}, {0.0, 1e300}};  // 1e300 overflows a float: kept as the double
+  m.t2v = {{0, 1, 2}};
+  write_medit_mesh(m, dir.file("v1.mesh"), true, 1);
+  std::ifstream in(dir.file("v1.mesh"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.rfind("MeshVersionFormatted 1\n", 0), 0u);
+  EXPECT_NE(text.find("\n0.1 0.33333334 0\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\n0 1e+300 0\n"), std::string::npos) << text;
+  const Mesh b = read_medit_mesh(dir.file("v1.mesh"));
+  EXPECT_EQ(static_cast<float>(b.vertices[0].y()), 1.0f / 3.0f);  // what a float reader gets
+  EXPECT_EQ(b.vertices[2].y(), 1e300);
+  std::vector<Metric> metrics(1, metric_from_radii(0.3, 0.07, 0.5));
+  write_medit_sol(metrics, dir.file("v1.sol"), true, 1);
+  const Metric back = read_medit_sol(dir.file("v1.sol"), 1)[0];
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(static_cast<float>(back(k / 2, k % 2)), static_cast<float>(metrics[0](k / 2, k % 2))) << k;
+  EXPECT_THROW(write_medit_mesh(m, dir.file("v3.mesh"), true, 3), InvalidInput);
+  EXPECT_EQ(dir.entries(), 2u);
+}
+
 // Doubles are written shortest round trip (std::to_chars), through a 1 MiB buffer: extremes read
 // back to the same bits, 0.1 is written "0.1" (not %.17g's 0.10000000000000001), and a file of many
 // buffers' length comes back whole.

@@ -70,13 +70,17 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
 std::vector<Metric> read_medit_sol(const std::string& path, std::size_t expected_vertices, int index = 0);
 std::vector<Metric> parse_medit_sol(std::istream& in, const std::string& name, std::size_t expected_vertices, int index = 0);
 
-/// Writes a 2D Medit mesh (MeshVersionFormatted 2): Vertices, Edges, Triangles with their
-/// references, Corners and RequiredVertices. Atomic (see atomic_file.hpp).
-/// \throws Error if the file cannot be written, or exists and overwrite is false.
-void write_medit_mesh(const Mesh& mesh, const std::string& path, bool overwrite = true);
+/// Writes a 2D Medit mesh: Vertices, Edges, Triangles with their references, Corners,
+/// RequiredVertices and RequiredEdges. Atomic (see atomic_file.hpp).
+/// \param version  MeshVersionFormatted: 2 (the default) writes each real shortest round trip, 1
+///                 as the nearest float, shortest (as single-precision readers take it)
+/// \throws Error if the file cannot be written, or exists and overwrite is false; InvalidInput for
+///         a version other than 1 or 2.
+void write_medit_mesh(const Mesh& mesh, const std::string& path, bool overwrite = true, int version = 2);
 
 /// Writes the metrics at the vertices as a .sol of type 3 (m11 m12 m22), as MMG reads it. Atomic.
-void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite = true);
+/// `version` as for write_medit_mesh.
+void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite = true, int version = 2);
 
 /// Binary Medit files (.meshb, .solb: the Gamma Mesh Format of libMeshb, versions 1 to 4, either
 /// byte order): the same keywords as the text form. read_medit_mesh() and read_medit_sol*() take a

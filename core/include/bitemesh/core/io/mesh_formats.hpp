@@ -41,10 +41,12 @@ void write_vtu(const Mesh& mesh, const CellFields& fields, const std::string& pa
 /// Writes Triangle's BASE.node and BASE.ele (1-based, with markers and triangle references).
 void write_triangle_files(const Mesh& mesh, const std::string& base, bool overwrite = true);
 
-/// Writes `mesh` in the format named by the extension of `path`: .mesh (Medit), .msh (Gmsh 4.1),
-/// .vtu, .node (with .ele beside it), .svg (coloured by the "quality" field if given).
-/// \throws InvalidInput for an unknown extension.
+/// Writes `mesh` in the format named by the extension of `path`: .mesh (Medit), .meshb (binary
+/// Medit), .msh (Gmsh 4.1), .vtu, .node (with .ele beside it), .svg (coloured by the "quality"
+/// field if given).
+/// \param medit_version  MeshVersionFormatted of a .mesh (1 or 2) or .meshb (1 to 4)
+/// \throws InvalidInput for an unknown extension or a version the format does not have.
 void write_mesh(const Mesh& mesh, const std::string& path, const CellFields& fields = {}, bool overwrite = true,
-                const std::vector<double>& svg_window = {});
+                const std::vector<double>& svg_window = {}, int medit_version = 2);
 
 }  // namespace bitemesh
