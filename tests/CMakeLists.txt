@@ -173,9 +173,9 @@ if(BITEMESH_BUILD_TOOLS)
   # Meshes written by FreeFem (BAMG's dialect) and Gmsh, meshed as domains (tests/data/dialects).
   cli_expect(mesh_ffbamg_dialect 0 "ffbamg_adapted.mesh \\(32 vertices, 32 segments, 0 holes\\).*wrote +[^ ]*ffbamg_out.mesh"
              mesh ${data}/dialects/ffbamg_adapted.mesh --size 0.05 -o ${out}/ffbamg_out.mesh)
-  # (stdout, then stderr: the warning comes after what was written)
-  cli_expect(mesh_required_edges_warning 0 "wrote +[^ ]*required_edges.mesh.*warning: [^ ]*mmg_keywords.mesh has 2 RequiredEdges: their end vertices are kept"
-             mesh ${data}/dialects/mmg_keywords.mesh --size 0.1 -o ${out}/required_edges.mesh)
+  # mmg2d's RequiredEdges kept whole and listed, sequential and in 4 parts (tests/cli/required_edges.py).
+  add_test(NAME cli_required_edges COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/required_edges.py
+                                           $<TARGET_FILE:bitemesh_cli> ${data} ${CMAKE_CURRENT_BINARY_DIR}/required_edges)
   cli_expect(mesh_gmsh_medit_dialect 0 "gmsh_square.mesh \\(12 vertices, 12 segments, 0 holes\\).*wrote +[^ ]*gmsh_medit_out.mesh"
              mesh ${data}/dialects/gmsh_square.mesh --size 0.05 -o ${out}/gmsh_medit_out.mesh)
   cli_expect(mesh_hessian 0 "metric Hessian metric of [^ ]*grid20.mesh \\(error 0.01\\).*wrote +[^ ]*hessian.mesh"

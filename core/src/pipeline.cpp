@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <set>
 
 #include "bitemesh/core/algebra/predicates.hpp"
 #include "bitemesh/core/error.hpp"
@@ -320,6 +321,22 @@ Mesh finish(PackingMesh& pm, const Domain& domain, std::size_t input_vertices) {
   }
   for (const std::uint32_t v : domain.required_vertices)
     if (v < point_of.size() && point_of[v] != kNone) mesh.required_vertices.push_back(point_of[v]);
+  // A required segment's edge joins the protection points of its two vertices (nothing is placed
+  // on it): that edge of e2v is a required edge of the mesh.
+  if (!domain.required_segments.empty()) {
+    std::set<std::pair<std::int32_t, std::int32_t>> required;
+    for (std::size_t s = 0; s < domain.segments.size(); ++s)
+      if (domain.segment_required(s)) {
+        const auto [a, b] = domain.segments[s];
+        required.insert(std::minmax(static_cast<std::int32_t>(a), static_cast<std::int32_t>(b)));
+      }
+    for (std::size_t e = 0; e < mesh.e2v.size(); ++e) {
+      const auto [a, b] = mesh.e2v[e];
+      if (pm.kind[a] == PointKind::kVertex && pm.kind[b] == PointKind::kVertex &&
+          required.count(std::minmax(pm.entity[a], pm.entity[b])))
+        mesh.required_edges.push_back(static_cast<std::uint32_t>(e));
+    }
+  }
   return mesh;
 }
 

@@ -204,6 +204,7 @@ class Partitioner {
       Crossing cr{cand.d.dot(x), s, x, -1};
       if (u < 0.5 && metric_length(vertex_metric_[a], x - pa) < o_.snap_length) cr.snapped = a;
       if (u >= 0.5 && metric_length(vertex_metric_[b], pb - x) < o_.snap_length) cr.snapped = b;
+      if (cr.snapped < 0 && d.segment_required(s)) return false;  // kept whole: cross it only at an end
       if (cr.snapped >= 0) {
         const auto v = static_cast<std::size_t>(cr.snapped);
         if (exempt[v] || degree_[v] != 2) return false;  // two crossings at one vertex, or a junction
@@ -331,6 +332,7 @@ class Partitioner {
     if (!d.segment_lines.empty()) d.segment_lines.push_back(line);
     // A split half stays on its curve (its parent's id, set by the caller); a seam is no curve.
     if (!d.segment_curves.empty()) d.segment_curves.push_back(Domain::kNoCurve);
+    if (!d.required_segments.empty()) d.required_segments.push_back(0);  // a seam, or a split half (never of a required one)
     out_.seam.push_back(seam ? 1 : 0);
     seg_cells_.push_back({-1, -1});
     return static_cast<std::uint32_t>(d.segments.size() - 1);
@@ -461,6 +463,7 @@ Domain part_domain(const Partition& partition, std::size_t k, std::vector<std::u
     out.segments.push_back({use(d.segments[s][0]), use(d.segments[s][1])});
     out.segment_markers.push_back(s < d.segment_markers.size() ? d.segment_markers[s] : 0);
     if (s < d.segment_curves.size()) out.segment_curves.push_back(d.segment_curves[s]);
+    if (!d.required_segments.empty()) out.required_segments.push_back(d.segment_required(s) ? 1 : 0);
     segment_map.push_back(s);
   }
   for (const std::uint32_t v : part.loose) use(v);

@@ -14,6 +14,7 @@
 #include "bitemesh/core/io/medit_io.hpp"
 #include "bitemesh/core/quality/mesh_validator.hpp"
 #include "bitemesh/core/fields/metric_presets.hpp"
+#include "core/required_segments.hpp"
 #include "core/test_util.hpp"
 
 namespace bitemesh {
@@ -164,6 +165,31 @@ TEST(Generate, SubdomainsOfAMeshAreKept) {
     EXPECT_EQ(r.mesh.triangle_refs[t], from_circle < 0 ? 0 : 1) << "triangle at " << c.transpose();
   }
   EXPECT_GT(checked, r.mesh.t2v.size() / 2);
+}
+
+// Required segments (mmg2d's RequiredEdges) stay single edges however long the metric finds them:
+// no protection, front or gap point on them, not merged with a collinear neighbour; the segment
+// beside one on the same line is split as usual, and the mesh is valid.
+TEST(Generate, RequiredSegmentsStayWhole) {
+  const Domain d = test::required_segments_domain();
+  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.02); });
+  const Result r = generate(d, &iso);
+  const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {});
+  EXPECT_TRUE(check.ok) << check.problem;
+  EXPECT_NEAR(test::triangles_area(r.mesh), 1.0, 1e-9);  // a missing triangle would be 1e-5
+  test::expect_required_segments_whole(d, r.mesh);
+  std::size_t on_right_half = 0;  // the bottom's right half, not required: about 25 edges
+  for (const auto& e : r.mesh.e2v) {
+    const Vec2 &p = r.mesh.vertices[e[0]], &q = r.mesh.vertices[e[1]];
+    if (p.y() == 0 && q.y() == 0 && std::min(p.x(), q.x()) >= 0.5) ++on_right_half;
+  }
+  EXPECT_GE(on_right_half, 20u);
+  EXPECT_LE(on_right_half, 30u);
+  // Without the flags, the same segments are split.
+  Domain plain = d;
+  plain.required_segments.clear();
+  EXPECT_TRUE(generate(plain, &iso).mesh.required_edges.empty());
+  EXPECT_GT(generate(plain, &iso).mesh.e2v.size(), r.mesh.e2v.size() + 60);
 }
 
 TEST(Generate, FineStraightBoundariesAreMerged) {

@@ -23,6 +23,7 @@
 #include "bitemesh/core/triangulation/metric_flips.hpp"
 #include "bitemesh/core/fields/metric_presets.hpp"
 #include "bitemesh/core/quality/quality.hpp"
+#include "core/required_segments.hpp"
 #include "core/test_util.hpp"
 
 namespace bitemesh::parallel {
@@ -434,6 +435,29 @@ TEST(Parallel, RegionTagsCrossSeamsAndStopAtSegments) {
       const bool in = c.x() > 0.3 && c.x() < 0.7 && c.y() > 0.3 && c.y() < 0.7;
       ASSERT_EQ(r.mesh.triangle_refs[t], in ? 22 : 11) << "triangle " << t << " on " << threads << " threads";
     }
+    const std::string b = bytes_of(r.mesh);
+    if (reference.empty()) reference = b;
+    EXPECT_TRUE(b == reference) << threads << " threads gave another mesh";
+  }
+}
+
+// Required segments on the parallel path: the cuts cross them only at an end, each part keeps
+// them whole, and the stitched mesh lists them; the same mesh on 1 and 2 threads.
+TEST(Parallel, RequiredSegmentsStayWholeAcrossParts) {
+  const Domain d = test::required_segments_domain();
+  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.004); });
+  ParallelOptions po;
+  po.partition.parts = 4;
+  std::string reference;
+  for (const int threads : {1, 2}) {
+    po.threads = threads;
+    ParallelReport rep;
+    const Result r = generate(d, &iso, {}, po, &rep);
+    ASSERT_EQ(rep.parts, 4);
+    test::expect_required_segments_whole(d, r.mesh);
+    const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {});
+    EXPECT_TRUE(check.ok) << check.problem;
+    EXPECT_NEAR(test::triangles_area(r.mesh), 1.0, 1e-9);  // a missing triangle would be 1e-5
     const std::string b = bytes_of(r.mesh);
     if (reference.empty()) reference = b;
     EXPECT_TRUE(b == reference) << threads << " threads gave another mesh";

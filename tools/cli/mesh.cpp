@@ -249,11 +249,6 @@ int run_mesh(const std::vector<std::string>& args) {
   MeshRequest q;
   if (!parse(args, q)) return kExitOk;
   Domain domain = load_domain(q.domain_spec);
-  if (domain.unkept_required_edges > 0 && !q.quiet)  // docs/io.md: honouring them is issue 24's
-    std::fprintf(stderr,
-                 "bitemesh mesh: warning: %s has %zu RequiredEdges: their end vertices are kept, but bitemesh may split "
-                 "the edges (it does not keep required edges whole yet)\n",
-                 q.domain_spec.c_str(), domain.unkept_required_edges);
   for (const int m : q.required_markers) require_vertices_with_marker(domain, m);
   const std::unique_ptr<MetricField> metric = load_metric(q.metric, domain, q.domain_spec);
   // bitemesh-mpi: every process meshes its share; rank 0 gets the mesh, reports and writes.

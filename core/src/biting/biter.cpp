@@ -439,6 +439,7 @@ void Biter::protect_boundary(std::span<const FixedPoint> fixed) {
   find_sharp_corners();
   std::vector<Vec2> walk;
   for (std::size_t s = 0; s < domain_.segments.size(); ++s) {
+    if (domain_.segment_required(s)) continue;  // kept whole: its end vertices alone
     walk_segment(s, walk);
     auto prev = static_cast<std::uint32_t>(vertex_point_[domain_.segments[s][0]]);
     const auto end = static_cast<std::uint32_t>(vertex_point_[domain_.segments[s][1]]);
@@ -630,7 +631,9 @@ Packing Biter::run() {
     Vec2 x = arc_point(c.e, c.t);
     PointKind kind = PointKind::kInterior;
     std::int32_t entity = -1;
-    if (c.other < 0 && is_flagged(constraints_.frozen_segments, -1 - c.other)) {  // a seam: no new points on it
+    // A seam (the neighbour's) or a required segment (kept whole): no new points on it.
+    if (c.other < 0 && (is_flagged(constraints_.frozen_segments, -1 - c.other) ||
+                        domain_.segment_required(static_cast<std::size_t>(-1 - c.other)))) {
       ++pack_.stats.frozen;
       continue;
     }

@@ -50,12 +50,13 @@ std::size_t fill_gaps(Packing& packing, const Domain& domain, const MetricField&
     for (int i = 0; i < 3; ++i)
       if (t[i] < t[(i + 1) % 3]) consider(t[i], t[(i + 1) % 3]);
   for (const auto& [edge, seg] : chain_edge) consider(edge.first, edge.second);
-  if (!frozen_segments.empty())
-    std::erase_if(longs, [&](const Long& e) {
-      const auto it = chain_edge.find({e.a, e.b});
-      return it != chain_edge.end() && static_cast<std::size_t>(it->second) < frozen_segments.size() &&
-             frozen_segments[static_cast<std::size_t>(it->second)] != 0;
-    });
+  // A seam's edges (frozen) and a required segment's edge stay whole.
+  std::erase_if(longs, [&](const Long& e) {
+    const auto it = chain_edge.find({e.a, e.b});
+    if (it == chain_edge.end()) return false;
+    const auto s = static_cast<std::size_t>(it->second);
+    return (s < frozen_segments.size() && frozen_segments[s] != 0) || domain.segment_required(s);
+  });
   if (longs.empty()) return 0;
   std::sort(longs.begin(), longs.end(), [](const Long& x, const Long& y) {
     return x.length != y.length ? x.length > y.length : (x.a != y.a ? x.a < y.a : x.b < y.b);

@@ -63,6 +63,7 @@ std::vector<Chain> find_chains(const Domain& d, const CurveOptions& o, std::vect
       continue;
     }
     if (marker(at[v][0]) != marker(at[v][1])) corner[v] = true;
+    if (d.segment_required(at[v][0]) || d.segment_required(at[v][1])) corner[v] = true;  // a required segment: a chain of its own
     const Vec2 a = d.vertices[v] - d.vertices[other(at[v][0], v)], b = d.vertices[other(at[v][1], v)] - d.vertices[v];
     // The turn between the incoming and the outgoing direction.
     if (a.dot(b) < cos_feature * a.norm() * b.norm()) corner[v] = true;
@@ -271,16 +272,20 @@ CurveReport resample_curves(Domain& d, const MetricField& metric, const CurveOpt
     if (v < nv) out.required_vertices.push_back(map[v]);
   for (std::size_t chain_id = 0; chain_id < chains.size(); ++chain_id) {
     const Chain& c = chains[chain_id];
+    const bool required = c.segments.size() == 1 && d.segment_required(c.segments[0]);
+    if (!d.required_segments.empty()) out.required_segments.resize(out.segments.size(), 0);
     const ChainCurve curve(d, c, metric);
-    const std::vector<double> done = chord_params(curve, c.vertices.front() == c.vertices.back(), o, rep);
+    const std::vector<double> done = required ? std::vector<double>{} : chord_params(curve, c.vertices.front() == c.vertices.back(), o, rep);
     if (done.empty()) {
       ++rep.kept_curves;
       append_kept(d, c, static_cast<std::uint32_t>(chain_id), map, out);
+      if (required) out.required_segments.push_back(1);
       continue;
     }
     measure_chords(curve, done, rep);
     append_chords(curve, c, static_cast<std::uint32_t>(chain_id), done, map, o, out);
   }
+  if (!d.required_segments.empty()) out.required_segments.resize(out.segments.size(), 0);
 
   if (rep.kept_curves == chains.size()) {
     // Nothing to resample: leave the domain as given (same numbering), its chains named as curves.

@@ -277,6 +277,10 @@ void validate_domain(const Domain& d) {
     throw InvalidDomain("curve ids are given for " + std::to_string(d.segment_curves.size()) + " of " +
                             std::to_string(d.segments.size()) + " segments",
                         whole);
+  if (!d.required_segments.empty() && d.required_segments.size() != d.segments.size())
+    throw InvalidDomain("required-segment flags are given for " + std::to_string(d.required_segments.size()) + " of " +
+                            std::to_string(d.segments.size()) + " segments",
+                        whole);
   const std::size_t nv = d.vertices.size();
   for (const Domain::SizePoint& sp : d.size_points)
     if (!(sp.size > 0.0 && std::isfinite(sp.size) && sp.at.allFinite()))
@@ -612,6 +616,7 @@ std::size_t merge_collinear_segments(Domain& d) {
   for (std::uint32_t v = 0; v < nv; ++v) {
     if (at[v].size() != 2 || required[v] || marker(at[v][0]) != marker(at[v][1])) continue;
     if (curve(at[v][0]) != curve(at[v][1])) continue;
+    if (d.segment_required(at[v][0]) || d.segment_required(at[v][1])) continue;  // kept whole, ends too
     const Vec2 &a = d.vertices[other(at[v][0], v)], &p = d.vertices[v], &b = d.vertices[other(at[v][1], v)];
     removable[v] = orient2d(a, p, b) == 0 && (a - p).dot(b - p) < 0.0;
   }
@@ -621,6 +626,7 @@ std::size_t merge_collinear_segments(Domain& d) {
   std::vector<int> markers;
   std::vector<std::uint32_t> curve_of;
   std::vector<std::size_t> lines;
+  std::vector<std::uint8_t> required_of;  // a required segment is a chain of its own
   for (std::uint32_t s0 = 0; s0 < ns; ++s0) {
     if (used[s0]) continue;
     std::uint32_t start = d.segments[s0][0];
@@ -636,6 +642,7 @@ std::size_t merge_collinear_segments(Domain& d) {
     segments.push_back({start, v});
     markers.push_back(marker(s0));
     curve_of.push_back(curve(s0));
+    required_of.push_back(d.segment_required(s0) ? 1 : 0);
     if (s0 < d.segment_lines.size()) lines.push_back(d.segment_lines[s0]);
   }
   for (std::uint32_t s = 0; s < ns; ++s)  // a closed straight loop cannot exist; keep anything left
@@ -643,6 +650,7 @@ std::size_t merge_collinear_segments(Domain& d) {
       segments.push_back(d.segments[s]);
       markers.push_back(marker(s));
       curve_of.push_back(curve(s));
+      required_of.push_back(d.segment_required(s) ? 1 : 0);
       if (s < d.segment_lines.size()) lines.push_back(d.segment_lines[s]);
     }
   // Renumber the vertices that are left.
@@ -659,6 +667,7 @@ std::size_t merge_collinear_segments(Domain& d) {
   out.segments = std::move(segments);
   out.segment_markers = std::move(markers);
   if (curves) out.segment_curves = std::move(curve_of);
+  if (!d.required_segments.empty()) out.required_segments = std::move(required_of);
   if (lines.size() == out.segments.size()) out.segment_lines = std::move(lines);
   for (const std::uint32_t v : d.required_vertices)
     if (v < nv && map[v] != 0xffffffffu) out.required_vertices.push_back(map[v]);

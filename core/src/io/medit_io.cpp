@@ -455,14 +455,16 @@ Domain domain_from_mesh_boundary(const Mesh& mesh) {
       d.regions.push_back({(la * p + lb * q + lc * w) / (la + lb + lc), ref_of(b.second), -1.0});
     }
   }
+  // Corners and required vertices are kept, on the boundary or not (a required vertex inside is a
+  // loose vertex of the domain, which biting protects like any input vertex), as mmg2d keeps them.
   for (const auto* list : {&mesh.corners, &mesh.required_vertices})
-    for (std::uint32_t v : *list)
-      if (renumber[v] >= 0) d.required_vertices.push_back(static_cast<std::uint32_t>(renumber[v]));
-  // Required edges: their ends are kept exactly (required vertices), the edges themselves may be
-  // split; the count says so to the caller.
+    for (std::uint32_t v : *list) d.required_vertices.push_back(use(v));
+  // Required edges: segments kept whole (segment e is mesh edge e: Edges come first), their ends
+  // required vertices.
   for (const std::uint32_t e : mesh.required_edges) {
     if (e >= mesh.e2v.size()) continue;
-    ++d.unkept_required_edges;
+    d.required_segments.resize(d.segments.size(), 0);
+    d.required_segments[e] = 1;
     for (const std::uint32_t v : mesh.e2v[e])
       if (renumber[v] >= 0) d.required_vertices.push_back(static_cast<std::uint32_t>(renumber[v]));
   }

@@ -82,6 +82,41 @@ TEST(ResampleCurves, CornersAndMarkerChangesAreKept) {
   EXPECT_EQ(d.segments.size(), 40u);  // 10 per side
 }
 
+// A required chord of a polygonal circle (mmg2d's RequiredEdges) is a curve of its own, kept as
+// given with its flag, though its ends are not listed as required vertices; the rest of the circle
+// is resampled. Collinear merging keeps it too.
+TEST(ResampleCurves, RequiredSegmentsAreKeptAsGiven) {
+  std::vector<Vec2> v;
+  for (int i = 0; i < 400; ++i) v.emplace_back(std::cos(2 * M_PI * i / 400), std::sin(2 * M_PI * i / 400));
+  Domain d = closed_polyline(v);
+  d.required_segments.assign(d.segments.size(), 0);
+  d.required_segments[100] = 1;  // from vertex 100 to 101
+  const Vec2 a = v[100], b = v[101];
+  const FunctionField f([](const Vec2&) { return metric_isotropic(0.05); });
+  const CurveReport r = resample_curves(d, f);
+  ASSERT_TRUE(r.applied);
+  ASSERT_EQ(d.required_segments.size(), d.segments.size());
+  std::size_t flagged = 0;
+  for (std::size_t s = 0; s < d.segments.size(); ++s) {
+    if (!d.segment_required(s)) continue;
+    ++flagged;
+    const Vec2 &p = d.vertices[d.segments[s][0]], &q = d.vertices[d.segments[s][1]];
+    EXPECT_TRUE((p == a && q == b) || (p == b && q == a));
+  }
+  EXPECT_EQ(flagged, 1u);
+  EXPECT_NEAR(static_cast<double>(d.segments.size()), 127.0, 2.0);  // resampled elsewhere
+  validate_domain(d);
+
+  // Merging: a straight side split in two, the first half required, its middle vertex not listed
+  // as required: not merged.
+  Domain sq = closed_polyline({{0, 0}, {0.5, 0}, {1, 0}, {1, 1}, {0, 1}});
+  sq.required_segments = {1, 0, 0, 0, 0};
+  EXPECT_EQ(merge_collinear_segments(sq), 0u);
+  EXPECT_EQ(sq.required_segments, (std::vector<std::uint8_t>{1, 0, 0, 0, 0}));
+  sq.required_segments.clear();
+  EXPECT_EQ(merge_collinear_segments(sq), 1u);
+}
+
 TEST(ResampleCurves, HausdorffToleranceRefinesWhereTheCurveBends) {
   // A wavy open bottom inside a box: y = 0.02 sin(20 pi x), 400 points, coarse metric.
   std::vector<Vec2> v;

@@ -141,7 +141,7 @@ TEST(MeditDialects, MmgKeywordsAreReadOrSkippedByTheirLayout) {
   EXPECT_EQ(m.required_vertices, (std::vector<std::uint32_t>{4}));
   EXPECT_EQ(m.required_edges, (std::vector<std::uint32_t>{0, 2}));  // "RequiredEdges 2 1 3"
   const Domain d = domain_from_mesh_boundary(m);
-  EXPECT_EQ(d.unkept_required_edges, 2u);  // said, not dropped silently
+  EXPECT_EQ(d.required_segments, (std::vector<std::uint8_t>{1, 0, 1, 0}));  // segment e is edge e
   EXPECT_NE(error_of([] { mesh_of("Dimension 2\nVertices 2\n0 0 0\n1 0 0\nEdges 1\n1 2 0\nRequiredEdges 1\n2\n"); })
                 .find("m.mesh:8: RequiredEdges entry 1: 2 is not an edge (the mesh has 1 edges before it"),
             std::string::npos);

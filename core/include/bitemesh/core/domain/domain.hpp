@@ -36,10 +36,13 @@ struct Domain {
   std::vector<std::array<std::uint32_t, 2>> segments;   ///< #S pairs of vertex indices
   std::vector<int> segment_markers;                     ///< #S boundary references, as given
   std::vector<std::uint32_t> required_vertices;         ///< vertices the user marked as required
-  /// Required edges of the mesh the domain was read from (Medit RequiredEdges) that bitemesh does
-  /// not keep as they are: their end vertices are required, but the edges may be split (mmg2d
-  /// keeps them whole; docs/io.md). The command line warns; nothing downstream reads it.
-  std::size_t unkept_required_edges = 0;
+  /// #S or empty (none): a non-zero flag for a segment that is kept whole, as one mesh edge (Medit
+  /// RequiredEdges, which mmg2d keeps). Its ends must be required vertices. Merging and curve
+  /// resampling leave it as it is, biting puts no point on it, gap filling and collapse do not
+  /// split or shorten it, the parallel partition's cuts cross it only at an end, and the output
+  /// mesh lists its edge in Mesh::required_edges.
+  std::vector<std::uint8_t> required_segments;
+  bool segment_required(std::size_t s) const { return s < required_segments.size() && required_segments[s] != 0; }
   /// #S or empty: the boundary curve each segment is a chord of (resample_curves sets it; kNoCurve
   /// for a segment that is a feature of its own, a seam say). Empty: every segment is its own
   /// feature, as in Ruppert's lfs. The local feature size (lfs.hpp) treats the chords of one curve

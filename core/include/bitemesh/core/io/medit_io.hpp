@@ -4,8 +4,8 @@
 /// Medit (INRIA / MMG) ASCII files: the 2D `.mesh` and the `.sol` of values at its vertices.
 ///
 /// .mesh: MeshVersionFormatted, Dimension (2, or 3 with every z = 0), Vertices, Edges, Triangles,
-/// Corners, RequiredVertices, RequiredEdges (Mesh::required_edges: their ends become required
-/// vertices of the domain, but the edges may be split, Domain::unkept_required_edges) and End are
+/// Corners, RequiredVertices, RequiredEdges (Mesh::required_edges: segments of the domain kept
+/// whole, Domain::required_segments, their ends required vertices) and End are
 /// read. The other keywords of the dialects that users bring are skipped by their known layouts:
 /// mmg2d's (Ridges, RequiredTriangles, Normals,
 /// Tangents, NormalAtVertices, TangentAtVertices), BAMG's as FreeFem's savemesh and ffbamg write
@@ -105,7 +105,9 @@ void write_solb(std::span<const Metric> metrics, const std::string& path, int ve
 /// unless Edges lists it), and each connected subdomain gets a region point (the incentre of its
 /// triangle with the largest inscribed circle) with its triangles' reference, which the output's
 /// triangles take. Corners and RequiredVertices become Domain::required_vertices (corners for the
-/// boundary resampling). Vertices that no segment uses are dropped.
+/// boundary resampling), kept where no segment uses them too (loose vertices, protected like any
+/// input vertex, as mmg2d keeps them); RequiredEdges become Domain::required_segments, kept whole.
+/// Other vertices that no segment uses are dropped.
 /// \throws InvalidInput if the mesh has neither edges nor triangles.
 Domain domain_from_mesh_boundary(const Mesh& mesh);
 
