@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Benchmarks of mesh I/O (issue 24): writing and reading Medit .mesh and .sol and Gmsh .msh 4.1
-// text files, and binary .meshb, of a jittered grid, in MB/s of file (the `MB_per_s` counter, from
+// text files, and binary .meshb and .msh 4.1, of a jittered grid, in MB/s of file (the `MB_per_s` counter, from
 // SetBytesProcessed). The files go to a scratch directory under TMPDIR (default /tmp), removed at
 // the end. Coordinates are irrational-looking doubles, as a mesher's are: written in full
 // precision they are 17-18 characters each, the costly case for both directions.
@@ -139,6 +139,22 @@ void BM_ReadGmsh(benchmark::State& state) {
   rate(state, file);
 }
 BENCHMARK(BM_ReadGmsh)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_WriteGmshBinary(benchmark::State& state) {
+  const Mesh m = jittered_grid(state.range(0));
+  const auto file = file_in_scratch("wb", state.range(0), ".msh");
+  for (auto _ : state) write_gmsh(m, file.string(), GmshVersion::k41Binary);
+  rate(state, file);
+}
+BENCHMARK(BM_WriteGmshBinary)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ReadGmshBinary(benchmark::State& state) {
+  const auto file = file_in_scratch("rb", state.range(0), ".msh");
+  write_gmsh(jittered_grid(state.range(0)), file.string(), GmshVersion::k41Binary);
+  for (auto _ : state) benchmark::DoNotOptimize(read_gmsh(file.string()));
+  rate(state, file);
+}
+BENCHMARK(BM_ReadGmshBinary)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_WriteMeshb(benchmark::State& state) {
   const Mesh m = jittered_grid(state.range(0));

@@ -17,7 +17,7 @@ bitemesh_library(bitemesh_core core
   # measures: quality (Section 5.3) and the mesh validator
   src/quality/mesh_validator.cpp src/quality/quality.cpp
   # readers and writers
-  src/io/atomic_file.cpp src/io/medit_io.cpp src/io/meshb.cpp src/io/mesh_formats.cpp src/io/poly_io.cpp src/io/svg.cpp)
+  src/io/atomic_file.cpp src/io/gmsh_binary.cpp src/io/medit_io.cpp src/io/meshb.cpp src/io/mesh_formats.cpp src/io/poly_io.cpp src/io/svg.cpp)
 # The version header, from the project's version.
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/bitemesh/core/version.hpp @ONLY)
 target_include_directories(bitemesh_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)

@@ -33,7 +33,7 @@ endforeach()
 foreach(name control_spacing_steps candidate_queue flat_map)
   target_include_directories(core_${name}_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 endforeach()
-foreach(name medit_io generate)  # they read the files of tests/data
+foreach(name medit_io writers generate)  # they read the files of tests/data
   target_compile_definitions(core_${name}_test PRIVATE BITEMESH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endforeach()
 bitemesh_test(index_box_tree_test index/box_tree_test.cpp)

@@ -9,7 +9,8 @@ meshio writes is read by `bitemesh quality` with the same counts. Each must give
 writers print shortest round-trip doubles, so exactly) and the same triangles, counter-clockwise,
 covering the area 3, and the .mesh and .msh the boundary edges with their references.
 
-Where Gmsh is given (tools/bootstrap installs Debian's), Gmsh reads the .mesh and the .msh too and
+The .msh is written again as binary MSH 4.1 (--msh-binary) and read the same ways. Where Gmsh is
+given (tools/bootstrap installs Debian's), Gmsh reads the .mesh and both .msh too and
 saves them again (`gmsh -0 IN -o OUT.msh -format msh22`): the same vertices and triangles must come
 out. Debian's Gmsh 4.8 reads neither .meshb nor .vtu; meshio covers those.
 
@@ -57,11 +58,13 @@ def main():
     exe, work = sys.argv[1], sys.argv[2]
     os.makedirs(work, exist_ok=True)
     stem = os.path.join(work, "l")
-    for ext in (".mesh", ".meshb", ".msh", ".vtu", ".node", ".ele", ".svg"):
+    for ext in (".mesh", ".meshb", ".msh", "_bin.msh", ".vtu", ".node", ".ele", ".svg"):
         if os.path.exists(stem + ext):
             os.remove(stem + ext)
     subprocess.run([exe, "mesh", "lshape", "--metric", "aniso", "-q", "-o", stem + ".mesh", "-o", stem + ".meshb", "-o", stem + ".msh",
                     "-o", stem + ".vtu", "-o", stem + ".node", "-o", stem + ".svg"], check=True)
+    # The same mesh again as binary MSH 4.1 (--msh-binary): meshing is deterministic.
+    subprocess.run([exe, "mesh", "lshape", "--metric", "aniso", "-q", "-o", stem + "_bin.msh", "--msh-binary"], check=True)
     medit = read_medit(stem + ".mesh")
     v, t = medit["vertices"][:, :2], medit["triangles"][:, :3].astype(int) - 1
     edges = medit["edges"]
@@ -78,7 +81,7 @@ def main():
         failures.append(f".mesh: {(area <= 0).sum()} triangles not counter-clockwise")
     if abs(area.sum() - 3.0) > 1e-12:
         failures.append(f".mesh: area {area.sum()!r}, not 3")
-    for ext in (".meshb", ".msh", ".vtu"):
+    for ext in (".meshb", ".msh", "_bin.msh", ".vtu"):
         m = meshio.read(stem + ext)
         tri = [c.data for c in m.cells if c.type == "triangle"]
         same(ext, np.asarray(m.points)[:, :2], np.concatenate(tri) if tri else np.zeros((0, 3), int))
@@ -95,7 +98,7 @@ def main():
             failures.append(f".msh: {len(msh_edges ^ mesh_edges)} boundary edges or references differ from the .mesh's")
     # Gmsh: reads the .mesh and the .msh, and saves them as it understood them.
     if len(sys.argv) > 3:
-        for ext in (".mesh", ".msh"):
+        for ext in (".mesh", ".msh", "_bin.msh"):
             saved = os.path.join(work, "gmsh_of" + ext.replace(".", "_") + ".msh")
             g = subprocess.run([sys.argv[3], "-0", stem + ext, "-o", saved, "-format", "msh22"], capture_output=True, text=True)
             if g.returncode != 0 or not os.path.exists(saved):
@@ -150,7 +153,7 @@ def main():
             failures.append(f".svg: the polygons are not the triangles under one map (scales {sx}, {sy}, off by {worst} px)")
     for f in failures:
         print("FAIL", f)
-    print(f"{len(v)} vertices, {len(t)} triangles, {len(edges)} boundary edges read back from 5 formats and the picture")
+    print(f"{len(v)} vertices, {len(t)} triangles, {len(edges)} boundary edges read back from 6 formats and the picture")
     sys.exit(1 if failures else 0)
 
 

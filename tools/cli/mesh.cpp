@@ -40,6 +40,7 @@ struct MeshRequest {
   std::vector<int> required_markers;
   std::vector<double> window;  // of the .svg outputs; empty: all
   int mesh_version = 2;        // MeshVersionFormatted of the Medit outputs
+  bool msh_binary = false;     // .msh outputs as MSH 4.1 binary
   std::string sol_out = "auto";
   std::vector<std::string> sol_outputs;  // the metric at the output's vertices (mmg2d's out.sol)
   MeshRequest() { parallel.threads = 0; }
@@ -198,6 +199,7 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "svg-window", po::value(&q.svg_window), "draw only x0,x1,y0,y1 in .svg outputs (zoom on a layer)")(
       "mesh-version", po::value(&q.mesh_version)->default_value(q.mesh_version),
       "MeshVersionFormatted of .mesh (1: single-precision reals, 2) and .meshb (1 to 4) outputs")(
+      "msh-binary", po::bool_switch(&q.msh_binary), ".msh outputs as MSH 4.1 with binary data (as gmsh -bin writes them)")(
       "sol-out", po::value(&q.sol_out)->default_value(q.sol_out),
       "auto: with a metric from a file (-sol, --hessian), each .mesh (.meshb) output gets the metric at its vertices "
       "beside it, STEM.sol (STEM.solb), as mmg2d writes it; none: not written")(
@@ -283,7 +285,11 @@ int run_mesh(const std::vector<std::string>& args) {
   CellFields fields;
   fields["quality"] = r.quality.quality;
   fields["nonconformity"] = r.quality.nonconformity;
-  for (const std::string& out : q.outputs) write_mesh(r.mesh, out, fields, true, q.window, q.mesh_version);
+  WriteOptions wo;
+  wo.svg_window = q.window;
+  wo.medit_version = q.mesh_version;
+  wo.msh_binary = q.msh_binary;
+  for (const std::string& out : q.outputs) write_mesh(r.mesh, out, fields, wo);
   if (!q.sol_outputs.empty()) {  // the metric the user gave, at the new vertices
     std::vector<Metric> at_vertices(r.mesh.vertices.size());
     metric->at_many(r.mesh.vertices, at_vertices);

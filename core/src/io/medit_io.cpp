@@ -16,6 +16,7 @@
 
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/algebra/predicates.hpp"
+#include "io/huge_pages.hpp"
 #include "io/sol_select.hpp"
 #include "io/text_tokens.hpp"
 #include "io/text_writer.hpp"
@@ -130,8 +131,8 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
     const long long n = t.count(kw + " count");
     if (kw == "vertices") {
       nv = n;
-      m.vertices.reserve(t.reservation(n, 6));  // "x y r\n": 6 bytes at least
-      m.vertex_refs.reserve(t.reservation(n, 6));
+      detail::reserve_huge(m.vertices, t.reservation(n, 6));  // "x y r\n": 6 bytes at least
+      detail::reserve_huge(m.vertex_refs, t.reservation(n, 6));
       for (long long k = 0; k < n; ++k) {
         const double x = t.real(What{"vertex", k + 1, "x"}), y = t.real(What{"vertex", k + 1, "y"});
         if (dim == 3 && t.real(What{"vertex", k + 1, "z"}) != 0.0)
@@ -140,8 +141,8 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
         m.vertex_refs.push_back(static_cast<int>(t.integer(What{"vertex", k + 1, "reference"})));
       }
     } else if (kw == "edges") {
-      m.e2v.reserve(m.e2v.size() + t.reservation(n, 6));
-      m.edge_refs.reserve(m.edge_refs.size() + t.reservation(n, 6));
+      detail::reserve_huge(m.e2v, m.e2v.size() + t.reservation(n, 6));
+      detail::reserve_huge(m.edge_refs, m.edge_refs.size() + t.reservation(n, 6));
       for (long long k = 0; k < n; ++k) {
         const std::uint32_t a = vertex_index(t, nv, What{"edge", k + 1, "vertex"});
         const std::uint32_t b = vertex_index(t, nv, What{"edge", k + 1, "vertex"});
@@ -149,8 +150,8 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name) {
         m.edge_refs.push_back(static_cast<int>(t.integer(What{"edge", k + 1, "reference"})));
       }
     } else if (kw == "triangles") {
-      m.t2v.reserve(m.t2v.size() + t.reservation(n, 8));
-      m.triangle_refs.reserve(m.triangle_refs.size() + t.reservation(n, 8));
+      detail::reserve_huge(m.t2v, m.t2v.size() + t.reservation(n, 8));
+      detail::reserve_huge(m.triangle_refs, m.triangle_refs.size() + t.reservation(n, 8));
       for (long long k = 0; k < n; ++k) {
         std::array<std::uint32_t, 3> tri{};
         for (auto& v : tri) v = vertex_index(t, nv, What{"triangle", k + 1, "vertex"});
@@ -227,8 +228,8 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
     for (std::size_t k = 0; k < pick; ++k) first += detail::sol_width(types[k]);
     const std::size_t per = detail::sol_width(types[pick]);
     out.type = types[pick];
-    out.values.reserve(t.reservation(n * static_cast<long long>(per), 2 * width / per));
-    out.lines.reserve(t.reservation(n, 2 * width));
+    detail::reserve_huge(out.values, t.reservation(n * static_cast<long long>(per), 2 * width / per));
+    detail::reserve_huge(out.lines, t.reservation(n, 2 * width));
     static const char* const kOfVertex[] = {"value 1 of vertex", "value 2 of vertex", "value 3 of vertex", "value 4 of vertex"};
     for (long long k = 0; k < n; ++k) {
       out.lines.push_back(t.line());
@@ -259,7 +260,7 @@ namespace {
 // The metrics of a .sol's values: a size h becomes I / h^2. \throws InvalidMetric naming the vertex.
 std::vector<Metric> metrics_of(const SolValues& sol, const std::string& name) {
   std::vector<Metric> out;
-  out.reserve(sol.lines.size());
+  detail::reserve_huge(out, sol.lines.size());
   for (std::size_t k = 0; k < sol.lines.size(); ++k) {
     const InputLocation where{name, sol.lines[k], "vertex " + std::to_string(k + 1)};
     if (sol.type == 1) {

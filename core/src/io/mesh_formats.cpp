@@ -12,6 +12,8 @@
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/io/medit_io.hpp"
 #include "bitemesh/core/io/svg.hpp"
+#include "io/gmsh_binary.hpp"
+#include "io/huge_pages.hpp"
 #include "io/text_tokens.hpp"
 #include "io/text_writer.hpp"
 
@@ -29,12 +31,6 @@ std::vector<int> distinct(std::vector<int> v) {
   return v;
 }
 
-// Shortest round trip, as TextWriter writes a Real.
-std::string shortest(double x) {
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
-}
-
 // The header of a Gmsh 4 $Nodes or $Elements section: its block count (returned), then the item
 // count and the range of tags, which the blocks give again.
 long long block_count(Tokens& t, const std::string& blocks_name, const std::string& item) {
@@ -49,11 +45,93 @@ long long block_count(Tokens& t, const std::string& blocks_name, const std::stri
 
 // --- Gmsh -----------------------------------------------------------------------------------
 
+namespace {
+
+// The 4.1 layout once, written as text (numbers separated by spaces, one item a line) or binary
+// (each size_t as 8 bytes, each tag as a 4-byte int, each real as 8 bytes, in the machine's byte
+// order, which the header's int 1 tells a reader).
+struct TextEmit {
+  detail::TextWriter& f;
+  bool fresh = true;
+  void sep() {
+    if (!fresh) f << ' ';
+    fresh = false;
+  }
+  void size(std::size_t v) { sep(), f << v; }
+  void tag(long long v) { sep(), f << v; }
+  void real(double x) { sep(), f << Real{x}; }
+  void eol() { f << '\n', fresh = true; }
+  void open(std::string_view section) { f << '$' << section << '\n', fresh = true; }
+  void close(std::string_view section) { f << "$End" << section << '\n', fresh = true; }
+};
+
+struct BinaryEmit {
+  detail::TextWriter& f;
+  template <class T>
+  void raw(T v) {
+    f << std::string_view(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void size(std::size_t v) { raw(static_cast<std::uint64_t>(v)); }
+  void tag(long long v) { raw(static_cast<std::int32_t>(v)); }
+  void real(double x) { raw(x); }
+  void eol() {}
+  void open(std::string_view section) { f << '$' << section << '\n'; }
+  void close(std::string_view section) { f << "\n$End" << section << '\n'; }
+};
+
+// 4.1: one curve entity per edge reference, one surface entity per triangle reference; each
+// entity carries its reference as its physical tag.
+template <class Emit>
+void emit_gmsh41(const Mesh& m, const std::vector<int>& edge_refs, const std::vector<int>& tri_refs, Emit& out) {
+  const std::vector<int> surfaces = distinct(tri_refs), curves = distinct(edge_refs);
+  Vec2 lo(0, 0), hi(0, 0);
+  if (!m.vertices.empty()) {
+    lo = hi = m.vertices[0];
+    for (const Vec2& p : m.vertices) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  }
+  out.open("Entities");
+  out.size(0), out.size(curves.size()), out.size(surfaces.size()), out.size(0), out.eol();
+  for (const std::vector<int>* kind : {&curves, &surfaces})
+    for (std::size_t c = 0; c < kind->size(); ++c) {
+      out.tag(static_cast<long long>(c + 1));
+      for (const double x : {lo.x(), lo.y(), 0.0, hi.x(), hi.y(), 0.0}) out.real(x);
+      out.size(1), out.tag((*kind)[c]), out.size(0), out.eol();
+    }
+  out.close("Entities");
+  out.open("Nodes");
+  out.size(1), out.size(m.vertices.size()), out.size(1), out.size(m.vertices.size()), out.eol();
+  out.tag(2), out.tag(1), out.tag(0), out.size(m.vertices.size()), out.eol();
+  for (std::size_t v = 0; v < m.vertices.size(); ++v) out.size(v + 1), out.eol();
+  for (const Vec2& p : m.vertices) out.real(p.x()), out.real(p.y()), out.real(0.0), out.eol();
+  out.close("Nodes");
+  out.open("Elements");
+  const std::size_t total = m.e2v.size() + m.t2v.size();
+  out.size(curves.size() + surfaces.size()), out.size(total), out.size(1), out.size(total), out.eol();
+  std::size_t id = 1;
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    std::size_t n = 0;
+    for (int r : edge_refs) n += r == curves[c];
+    out.tag(1), out.tag(static_cast<long long>(c + 1)), out.tag(1), out.size(n), out.eol();
+    for (std::size_t e = 0; e < m.e2v.size(); ++e)
+      if (edge_refs[e] == curves[c]) out.size(id++), out.size(m.e2v[e][0] + 1), out.size(m.e2v[e][1] + 1), out.eol();
+  }
+  for (std::size_t s = 0; s < surfaces.size(); ++s) {
+    std::size_t n = 0;
+    for (int r : tri_refs) n += r == surfaces[s];
+    out.tag(2), out.tag(static_cast<long long>(s + 1)), out.tag(2), out.size(n), out.eol();
+    for (std::size_t t = 0; t < m.t2v.size(); ++t)
+      if (tri_refs[t] == surfaces[s])
+        out.size(id++), out.size(m.t2v[t][0] + 1), out.size(m.t2v[t][1] + 1), out.size(m.t2v[t][2] + 1), out.eol();
+  }
+  out.close("Elements");
+}
+
+}  // namespace
+
 void write_gmsh(const Mesh& m, const std::string& path, GmshVersion version, bool overwrite) {
   std::vector<int> tri_refs(m.t2v.size()), edge_refs(m.e2v.size());
   for (std::size_t t = 0; t < m.t2v.size(); ++t) tri_refs[t] = ref_of(m.triangle_refs, t);
   for (std::size_t e = 0; e < m.e2v.size(); ++e) edge_refs[e] = ref_of(m.edge_refs, e);
-  const std::vector<int> surfaces = distinct(tri_refs), curves = distinct(edge_refs);
   write_file_atomically(path, [&](std::ostream& os) {
     detail::TextWriter f(os);
     if (version == GmshVersion::k22) {
@@ -68,53 +146,51 @@ void write_gmsh(const Mesh& m, const std::string& path, GmshVersion version, boo
         f << id++ << " 2 2 " << tri_refs[t] << ' ' << tri_refs[t] << ' ' << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' '
           << m.t2v[t][2] + 1 << '\n';
       f << "$EndElements\n";
-      f.flush();
-      return;
+    } else if (version == GmshVersion::k41) {
+      f << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+      TextEmit out{f};
+      emit_gmsh41(m, edge_refs, tri_refs, out);
+    } else {
+      f << "$MeshFormat\n4.1 1 8\n";
+      BinaryEmit out{f};
+      out.tag(1);
+      f << "\n$EndMeshFormat\n";
+      emit_gmsh41(m, edge_refs, tri_refs, out);
     }
-    // 4.1: one curve entity per edge reference, one surface entity per triangle reference; each
-    // entity carries its reference as its physical tag.
-    Vec2 lo(0, 0), hi(0, 0);
-    if (!m.vertices.empty()) {
-      lo = hi = m.vertices[0];
-      for (const Vec2& p : m.vertices) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    }
-    const std::string box = shortest(lo.x()) + ' ' + shortest(lo.y()) + " 0 " + shortest(hi.x()) + ' ' + shortest(hi.y()) + " 0";
-    f << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 " << curves.size() << ' ' << surfaces.size() << " 0\n";
-    for (std::size_t c = 0; c < curves.size(); ++c) f << c + 1 << ' ' << box << " 1 " << curves[c] << " 0\n";
-    for (std::size_t s = 0; s < surfaces.size(); ++s) f << s + 1 << ' ' << box << " 1 " << surfaces[s] << " 0\n";
-    f << "$EndEntities\n$Nodes\n1 " << m.vertices.size() << " 1 " << m.vertices.size() << "\n2 1 0 " << m.vertices.size() << "\n";
-    for (std::size_t v = 0; v < m.vertices.size(); ++v) f << v + 1 << '\n';
-    for (const Vec2& p : m.vertices) f << Real{p.x()} << ' ' << Real{p.y()} << " 0\n";
-    f << "$EndNodes\n$Elements\n" << curves.size() + surfaces.size() << ' ' << m.e2v.size() + m.t2v.size() << " 1 "
-      << m.e2v.size() + m.t2v.size() << "\n";
-    std::size_t id = 1;
-    for (std::size_t c = 0; c < curves.size(); ++c) {
-      std::size_t n = 0;
-      for (int r : edge_refs) n += r == curves[c];
-      f << "1 " << c + 1 << " 1 " << n << '\n';
-      for (std::size_t e = 0; e < m.e2v.size(); ++e)
-        if (edge_refs[e] == curves[c]) f << id++ << ' ' << m.e2v[e][0] + 1 << ' ' << m.e2v[e][1] + 1 << '\n';
-    }
-    for (std::size_t s = 0; s < surfaces.size(); ++s) {
-      std::size_t n = 0;
-      for (int r : tri_refs) n += r == surfaces[s];
-      f << "2 " << s + 1 << " 2 " << n << '\n';
-      for (std::size_t t = 0; t < m.t2v.size(); ++t)
-        if (tri_refs[t] == surfaces[s])
-          f << id++ << ' ' << m.t2v[t][0] + 1 << ' ' << m.t2v[t][1] + 1 << ' ' << m.t2v[t][2] + 1 << '\n';
-    }
-    f << "$EndElements\n";
     f.flush();
   }, overwrite);
 }
 
 Mesh read_gmsh(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InvalidInput("cannot open the file for reading", {path, 0, ""});
   return parse_gmsh(in, path);
 }
 
+namespace {
+
+// Whether the file starts "$MeshFormat" then a format line whose file type is 1 (binary data). The
+// stream is left where it was.
+bool is_binary_gmsh(std::istream& in) {
+  const std::istream::pos_type start = in.tellg();
+  if (start == std::istream::pos_type(-1)) return false;
+  char head[96] = {};
+  in.read(head, sizeof head - 1);
+  in.clear();
+  in.seekg(start);
+  std::string_view h(head);
+  while (!h.empty() && (h.front() == ' ' || h.front() == '\n' || h.front() == '\r' || h.front() == '\t')) h.remove_prefix(1);
+  if (!h.starts_with("$MeshFormat")) return false;
+  h.remove_prefix(11);
+  while (!h.empty() && (h.front() == '\n' || h.front() == '\r' || h.front() == ' ')) h.remove_prefix(1);
+  const std::size_t space = h.find(' ');
+  return space != std::string_view::npos && h.substr(space + 1).starts_with("1 ");
+}
+
+}  // namespace
+
 Mesh parse_gmsh(std::istream& in, const std::string& path) {
+  if (is_binary_gmsh(in)) return detail::parse_gmsh_binary(in, path);
   Tokens t(in, path);
   Mesh m;
   m.source = path;
@@ -156,7 +232,7 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
       version = t.real("the format version");
       const long long binary = t.integer("the file type");
       t.integer("the data size");
-      if (binary != 0) t.fail("binary .msh files are not supported; save as ASCII");
+      if (binary != 0) t.fail("the file type must be 0 (ASCII) or 1 (binary), not " + std::to_string(binary));
       if (version != 2.2 && version != 4.1) t.fail("unsupported .msh version " + detail::format_real(version) + " (2.2 and 4.1 are)");
       skip_to_end("MeshFormat");
     } else if (sec == "$Entities" && version == 4.1) {
@@ -182,7 +258,7 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
     } else if (sec == "$Nodes") {
       if (version == 2.2) {
         const long long n = t.count("node count");
-        m.vertices.reserve(m.vertices.size() + t.reservation(n, 8));
+        detail::reserve_huge(m.vertices, m.vertices.size() + t.reservation(n, 8));
         for (long long k = 0; k < n; ++k) {
           const long long tag = t.integer("node tag");
           const double x = t.real("x"), y = t.real("y");
@@ -198,7 +274,7 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
           t.integer("entity tag");
           if (t.integer("parametric flag") != 0) t.fail("parametric nodes are not supported");
           const long long n = t.count("nodes in block");
-          m.vertices.reserve(m.vertices.size() + t.reservation(n, 8));
+          detail::reserve_huge(m.vertices, m.vertices.size() + t.reservation(n, 8));
           std::vector<long long> tags;
           tags.reserve(t.reservation(n, 8));
           for (long long k = 0; k < n; ++k) tags.push_back(t.integer("node tag"));
@@ -253,7 +329,7 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
         for (long long b = 0; b < blocks; ++b) {
           const long long dim = t.integer("entity dimension"), tag = t.integer("entity tag"), type = t.integer("element type");
           const long long n = t.count("elements in block");
-          if (type == 2) m.t2v.reserve(m.t2v.size() + t.reservation(n, 8));
+          if (type == 2) detail::reserve_huge(m.t2v, m.t2v.size() + t.reservation(n, 8));
           const auto ph = physical.find({static_cast<int>(dim), tag});
           const int ref = ph != physical.end() ? ph->second : static_cast<int>(tag);
           const int nn = nodes_of(type);
@@ -328,18 +404,18 @@ void write_triangle_files(const Mesh& m, const std::string& base, bool overwrite
   }, overwrite);
 }
 
-void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields, bool overwrite,
-                const std::vector<double>& svg_window, int medit_version) {
-  if (path.ends_with(".mesh")) return write_medit_mesh(m, path, overwrite, medit_version);
-  if (path.ends_with(".meshb")) return write_meshb(m, path, medit_version, overwrite);
-  if (path.ends_with(".msh")) return write_gmsh(m, path, GmshVersion::k41, overwrite);
+void write_mesh(const Mesh& m, const std::string& path, const CellFields& fields, const WriteOptions& options) {
+  const bool overwrite = options.overwrite;
+  if (path.ends_with(".mesh")) return write_medit_mesh(m, path, overwrite, options.medit_version);
+  if (path.ends_with(".meshb")) return write_meshb(m, path, options.medit_version, overwrite);
+  if (path.ends_with(".msh")) return write_gmsh(m, path, options.msh_binary ? GmshVersion::k41Binary : GmshVersion::k41, overwrite);
   if (path.ends_with(".vtu")) return write_vtu(m, fields, path, overwrite);
   if (path.ends_with(".node")) return write_triangle_files(m, path.substr(0, path.size() - 5), overwrite);
   if (path.ends_with(".svg")) {
     SvgOptions o;
     o.overwrite = overwrite;
     o.title = m.source;
-    o.window = svg_window;
+    o.window = options.svg_window;
     const auto q = fields.find("quality");
     return write_svg(m.vertices, m.t2v, q != fields.end() ? q->second : std::span<const double>(), m.e2v, path, o);
   }

@@ -23,6 +23,8 @@
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/io/medit_io.hpp"
+#include "io/huge_pages.hpp"
+#include "io/byte_reader.hpp"
 #include "io/sol_select.hpp"
 
 namespace bitemesh {
@@ -40,22 +42,13 @@ enum Keyword : std::int32_t {
   kSolAtVertices = 62,
 };
 
-// The file through one 1 MiB buffer (a reader holds the arrays it returns and that buffer), read
-// with bounds checks against the file's size and in the file's byte order.
-class BinaryReader {
+// The byte reader with the Medit header read: its byte order and version.
+class BinaryReader : public detail::ByteReader {
  public:
-  static constexpr std::size_t kBuffer = std::size_t{1} << 20;
-
-  // Reads `in` (a file opened in binary mode, or any stream that can seek), named `name` in messages.
-  BinaryReader(std::istream& in, const std::string& name) : path_(name), in_(in), buf_(kBuffer) {
-    if (!in_.seekg(0, std::ios::end)) throw InvalidInput("cannot read the file", {name, 0, ""});
-    const std::streamoff size = in_.tellg();
-    if (size < 0) throw InvalidInput("cannot read the file", {name, 0, ""});
-    size_ = static_cast<std::size_t>(size);
-    in_.seekg(0);
+  BinaryReader(std::istream& in, const std::string& name) : ByteReader(in, name) {
     const std::uint32_t code = u32("the byte-order word");
     if (code == 0x01000000u) {
-      swap_ = true;
+      set_swap(true);
     } else if (code != 1u) {
       fail("not a binary Medit file (its first word is " + std::to_string(code) + ", not 1)");
     }
@@ -64,38 +57,6 @@ class BinaryReader {
   }
 
   int version() const { return version_; }
-  std::size_t position() const { return base_ + at_; }
-  std::size_t left() const { return size_ - position(); }
-  [[noreturn]] void fail(const std::string& why) const {
-    throw InvalidInput(why + " (at byte " + std::to_string(position()) + ")", {path_, 0, ""});
-  }
-
-  // n more bytes in the buffer from at_, or a message.
-  void need(std::size_t n, const char* what) {
-    if (n > left()) fail(std::string("truncated: ") + what + " needs " + std::to_string(n) + " bytes, the file has " + std::to_string(left()) + " left");
-    if (at_ + n <= end_) return;
-    std::copy(buf_.begin() + static_cast<std::ptrdiff_t>(at_), buf_.begin() + static_cast<std::ptrdiff_t>(end_), buf_.begin());
-    base_ += at_;
-    end_ -= at_;
-    at_ = 0;
-    const std::size_t want = std::min(buf_.size() - end_, size_ - base_ - end_);
-    if (!in_.read(reinterpret_cast<char*>(buf_.data() + end_), static_cast<std::streamsize>(want)))
-      throw InvalidInput("cannot read the file", {path_, 0, ""});
-    end_ += want;
-  }
-  // One 32- or 64-bit word in the file's byte order.
-  template <class U>
-  U word(const char* what) {
-    need(sizeof(U), what);
-    U v;
-    std::memcpy(&v, buf_.data() + at_, sizeof(U));
-    at_ += sizeof(U);
-    if (!swap_) return v;
-    if constexpr (sizeof(U) == 4) return __builtin_bswap32(v);
-    else return __builtin_bswap64(v);
-  }
-  std::uint32_t u32(const char* what) { return word<std::uint32_t>(what); }
-  std::uint64_t u64(const char* what) { return word<std::uint64_t>(what); }
   std::int64_t integer(const char* what) {
     return version_ == 4 ? static_cast<std::int64_t>(u64(what)) : static_cast<std::int32_t>(u32(what));
   }
@@ -118,24 +79,12 @@ class BinaryReader {
   }
 
   void jump(std::uint64_t to, const std::string& keyword) {
-    if (to <= position() || to > size_)
+    if (to <= position() || to > size())
       fail("keyword " + keyword + ": its next-record offset " + std::to_string(to) + " is not after it in the file");
-    if (to <= base_ + end_) {  // still in the buffer
-      at_ = static_cast<std::size_t>(to - base_);
-      return;
-    }
-    base_ = static_cast<std::size_t>(to);
-    at_ = end_ = 0;
-    in_.clear();
-    in_.seekg(static_cast<std::streamoff>(to));
+    seek(to);
   }
 
  private:
-  std::string path_;
-  std::istream& in_;
-  std::vector<unsigned char> buf_;
-  std::size_t size_ = 0, base_ = 0, at_ = 0, end_ = 0;  // the buffer holds bytes [base_, base_ + end_)
-  bool swap_ = false;
   int version_ = 0;
 };
 
@@ -204,8 +153,8 @@ Mesh parse_meshb(std::istream& in, const std::string& path) {
     if (kw == kVertices) {
       const std::size_t n = r.count("Vertices", static_cast<std::size_t>(dim) * rs + is);
       nv = static_cast<std::int64_t>(n);
-      m.vertices.reserve(n);
-      m.vertex_refs.reserve(n);
+      detail::reserve_huge(m.vertices, n);
+      detail::reserve_huge(m.vertex_refs, n);
       for (std::size_t k = 0; k < n; ++k) {
         const double x = r.real("x"), y = r.real("y");
         if (dim == 3 && r.real("z") != 0.0) r.fail("vertex " + std::to_string(k + 1) + " has z != 0: not a planar mesh");
@@ -222,7 +171,7 @@ Mesh parse_meshb(std::istream& in, const std::string& path) {
       }
     } else if (kw == kTriangles) {
       const std::size_t n = r.count("Triangles", 4 * is);
-      m.t2v.reserve(m.t2v.size() + n);
+      detail::reserve_huge(m.t2v, m.t2v.size() + n);
       for (std::size_t k = 0; k < n; ++k) {
         std::array<std::uint32_t, 3> t{};
         for (auto& v : t) v = index_of(r, nv, "triangle vertex");
@@ -280,7 +229,7 @@ SolValues parse_solb_values(std::istream& in, const std::string& path, std::size
       r.fail("truncated: SolAtVertices declares " + std::to_string(n) + " vertices, the file has " + std::to_string(r.left()) +
              " bytes left");
     out.type = types[pick];
-    out.values.reserve(static_cast<std::size_t>(n) * per);
+    detail::reserve_huge(out.values, static_cast<std::size_t>(n) * per);
     out.lines.assign(static_cast<std::size_t>(n), 0);  // no lines in a binary file
     if (width == per) {
       for (std::size_t k = 0; k < static_cast<std::size_t>(n) * per; ++k) out.values.push_back(r.real("a value"));

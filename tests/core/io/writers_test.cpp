@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "bitemesh/core/io/atomic_file.hpp"
@@ -218,8 +219,8 @@ TEST(GmshFormat, RoundTripsInBothVersions) {
   const TempDir dir;
   Mesh a = annulus_mesh();
   for (std::size_t t = 0; t < a.t2v.size(); ++t) a.triangle_refs[t] = t % 3 == 0 ? 7 : 3;  // two regions
-  for (GmshVersion v : {GmshVersion::k41, GmshVersion::k22}) {
-    const std::string path = dir.file(v == GmshVersion::k41 ? "a41.msh" : "a22.msh");
+  for (GmshVersion v : {GmshVersion::k41, GmshVersion::k22, GmshVersion::k41Binary}) {
+    const std::string path = dir.file(v == GmshVersion::k41 ? "a41.msh" : v == GmshVersion::k22 ? "a22.msh" : "a41b.msh");
     write_gmsh(a, path, v);
     const Mesh b = read_gmsh(path);
     EXPECT_EQ(a.vertices, b.vertices);
@@ -242,6 +243,50 @@ TEST(GmshFormat, RoundTripsInBothVersions) {
     EXPECT_EQ(edges(a), edges(b));
   }
   EXPECT_NE(slurp(dir.file("a41.msh")).find("$Entities"), std::string::npos);
+  EXPECT_EQ(slurp(dir.file("a41b.msh")).rfind("$MeshFormat\n4.1 1 8\n\x01\0\0\0\n$EndMeshFormat\n", 0), 0u);
+}
+
+// Gmsh's own binary MSH 4.1 (tests/data/dialects: point entities, nine node blocks, physical
+// curves) reads as the same mesh as its text form of the same geometry, to Gmsh's 16 digits.
+TEST(GmshFormat, GmshBinaryReadsAsItsTextForm) {
+  const std::string dir = std::string(BITEMESH_TEST_DATA) + "/dialects/";
+  const Mesh b = read_gmsh(dir + "gmsh_square_bin.msh"), t = read_gmsh(dir + "gmsh_square_ascii.msh");
+  ASSERT_EQ(b.vertices.size(), t.vertices.size());
+  ASSERT_GT(b.t2v.size(), 10u);
+  for (std::size_t v = 0; v < b.vertices.size(); ++v) EXPECT_LT((b.vertices[v] - t.vertices[v]).norm(), 1e-15) << v;
+  EXPECT_EQ(b.t2v, t.t2v);
+  EXPECT_EQ(b.e2v, t.e2v);
+  EXPECT_EQ(b.edge_refs, t.edge_refs);
+  EXPECT_EQ(b.triangle_refs, t.triangle_refs);
+  EXPECT_EQ(std::set<int>(b.edge_refs.begin(), b.edge_refs.end()), (std::set<int>{10, 20}));
+  EXPECT_EQ(std::set<int>(b.triangle_refs.begin(), b.triangle_refs.end()), (std::set<int>{7}));
+}
+
+TEST(GmshFormat, BadBinaryFilesFailClearly) {
+  const TempDir dir;
+  const std::string good = slurp(std::string(BITEMESH_TEST_DATA) + "/dialects/gmsh_square_bin.msh");
+  auto error_for = [&](const std::string& bytes) {
+    std::ofstream(dir.file("bad.msh"), std::ios::binary) << bytes;
+    try {
+      read_gmsh(dir.file("bad.msh"));
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  // Cut anywhere inside the sections (byte 40 ends $MeshFormat: a file of no sections): a message
+  // naming the file, never a crash or a partial mesh.
+  for (std::size_t cut = 41; cut + 20 < good.size(); cut += 11)
+    EXPECT_NE(error_for(good.substr(0, cut)).find("bad.msh"), std::string::npos) << cut;
+  // A node count the file cannot hold: refused before anything is allocated for it.
+  const std::size_t nodes = good.find("$Nodes\n") + 7;
+  std::string huge = good;
+  const std::uint64_t big = 1ull << 40;
+  std::memcpy(&huge[nodes], &big, 8);
+  EXPECT_NE(error_for(huge).find("truncated: node block count 1099511627776 needs 20 bytes each"), std::string::npos)
+      << error_for(huge);
+  EXPECT_NE(error_for("$MeshFormat\n4.1 1 4\n").find("the data size (size_t) must be 8"), std::string::npos);
+  EXPECT_NE(error_for("$MeshFormat\n2.2 1 8\n").find("the binary reader reads MSH 4.1"), std::string::npos);
 }
 
 TEST(GmshFormat, BadFiles) {
@@ -255,7 +300,7 @@ TEST(GmshFormat, BadFiles) {
     }
     return std::string();
   };
-  EXPECT_NE(error_of_file("$MeshFormat\n4.1 1 8\n$EndMeshFormat\n").find("binary"), std::string::npos);
+  EXPECT_NE(error_of_file("$MeshFormat\n4.1 1 8\n$EndMeshFormat\n").find("the byte-order int is"), std::string::npos);
   EXPECT_NE(error_of_file("$MeshFormat\n3.0 0 8\n$EndMeshFormat\n").find("unsupported .msh version"), std::string::npos);
   EXPECT_NE(error_of_file("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 2 2 0 0 1 2 3\n$EndElements\n")
                 .find("node 2, which is not defined"),
@@ -284,7 +329,9 @@ TEST(OtherFormats, VtuNodeEleAndDispatch) {
   write_mesh(m, dir.file("a.svg"), {{"quality", q}});
   EXPECT_EQ(count(slurp(dir.file("a.svg")), "<polygon"), m.t2v.size());
   EXPECT_THROW(write_mesh(m, dir.file("a.stl")), InvalidInput);
-  EXPECT_THROW(write_mesh(m, dir.file("a.mesh"), {}, /*overwrite=*/false), Error);
+  WriteOptions keep;
+  keep.overwrite = false;
+  EXPECT_THROW(write_mesh(m, dir.file("a.mesh"), {}, keep), Error);
 }
 
 }  // namespace

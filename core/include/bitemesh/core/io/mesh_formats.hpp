@@ -15,7 +15,8 @@
 
 namespace bitemesh {
 
-enum class GmshVersion { k41, k22 };
+/// k41Binary: MSH 4.1 with binary data (Gmsh's -bin), in the machine's byte order.
+enum class GmshVersion { k41, k22, k41Binary };
 
 /// Writes a Gmsh mesh: the triangles (element type 2) and the edges (type 1), with their references
 /// as physical tags (and, in 4.1, one entity per reference).
@@ -41,12 +42,18 @@ void write_vtu(const Mesh& mesh, const CellFields& fields, const std::string& pa
 /// Writes Triangle's BASE.node and BASE.ele (1-based, with markers and triangle references).
 void write_triangle_files(const Mesh& mesh, const std::string& base, bool overwrite = true);
 
+/// How write_mesh() writes, beyond the format its extension names.
+struct WriteOptions {
+  bool overwrite = true;
+  std::vector<double> svg_window;  ///< x0, x1, y0, y1 drawn by a .svg; empty: all
+  int medit_version = 2;           ///< MeshVersionFormatted of a .mesh (1 or 2) or .meshb (1 to 4)
+  bool msh_binary = false;         ///< a .msh as MSH 4.1 with binary data (Gmsh's -bin)
+};
+
 /// Writes `mesh` in the format named by the extension of `path`: .mesh (Medit), .meshb (binary
 /// Medit), .msh (Gmsh 4.1), .vtu, .node (with .ele beside it), .svg (coloured by the "quality"
 /// field if given).
-/// \param medit_version  MeshVersionFormatted of a .mesh (1 or 2) or .meshb (1 to 4)
 /// \throws InvalidInput for an unknown extension or a version the format does not have.
-void write_mesh(const Mesh& mesh, const std::string& path, const CellFields& fields = {}, bool overwrite = true,
-                const std::vector<double>& svg_window = {}, int medit_version = 2);
+void write_mesh(const Mesh& mesh, const std::string& path, const CellFields& fields = {}, const WriteOptions& options = {});
 
 }  // namespace bitemesh
