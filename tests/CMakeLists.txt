@@ -176,6 +176,8 @@ if(BITEMESH_BUILD_TOOLS)
   # mmg2d's RequiredEdges kept whole and listed, sequential and in 4 parts (tests/cli/required_edges.py).
   add_test(NAME cli_required_edges COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/required_edges.py
                                            $<TARGET_FILE:bitemesh_cli> ${data} ${CMAKE_CURRENT_BINARY_DIR}/required_edges)
+  cli_expect(mesh_freefem_msh_dialect 0 "freefem_two_regions.msh \\(32 vertices, 32 segments, 0 holes\\).*wrote +[^ ]*freefem_msh_out.mesh"
+             mesh ${data}/dialects/freefem_two_regions.msh --size 0.05 -o ${out}/freefem_msh_out.mesh)
   cli_expect(mesh_gmsh_medit_dialect 0 "gmsh_square.mesh \\(12 vertices, 12 segments, 0 holes\\).*wrote +[^ ]*gmsh_medit_out.mesh"
              mesh ${data}/dialects/gmsh_square.mesh --size 0.05 -o ${out}/gmsh_medit_out.mesh)
   cli_expect(mesh_hessian 0 "metric Hessian metric of [^ ]*grid20.mesh \\(error 0.01\\).*wrote +[^ ]*hessian.mesh"

@@ -11,6 +11,7 @@
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/fields/hessian_field.hpp"
 #include "bitemesh/core/io/medit_io.hpp"
+#include "bitemesh/core/io/mesh_formats.hpp"
 #include "bitemesh/core/fields/metric_presets.hpp"
 #include "bitemesh/core/io/poly_io.hpp"
 
@@ -19,11 +20,18 @@ namespace {
 
 InputLocation options_entity() { return {{}, 0, "options"}; }
 
+bool is_mesh_file(const std::string& path) {
+  return path.ends_with(".mesh") || path.ends_with(".meshb") || path.ends_with(".msh");
+}
+
+// A mesh file by its extension: Medit (.mesh, .meshb) or .msh (Gmsh, or FreeFem's own).
+Mesh read_mesh_file(const std::string& path) { return path.ends_with(".msh") ? read_gmsh(path) : read_medit_mesh(path); }
+
 }  // namespace
 
 Domain load_domain(const std::string& spec) {
   if (spec.ends_with(".poly")) return read_poly(spec);
-  if (spec.ends_with(".mesh") || spec.ends_with(".meshb")) return domain_from_mesh_boundary(read_medit_mesh(spec));
+  if (is_mesh_file(spec)) return domain_from_mesh_boundary(read_mesh_file(spec));
   return builtin_domain(spec);
 }
 
@@ -42,10 +50,10 @@ std::unique_ptr<MetricField> load_metric(const MetricSource& c, const Domain& do
   if (!c.size.empty()) return std::make_unique<ExpressionField>(ExpressionField::isotropic(c.size));
   if (!c.h1.empty()) return std::make_unique<ExpressionField>(ExpressionField::Form::kSizes, c.h1, c.h2, c.theta);
   if (c.sol.empty() && c.hessian.empty()) return nullptr;  // geometry only
-  const std::string bg_path = !c.background.empty() ? c.background : (domain_spec.ends_with(".mesh") || domain_spec.ends_with(".meshb") ? domain_spec : "");
+  const std::string bg_path = !c.background.empty() ? c.background : (is_mesh_file(domain_spec) ? domain_spec : "");
   if (bg_path.empty())
     throw InvalidInput("a .sol needs the mesh it lives on: give --background, or a .mesh domain", options_entity());
-  Mesh bg = read_medit_mesh(bg_path);
+  Mesh bg = read_mesh_file(bg_path);
   if (!c.sol.empty()) {
     std::vector<Metric> metrics = read_medit_sol(c.sol, bg.vertices.size(), c.sol_field);
     return std::make_unique<BackgroundMeshField>(std::move(bg), std::move(metrics));

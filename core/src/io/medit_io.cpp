@@ -30,16 +30,7 @@ using detail::Tokens;
 
 using detail::What;
 
-// Reads a 1-based vertex index and checks it against nv (known once Vertices was read).
-template <class W>
-std::uint32_t vertex_index(Tokens& t, long long nv, const W& what) {
-  const long long v = t.integer(what);
-  if (v < 1 || v > nv)
-    throw InvalidInput(detail::describe(what) + " " + std::to_string(v) + " is not a vertex (the mesh has " +
-                           std::to_string(nv) + " vertices, numbered from 1)",
-                       {t.name(), t.last_line(), ""});
-  return static_cast<std::uint32_t>(v - 1);
-}
+using detail::vertex_index;
 
 void read_header(Tokens& t, const std::string& kw, int& dim) {
   if (kw == "meshversionformatted") {

@@ -189,8 +189,53 @@ bool is_binary_gmsh(std::istream& in) {
 
 }  // namespace
 
+// Whether the first thing in the file is a digit: FreeFem's .msh ("nv nt nbe"), not Gmsh's.
+bool is_freefem_msh(std::istream& in) {
+  const std::istream::pos_type start = in.tellg();
+  if (start == std::istream::pos_type(-1)) return false;
+  char c = 0;
+  while (in.get(c) && (c == ' ' || c == '\n' || c == '\r' || c == '\t')) {
+  }
+  in.clear();
+  in.seekg(start);
+  return c >= '0' && c <= '9';
+}
+
+// FreeFem's own .msh (savemesh(Th, "x.msh")): "nv nt nbe", then nv lines "x y label", nt lines
+// "i j k region", nbe lines "i j label" (1-based).
+Mesh parse_freefem_msh(std::istream& in, const std::string& path) {
+  Tokens t(in, path);
+  Mesh m;
+  m.source = path;
+  const long long nv = t.count("the vertex count"), nt = t.count("the triangle count"), nbe = t.count("the boundary edge count");
+  detail::reserve_huge(m.vertices, t.reservation(nv, 6));
+  detail::reserve_huge(m.vertex_refs, t.reservation(nv, 6));
+  for (long long k = 0; k < nv; ++k) {
+    const double x = t.real(detail::What{"vertex", k + 1, "x"}), y = t.real(detail::What{"vertex", k + 1, "y"});
+    m.vertices.emplace_back(x, y);
+    m.vertex_refs.push_back(static_cast<int>(t.integer(detail::What{"vertex", k + 1, "label"})));
+  }
+  detail::reserve_huge(m.t2v, t.reservation(nt, 8));
+  detail::reserve_huge(m.triangle_refs, t.reservation(nt, 8));
+  for (long long k = 0; k < nt; ++k) {
+    std::array<std::uint32_t, 3> tri{};
+    for (auto& v : tri) v = detail::vertex_index(t, nv, detail::What{"triangle", k + 1, "vertex"});
+    m.t2v.push_back(tri);
+    m.triangle_refs.push_back(static_cast<int>(t.integer(detail::What{"triangle", k + 1, "region"})));
+  }
+  for (long long k = 0; k < nbe; ++k) {
+    const std::uint32_t a = detail::vertex_index(t, nv, detail::What{"boundary edge", k + 1, "vertex"});
+    const std::uint32_t b = detail::vertex_index(t, nv, detail::What{"boundary edge", k + 1, "vertex"});
+    m.e2v.push_back({a, b});
+    m.edge_refs.push_back(static_cast<int>(t.integer(detail::What{"boundary edge", k + 1, "label"})));
+  }
+  if (!t.done()) t.fail("more after the " + std::to_string(nbe) + " boundary edges that the header counts");
+  return m;
+}
+
 Mesh parse_gmsh(std::istream& in, const std::string& path) {
   if (is_binary_gmsh(in)) return detail::parse_gmsh_binary(in, path);
+  if (is_freefem_msh(in)) return parse_freefem_msh(in, path);
   Tokens t(in, path);
   Mesh m;
   m.source = path;

@@ -262,6 +262,36 @@ TEST(GmshFormat, GmshBinaryReadsAsItsTextForm) {
   EXPECT_EQ(std::set<int>(b.triangle_refs.begin(), b.triangle_refs.end()), (std::set<int>{7}));
 }
 
+// FreeFem's own .msh (savemesh(Th, "x.msh"), tests/data/dialects) is the mesh that its savemesh
+// .mesh of the same geometry holds: the same vertices, triangles with their regions, and boundary
+// edges with their labels.
+TEST(FreeFemMsh, ReadsAsTheSameMeshAsItsMeditForm) {
+  const std::string dir = std::string(BITEMESH_TEST_DATA) + "/dialects/";
+  const Mesh f = read_gmsh(dir + "freefem_two_regions.msh"), m = read_medit_mesh(dir + "freefem_two_regions.mesh");
+  EXPECT_EQ(f.vertices.size(), 57u);
+  EXPECT_EQ(f.vertices, m.vertices);
+  EXPECT_EQ(f.vertex_refs, m.vertex_refs);
+  EXPECT_EQ(f.t2v, m.t2v);
+  EXPECT_EQ(f.triangle_refs, m.triangle_refs);
+  EXPECT_EQ(f.e2v, m.e2v);
+  EXPECT_EQ(f.edge_refs, m.edge_refs);
+  const TempDir tmp;
+  auto error_for = [&](const std::string& text) {
+    std::ofstream(tmp.file("bad.msh")) << text;
+    try {
+      read_gmsh(tmp.file("bad.msh"));
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_for("3 1 0\n0 0 1\n1 0 1\n0 1 1\n1 2 4 0\n").find("bad.msh:5: triangle 1 vertex 4 is not a vertex (the mesh has 3"),
+            std::string::npos);
+  EXPECT_NE(error_for("3 1 1\n0 0 1\n1 0 1\n0 1 1\n1 2 3 0\n").find("unexpected end of file: expected boundary edge 1 vertex"),
+            std::string::npos);
+  EXPECT_NE(error_for("3 0 0\n0 0 1\n1 0 1\n0 1 1\n7\n").find("more after the 0 boundary edges"), std::string::npos);
+}
+
 TEST(GmshFormat, BadBinaryFilesFailClearly) {
   const TempDir dir;
   const std::string good = slurp(std::string(BITEMESH_TEST_DATA) + "/dialects/gmsh_square_bin.msh");

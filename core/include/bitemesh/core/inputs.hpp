@@ -15,8 +15,9 @@
 
 namespace bitemesh {
 
-/// A domain from a built-in name (builtin_domain), a Triangle .poly, or the boundary of a Medit
-/// .mesh (domain_from_mesh_boundary), by the extension. Not validated (prepare() does it).
+/// A domain from a built-in name (builtin_domain), a Triangle .poly, or the boundary of a mesh
+/// (domain_from_mesh_boundary) in a Medit .mesh or .meshb or a .msh (Gmsh's, or FreeFem's own), by
+/// the extension. Not validated (prepare() does it).
 /// \throws InvalidInput naming the file and line, or the unknown name.
 Domain load_domain(const std::string& spec);
 

@@ -23,10 +23,12 @@ enum class GmshVersion { k41, k22, k41Binary };
 /// \throws Error if the file cannot be written, or exists and overwrite is false.
 void write_gmsh(const Mesh& mesh, const std::string& path, GmshVersion version = GmshVersion::k41, bool overwrite = true);
 
-/// Reads a Gmsh 2.2 or 4.1 ASCII mesh: its nodes, its 2-node lines (as e2v) and 3-node triangles;
-/// references are the physical tags (or the entity tags where there are none). Other element types
-/// are skipped. z must be 0.
-/// \throws InvalidInput naming the file and line.
+/// Reads a .msh: Gmsh 2.2 or 4.1 (text, or 4.1 with binary data): its nodes, its 2-node lines (as
+/// e2v) and 3-node triangles; references are the physical tags (or the entity tags where there are
+/// none). Other element types are skipped. z must be 0. A file that starts with a number is
+/// FreeFem's own .msh (savemesh's "nv nt nbe" header; vertex labels, triangle regions and boundary
+/// edge labels as the references).
+/// \throws InvalidInput naming the file and line (or byte).
 Mesh read_gmsh(const std::string& path);
 /// Reads Gmsh text from a stream; `name` is used in messages.
 Mesh parse_gmsh(std::istream& in, const std::string& name);
