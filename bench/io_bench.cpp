@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -14,8 +15,10 @@
 #include <string>
 #include <vector>
 
+#include "bitemesh/core/fields/background_field.hpp"
 #include "bitemesh/core/io/medit_io.hpp"
 #include "bitemesh/core/io/mesh_formats.hpp"
+#include "bitemesh/parallel/generate.hpp"
 
 namespace {
 
@@ -91,13 +94,25 @@ void rate(benchmark::State& state, const std::filesystem::path& file) {
   state.counters["file_MB"] = static_cast<double>(bytes) / 1e6;
 }
 
+// 10^5 and 10^6 elements; 10^7 too with BITEMESH_BENCH_LARGE=1 (out of the CI smoke run: each
+// 10^7 case writes a file of about 0.5 GB and takes seconds).
+bool large() {
+  const char* e = std::getenv("BITEMESH_BENCH_LARGE");
+  return e && *e == '1';
+}
+void io_sizes(benchmark::internal::Benchmark* b) {
+  b->Arg(100000)->Arg(1000000);
+  if (large()) b->Arg(10000000);
+  b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
 void BM_WriteMedit(benchmark::State& state) {
   const Mesh m = jittered_grid(state.range(0));
   const auto file = file_in_scratch("w", state.range(0), ".mesh");
   for (auto _ : state) write_medit_mesh(m, file.string());
   rate(state, file);
 }
-BENCHMARK(BM_WriteMedit)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WriteMedit)->Apply(io_sizes);
 
 void BM_ReadMedit(benchmark::State& state) {
   const auto file = file_in_scratch("r", state.range(0), ".mesh");
@@ -105,7 +120,7 @@ void BM_ReadMedit(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(read_medit_mesh(file.string()));
   rate(state, file);
 }
-BENCHMARK(BM_ReadMedit)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReadMedit)->Apply(io_sizes);
 
 void BM_WriteSol(benchmark::State& state) {
   const std::vector<Metric> metrics = metrics_of(jittered_grid(state.range(0)));
@@ -113,7 +128,7 @@ void BM_WriteSol(benchmark::State& state) {
   for (auto _ : state) write_medit_sol(metrics, file.string());
   rate(state, file);
 }
-BENCHMARK(BM_WriteSol)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WriteSol)->Apply(io_sizes);
 
 void BM_ReadSol(benchmark::State& state) {
   const std::vector<Metric> metrics = metrics_of(jittered_grid(state.range(0)));
@@ -122,7 +137,7 @@ void BM_ReadSol(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(read_medit_sol(file.string(), metrics.size()));
   rate(state, file);
 }
-BENCHMARK(BM_ReadSol)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReadSol)->Apply(io_sizes);
 
 void BM_WriteGmsh(benchmark::State& state) {
   const Mesh m = jittered_grid(state.range(0));
@@ -130,7 +145,7 @@ void BM_WriteGmsh(benchmark::State& state) {
   for (auto _ : state) write_gmsh(m, file.string());
   rate(state, file);
 }
-BENCHMARK(BM_WriteGmsh)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WriteGmsh)->Apply(io_sizes);
 
 void BM_ReadGmsh(benchmark::State& state) {
   const auto file = file_in_scratch("r", state.range(0), ".msh");
@@ -138,7 +153,7 @@ void BM_ReadGmsh(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(read_gmsh(file.string()));
   rate(state, file);
 }
-BENCHMARK(BM_ReadGmsh)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReadGmsh)->Apply(io_sizes);
 
 void BM_WriteGmshBinary(benchmark::State& state) {
   const Mesh m = jittered_grid(state.range(0));
@@ -146,7 +161,7 @@ void BM_WriteGmshBinary(benchmark::State& state) {
   for (auto _ : state) write_gmsh(m, file.string(), GmshVersion::k41Binary);
   rate(state, file);
 }
-BENCHMARK(BM_WriteGmshBinary)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WriteGmshBinary)->Apply(io_sizes);
 
 void BM_ReadGmshBinary(benchmark::State& state) {
   const auto file = file_in_scratch("rb", state.range(0), ".msh");
@@ -154,7 +169,7 @@ void BM_ReadGmshBinary(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(read_gmsh(file.string()));
   rate(state, file);
 }
-BENCHMARK(BM_ReadGmshBinary)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReadGmshBinary)->Apply(io_sizes);
 
 void BM_WriteMeshb(benchmark::State& state) {
   const Mesh m = jittered_grid(state.range(0));
@@ -162,7 +177,7 @@ void BM_WriteMeshb(benchmark::State& state) {
   for (auto _ : state) write_meshb(m, file.string());
   rate(state, file);
 }
-BENCHMARK(BM_WriteMeshb)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WriteMeshb)->Apply(io_sizes);
 
 void BM_ReadMeshb(benchmark::State& state) {
   const auto file = file_in_scratch("r", state.range(0), ".meshb");
@@ -170,6 +185,71 @@ void BM_ReadMeshb(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(read_meshb(file.string()));
   rate(state, file);
 }
-BENCHMARK(BM_ReadMeshb)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReadMeshb)->Apply(io_sizes);
+
+// The mmg2d form end to end, in process, on one thread (issue 24: reading plus writing at most 15 %
+// of the wall time): a background of range(0) triangles (a jittered grid) with a constant 1:4
+// metric at its vertices that asks for range(0) / 2 triangles, written once as .mesh + .sol; each iteration reads them, builds the
+// domain and the background field, meshes (parallel::generate, 1 thread), and writes out.mesh and
+// out.sol (the metric at the new vertices), as `bitemesh mesh bg.mesh -sol bg.sol -out out.mesh
+// --threads 1 -hgrad -1` does. Counters: seconds per phase, and io_share = (read + write) / all.
+// With BITEMESH_BENCH_LARGE=1 only (about 10 s an iteration at 2e6 background triangles).
+void BM_MmgFormEndToEnd(benchmark::State& state) {
+  const auto bg_path = file_in_scratch("e2e", state.range(0), ".mesh");
+  const auto sol_path = file_in_scratch("e2e", state.range(0), ".sol");
+  const auto out_path = file_in_scratch("e2e_out", state.range(0), ".mesh");
+  const auto out_sol = file_in_scratch("e2e_out", state.range(0), ".sol");
+  {
+    const Mesh bg = jittered_grid(state.range(0));
+    // Half as many output triangles as background ones (10^6 on a 10^6-vertex background): the
+    // ideal count of radii 4 h and h on the unit square is 1 / (4 h^2) / (sqrt3 / 4) = 1 / (sqrt3 h^2).
+    const double h2 = 1.0 / std::sqrt(std::sqrt(3.0) * static_cast<double>(state.range(0)) / 2.0);
+    write_medit_mesh(bg, bg_path.string());
+    write_medit_sol(std::vector<Metric>(bg.vertices.size(), metric_from_radii(4.0 * h2, h2, 0.5)), sol_path.string());
+  }
+  double read = 0, setup = 0, mesh = 0, write = 0;
+  std::size_t triangles = 0;
+  using clock = std::chrono::steady_clock;
+  auto since = [](clock::time_point& t) {
+    const auto now = clock::now();
+    const double s = std::chrono::duration<double>(now - t).count();
+    t = now;
+    return s;
+  };
+  for (auto _ : state) {
+    auto t = clock::now();
+    Mesh bg = read_medit_mesh(bg_path.string());
+    std::vector<Metric> metrics = read_medit_sol(sol_path.string(), bg.vertices.size());
+    read += since(t);
+    const Domain d = domain_from_mesh_boundary(bg);
+    const BackgroundMeshField field(std::move(bg), std::move(metrics));
+    Options o;
+    o.spacing.alpha = 0.0;  // -hgrad -1
+    parallel::ParallelOptions po;
+    po.threads = 1;
+    setup += since(t);
+    const Result r = parallel::generate(d, &field, o, po);
+    mesh += since(t);
+    std::vector<Metric> at(r.mesh.vertices.size());
+    field.at_many(r.mesh.vertices, at);
+    setup += since(t);
+    write_medit_mesh(r.mesh, out_path.string());
+    write_medit_sol(at, out_sol.string());
+    write += since(t);
+    triangles = r.mesh.t2v.size();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["read_s"] = read / n;
+  state.counters["setup_s"] = setup / n;  // the domain, the background field, the metric at the new vertices
+  state.counters["mesh_s"] = mesh / n;
+  state.counters["write_s"] = write / n;
+  state.counters["io_share"] = (read + write) / (read + setup + mesh + write);
+  state.counters["triangles"] = static_cast<double>(triangles);
+}
+const bool end_to_end_registered = large() && benchmark::RegisterBenchmark("BM_MmgFormEndToEnd", BM_MmgFormEndToEnd)
+                                                    ->Arg(2000000)
+                                                    ->Iterations(1)
+                                                    ->Unit(benchmark::kSecond)
+                                                    ->UseRealTime() != nullptr;
 
 }  // namespace

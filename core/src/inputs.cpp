@@ -29,13 +29,19 @@ Mesh read_mesh_file(const std::string& path) { return path.ends_with(".msh") ? r
 
 }  // namespace
 
-Domain load_domain(const std::string& spec) {
+Domain load_domain(const std::string& spec, Mesh* mesh) {
   if (spec.ends_with(".poly")) return read_poly(spec);
-  if (is_mesh_file(spec)) return domain_from_mesh_boundary(read_mesh_file(spec));
+  if (is_mesh_file(spec)) {
+    Mesh m = read_mesh_file(spec);
+    Domain d = domain_from_mesh_boundary(m);
+    if (mesh) *mesh = std::move(m);
+    return d;
+  }
   return builtin_domain(spec);
 }
 
-std::unique_ptr<MetricField> load_metric(const MetricSource& c, const Domain& domain, const std::string& domain_spec) {
+std::unique_ptr<MetricField> load_metric(const MetricSource& c, const Domain& domain, const std::string& domain_spec,
+                                         Mesh* domain_mesh) {
   const int given = int(!c.preset.empty()) + int(!c.size.empty()) + int(!c.h1.empty() || !c.h2.empty()) +
                     int(!c.sol.empty()) + int(!c.hessian.empty());
   if (given > 1)
@@ -53,7 +59,8 @@ std::unique_ptr<MetricField> load_metric(const MetricSource& c, const Domain& do
   const std::string bg_path = !c.background.empty() ? c.background : (is_mesh_file(domain_spec) ? domain_spec : "");
   if (bg_path.empty())
     throw InvalidInput("a .sol needs the mesh it lives on: give --background, or a .mesh domain", options_entity());
-  Mesh bg = read_mesh_file(bg_path);
+  const bool have = domain_mesh && bg_path == domain_spec && !domain_mesh->vertices.empty();
+  Mesh bg = have ? std::move(*domain_mesh) : read_mesh_file(bg_path);
   if (!c.sol.empty()) {
     std::vector<Metric> metrics = read_medit_sol(c.sol, bg.vertices.size(), c.sol_field);
     return std::make_unique<BackgroundMeshField>(std::move(bg), std::move(metrics));

@@ -250,9 +250,11 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
 int run_mesh(const std::vector<std::string>& args) {
   MeshRequest q;
   if (!parse(args, q)) return kExitOk;
-  Domain domain = load_domain(q.domain_spec);
+  Mesh domain_mesh;  // the mmg2d form's input mesh, read once for the domain and the background
+  Domain domain = load_domain(q.domain_spec, &domain_mesh);
   for (const int m : q.required_markers) require_vertices_with_marker(domain, m);
-  const std::unique_ptr<MetricField> metric = load_metric(q.metric, domain, q.domain_spec);
+  const std::unique_ptr<MetricField> metric = load_metric(q.metric, domain, q.domain_spec, &domain_mesh);
+  domain_mesh = Mesh{};
   // bitemesh-mpi: every process meshes its share; rank 0 gets the mesh, reports and writes.
 #ifdef BITEMESH_MPI_DRIVER
   int rank = 0;

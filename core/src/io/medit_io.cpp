@@ -11,7 +11,6 @@
 #include <limits>
 #include <map>
 #include <numeric>
-#include <set>
 #include <sstream>
 
 #include "bitemesh/core/io/atomic_file.hpp"
@@ -364,29 +363,70 @@ double distance_to_segments(const Domain& d, const Vec2& p) {
 Domain domain_from_mesh_boundary(const Mesh& mesh) {
   if (mesh.e2v.empty() && mesh.t2v.empty())
     throw InvalidInput("the mesh has neither Edges nor Triangles, so it bounds no domain", {mesh.source, 0, ""});
-  // The triangles' edges: how many triangles share each, the first one's orientation (its
-  // triangle on the left) and the two triangles. Those of one triangle are the boundary.
+  // The triangles' edges in (smaller vertex, larger vertex) order: how many triangles share each,
+  // the first one's orientation (its triangle on the left) and the first two triangles. Those of
+  // one triangle are the boundary. A counting sort of the half-edges on their smaller vertex, then
+  // each vertex's few half-edges matched by their other end (a std::map of the edges took 1.9 s of
+  // a 10^6-vertex background's 2.3 s here).
   struct EdgeUse {
+    std::uint32_t lo = 0, hi = 0;
     int count = 0;
+    bool segment = false;  // one of the domain's segments (below)
     std::array<std::uint32_t, 2> oriented{};
     std::array<std::uint32_t, 2> triangles{};
   };
-  using Key = std::pair<std::uint32_t, std::uint32_t>;
-  std::map<Key, EdgeUse> edge_use;
-  for (std::uint32_t ti = 0; ti < mesh.t2v.size(); ++ti) {
-    const auto& t = mesh.t2v[ti];
-    const bool ccw = orient2d(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]) >= 0;
-    for (int i = 0; i < 3; ++i) {
-      std::uint32_t a = t[i], b = t[(i + 1) % 3];
-      if (!ccw) std::swap(a, b);
-      EdgeUse& u = edge_use[{std::min(a, b), std::max(a, b)}];
-      if (u.count < 2) u.triangles[static_cast<std::size_t>(u.count)] = ti;
-      if (u.count == 0) u.oriented = {a, b};
-      ++u.count;
+  std::vector<EdgeUse> edge_use;
+  {
+    const std::size_t nt = mesh.t2v.size();
+    std::vector<std::uint8_t> ccw(nt);
+    for (std::size_t ti = 0; ti < nt; ++ti) {
+      const auto& t = mesh.t2v[ti];
+      ccw[ti] = orient2d(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]) >= 0;
+    }
+    auto ends = [&](std::size_t h) {
+      const auto& t = mesh.t2v[h / 3];
+      return std::array<std::uint32_t, 2>{t[h % 3], t[(h % 3 + 1) % 3]};
+    };
+    auto lo_of = [&](std::size_t h) { const auto e = ends(h); return std::min(e[0], e[1]); };
+    auto hi_of = [&](std::size_t h) { const auto e = ends(h); return std::max(e[0], e[1]); };
+    std::vector<std::uint32_t> first(mesh.vertices.size() + 1, 0);
+    for (std::size_t h = 0; h < 3 * nt; ++h) ++first[lo_of(h) + 1];
+    for (std::size_t v = 1; v < first.size(); ++v) first[v] += first[v - 1];
+    std::vector<std::uint32_t> half, cursor(first.begin(), first.end() - 1);
+    detail::reserve_huge(half, 3 * nt);
+    half.resize(3 * nt);
+    for (std::size_t h = 0; h < 3 * nt; ++h) half[cursor[lo_of(h)]++] = static_cast<std::uint32_t>(h);
+    detail::reserve_huge(edge_use, 3 * nt / 2 + mesh.vertices.size());
+    for (std::size_t v = 0; v + 1 < first.size(); ++v) {
+      const auto b = half.begin() + first[v], e = half.begin() + first[v + 1];
+      // Insertion sort by the other end: stable (triangle order within an edge), a few items.
+      for (auto i = b; i != e; ++i)
+        for (auto j = i; j != b && hi_of(*(j - 1)) > hi_of(*j); --j) std::iter_swap(j - 1, j);
+      for (auto i = b; i != e; ++i) {
+        const std::uint32_t h = *i, ti = h / 3;
+        if (edge_use.empty() || edge_use.back().lo != v || edge_use.back().hi != hi_of(h)) {
+          EdgeUse u;
+          u.lo = static_cast<std::uint32_t>(v), u.hi = hi_of(h);
+          const auto [a, c] = ends(h);
+          u.oriented = ccw[ti] ? std::array<std::uint32_t, 2>{a, c} : std::array<std::uint32_t, 2>{c, a};
+          edge_use.push_back(u);
+        }
+        EdgeUse& u = edge_use.back();
+        if (u.count < 2) u.triangles[static_cast<std::size_t>(u.count)] = ti;
+        ++u.count;
+      }
     }
   }
+  auto edge_of = [&](std::uint32_t a, std::uint32_t b) -> EdgeUse* {
+    const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+    const auto it = std::lower_bound(edge_use.begin(), edge_use.end(), std::pair{lo, hi},
+                                     [](const EdgeUse& u, const std::pair<std::uint32_t, std::uint32_t>& k) {
+                                       return u.lo != k.first ? u.lo < k.first : u.hi < k.second;
+                                     });
+    return it != edge_use.end() && it->lo == lo && it->hi == hi ? &*it : nullptr;
+  };
   std::vector<std::array<std::uint32_t, 2>> tri_boundary;
-  for (const auto& [key, u] : edge_use)
+  for (const EdgeUse& u : edge_use)
     if (u.count == 1) tri_boundary.push_back(u.oriented);
   auto ref_of = [&](std::uint32_t t) { return t < mesh.triangle_refs.size() ? mesh.triangle_refs[t] : 0; };
   Domain d;
@@ -410,11 +450,12 @@ Domain domain_from_mesh_boundary(const Mesh& mesh) {
   // boundary, constrained and protected like any other (reference 0 unless Edges gives one), and
   // each connected subdomain gets a region point with its reference, which the mesh's triangles
   // take (pipeline.hpp, finish()), as mmg2d keeps them.
-  std::set<Key> is_segment;
-  for (const auto& e : edges) is_segment.insert({std::min(e[0], e[1]), std::max(e[0], e[1])});
-  for (const auto& [key, u] : edge_use)
-    if (u.count == 2 && ref_of(u.triangles[0]) != ref_of(u.triangles[1]) && is_segment.insert(key).second) {
-      d.segments.push_back({use(key.first), use(key.second)});
+  for (const auto& e : edges)
+    if (EdgeUse* u = edge_of(e[0], e[1])) u->segment = true;
+  for (EdgeUse& u : edge_use)
+    if (u.count == 2 && ref_of(u.triangles[0]) != ref_of(u.triangles[1]) && !u.segment) {
+      u.segment = true;
+      d.segments.push_back({use(u.lo), use(u.hi)});
       d.segment_markers.push_back(0);
     }
   if (!mesh.t2v.empty()) {
@@ -424,8 +465,8 @@ Domain domain_from_mesh_boundary(const Mesh& mesh) {
       while (component[t] != t) t = component[t] = component[component[t]];
       return t;
     };
-    for (const auto& [key, u] : edge_use)
-      if (u.count == 2 && !is_segment.count(key)) component[root(u.triangles[0])] = root(u.triangles[1]);
+    for (const EdgeUse& u : edge_use)
+      if (u.count == 2 && !u.segment) component[root(u.triangles[0])] = root(u.triangles[1]);
     // Each subdomain's point: the incentre of its triangle with the largest inscribed circle, the
     // point furthest from the subdomain's boundary that a triangle offers (curve resampling moves
     // the boundary by up to its tolerance).

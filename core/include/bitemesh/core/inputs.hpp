@@ -12,14 +12,17 @@
 #include "bitemesh/core/fields/control_spacing.hpp"
 #include "bitemesh/core/domain/domain.hpp"
 #include "bitemesh/core/fields/metric_field.hpp"
+#include "bitemesh/core/mesh.hpp"
 
 namespace bitemesh {
 
 /// A domain from a built-in name (builtin_domain), a Triangle .poly, or the boundary of a mesh
 /// (domain_from_mesh_boundary) in a Medit .mesh or .meshb or a .msh (Gmsh's, or FreeFem's own), by
 /// the extension. Not validated (prepare() does it).
+/// \param mesh  if not null and spec is a mesh file, receives the mesh read (load_metric() can then
+///              take it as the background instead of reading the file again)
 /// \throws InvalidInput naming the file and line, or the unknown name.
-Domain load_domain(const std::string& spec);
+Domain load_domain(const std::string& spec, Mesh* mesh = nullptr);
 
 /// Where the numerical metric comes from: at most one of preset, size, h1/h2(/theta), sol and
 /// hessian; none is geometry only.
@@ -39,9 +42,12 @@ struct MetricSource {
 };
 
 /// The field `source` names, for `domain` (read from `domain_spec`); null for geometry only.
+/// `domain_mesh`: the mesh load_domain() read from domain_spec, if any; where it is the
+/// background, it is moved from instead of reading the file again.
 /// \throws InvalidInput for two sources, half of a pair, a background without a .sol, or a .sol
 ///         without a mesh; what the readers and ExpressionField throw.
-std::unique_ptr<MetricField> load_metric(const MetricSource& source, const Domain& domain, const std::string& domain_spec);
+std::unique_ptr<MetricField> load_metric(const MetricSource& source, const Domain& domain, const std::string& domain_spec,
+                                         Mesh* domain_mesh = nullptr);
 
 /// mmg2d's gradation as Def 4.19's alpha: hgrad g >= 1 gives alpha = g - 1; -1 (mmg2d's "none")
 /// and 0 turn the smoothing off. \throws InvalidInput for any other value (naming `option`).
