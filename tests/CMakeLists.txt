@@ -19,7 +19,8 @@ set(core_tests
   error generate curves_pipeline flat_map
   algebra/metric algebra/metric_distance algebra/predicates algebra/ellipse
   domain/domain domain/lfs domain/boundary_curves
-  fields/metric_field fields/background_field fields/control_spacing fields/control_spacing_steps fields/hessian_field
+  fields/metric_field fields/metric_presets fields/background_field fields/control_spacing fields/control_spacing_steps
+  fields/hessian_field
   biting/biter biting/candidate_queue biting/edge_collapse
   triangulation/triangulation triangulation/cdt triangulation/metric_flips triangulation/smoothing
   quality/quality
