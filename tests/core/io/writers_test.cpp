@@ -215,6 +215,17 @@ std::size_t count(const std::string& text, const std::string& what) {
   return n;
 }
 
+// What read_gmsh says of a file dir/bad.msh holding `bytes` (empty if it reads it).
+std::string msh_error(const TempDir& dir, const std::string& bytes) {
+  std::ofstream(dir.file("bad.msh"), std::ios::binary) << bytes;
+  try {
+    read_gmsh(dir.file("bad.msh"));
+  } catch (const InvalidInput& e) {
+    return std::string(e.what());
+  }
+  return std::string();
+}
+
 TEST(GmshFormat, RoundTripsInBothVersions) {
   const TempDir dir;
   Mesh a = annulus_mesh();
@@ -276,15 +287,7 @@ TEST(FreeFemMsh, ReadsAsTheSameMeshAsItsMeditForm) {
   EXPECT_EQ(f.e2v, m.e2v);
   EXPECT_EQ(f.edge_refs, m.edge_refs);
   const TempDir tmp;
-  auto error_for = [&](const std::string& text) {
-    std::ofstream(tmp.file("bad.msh")) << text;
-    try {
-      read_gmsh(tmp.file("bad.msh"));
-    } catch (const InvalidInput& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  auto error_for = [&](const std::string& text) { return msh_error(tmp, text); };
   EXPECT_NE(error_for("3 1 0\n0 0 1\n1 0 1\n0 1 1\n1 2 4 0\n").find("bad.msh:5: triangle 1 vertex 4 is not a vertex (the mesh has 3"),
             std::string::npos);
   EXPECT_NE(error_for("3 1 1\n0 0 1\n1 0 1\n0 1 1\n1 2 3 0\n").find("unexpected end of file: expected boundary edge 1 vertex"),
@@ -295,15 +298,7 @@ TEST(FreeFemMsh, ReadsAsTheSameMeshAsItsMeditForm) {
 TEST(GmshFormat, BadBinaryFilesFailClearly) {
   const TempDir dir;
   const std::string good = slurp(std::string(BITEMESH_TEST_DATA) + "/dialects/gmsh_square_bin.msh");
-  auto error_for = [&](const std::string& bytes) {
-    std::ofstream(dir.file("bad.msh"), std::ios::binary) << bytes;
-    try {
-      read_gmsh(dir.file("bad.msh"));
-    } catch (const InvalidInput& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  auto error_for = [&](const std::string& bytes) { return msh_error(dir, bytes); };
   // Cut anywhere inside the sections (byte 40 ends $MeshFormat: a file of no sections): a message
   // naming the file, never a crash or a partial mesh.
   for (std::size_t cut = 41; cut + 20 < good.size(); cut += 11)
@@ -321,15 +316,7 @@ TEST(GmshFormat, BadBinaryFilesFailClearly) {
 
 TEST(GmshFormat, BadFiles) {
   const TempDir dir;
-  auto error_of_file = [&](const std::string& text) {
-    std::ofstream(dir.file("bad.msh")) << text;
-    try {
-      read_gmsh(dir.file("bad.msh"));
-    } catch (const InvalidInput& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  auto error_of_file = [&](const std::string& text) { return msh_error(dir, text); };
   EXPECT_NE(error_of_file("$MeshFormat\n4.1 1 8\n$EndMeshFormat\n").find("the byte-order int is"), std::string::npos);
   EXPECT_NE(error_of_file("$MeshFormat\n3.0 0 8\n$EndMeshFormat\n").find("unsupported .msh version"), std::string::npos);
   EXPECT_NE(error_of_file("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 2 2 0 0 1 2 3\n$EndElements\n")
