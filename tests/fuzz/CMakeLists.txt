@@ -22,4 +22,7 @@ foreach(name ${fuzz_targets})
     bitemesh_warnings(fuzz_${name})
   endif()
 endforeach()
+# The guard itself: what a target accepts and what aborts (issue 23, defect 1).
+bitemesh_test(fuzz_common_test fuzz_common_test.cpp)
+target_include_directories(fuzz_common_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 bitemesh_default_timeouts(${CMAKE_CURRENT_SOURCE_DIR} 600)
