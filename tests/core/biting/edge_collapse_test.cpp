@@ -177,6 +177,32 @@ TEST(EdgeCollapse, FewerShortEdgesUnderATurningMetric) {
   EXPECT_EQ(q.points, p.points);
 }
 
+// A dying triangle's constrained side passes its flag on (issue 23): the unit square's corners
+// round an interior point b near a = (0, 0), a fan of four triangles. Collapsing b into a kills
+// (a, c, b) and (f, a, b), whose sides a-c and f-a are boundary constraints; the triangles across
+// b-c and b-f take those sides, so their flags must come with them. Exactly the four sides are
+// flagged after, the diagonal a-e is not.
+TEST(EdgeCollapse, ADyingTrianglesConstrainedSideKeepsItsFlag) {
+  const std::vector<Vec2> pts = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.2, 0.2}};  // a, c, e, f, b
+  const std::vector<std::array<std::uint32_t, 2>> square = {{0, 1}, {1, 2}, {2, 3}, {3, 0}};
+  ConstrainedTriangulation ct = constrained_delaunay(pts, square, {}, true);
+  ASSERT_EQ(ct.tri.t2v.size(), 4u);
+  const std::array<std::array<std::uint32_t, 2>, 1> edge = {{{0, 4}}};
+  const std::array<Vec2, 1> to = {Vec2(0, 0)};
+  collapse_edges(ct, edge, to);
+  ASSERT_EQ(ct.tri.vertices.size(), 4u);
+  ASSERT_EQ(ct.tri.t2v.size(), 2u);
+  std::size_t flagged = 0;
+  for (std::size_t t = 0; t < 2; ++t)
+    for (int i = 0; i < 3; ++i) {
+      const auto [p, q] = std::minmax(ct.tri.t2v[t][(i + 1) % 3], ct.tri.t2v[t][(i + 2) % 3]);
+      const bool side = (q - p == 1) || (p == 0 && q == 3);  // a-c, c-e, e-f, f-a; a-e is the diagonal
+      EXPECT_EQ(ct.t2c[t][i] != 0, side) << "triangle " << t << " edge " << p << "-" << q;
+      flagged += ct.t2c[t][i] != 0;
+    }
+  EXPECT_EQ(flagged, 4u);
+}
+
 // The plan made in place on the triangulation (collapse_edges, what triangulate()'s rounds do):
 // a valid triangulation with symmetric neighbours and constraint flags, covering the domain, with
 // the planned points gone and the others renumbered in order, and the same points as the
