@@ -415,30 +415,38 @@ TEST(Parallel, SameMeshForAnyThreadCount) {
   }
 }
 
-// Region points tag the triangles on the parallel path too: the seams are constraints of the
-// parts but not of the stitched mesh, so a region's tag floods across them; an inner square as an
-// internal boundary keeps its own. The same tags on 1 and 2 threads.
-TEST(Parallel, RegionTagsCrossSeamsAndStopAtSegments) {
-  const Domain d = test::two_regions_domain();
-  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.01); });
+// Meshes d in 4 parts on 1 and on 2 threads, runs check(result, threads) on each, and expects the
+// same mesh from both.
+template <class Check>
+void in_four_parts_on_1_and_2_threads(const Domain& d, const MetricField& metric, Check&& check) {
   ParallelOptions po;
   po.partition.parts = 4;
   std::string reference;
   for (const int threads : {1, 2}) {
     po.threads = threads;
     ParallelReport rep;
-    const Result r = generate(d, &iso, {}, po, &rep);
+    const Result r = generate(d, &metric, {}, po, &rep);
     ASSERT_EQ(rep.parts, 4);
+    check(r, threads);
+    const std::string b = bytes_of(r.mesh);
+    if (reference.empty()) reference = b;
+    EXPECT_TRUE(b == reference) << threads << " threads gave another mesh";
+  }
+}
+
+// Region points tag the triangles on the parallel path too: the seams are constraints of the
+// parts but not of the stitched mesh, so a region's tag floods across them; an inner square as an
+// internal boundary keeps its own. The same tags on 1 and 2 threads.
+TEST(Parallel, RegionTagsCrossSeamsAndStopAtSegments) {
+  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.01); });
+  in_four_parts_on_1_and_2_threads(test::two_regions_domain(), iso, [](const Result& r, int threads) {
     for (std::size_t t = 0; t < r.mesh.t2v.size(); ++t) {
       const auto& v = r.mesh.t2v[t];
       const Vec2 c = (r.mesh.vertices[v[0]] + r.mesh.vertices[v[1]] + r.mesh.vertices[v[2]]) / 3.0;
       const bool in = c.x() > 0.3 && c.x() < 0.7 && c.y() > 0.3 && c.y() < 0.7;
       ASSERT_EQ(r.mesh.triangle_refs[t], in ? 22 : 11) << "triangle " << t << " on " << threads << " threads";
     }
-    const std::string b = bytes_of(r.mesh);
-    if (reference.empty()) reference = b;
-    EXPECT_TRUE(b == reference) << threads << " threads gave another mesh";
-  }
+  });
 }
 
 // Required segments on the parallel path: the cuts cross them only at an end, each part keeps
@@ -446,22 +454,12 @@ TEST(Parallel, RegionTagsCrossSeamsAndStopAtSegments) {
 TEST(Parallel, RequiredSegmentsStayWholeAcrossParts) {
   const Domain d = test::required_segments_domain();
   const FunctionField iso([](const Vec2&) { return metric_isotropic(0.004); });
-  ParallelOptions po;
-  po.partition.parts = 4;
-  std::string reference;
-  for (const int threads : {1, 2}) {
-    po.threads = threads;
-    ParallelReport rep;
-    const Result r = generate(d, &iso, {}, po, &rep);
-    ASSERT_EQ(rep.parts, 4);
+  in_four_parts_on_1_and_2_threads(d, iso, [&](const Result& r, int) {
     test::expect_required_segments_whole(d, r.mesh);
     const MeshCheck check = check_mesh(r.mesh.vertices, r.mesh.t2v, {});
     EXPECT_TRUE(check.ok) << check.problem;
     EXPECT_NEAR(test::triangles_area(r.mesh), 1.0, 1e-9);  // a missing triangle would be 1e-5
-    const std::string b = bytes_of(r.mesh);
-    if (reference.empty()) reference = b;
-    EXPECT_TRUE(b == reference) << threads << " threads gave another mesh";
-  }
+  });
 }
 
 TEST(Parallel, SmallProblemsTakeTheSequentialPath) {
