@@ -127,6 +127,7 @@ class GmshBinary {
       tags.resize(n);
       for (std::size_t k = 0; k < n; ++k) tags[k] = r_.u64("node tag");
       reserve_huge(m_.vertices, m_.vertices.size() + n);
+      reserve_huge(m_.vertex_refs, m_.vertex_refs.size() + n);
       for (std::size_t k = 0; k < n; ++k) {
         const double x = r_.f64("x"), y = r_.f64("y");
         if (r_.f64("z") != 0.0) r_.fail("node " + std::to_string(tags[k]) + " has z != 0: not a planar mesh");

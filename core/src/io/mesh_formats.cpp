@@ -304,6 +304,7 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
       if (version == 2.2) {
         const long long n = t.count("node count");
         detail::reserve_huge(m.vertices, m.vertices.size() + t.reservation(n, 8));
+        detail::reserve_huge(m.vertex_refs, m.vertex_refs.size() + t.reservation(n, 8));
         for (long long k = 0; k < n; ++k) {
           const long long tag = t.integer("node tag");
           const double x = t.real("x"), y = t.real("y");
@@ -320,6 +321,7 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
           if (t.integer("parametric flag") != 0) t.fail("parametric nodes are not supported");
           const long long n = t.count("nodes in block");
           detail::reserve_huge(m.vertices, m.vertices.size() + t.reservation(n, 8));
+          detail::reserve_huge(m.vertex_refs, m.vertex_refs.size() + t.reservation(n, 8));
           std::vector<long long> tags;
           tags.reserve(t.reservation(n, 8));
           for (long long k = 0; k < n; ++k) tags.push_back(t.integer("node tag"));
@@ -374,7 +376,10 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
         for (long long b = 0; b < blocks; ++b) {
           const long long dim = t.integer("entity dimension"), tag = t.integer("entity tag"), type = t.integer("element type");
           const long long n = t.count("elements in block");
-          if (type == 2) detail::reserve_huge(m.t2v, m.t2v.size() + t.reservation(n, 8));
+          if (type == 2) {
+            detail::reserve_huge(m.t2v, m.t2v.size() + t.reservation(n, 8));
+            detail::reserve_huge(m.triangle_refs, m.triangle_refs.size() + t.reservation(n, 8));
+          }
           const auto ph = physical.find({static_cast<int>(dim), tag});
           const int ref = ph != physical.end() ? ph->second : static_cast<int>(tag);
           const int nn = nodes_of(type);

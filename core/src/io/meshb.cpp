@@ -164,6 +164,8 @@ Mesh parse_meshb(std::istream& in, const std::string& path) {
       }
     } else if (kw == kEdges) {
       const std::size_t n = r.count("Edges", 3 * is);
+      detail::reserve_huge(m.e2v, m.e2v.size() + n);
+      detail::reserve_huge(m.edge_refs, m.edge_refs.size() + n);
       for (std::size_t k = 0; k < n; ++k) {
         const std::uint32_t a = index_of(r, nv, "edge vertex"), b = index_of(r, nv, "edge vertex");
         m.e2v.push_back({a, b});
@@ -172,6 +174,7 @@ Mesh parse_meshb(std::istream& in, const std::string& path) {
     } else if (kw == kTriangles) {
       const std::size_t n = r.count("Triangles", 4 * is);
       detail::reserve_huge(m.t2v, m.t2v.size() + n);
+      detail::reserve_huge(m.triangle_refs, m.triangle_refs.size() + n);
       for (std::size_t k = 0; k < n; ++k) {
         std::array<std::uint32_t, 3> t{};
         for (auto& v : t) v = index_of(r, nv, "triangle vertex");
