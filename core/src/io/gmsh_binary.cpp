@@ -17,6 +17,7 @@
 
 #include "io/byte_reader.hpp"
 #include "io/huge_pages.hpp"
+#include "io/node_index.hpp"
 
 namespace bitemesh::detail {
 namespace {
@@ -100,19 +101,10 @@ class GmshBinary {
     end_of("Entities");
   }
 
-  void set_node(std::uint64_t tag, std::uint32_t v) {
-    if (tag < 4 * m_.vertices.size() + 1024) {
-      if (tag >= dense_.size()) dense_.resize(std::max<std::size_t>(static_cast<std::size_t>(tag) + 1, 2 * dense_.size()), kUnset);
-      dense_[static_cast<std::size_t>(tag)] = v;
-    } else {
-      sparse_[tag] = v;
-    }
-  }
   std::uint32_t vertex_of(std::uint64_t tag) {
-    if (tag < dense_.size() && dense_[static_cast<std::size_t>(tag)] != kUnset) return dense_[static_cast<std::size_t>(tag)];
-    const auto it = sparse_.find(tag);
-    if (it == sparse_.end()) r_.fail("an element refers to node " + std::to_string(tag) + ", which is not defined");
-    return it->second;
+    const std::uint32_t v = nodes_.find(static_cast<std::int64_t>(tag));
+    if (v == NodeIndex::kUnset) r_.fail("an element refers to node " + std::to_string(tag) + ", which is not defined");
+    return v;
   }
 
   void nodes() {
@@ -131,7 +123,7 @@ class GmshBinary {
       for (std::size_t k = 0; k < n; ++k) {
         const double x = r_.f64("x"), y = r_.f64("y");
         if (r_.f64("z") != 0.0) r_.fail("node " + std::to_string(tags[k]) + " has z != 0: not a planar mesh");
-        set_node(tags[k], static_cast<std::uint32_t>(m_.vertices.size()));
+        nodes_.set(static_cast<std::int64_t>(tags[k]), static_cast<std::uint32_t>(m_.vertices.size()), m_.vertices.size());
         m_.vertices.emplace_back(x, y);
         m_.vertex_refs.push_back(0);
       }
@@ -185,12 +177,10 @@ class GmshBinary {
     if (!rest.empty()) r_.fail("expected $End" + name + ", found '$End" + name + rest.substr(0, 32) + "'");
   }
 
-  static constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
   ByteReader r_;
   Mesh m_;
   std::map<std::pair<int, std::int32_t>, int> physical_;  // (dim, entity tag) -> physical tag
-  std::vector<std::uint32_t> dense_;                      // node tag -> vertex, for tags up to a few times the nodes
-  std::map<std::uint64_t, std::uint32_t> sparse_;         // the others
+  NodeIndex nodes_;                                       // node tag -> vertex
 };
 
 }  // namespace

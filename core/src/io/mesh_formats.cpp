@@ -14,6 +14,7 @@
 #include "bitemesh/core/io/svg.hpp"
 #include "io/gmsh_binary.hpp"
 #include "io/huge_pages.hpp"
+#include "io/node_index.hpp"
 #include "io/text_tokens.hpp"
 #include "io/text_writer.hpp"
 
@@ -241,27 +242,12 @@ Mesh parse_gmsh(std::istream& in, const std::string& path) {
   m.source = path;
   double version = 0;
   std::map<std::pair<int, long long>, int> physical;  // (dim, entity tag) -> physical tag (4.1)
-  // File node tag -> vertex: a vector for the tags up to a few times the nodes read (Gmsh numbers
-  // them 1..N), a map for the others; grown as nodes come, never from a header's count.
-  constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
-  std::vector<std::uint32_t> dense_index;
-  std::map<long long, std::uint32_t> sparse_index;
-  auto set_node = [&](long long tag, std::uint32_t v) {
-    const auto limit = static_cast<long long>(4 * m.vertices.size() + 1024);
-    if (tag >= 0 && tag < limit) {
-      if (static_cast<std::size_t>(tag) >= dense_index.size())
-        dense_index.resize(std::max<std::size_t>(static_cast<std::size_t>(tag) + 1, 2 * dense_index.size()), kUnset);
-      dense_index[static_cast<std::size_t>(tag)] = v;
-    } else {
-      sparse_index[tag] = v;
-    }
-  };
+  detail::NodeIndex node_index;  // file node tag -> vertex
+  auto set_node = [&](long long tag, std::uint32_t v) { node_index.set(tag, v, m.vertices.size()); };
   auto vertex_of = [&](long long tag) {
-    if (tag >= 0 && static_cast<std::size_t>(tag) < dense_index.size() && dense_index[static_cast<std::size_t>(tag)] != kUnset)
-      return dense_index[static_cast<std::size_t>(tag)];
-    const auto it = sparse_index.find(tag);
-    if (it == sparse_index.end()) t.fail("element refers to node " + std::to_string(tag) + ", which is not defined");
-    return it->second;
+    const std::uint32_t v = node_index.find(tag);
+    if (v == detail::NodeIndex::kUnset) t.fail("element refers to node " + std::to_string(tag) + ", which is not defined");
+    return v;
   };
   auto skip_to_end = [&](const std::string& section) {
     while (t.word("$End" + section) != "$End" + section) {
