@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::istringstream in(std::string(reinterpret_cast<const char*>(data + 1), size - 1), std::ios::binary);
     if (sol) {
       const SolValues v = parse_solb_values(in, "fuzz.solb", expected);
-      fuzz::check(v.lines.size() == expected, "the value count differs from the vertex count");
+      fuzz::check(v.vertices == expected, "the value count differs from the vertex count");
       fuzz::check(v.values.size() == expected * static_cast<std::size_t>(v.type), "values of the wrong width");
       fuzz::check(v.type == 1 || v.type == 3, "a solution of a type that is not a metric");
       return;

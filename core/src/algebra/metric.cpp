@@ -201,7 +201,7 @@ void validate_metric(const Metric& m, const InputLocation& where) {
 
 Metric metric_from_components(double m11, double m12, double m22, const InputLocation& where) {
   const Metric m = symmetric(m11, m12, m22);
-  validate_metric(m, where);
+  if (!is_valid_metric(m)) validate_metric(m, where);  // the fast test first: no eigen-decomposition
   return m;
 }
 

@@ -10,11 +10,28 @@
 #include <cstring>
 #include <istream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "bitemesh/core/error.hpp"
 
 namespace bitemesh::detail {
+
+// A T (a 4- or 8-byte integer or real) from p, byte-swapped if Swap.
+template <class T, bool Swap>
+inline T load(const unsigned char* p) {
+  static_assert(sizeof(T) == 4 || sizeof(T) == 8);
+  using U = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
+  U u;
+  std::memcpy(&u, p, sizeof u);
+  if constexpr (Swap) {
+    if constexpr (sizeof(T) == 4) u = __builtin_bswap32(u);
+    else u = __builtin_bswap64(u);
+  }
+  T v;
+  std::memcpy(&v, &u, sizeof v);
+  return v;
+}
 
 class ByteReader {
  public:
@@ -72,6 +89,29 @@ class ByteReader {
     std::memcpy(&x, &u, 8);
     return x;
   }
+  bool swapped() const { return swap_; }
+
+  // Reads n items of `item_bytes` each in runs that the buffer holds whole: calls
+  // f(p, first, k) for items [first, first + k), whose bytes are [p, p + k * item_bytes) (valid
+  // during the call). Item i starts at byte position() + i * item_bytes of the position before the
+  // call. The hot loops of the binary readers decode a run without a bounds check per word.
+  template <class F>
+  void items(std::size_t n, std::size_t item_bytes, const char* what, F&& f) {
+    if (item_bytes == 0 || item_bytes > buf_.size()) fail(std::string(what) + ": an item of " + std::to_string(item_bytes) + " bytes");
+    const std::size_t per_run = buf_.size() / item_bytes;
+    for (std::size_t first = 0; first < n;) {
+      const std::size_t k = std::min(n - first, per_run);
+      need(k * item_bytes, what);
+      f(buf_.data() + at_, first, k);
+      at_ += k * item_bytes;
+      first += k;
+    }
+  }
+  // The message of fail(), at byte `at` of the file rather than the current position.
+  [[noreturn]] void fail_at(std::size_t at, const std::string& why) const {
+    throw InvalidInput(why + " (at byte " + std::to_string(at) + ")", {name_, 0, ""});
+  }
+
   // One byte, without consuming it; -1 at the end of the file.
   int peek() {
     if (left() == 0) return -1;

@@ -101,15 +101,16 @@ class GmshBinary {
     end_of("Entities");
   }
 
-  std::uint32_t vertex_of(std::uint64_t tag) {
+  // The vertex of node `tag`, read at byte `at`.
+  std::uint32_t vertex_of(std::uint64_t tag, std::size_t at) {
     const std::uint32_t v = nodes_.find(static_cast<std::int64_t>(tag));
-    if (v == NodeIndex::kUnset) r_.fail("an element refers to node " + std::to_string(tag) + ", which is not defined");
+    if (v == NodeIndex::kUnset) r_.fail_at(at, "an element refers to node " + std::to_string(tag) + ", which is not defined");
     return v;
   }
 
   void nodes() {
     const std::size_t blocks = count("node block count", 20);
-    count("node count", 32);
+    nodes_.reserve(count("node count", 32));
     r_.u64("min node tag"), r_.u64("max node tag");
     std::vector<std::uint64_t> tags;
     for (std::size_t b = 0; b < blocks; ++b) {
@@ -117,18 +118,34 @@ class GmshBinary {
       if (i32("parametric flag") != 0) r_.fail("parametric nodes are not supported");
       const std::size_t n = count("nodes in block", 32);
       tags.resize(n);
-      for (std::size_t k = 0; k < n; ++k) tags[k] = r_.u64("node tag");
+      swapped([&]<bool Swap>() {
+        r_.items(n, 8, "node tags", [&](const unsigned char* p, std::size_t first, std::size_t k) {
+          for (std::size_t i = 0; i < k; ++i) tags[first + i] = load<std::uint64_t, Swap>(p + 8 * i);
+        });
+      });
       reserve_huge(m_.vertices, m_.vertices.size() + n);
       reserve_huge(m_.vertex_refs, m_.vertex_refs.size() + n);
-      for (std::size_t k = 0; k < n; ++k) {
-        const double x = r_.f64("x"), y = r_.f64("y");
-        if (r_.f64("z") != 0.0) r_.fail("node " + std::to_string(tags[k]) + " has z != 0: not a planar mesh");
-        nodes_.set(static_cast<std::int64_t>(tags[k]), static_cast<std::uint32_t>(m_.vertices.size()), m_.vertices.size());
-        m_.vertices.emplace_back(x, y);
-        m_.vertex_refs.push_back(0);
-      }
+      const std::size_t at = r_.position();
+      swapped([&]<bool Swap>() {
+        r_.items(n, 24, "node coordinates", [&](const unsigned char* p, std::size_t first, std::size_t k) {
+          for (std::size_t i = 0; i < k; ++i, p += 24) {
+            if (load<double, Swap>(p + 16) != 0.0)
+              r_.fail_at(at + 24 * (first + i), "node " + std::to_string(tags[first + i]) + " has z != 0: not a planar mesh");
+            nodes_.set(static_cast<std::int64_t>(tags[first + i]), static_cast<std::uint32_t>(m_.vertices.size()), m_.vertices.size());
+            m_.vertices.emplace_back(load<double, Swap>(p), load<double, Swap>(p + 8));
+            m_.vertex_refs.push_back(0);
+          }
+        });
+      });
     }
     end_of("Nodes");
+  }
+
+  // Calls f.template operator()<Swap>() for the file's byte order: the hot loops are compiled for
+  // each instead of testing it per word.
+  template <class F>
+  void swapped(F&& f) {
+    return r_.swapped() ? f.template operator()<true>() : f.template operator()<false>();
   }
 
   void elements() {
@@ -143,21 +160,29 @@ class GmshBinary {
       const auto ph = physical_.find({dim, tag});
       const int ref = ph != physical_.end() ? ph->second : tag;
       if (type == 2) reserve_huge(m_.t2v, m_.t2v.size() + n), reserve_huge(m_.triangle_refs, m_.t2v.size() + n);
-      std::array<std::uint32_t, 4> v{};
-      for (std::size_t k = 0; k < n; ++k) {
-        r_.u64("element tag");
-        for (int i = 0; i < nn; ++i) {
-          const std::uint64_t node = r_.u64("element node");
-          if (type == 1 || type == 2) v[static_cast<std::size_t>(i)] = vertex_of(node);
-        }
-        if (type == 1) {
-          m_.e2v.push_back({v[0], v[1]});
-          m_.edge_refs.push_back(ref);
-        } else if (type == 2) {
-          m_.t2v.push_back({v[0], v[1], v[2]});
-          m_.triangle_refs.push_back(ref);
-        }
+      const std::size_t line = 8 * static_cast<std::size_t>(1 + nn), at = r_.position();
+      if (type != 1 && type != 2) {  // read past: points and quadrangles are not kept
+        r_.items(n, line, "elements", [](const unsigned char*, std::size_t, std::size_t) {});
+        continue;
       }
+      swapped([&]<bool Swap>() {
+        r_.items(n, line, "elements", [&](const unsigned char* p, std::size_t first, std::size_t k) {
+          std::array<std::uint32_t, 3> v{};
+          for (std::size_t i = 0; i < k; ++i, p += line) {
+            for (int c = 0; c < nn; ++c) {
+              const std::size_t word = 8 * static_cast<std::size_t>(1 + c);
+              v[static_cast<std::size_t>(c)] = vertex_of(load<std::uint64_t, Swap>(p + word), at + (first + i) * line + word);
+            }
+            if (type == 1) {
+              m_.e2v.push_back({v[0], v[1]});
+              m_.edge_refs.push_back(ref);
+            } else {
+              m_.t2v.push_back(v);
+              m_.triangle_refs.push_back(ref);
+            }
+          }
+        });
+      });
     }
     end_of("Elements");
   }

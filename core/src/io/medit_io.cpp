@@ -219,10 +219,20 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
     const std::size_t per = detail::sol_width(types[pick]);
     out.type = types[pick];
     detail::reserve_huge(out.values, t.reservation(n * static_cast<long long>(per), 2 * width / per));
-    detail::reserve_huge(out.lines, t.reservation(n, 2 * width));
     static const char* const kOfVertex[] = {"value 1 of vertex", "value 2 of vertex", "value 3 of vertex", "value 4 of vertex"};
+    out.vertices = static_cast<std::size_t>(n);
     for (long long k = 0; k < n; ++k) {
-      out.lines.push_back(t.line());
+      // Lines are kept per vertex only once a vertex does not start the line after the last one's.
+      const std::size_t line = t.line();
+      if (k == 0) {
+        out.first_line = line;
+      } else if (!out.lines.empty()) {
+        out.lines.push_back(line);
+      } else if (line != out.first_line + static_cast<std::size_t>(k)) {
+        detail::reserve_huge(out.lines, t.reservation(n, 2 * width));
+        for (long long j = 0; j < k; ++j) out.lines.push_back(out.first_line + static_cast<std::size_t>(j));
+        out.lines.push_back(line);
+      }
       if (width == per) {  // the common case: one solution
         for (std::size_t c = 0; c < per; ++c) out.values.push_back(t.real(What{kOfVertex[c], k + 1}));
         continue;
@@ -250,17 +260,23 @@ namespace {
 // The metrics of a .sol's values: a size h becomes I / h^2. \throws InvalidMetric naming the vertex.
 std::vector<Metric> metrics_of(const SolValues& sol, const std::string& name) {
   std::vector<Metric> out;
-  detail::reserve_huge(out, sol.lines.size());
-  for (std::size_t k = 0; k < sol.lines.size(); ++k) {
-    const InputLocation where{name, sol.lines[k], "vertex " + std::to_string(k + 1)};
+  detail::reserve_huge(out, sol.vertices);
+  // The location (a copy of the file name and a string per vertex) is built on the error path
+  // only: at 10^7 vertices building it for every vertex cost more than parsing the numbers.
+  auto where = [&](std::size_t k) { return InputLocation{name, sol.line(k), "vertex " + std::to_string(k + 1)}; };
+  for (std::size_t k = 0; k < sol.vertices; ++k) {
     if (sol.type == 1) {
       const double h = sol.values[k];
-      if (!(h > 0.0)) throw InvalidMetric("size " + detail::format_real(h) + " is not positive", where);
+      if (!(h > 0.0)) throw InvalidMetric("size " + detail::format_real(h) + " is not positive", where(k));
       // Validated with the file's location: 1 / h^2 of a tiny or huge h is out of range.
-      out.push_back(metric_from_components(1.0 / (h * h), 0.0, 1.0 / (h * h), where));
+      const double d = 1.0 / (h * h);
+      out.emplace_back().setZero();
+      out.back()(0, 0) = out.back()(1, 1) = d;
     } else {
-      out.push_back(metric_from_components(sol.values[3 * k], sol.values[3 * k + 1], sol.values[3 * k + 2], where));
+      const double* v = &sol.values[3 * k];
+      out.emplace_back() << v[0], v[1], v[1], v[2];
     }
+    if (!is_valid_metric(out.back())) validate_metric(out.back(), where(k));
   }
   return out;
 }

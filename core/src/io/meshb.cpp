@@ -88,6 +88,31 @@ class BinaryReader : public detail::ByteReader {
   int version_ = 0;
 };
 
+// Calls f.template operator()<Real, Int, Swap>() for the file's reals, integers and byte order:
+// the hot loops are compiled once for each layout instead of branching on it per word.
+template <class F>
+void with_layout(const BinaryReader& r, F&& f) {
+  const bool s = r.swapped();
+  switch (r.version()) {
+    case 1: return s ? f.template operator()<float, std::int32_t, true>() : f.template operator()<float, std::int32_t, false>();
+    case 4: return s ? f.template operator()<double, std::int64_t, true>() : f.template operator()<double, std::int64_t, false>();
+    default: return s ? f.template operator()<double, std::int32_t, true>() : f.template operator()<double, std::int32_t, false>();
+  }
+}
+
+// The message for a line of `corners` vertex indices at byte `at` of which one is not 1 to nv.
+template <class Int, bool Swap>
+[[noreturn]] void bad_index(const BinaryReader& r, const unsigned char* p, std::size_t corners, std::int64_t nv, std::size_t at,
+                            const char* what) {
+  for (std::size_t c = 0; c < corners; ++c) {
+    const auto v = static_cast<std::int64_t>(detail::load<Int, Swap>(p + c * sizeof(Int)));
+    if (v < 1 || v > nv)
+      r.fail_at(at + c * sizeof(Int), std::string(what) + " " + std::to_string(v) + " is not a vertex (the mesh has " +
+                                          std::to_string(nv) + " vertices, numbered from 1)");
+  }
+  r.fail_at(at, std::string(what) + ": a bad index");  // not reached: one of them is out of range
+}
+
 std::uint32_t index_of(BinaryReader& r, std::int64_t nv, const char* what) {
   const std::int64_t v = r.integer(what);
   if (v < 1 || v > nv)
@@ -151,36 +176,61 @@ Mesh parse_meshb(std::istream& in, const std::string& path) {
     if (dim == 0) r.fail("keyword " + std::to_string(kw) + " before Dimension");
     if (kw != kVertices && nv < 0) r.fail("keyword " + std::to_string(kw) + " before Vertices");
     if (kw == kVertices) {
-      const std::size_t n = r.count("Vertices", static_cast<std::size_t>(dim) * rs + is);
+      const std::size_t line = static_cast<std::size_t>(dim) * rs + is;
+      const std::size_t n = r.count("Vertices", line);
       nv = static_cast<std::int64_t>(n);
       detail::reserve_huge(m.vertices, n);
       detail::reserve_huge(m.vertex_refs, n);
-      for (std::size_t k = 0; k < n; ++k) {
-        const double x = r.real("x"), y = r.real("y");
-        if (dim == 3 && r.real("z") != 0.0) r.fail("vertex " + std::to_string(k + 1) + " has z != 0: not a planar mesh");
-        if (!std::isfinite(x) || !std::isfinite(y)) r.fail("vertex " + std::to_string(k + 1) + " is not finite");
-        m.vertices.emplace_back(x, y);
-        m.vertex_refs.push_back(static_cast<int>(r.integer("reference")));
+      const std::size_t at = r.position();
+      with_layout(r, [&]<class Real, class Int, bool Swap>() {
+        r.items(n, line, "Vertices", [&](const unsigned char* p, std::size_t first, std::size_t k) {
+          for (std::size_t i = 0; i < k; ++i, p += line) {
+            const double x = detail::load<Real, Swap>(p), y = detail::load<Real, Swap>(p + sizeof(Real));
+            const bool planar = dim == 2 || detail::load<Real, Swap>(p + 2 * sizeof(Real)) == Real(0);
+            if (!planar || !std::isfinite(x) || !std::isfinite(y)) {
+              r.fail_at(at + (first + i) * line, "vertex " + std::to_string(first + i + 1) +
+                                                     (planar ? " is not finite" : " has z != 0: not a planar mesh"));
+            }
+            m.vertices.emplace_back(x, y);
+            m.vertex_refs.push_back(static_cast<int>(detail::load<Int, Swap>(p + static_cast<std::size_t>(dim) * sizeof(Real))));
+          }
+        });
+      });
+    } else if (kw == kEdges || kw == kTriangles) {
+      const bool edges = kw == kEdges;
+      const std::size_t corners = edges ? 2 : 3, line = (corners + 1) * is;
+      const std::size_t n = r.count(edges ? "Edges" : "Triangles", line);
+      if (edges) {
+        detail::reserve_huge(m.e2v, m.e2v.size() + n);
+        detail::reserve_huge(m.edge_refs, m.edge_refs.size() + n);
+      } else {
+        detail::reserve_huge(m.t2v, m.t2v.size() + n);
+        detail::reserve_huge(m.triangle_refs, m.triangle_refs.size() + n);
       }
-    } else if (kw == kEdges) {
-      const std::size_t n = r.count("Edges", 3 * is);
-      detail::reserve_huge(m.e2v, m.e2v.size() + n);
-      detail::reserve_huge(m.edge_refs, m.edge_refs.size() + n);
-      for (std::size_t k = 0; k < n; ++k) {
-        const std::uint32_t a = index_of(r, nv, "edge vertex"), b = index_of(r, nv, "edge vertex");
-        m.e2v.push_back({a, b});
-        m.edge_refs.push_back(static_cast<int>(r.integer("reference")));
-      }
-    } else if (kw == kTriangles) {
-      const std::size_t n = r.count("Triangles", 4 * is);
-      detail::reserve_huge(m.t2v, m.t2v.size() + n);
-      detail::reserve_huge(m.triangle_refs, m.triangle_refs.size() + n);
-      for (std::size_t k = 0; k < n; ++k) {
-        std::array<std::uint32_t, 3> t{};
-        for (auto& v : t) v = index_of(r, nv, "triangle vertex");
-        m.t2v.push_back(t);
-        m.triangle_refs.push_back(static_cast<int>(r.integer("reference")));
-      }
+      const std::size_t at = r.position();
+      const auto nvu = static_cast<std::uint64_t>(nv);
+      with_layout(r, [&]<class Real, class Int, bool Swap>() {
+        r.items(n, line, edges ? "Edges" : "Triangles", [&](const unsigned char* p, std::size_t first, std::size_t k) {
+          for (std::size_t i = 0; i < k; ++i, p += line) {
+            std::array<std::uint32_t, 3> t{};
+            bool ok = true;
+            for (std::size_t c = 0; c < corners; ++c) {
+              const auto v = static_cast<std::uint64_t>(static_cast<std::int64_t>(detail::load<Int, Swap>(p + c * sizeof(Int))));
+              ok = ok && v - 1 < nvu;  // 1 to nv (0 and negatives wrap round)
+              t[c] = static_cast<std::uint32_t>(v - 1);
+            }
+            if (!ok) bad_index<Int, Swap>(r, p, corners, nv, at + (first + i) * line, edges ? "edge vertex" : "triangle vertex");
+            const int ref = static_cast<int>(detail::load<Int, Swap>(p + corners * sizeof(Int)));
+            if (edges) {
+              m.e2v.push_back({t[0], t[1]});
+              m.edge_refs.push_back(ref);
+            } else {
+              m.t2v.push_back(t);
+              m.triangle_refs.push_back(ref);
+            }
+          }
+        });
+      });
     } else if (kw == kRequiredEdges) {
       const std::size_t n = r.count("RequiredEdges", is);
       for (std::size_t k = 0; k < n; ++k) {
@@ -233,16 +283,14 @@ SolValues parse_solb_values(std::istream& in, const std::string& path, std::size
              " bytes left");
     out.type = types[pick];
     detail::reserve_huge(out.values, static_cast<std::size_t>(n) * per);
-    out.lines.assign(static_cast<std::size_t>(n), 0);  // no lines in a binary file
-    if (width == per) {
-      for (std::size_t k = 0; k < static_cast<std::size_t>(n) * per; ++k) out.values.push_back(r.real("a value"));
-    } else {
-      for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k)
-        for (std::size_t c = 0; c < width; ++c) {
-          const double x = r.real("a value");
-          if (c >= first && c < first + per) out.values.push_back(x);
-        }
-    }
+    out.vertices = static_cast<std::size_t>(n);  // first_line 0: no lines in a binary file
+    const std::size_t line = width * r.real_size();
+    with_layout(r, [&]<class Real, class Int, bool Swap>() {
+      r.items(static_cast<std::size_t>(n), line, "SolAtVertices", [&](const unsigned char* p, std::size_t, std::size_t k) {
+        for (std::size_t i = 0; i < k; ++i, p += line)
+          for (std::size_t c = first; c < first + per; ++c) out.values.push_back(detail::load<Real, Swap>(p + c * sizeof(Real)));
+      });
+    });
     have = true;
     return true;
   });

@@ -27,6 +27,8 @@ class NodeIndex {
       sparse_[tag] = v;
     }
   }
+  // Room for the tags 0..n without a reallocation (n: a count already checked against the file).
+  void reserve(std::size_t n) { dense_.reserve(n + 1); }
   // The vertex of node `tag`, or kUnset.
   std::uint32_t find(std::int64_t tag) const {
     if (tag >= 0 && static_cast<std::uint64_t>(tag) < dense_.size()) {

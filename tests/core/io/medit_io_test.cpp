@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -212,6 +213,25 @@ TEST(MeditSol, Errors) {
   EXPECT_NE(error_of([] { sol_of("Dimension 2\nSolAtVertices 2 1 1\n1\n", 2); }).find("unexpected end of file"), std::string::npos);
 }
 
+
+// The reader keeps one line per vertex only once the file stops giving a vertex a line; a message
+// must name the right line either way: a regular file, a comment between vertices, two vertices on
+// one line, and a vertex split over two lines.
+TEST(MeditSol, ErrorsNameTheVertexsLineInAnyLayout) {
+  const auto line_of_error = [](const std::string& values) {
+    return error_of([&] { sol_of("Dimension 2\nSolAtVertices 4 1 3\n" + values, 4); });
+  };
+  const std::string regular = line_of_error("1 0 1\n1 0 1\n1 0 1\n1 2 1\n");
+  EXPECT_NE(regular.find("m.sol:6: vertex 4: not a metric"), std::string::npos) << regular;
+  const std::string commented = line_of_error("1 0 1\n# a comment\n1 0 1\n1 0 1\n1 2 1\n");
+  EXPECT_NE(commented.find("m.sol:7: vertex 4: not a metric"), std::string::npos) << commented;
+  const std::string bad_before_the_comment = line_of_error("1 0 1\n1 2 1\n# a comment\n1 0 1\n1 0 1\n");
+  EXPECT_NE(bad_before_the_comment.find("m.sol:4: vertex 2: not a metric"), std::string::npos) << bad_before_the_comment;
+  const std::string two_on_a_line = line_of_error("1 0 1 1 0 1\n1 0 1\n1 2 1\n");
+  EXPECT_NE(two_on_a_line.find("m.sol:5: vertex 4: not a metric"), std::string::npos) << two_on_a_line;
+  const std::string split = line_of_error("1 0 1\n1 0\n1\n1 2 1\n1 0 1\n");
+  EXPECT_NE(split.find("m.sol:6: vertex 3: not a metric"), std::string::npos) << split;
+}
 // A SolAtVertices with several solutions (as FreeFem's savesol writes a field beside its metric):
 // each vertex's line holds them in the order of the types line.
 constexpr const char* kThreeSolutions =
@@ -475,6 +495,55 @@ TEST(Meshb, MalformedFilesFailClearly) {
   Bytes back;
   back.i32(1), back.i32(2), back.i32(3), back.i32(20), back.i32(2), back.i32(60), back.i32(4);
   EXPECT_NE(error_for(back.b).find("its next-record offset 4 is not after it"), std::string::npos);
+  // A bad line names its entity and the byte where it starts (or its bad word), in either byte
+  // order: the hand-built file's vertex 2 starts at byte 32 + 20 = 52, its triangle at byte 132.
+  for (const bool big : {false, true}) {
+    SCOPED_TRACE(big);
+    auto with = [&](std::size_t at, auto put) {
+      Bytes patch;
+      patch.big = big;
+      put(patch);
+      std::vector<unsigned char> bytes = hand_built_meshb(big).b;
+      std::copy(patch.b.begin(), patch.b.end(), bytes.begin() + static_cast<std::ptrdiff_t>(at));
+      return error_for(bytes);
+    };
+    const std::string nan = with(52, [](Bytes& b) { b.f64(std::numeric_limits<double>::quiet_NaN()); });
+    EXPECT_NE(nan.find("vertex 2 is not finite (at byte 52)"), std::string::npos) << nan;
+    const std::string index = with(136, [](Bytes& b) { b.i32(0); });  // the triangle's second vertex
+    EXPECT_NE(index.find("triangle vertex 0 is not a vertex (the mesh has 3 vertices, numbered from 1) (at byte 136)"),
+              std::string::npos)
+        << index;
+    const std::string high = with(140, [](Bytes& b) { b.i32(4); });
+    EXPECT_NE(high.find("triangle vertex 4 is not a vertex"), std::string::npos) << high;
+  }
+}
+
+// .solb in every version and in the other byte order: the values' bits (float32 in version 1).
+TEST(Meshb, SolbInEveryVersionAndByteOrder) {
+  std::vector<Metric> metrics;
+  for (int k = 0; k < 5; ++k) metrics.push_back(metric_from_radii(0.1 + 0.01 * k, 0.003 * (k + 1), 0.7 * k));
+  for (const int version : {1, 2, 3, 4}) {
+    SCOPED_TRACE(version);
+    const BinaryFile file("bitemesh_versions.solb");
+    write_solb(metrics, file.path, version);
+    const std::vector<Metric> back = read_medit_sol(file.path, metrics.size());
+    ASSERT_EQ(back.size(), metrics.size());
+    for (std::size_t k = 0; k < metrics.size(); ++k)
+      for (const auto& [i, j] : {std::pair{0, 0}, std::pair{0, 1}, std::pair{1, 1}}) {
+        const double x = metrics[k](i, j);
+        EXPECT_EQ(back[k](i, j), version == 1 ? static_cast<double>(static_cast<float>(x)) : x) << k;
+      }
+  }
+  // Version 2 by hand, big-endian: two sizes.
+  Bytes f;
+  f.big = true;
+  f.i32(1), f.i32(2);
+  f.i32(3), f.i32(20), f.i32(2);
+  f.i32(62), f.i32(20 + 20 + 16), f.i32(2), f.i32(1), f.i32(1), f.f64(0.5), f.f64(0.25);
+  f.i32(54), f.i32(0);
+  const BinaryFile file("bitemesh_be.solb");
+  file.write(f.b);
+  EXPECT_EQ(read_medit_sol_values(file.path, 2, {SolSelect::Want::kScalar, 0}).values, (std::vector<double>{0.5, 0.25}));
 }
 
 }  // namespace

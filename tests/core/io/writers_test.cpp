@@ -310,6 +310,20 @@ TEST(GmshFormat, BadBinaryFilesFailClearly) {
   std::memcpy(&huge[nodes], &big, 8);
   EXPECT_NE(error_for(huge).find("truncated: node block count 1099511627776 needs 20 bytes each"), std::string::npos)
       << error_for(huge);
+  // The last node's z and the last triangle's last node (Gmsh writes the triangles' block last):
+  // the entity and the byte of the line or word.
+  const std::size_t z = good.find("\n$EndNodes") - 8, last_node = good.find("\n$EndElements") - 8;
+  std::string lifted = good;
+  const double one = 1.0;
+  std::memcpy(&lifted[z], &one, 8);
+  EXPECT_NE(error_for(lifted).find("has z != 0: not a planar mesh (at byte " + std::to_string(z - 16) + ")"), std::string::npos)
+      << error_for(lifted);
+  std::string dangling = good;
+  const std::uint64_t nowhere = 999999;
+  std::memcpy(&dangling[last_node], &nowhere, 8);
+  EXPECT_NE(error_for(dangling).find("refers to node 999999, which is not defined (at byte " + std::to_string(last_node) + ")"),
+            std::string::npos)
+      << error_for(dangling);
   EXPECT_NE(error_for("$MeshFormat\n4.1 1 4\n").find("the data size (size_t) must be 8"), std::string::npos);
   EXPECT_NE(error_for("$MeshFormat\n2.2 1 8\n").find("the binary reader reads MSH 4.1"), std::string::npos);
 }

@@ -39,8 +39,14 @@ Mesh parse_medit_mesh(std::istream& in, const std::string& name);
 /// the file line of each vertex's values for messages.
 struct SolValues {
   int type = 1;
-  std::vector<double> values;      ///< #V * (1 or 3) values
-  std::vector<std::size_t> lines;  ///< #V lines
+  std::vector<double> values;  ///< #V * (1 or 3) values
+  std::size_t vertices = 0;    ///< #V
+  /// Where vertex k's values start, for messages: lines[k] if `lines` is not empty; otherwise
+  /// first_line + k (a vertex a line, as every writer does, so no array of #V lines is kept), and 0
+  /// (no line) where first_line is 0, as in a binary file.
+  std::size_t first_line = 0;
+  std::vector<std::size_t> lines;
+  std::size_t line(std::size_t k) const { return !lines.empty() ? lines[k] : first_line == 0 ? 0 : first_line + k; }
 };
 
 /// Which solution to read from a .sol whose SolAtVertices holds several (its types line lists more
