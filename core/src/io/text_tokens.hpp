@@ -167,6 +167,21 @@ class Tokens {
 
   template <class W>
   double real(const W& what) {
+    // The common case in place: std::from_chars straight on the buffer (it stops where the number
+    // does), accepted if a delimiter follows. Anything else (a number cut by the buffer's end, a
+    // token with more after the number, a quoted string, nan, an error) takes the token path below,
+    // which gives the same value or the message.
+    if (ahead()) {
+      const char* b = buf_.data() + pos_;
+      const char* e = buf_.data() + end_;
+      double v = 0.0;
+      const auto [p, ec] = std::from_chars(b, e, v);
+      if (ec == std::errc() && p != e && kind(*p) != kToken && std::isfinite(v)) {
+        last_line_ = line_;
+        pos_ = static_cast<std::size_t>(p - buf_.data());
+        return v;
+      }
+    }
     const std::string_view t = word(what);
     double v = 0.0;
     const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
@@ -177,6 +192,16 @@ class Tokens {
 
   template <class W>
   long long integer(const W& what) {
+    if (ahead()) {  // in place, as real() does: up to 18 digits and a delimiter after them
+      std::size_t i = pos_;
+      long long v = 0;
+      for (unsigned d; i < pos_ + 18 && (d = static_cast<unsigned>(buf_[i] - '0')) < 10; ++i) v = 10 * v + static_cast<long long>(d);
+      if (i != pos_ && i < end_ && kind(buf_[i]) != kToken) {
+        last_line_ = line_;
+        pos_ = i;
+        return v;
+      }
+    }
     const std::string_view t = word(what);
     // The common case by hand: up to 18 digits, no sign (cannot overflow).
     if (!t.empty() && t.size() <= 18) {
@@ -204,6 +229,16 @@ class Tokens {
   }
 
  private:
+  // Past whitespace and comments to a token with kAhead bytes of the buffer from it, which holds
+  // every number as written; false at the end of the file, or where fewer bytes are left than that
+  // (the last few numbers then take the token path).
+  static constexpr std::size_t kAhead = 128;
+  bool ahead() {
+    skip();
+    if (end_ - pos_ < kAhead && !eof_) refill();
+    return end_ - pos_ >= kAhead;
+  }
+
   // Keeps [pos_, end_) and reads more after it; false at the end of the stream.
   bool refill() {
     if (eof_) return false;
