@@ -163,10 +163,10 @@ if(BITEMESH_BUILD_TOOLS)
   # Binary Medit (issue 24, item 2): written, read back by `quality`, and meshed as a domain, whose
   # mmg2d default output is then in.o.meshb.
   file(MAKE_DIRECTORY ${out}/meshb)
-  cli_expect(mesh_writes_meshb 0 "mesh +525 vertices, 968 triangles.*wrote +[^ ]*meshb/grid20_b.meshb"
+  cli_expect(mesh_writes_meshb 0 "mesh +510 vertices, 938 triangles.*wrote +[^ ]*meshb/grid20_b.meshb"
              mesh ${data}/good/grid20.mesh --size 0.05 -out ${out}/meshb/grid20_b.meshb -o ${out}/meshb/grid20_b.mesh)
   set_tests_properties(cli_mesh_writes_meshb PROPERTIES FIXTURES_SETUP meshb)
-  cli_expect(quality_reads_meshb 0 "grid20_b.meshb against .*mesh +525 vertices, 968 triangles"
+  cli_expect(quality_reads_meshb 0 "grid20_b.meshb against .*mesh +510 vertices, 938 triangles"
              quality ${out}/meshb/grid20_b.meshb --size 0.05)
   cli_expect(mmg2d_meshb_default_output 0 "grid20_b.meshb \\([0-9]+ vertices.*wrote +[^ ]*meshb/grid20_b.o.meshb"
              mesh ${out}/meshb/grid20_b.meshb --size 0.05)

@@ -81,6 +81,8 @@ void improve(Triangulated& out, const Packing& packing, const FlipOptions& flips
       fr.flips += before;  // the report counts the flips of every round
     }
   }
+  // Last, where smoothing ran: the max-min Q flips of the few triangles still below 0.8.
+  if (smooth_spacing && smooth.passes > 0) fr.flips += quality_flips(ct, metrics);
   if (flips.count_edges) {
     const FlipReport c = count_rho_delaunay_edges(
         ct, metrics.empty() ? std::span<const Metric>(packing.metrics) : std::span<const Metric>(metrics), flips.rho);

@@ -387,18 +387,18 @@ def corners_of(poly_text, min_turn_deg=30.0):
 
 # name, domain, background (grid n, or jittered isotropic size expression), metric, floors:
 # (in range, mean Q, min Q away from sharp corners, count ratio low, high, min Q at sharp corners).
-# The floors sit just below what session 14 measured (docs/conformity.md) with c_b 0.93,
-# c_uniform 0.97, short-edge collapse below 0.8 and the rounds' gap points 0.6 apart, so that a
-# regression fails; they are not the targets of issue 22 (TARGETS). The min Q of the L-shape (at
+# The floors sit just below what session 16 measured (docs/conformity.md) with c_b 0.93,
+# c_uniform 0.98, short-edge collapse below 0.8, the rounds' gap points 0.6 apart and smoothing in
+# the barycentre's metric, so that a regression fails; they are not the targets of issue 22 (TARGETS). The min Q of the L-shape (at
 # its re-entrant corner, where the 10729-vertex background under-resolves the layer: 0.59 against
 # the .sol) moves by 0.1 to 0.2 from one smoothing variant to the next (docs/conformity.md).
 CASES = [
-    ("square-iso-jitter", "square", "0.012", constant_iso, (0.996, 0.98, 0.73, 1.00, 1.09)),
-    ("square-rotated30-grid", "square", 200, rotated30, (0.994, 0.98, 0.78, 1.00, 1.09, 0.143)),
-    ("square-circular-shock-grid", "square", 200, circular_shock, (0.975, 0.945, 0.45, 0.96, 1.05)),
+    ("square-iso-jitter", "square", "0.012", constant_iso, (0.996, 0.98, 0.73, 1.00, 1.05)),
+    ("square-rotated30-grid", "square", 200, rotated30, (0.994, 0.98, 0.78, 1.00, 1.05, 0.143)),
+    ("square-circular-shock-grid", "square", 200, circular_shock, (0.985, 0.95, 0.5, 0.96, 1.05)),
     ("square-tanh-shock-grid", "square", 200, tanh_shock, (0.995, 0.96, 0.76, 0.98, 1.06)),
-    ("square-sine-jitter", "square", "0.01", sine_wave, (0.993, 0.96, 0.52, 0.95, 1.02)),
-    ("square-rotating-jitter", "square", "0.01", rotating_x, (0.991, 0.93, 0.59, 0.95, 1.03)),
+    ("square-sine-jitter", "square", "0.01", sine_wave, (0.994, 0.965, 0.55, 0.95, 1.02)),
+    ("square-rotating-jitter", "square", "0.01", rotating_x, (0.993, 0.95, 0.6, 0.95, 1.03)),
     ("annulus-rotating-jitter", "annulus", "0.012", annulus_rotating, (0.995, 0.97, 0.66, 0.98, 1.07)),
     ("disk-graded-jitter", "disk", "0.006 + 0.03*sqrt(x^2+y^2)", disk_graded, (0.995, 0.97, 0.75, 0.94, 1.03)),
     ("holes-shock-jitter", "holes", "0.008", holes_shock, (0.996, 0.965, 0.62, 0.95, 1.03)),

@@ -270,8 +270,22 @@ Metric metric_log(const Metric& m) noexcept {
 }
 
 Metric metric_exp(const Metric& s) noexcept {
-  const SymEigen e = sym_eigen(s);
-  return from_axes(std::exp(e.l_max), std::exp(e.l_min), e.v_max);
+  // In closed form, without an eigen-decomposition: S = a I + B with B = [d q; q -d] traceless,
+  // B^2 = beta^2 I, so exp(S) = e^a (cosh(beta) I + sinh(beta) / beta B). Smoothing evaluates one
+  // per trial triangle (the log-Euclidean mean at its barycentre): 250 instructions through
+  // sym_eigen, fewer than half this way.
+  const double a = 0.5 * (s(0, 0) + s(1, 1)), d = 0.5 * (s(0, 0) - s(1, 1)), q = 0.5 * (s(0, 1) + s(1, 0));
+  const double beta = std::sqrt(d * d + q * q), ea = std::exp(a);
+  double c = 1.0, sh = 1.0;  // cosh(beta), sinh(beta) / beta
+  if (beta < 1e-4) {         // the series: the next terms are below 1e-17
+    c += 0.5 * beta * beta;
+    sh += beta * beta / 6.0;
+  } else {
+    const double e = std::exp(beta);
+    c = 0.5 * (e + 1.0 / e);
+    sh = 0.5 * (e - 1.0 / e) / beta;
+  }
+  return symmetric(ea * (c + sh * d), ea * sh * q, ea * (c - sh * d));
 }
 
 Metric clamp_radii(const Metric& m, double hmin, double hmax, double max_anisotropy) noexcept {

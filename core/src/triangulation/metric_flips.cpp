@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "bitemesh/core/quality/quality.hpp"
 #include "triangulation/triangulation_editor.hpp"
 
 namespace bitemesh {
@@ -116,6 +117,51 @@ FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> me
   rep.interior_edges = count.interior_edges;
   rep.rho_delaunay_edges = count.rho_delaunay_edges;
   return rep;
+}
+
+std::size_t quality_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, double below, int max_passes) {
+  if (metrics.size() != ct.tri.vertices.size())
+    throw InvalidInput("quality flips got " + std::to_string(metrics.size()) + " metrics for " +
+                           std::to_string(ct.tri.vertices.size()) + " vertices",
+                       {{}, 0, "quality flips"});
+  detail::Editor ed(ct);
+  const auto nt = static_cast<std::uint32_t>(ed.triangle_count());
+  // Q in the mean of the corners' metrics, as the quality report takes it (and mmg2d's).
+  auto q_of = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    return triangle_quality(ed.point(a), ed.point(b), ed.point(c), (metrics[a] + metrics[b] + metrics[c]) / 3.0);
+  };
+  std::vector<std::uint32_t> current, next;
+  for (std::uint32_t t = 0; t < nt; ++t)
+    if (q_of(ed.vertex(t, 0), ed.vertex(t, 1), ed.vertex(t, 2)) < below) current.push_back(t);
+  std::vector<std::uint8_t> queued(nt, 0);
+  std::size_t flips = 0;
+  for (int pass = 0; pass < max_passes && !current.empty(); ++pass) {
+    next.clear();
+    for (const std::uint32_t t : current) queued[t] = 0;
+    for (const std::uint32_t t : current) {
+      for (int i = 0; i < 3; ++i) {
+        const double qt = q_of(ed.vertex(t, 0), ed.vertex(t, 1), ed.vertex(t, 2));
+        if (!(qt < below)) break;
+        if (!ed.flippable(t, i)) continue;  // a hull edge, a constrained one, or a non-convex pair
+        const std::uint32_t u = ed.neighbour(t, i);
+        int j = 0;
+        while (ed.neighbour(u, j) != t) ++j;
+        // t = (r, p, q) with the edge pq opposite r; u holds q, p and s. Flipped: (r, p, s), (r, s, q).
+        const std::uint32_t r = ed.vertex(t, i), p = ed.vertex(t, detail::next(i)), q = ed.vertex(t, detail::prev(i)),
+                            s = ed.vertex(u, j);
+        const double now = std::min(qt, q_of(ed.vertex(u, 0), ed.vertex(u, 1), ed.vertex(u, 2)));
+        const double after = std::min(q_of(r, p, s), q_of(r, s, q));
+        if (!(after > now + 1e-3)) continue;
+        ed.flip(t, i);
+        ++flips;
+        for (const std::uint32_t w : {t, u})
+          if (!queued[w]) queued[w] = 1, next.push_back(w);
+      }
+    }
+    std::sort(next.begin(), next.end());  // a deterministic order
+    std::swap(current, next);
+  }
+  return flips;
 }
 
 FlipReport count_rho_delaunay_edges(const ConstrainedTriangulation& ct, std::span<const Metric> metrics, double rho,

@@ -2,6 +2,8 @@
 #include "bitemesh/core/triangulation/smoothing.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 #include "bitemesh/core/algebra/predicates.hpp"
 #include "bitemesh/core/quality/quality.hpp"
@@ -88,29 +90,57 @@ SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
       const double n = static_cast<double>(offset[v + 1] - offset[v]);
       unit /= n;
       equilateral /= n;
-      // Keep the best of a few steps towards either target, if it beats the current star.
-      double best = (rescue ? now.worst : now.harmonic) + 1e-9;
+      // Keep the best of a few steps towards either target, then of a compass search round it, if
+      // it beats the current star. The steps towards the targets alone stopped short of the
+      // star's optimum where the metric turns or grades within a star (docs/conformity.md,
+      // "Smoothing by compass search"). Trials take the vertex's metric from a linear model of the
+      // log-metric round it (two differences along its unit axes: 3 spacing evaluations a vertex,
+      // where one a trial cost 1900 instructions each on naca0012 --metric wall); the winner is
+      // judged again in the spacing's own metric at its place before it moves.
+      const double goal = rescue ? now.worst : now.harmonic;
+      const Metric w = metric_inv_sqrt(m[v]);
+      const double h = options.compass > 0.0 ? options.compass : 0.1;
+      const Vec2 d1 = h * (w * Vec2(1, 0)), d2 = h * (w * Vec2(0, 1));
+      const std::array<Metric, 3> probe{spacing.at_near(x[v], hint), spacing.at_near(x[v] + d1, hint),
+                                        spacing.at_near(x[v] + d2, hint)};
+      const bool valid = is_valid_metric(probe[0]) && is_valid_metric(probe[1]) && is_valid_metric(probe[2]);
+      const Metric l0 = metric_log(valid ? probe[0] : m[v]);  // else a constant model
+      const Metric j1 = valid ? Metric((metric_log(probe[1]) - l0) / h) : Metric::Zero();
+      const Metric j2 = valid ? Metric((metric_log(probe[2]) - l0) / h) : Metric::Zero();
+      const Metric to_unit = metric_sqrt(m[v]);  // the plane -> the vertex's unit frame
+      double best = goal + 1e-9;
       Vec2 best_p = x[v];
-      Metric best_m = m[v];
-      for (const Vec2& target : {unit, equilateral})
-        for (const double step : {1.0, 0.5, 0.25}) {
-          const Vec2 p = x[v] + step * (target - x[v]);
-          const Metric mp = spacing.at_near(p, hint);
-          if (!is_valid_metric(mp)) continue;
-          const StarQuality trial = star_quality(v, p, mp);
-          if (!rescue && trial.worst < floor) continue;
-          const double q = rescue ? trial.worst : trial.harmonic;
-          if (q > best) {
-            best = q;
-            best_p = p;
-            best_m = mp;
-          }
+      auto try_at = [&](const Vec2& p) {
+        const Vec2 u = to_unit * (p - x[v]);
+        const StarQuality trial = star_quality(v, p, metric_exp(l0 + u.x() * j1 + u.y() * j2));
+        if (!rescue && trial.worst < floor) return;
+        const double q = rescue ? trial.worst : trial.harmonic;
+        if (q > best) {
+          best = q;
+          best_p = p;
         }
-      if (best_p != x[v]) {
-        x[v] = best_p;
-        m[v] = best_m;
-        ++moved;
+      };
+      for (const Vec2& target : {unit, equilateral})
+        for (const double step : {1.0, 0.5, 0.25}) try_at(x[v] + step * (target - x[v]));
+      if (options.compass > 0.0) {
+        // A star being rescued searches on, down to steps of a thirtieth: it is rare, and its worst
+        // triangle may be the mesh's worst.
+        const int rounds = rescue ? 4 : 1;
+        for (int r = 0; r < rounds; ++r) {
+          const Vec2 from = best_p;
+          const double scale = options.compass / std::pow(3.0, r);
+          for (const double step : {scale, scale / 3.0})
+            for (const Vec2& d : {Vec2(1, 0), Vec2(-1, 0), Vec2(0, 1), Vec2(0, -1)}) try_at(from + step * (w * d));
+        }
       }
+      if (best_p == x[v]) continue;
+      const Metric mp = spacing.at_near(best_p, hint);
+      if (!is_valid_metric(mp)) continue;
+      const StarQuality exact = star_quality(v, best_p, mp);
+      if ((!rescue && exact.worst < floor) || (rescue ? exact.worst : exact.harmonic) <= goal + 1e-9) continue;
+      x[v] = best_p;
+      m[v] = mp;
+      ++moved;
     }
     report.moves += moved;
     if (moved == 0) break;

@@ -81,6 +81,20 @@ TEST(Metric, SymEigenReconstructs) {
   }
 }
 
+// metric_exp's closed form (cosh and sinh of the traceless part) against the eigen-decomposition,
+// on both sides of its series branch (beta = 1e-4) and at log-radii 14 apart (1 : 1100).
+TEST(Metric, ExpMatchesTheEigenDecomposition) {
+  for (const double beta : {0.0, 1e-9, 5e-5, 1.5e-4, 0.3, 7.0})
+    for (const double phi : {0.0, 0.4, 2.0})
+      for (const double a : {-30.0, 0.0, 12.0}) {
+        const Vec2 v(std::cos(phi), std::sin(phi)), n(-v.y(), v.x());
+        // S = a I + beta (v v^T - perp(v) perp(v)^T): eigenvalues a + beta along v, a - beta across
+        const Metric s = a * Metric::Identity() + beta * (v * v.transpose() - n * n.transpose());
+        const Metric want = from_sym_eigen(SymEigen{std::exp(a - beta), std::exp(a + beta), v});
+        ASSERT_LT(rel_err(metric_exp(s), want), 1e-13) << "beta " << beta << " phi " << phi << " a " << a;
+      }
+}
+
 TEST(Metric, SqrtLogExpAreInverses) {
   MetricSampler rng(3);
   for (int k = 0; k < kCases; ++k) {

@@ -197,8 +197,8 @@ TEST(Biter, PointCountMatchesTheEstimate) {
 
 // BiteOptions::c_uniform: where the metric does not change between a point and its parents (a
 // constant metric), the interior bites with c_uniform, so the lattice is as dense as c_uniform's:
-// at the defaults (c_b 0.93, c_uniform 0.97) the square's isotropic count over the estimate is
-// below what c_b alone gives (c_uniform = c_b) by about 0.97 / 0.93, and every interior point's
+// at the defaults (c_b 0.93, c_uniform 0.98) the square's isotropic count over the estimate is
+// below what c_b alone gives (c_uniform = c_b) by about 0.98 / 0.93, and every interior point's
 // scale is c_uniform. With a metric that changes by more than the tolerance per unit, c_b is used.
 TEST(Biter, UniformMetricBitesWithCUniform) {
   const FunctionField iso([](const Vec2&) { return metric_isotropic(0.02); });
@@ -215,7 +215,7 @@ TEST(Biter, UniformMetricBitesWithCUniform) {
   for (std::size_t i = 0; i < graded.size(); ++i)
     if (graded.kind[i] == PointKind::kInterior) {
       ++interior;
-      EXPECT_NEAR(graded.scale[i], 0.97, 1e-9);
+      EXPECT_NEAR(graded.scale[i], 0.98, 1e-9);
     }
   EXPECT_GT(interior, 2000u);
   // h grows by 0.3 of itself per unit of metric length: the parents are 30 % off, past the tolerance.

@@ -12,6 +12,8 @@
 #include "bitemesh/core/domain/domain.hpp"
 #include "bitemesh/core/algebra/metric.hpp"
 #include "bitemesh/core/quality/mesh_validator.hpp"
+#include "bitemesh/core/quality/quality.hpp"
+#include "bitemesh/core/algebra/predicates.hpp"
 
 namespace bitemesh {
 namespace {
@@ -139,6 +141,56 @@ TEST(MetricFlips, NeverFlipsConstraintsNorInvertsTriangles) {
   const MeshCheck c = check_mesh(ct.tri.vertices, ct.tri.t2v, ct.tri.t2t, o);
   EXPECT_TRUE(c.ok) << c.problem;
   EXPECT_GT(r.rho_delaunay_edges, r.interior_edges * 9 / 10);
+}
+
+// Max-min quality flips on a Delaunay triangulation of jittered points with a metric that turns
+// and grades from vertex to vertex: afterwards no edge of a triangle below `below` has a flip that
+// raises its pair's worst Q by more than 1e-3 (a brute-force check over every edge, Q in the mean
+// of the corners' metrics), the mesh's worst Q did not fall, and every triangle is positive.
+TEST(MetricFlips, QualityFlipsLeaveNoImprovingFlip) {
+  std::mt19937_64 gen(17);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  std::vector<Vec2> x;
+  for (int j = 0; j < 14; ++j)
+    for (int i = 0; i < 14; ++i) x.emplace_back(i + u(gen), j + u(gen));
+  std::vector<Metric> m;
+  for (const Vec2& p : x) m.push_back(metric_from_radii(1.5 + 0.1 * p.y(), 0.4, 0.35 * p.x()));
+  ConstrainedTriangulation ct = constrained_delaunay(x, {}, {}, false);
+  auto q = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    return triangle_quality(x[a], x[b], x[c], (m[a] + m[b] + m[c]) / 3.0);
+  };
+  auto worst = [&] {
+    double w = 1.0;
+    for (const auto& t : ct.tri.t2v) w = std::min(w, q(t[0], t[1], t[2]));
+    return w;
+  };
+  const double before = worst();
+  const std::size_t nt = ct.tri.t2v.size();
+  const double below = 0.9;
+  const std::size_t flips = quality_flips(ct, m, below, 50);
+  EXPECT_GT(flips, 5u);
+  EXPECT_EQ(ct.tri.t2v.size(), nt);
+  EXPECT_GE(worst(), before);
+  const MeshCheck check = check_mesh(ct.tri.vertices, ct.tri.t2v, ct.tri.t2t);
+  EXPECT_TRUE(check.ok) << check.problem;
+  std::size_t checked = 0;
+  for (std::uint32_t t = 0; t < ct.tri.t2v.size(); ++t) {
+    const auto& tv = ct.tri.t2v[t];
+    if (!(q(tv[0], tv[1], tv[2]) < below)) continue;
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t nb = ct.tri.t2t[t][i];
+      if (nb == Triangulation::kNone) continue;
+      const std::uint32_t r = tv[i], a = tv[(i + 1) % 3], b = tv[(i + 2) % 3];
+      std::uint32_t s = 0;
+      for (const std::uint32_t w : ct.tri.t2v[nb])
+        if (w != a && w != b) s = w;
+      if (orient2d(x[r], x[a], x[s]) <= 0 || orient2d(x[r], x[s], x[b]) <= 0) continue;  // not convex
+      ++checked;
+      const double now = std::min(q(r, a, b), q(a, s, b)), flipped = std::min(q(r, a, s), q(r, s, b));
+      EXPECT_LE(flipped, now + 1e-3) << "triangle " << t << " edge " << i;
+    }
+  }
+  EXPECT_GT(checked, 10u);
 }
 
 TEST(MetricFlips, BadInput) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Tests of vertex smoothing (core/triangulation/smoothing.hpp): its documented invariants, on
-// meshes made here in "metric space" and mapped into the plane, so that the metric is constant.
+// meshes made here in "metric space" and mapped into the plane, so that the metric is constant,
+// and on one star in a turning, graded metric against a brute-force optimum.
 #include "bitemesh/core/triangulation/smoothing.hpp"
 
 #include <gtest/gtest.h>
@@ -180,6 +181,49 @@ TEST(Smoothing, NoMoveLowersTheStarsWorstBelowTheFloor) {
     ASSERT_LE(inverse_sum(s), sum0 + 1e-12) << "trial " << trial;
   }
   EXPECT_GT(moved_stars, 100);
+}
+
+// One movable vertex in a hexagon, in a metric that turns fast along its long axis (1:10, by 0.15
+// rad per long radius) and grades (the radii grow by 30 % per unit along x): smoothing leaves the
+// vertex where the star's harmonic mean of Q (in the mean of the corners' metrics, the moving
+// vertex's taken from the field at its place) is within 0.05 % of the best over a grid of
+// 101 x 101 positions (a brute-force reference). With the steps towards the two targets alone
+// (compass 0), smoothing stopped 0.38 % short (0.8926 against 0.8960) and this test failed.
+TEST(Smoothing, CompassSearchReachesTheStarsOptimum) {
+  const FunctionField field(
+      [](const Vec2& p) {
+        const double g = std::exp(0.3 * p.x());
+        return metric_from_radii(g, 0.1 * g, 0.15 * p.x());
+      },
+      "turning and graded");
+  const Eigen::Matrix2d inv = metric_inv_sqrt(field.at(Vec2(0, 0)));
+  Mesh s;
+  s.x.push_back(inv * Vec2(0.2, -0.15));
+  for (int k = 0; k < 6; ++k) s.x.push_back(inv * Vec2(std::cos(k * M_PI / 3), std::sin(k * M_PI / 3)));
+  for (const Vec2& p : s.x) s.m.push_back(field.at(p));
+  s.movable.assign(s.x.size(), 0);
+  s.movable[0] = 1;
+  for (std::uint32_t k = 0; k < 6; ++k) s.t.push_back({0u, 1 + k, 1 + (k + 1) % 6});
+  auto harmonic_at = [&](const Vec2& p) {
+    Mesh trial = s;
+    trial.x[0] = p;
+    trial.m[0] = field.at(p);
+    for (const auto& t : trial.t)
+      if (orient2d(trial.x[t[0]], trial.x[t[1]], trial.x[t[2]]) <= 0) return 0.0;
+    return static_cast<double>(trial.t.size()) / inverse_sum(trial);
+  };
+  double best = 0.0;
+  for (int i = 0; i <= 100; ++i)
+    for (int j = 0; j <= 100; ++j) best = std::max(best, harmonic_at(inv * Vec2(-0.5 + 0.01 * i, -0.5 + 0.01 * j)));
+  ASSERT_GT(best, 0.85);
+  const double start = harmonic_at(s.x[0]);
+  SmoothOptions o;
+  o.passes = 50;
+  o.below = 1.0;
+  smooth_vertices(s.x, s.m, s.t, s.movable, field, o);
+  EXPECT_GT(harmonic_at(s.x[0]), start);
+  EXPECT_GT(harmonic_at(s.x[0]), 0.9995 * best) << "best " << best << ", start " << start << ", got " << harmonic_at(s.x[0]);
+  EXPECT_EQ(s.m[0], field.at(s.x[0]));  // the moved vertex carries the metric at its new place
 }
 
 }  // namespace

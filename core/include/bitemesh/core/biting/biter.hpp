@@ -71,8 +71,9 @@ struct BiteOptions {
   /// radius goes linearly from c_uniform (the same metric) to c_b (a radius `uniform_tolerance`
   /// off, or more). A c_uniform below c_b counts as c_b: one radius everywhere. Chosen by
   /// measurement (docs/conformity.md): 0.97 brought the constant metrics' triangle count from
-  /// 1.10 to 1.05 times the ideal and no case of the suite or the presets lost edges in range.
-  double c_uniform = 0.97;
+  /// 1.10 to 1.05 times the ideal and no case of the suite or the presets lost edges in range;
+  /// 0.98 (session 16, with smoothing in the barycentre's metric) to 1.02-1.03.
+  double c_uniform = 0.98;
   double uniform_tolerance = 0.05;
   /// Target metric length of boundary edges (edge protection).
   double boundary_length = 1.0;

@@ -68,6 +68,15 @@ FlipReport metric_flips(ConstrainedTriangulation& ct, std::span<const Metric> me
                         std::span<const std::uint32_t> start = {}, const Executor* executor = nullptr,
                         std::vector<std::uint32_t>* flipped_triangles = nullptr);
 
+/// Max-min quality flips, after smoothing: an unconstrained edge of a triangle with Q below `below`
+/// is flipped where the worse of its two triangles gets better by more than 1e-3 (Q in the mean
+/// of the corners' metrics, as the quality report takes it). The rho-Delaunay diagonal (Def 4.21,
+/// in the mean metric of the quadrilateral) is not always the one of the better worst triangle,
+/// most often where the metric turns within the quadrilateral. Each flip raises its pair's worst,
+/// so the passes end; at most `max_passes`. Returns the flips made.
+std::size_t quality_flips(ConstrainedTriangulation& ct, std::span<const Metric> metrics, double below = 0.8,
+                          int max_passes = 10);
+
 /// The census of FlipOptions::count_edges, without a flip: FlipReport::interior_edges (unconstrained
 /// interior edges) and rho_delaunay_edges (of those, the rho-locally-Delaunay ones). Over every
 /// edge, each once; or, given `triangles`, over the edges of those triangles, with `in_set` (#T

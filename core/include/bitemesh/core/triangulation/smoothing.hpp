@@ -41,6 +41,9 @@ struct SmoothOptions {
   /// A star whose worst Q is below this maximises its worst Q; every other star its harmonic mean,
   /// keeping its worst at least min(current, rescue_below). 1 gives the worst-Q objective alone.
   double rescue_below = 0.7;
+  /// After the two targets, a compass search from the best point so far: steps of this length
+  /// (and a third of it) along the vertex metric's unit axes (0: none).
+  double compass = 0.1;
 };
 
 struct SmoothReport {
