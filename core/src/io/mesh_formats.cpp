@@ -70,7 +70,7 @@ struct BinaryEmit {
   detail::TextWriter& f;
   template <class T>
   void raw(T v) {
-    f << std::string_view(reinterpret_cast<const char*>(&v), sizeof v);
+    f.bytes<sizeof v>(&v);
   }
   void size(std::size_t v) { raw(static_cast<std::uint64_t>(v)); }
   void tag(long long v) { raw(static_cast<std::int32_t>(v)); }

@@ -320,14 +320,17 @@ class BinaryWriter {
     version_ >= 3 ? u64(next) : u32(static_cast<std::uint32_t>(next));
     if (has_lines) integer(static_cast<std::int64_t>(lines));
   }
-  void u32(std::uint32_t v) { put(&v, 4); }
-  void u64(std::uint64_t v) { put(&v, 8); }
+  void u32(std::uint32_t v) { put<4>(&v); }
+  void u64(std::uint64_t v) { put<8>(&v); }
   void integer(std::int64_t v) {
     if (version_ == 4) return u64(static_cast<std::uint64_t>(v));
-    if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::int32_t>::max())
-      throw InvalidInput("an index or reference " + std::to_string(v) + " does not fit binary Medit version " +
-                         std::to_string(version_) + "'s 32 bits (use version 4)");
+    if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::int32_t>::max()) too_wide(v);
     u32(static_cast<std::uint32_t>(static_cast<std::int32_t>(v)));
+  }
+  // Out of line, so that integer() stays small enough to inline.
+  [[noreturn, gnu::cold, gnu::noinline]] void too_wide(std::int64_t v) const {
+    throw InvalidInput("an index or reference " + std::to_string(v) + " does not fit binary Medit version " +
+                       std::to_string(version_) + "'s 32 bits (use version 4)");
   }
   void real(double x) {
     if (version_ == 1) return u32(std::bit_cast<std::uint32_t>(static_cast<float>(x)));
@@ -336,21 +339,25 @@ class BinaryWriter {
   std::size_t int_size() const { return version_ == 4 ? 8 : 4; }
   std::size_t real_size() const { return version_ == 1 ? 4 : 8; }
   void flush() {
-    out_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
-    buf_.clear();
+    out_.write(buf_.data(), static_cast<std::streamsize>(used_));
+    used_ = 0;
   }
 
  private:
-  void put(const void* p, std::size_t n) {
-    const auto* c = static_cast<const char*>(p);
-    buf_.insert(buf_.end(), c, c + n);
-    written_ += n;
-    if (buf_.size() >= (std::size_t{1} << 20)) flush();
+  // A word of N bytes into the 1 MiB buffer: a fixed-size copy, which the compiler inlines (a
+  // vector insert per word made writing 1.6 times slower once it stopped being inlined).
+  template <std::size_t N>
+  void put(const void* p) {
+    if (used_ + N > buf_.size()) flush();
+    std::memcpy(buf_.data() + used_, p, N);
+    used_ += N;
+    written_ += N;
   }
 
   std::ostream& out_;
   int version_;
-  std::vector<char> buf_;
+  std::vector<char> buf_ = std::vector<char>(std::size_t{1} << 20);
+  std::size_t used_ = 0;
   std::uint64_t written_ = 0;
 };
 

@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <ostream>
 #include <string_view>
 #include <type_traits>
@@ -53,6 +54,15 @@ class TextWriter {
     return *this;
   }
   TextWriter& operator<<(const char* s) { return *this << std::string_view(s); }
+  // N raw bytes (a binary word, N < kLongest): a fixed-size copy that inlines, where the
+  // string_view path's variable-length copy kept the Gmsh binary writer near 500-700 MB/s at 10^7.
+  template <std::size_t N>
+  void bytes(const void* p) {
+    static_assert(N < kLongest);
+    room();
+    std::memcpy(buf_.data() + used_, p, N);
+    used_ += N;
+  }
   TextWriter& operator<<(char c) {
     room();
     buf_[used_++] = c;
