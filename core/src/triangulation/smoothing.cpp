@@ -123,8 +123,8 @@ SmoothReport smooth_vertices(std::vector<Vec2>& x, std::vector<Metric>& m,
       for (const Vec2& target : {unit, equilateral})
         for (const double step : {1.0, 0.5, 0.25}) try_at(x[v] + step * (target - x[v]));
       if (options.compass > 0.0) {
-        // A star being rescued searches on, down to steps of a thirtieth: it is rare, and its worst
-        // triangle may be the mesh's worst.
+        // A star being rescued searches on, three rounds more, down to steps of compass / 81: it
+        // is rare, and its worst triangle may be the mesh's worst.
         const int rounds = rescue ? 4 : 1;
         for (int r = 0; r < rounds; ++r) {
           const Vec2 from = best_p;

@@ -42,7 +42,8 @@ struct SmoothOptions {
   /// keeping its worst at least min(current, rescue_below). 1 gives the worst-Q objective alone.
   double rescue_below = 0.7;
   /// After the two targets, a compass search from the best point so far: steps of this length
-  /// (and a third of it) along the vertex metric's unit axes (0: none).
+  /// (and a third of it) along the vertex metric's unit axes (0: none). A star being rescued
+  /// (below rescue_below) searches three rounds more, each a third of the last, down to compass / 81.
   double compass = 0.1;
 };
 
