@@ -74,12 +74,9 @@ class ByteReader {
   template <class U>
   U word(const char* what) {
     need(sizeof(U), what);
-    U v;
-    std::memcpy(&v, buf_.data() + at_, sizeof(U));
+    const unsigned char* p = buf_.data() + at_;
     at_ += sizeof(U);
-    if (!swap_) return v;
-    if constexpr (sizeof(U) == 4) return __builtin_bswap32(v);
-    else return __builtin_bswap64(v);
+    return swap_ ? load<U, true>(p) : load<U, false>(p);
   }
   std::uint32_t u32(const char* what) { return word<std::uint32_t>(what); }
   std::uint64_t u64(const char* what) { return word<std::uint64_t>(what); }

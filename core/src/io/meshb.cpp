@@ -26,6 +26,7 @@
 #include "io/huge_pages.hpp"
 #include "io/byte_reader.hpp"
 #include "io/sol_select.hpp"
+#include "io/text_writer.hpp"
 
 namespace bitemesh {
 namespace {
@@ -338,26 +339,19 @@ class BinaryWriter {
   }
   std::size_t int_size() const { return version_ == 4 ? 8 : 4; }
   std::size_t real_size() const { return version_ == 1 ? 4 : 8; }
-  void flush() {
-    out_.write(buf_.data(), static_cast<std::streamsize>(used_));
-    used_ = 0;
-  }
+  void flush() { out_.flush(); }
 
  private:
-  // A word of N bytes into the 1 MiB buffer: a fixed-size copy, which the compiler inlines (a
-  // vector insert per word made writing 1.6 times slower once it stopped being inlined).
+  // A word of N bytes through the text writers' buffer (a fixed-size copy that inlines: a vector
+  // insert per word made writing 1.6 times slower once it stopped being inlined).
   template <std::size_t N>
   void put(const void* p) {
-    if (used_ + N > buf_.size()) flush();
-    std::memcpy(buf_.data() + used_, p, N);
-    used_ += N;
+    out_.bytes<N>(p);
     written_ += N;
   }
 
-  std::ostream& out_;
+  detail::TextWriter out_;
   int version_;
-  std::vector<char> buf_ = std::vector<char>(std::size_t{1} << 20);
-  std::size_t used_ = 0;
   std::uint64_t written_ = 0;
 };
 
