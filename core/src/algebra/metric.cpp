@@ -272,8 +272,8 @@ Metric metric_log(const Metric& m) noexcept {
 Metric metric_exp(const Metric& s) noexcept {
   // In closed form, without an eigen-decomposition: S = a I + B with B = [d q; q -d] traceless,
   // B^2 = beta^2 I, so exp(S) = e^a (cosh(beta) I + sinh(beta) / beta B). Smoothing evaluates one
-  // per trial triangle (the log-Euclidean mean at its barycentre): 250 instructions through
-  // sym_eigen, fewer than half this way.
+  // per trial point (its log-linear metric model): 251 instructions a call through sym_eigen, 176
+  // this way (callgrind, naca0012 --metric wall).
   const double a = 0.5 * (s(0, 0) + s(1, 1)), d = 0.5 * (s(0, 0) - s(1, 1)), q = 0.5 * (s(0, 1) + s(1, 0));
   const double beta = std::sqrt(d * d + q * q), ea = std::exp(a);
   double c = 1.0, sh = 1.0;  // cosh(beta), sinh(beta) / beta
