@@ -9,7 +9,7 @@ bitemesh_library(bitemesh_core core
   src/domain/boundary_curves.cpp src/domain/domain.cpp src/domain/lfs.cpp
   # metric fields and the control spacing (step 1)
   src/fields/background_field.cpp src/fields/control_spacing.cpp src/fields/control_spacing_steps.cpp
-  src/fields/hessian_field.cpp src/fields/metric_field.cpp src/fields/metric_presets.cpp
+  src/fields/hessian_field.cpp src/fields/mesh_locator.cpp src/fields/metric_field.cpp src/fields/transfer.cpp src/fields/metric_presets.cpp
   # biting (steps 2-5) and gap filling
   src/biting/biter.cpp src/biting/gap_filling.cpp src/biting/edge_collapse.cpp
   # the triangulation of the packing (step 6): Delaunay, CDT, metric flips, smoothing

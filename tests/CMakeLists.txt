@@ -20,7 +20,7 @@ set(core_tests
   algebra/metric algebra/metric_distance algebra/predicates algebra/ellipse
   domain/domain domain/lfs domain/boundary_curves
   fields/metric_field fields/metric_presets fields/background_field fields/control_spacing fields/control_spacing_steps
-  fields/hessian_field
+  fields/hessian_field fields/transfer
   biting/biter biting/candidate_queue biting/edge_collapse
   triangulation/triangulation triangulation/cdt triangulation/metric_flips triangulation/smoothing
   quality/quality
@@ -88,6 +88,9 @@ if(BITEMESH_BUILD_TOOLS)
   if(NOT BITEMESH_DEBIAN_PYTHON)
     find_program(BITEMESH_DEBIAN_PYTHON python3 REQUIRED)
   endif()
+  # --transfer (issue 26): P1 transfer judged by brute force, text and binary, and its bad requests.
+  add_test(NAME cli_transfer COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/transfer.py
+                                     $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/transfer)
   add_test(NAME conformity COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/conformity/conformity.py
                                    $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/conformity
                                    --table ${CMAKE_CURRENT_BINARY_DIR}/conformity/table.md)

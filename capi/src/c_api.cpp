@@ -2,6 +2,7 @@
 // The C API (bitemesh.h): thin wrappers that turn exceptions into status codes and messages.
 #include "bitemesh/bitemesh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "bitemesh/core/fields/background_field.hpp"
+#include "bitemesh/core/fields/transfer.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/inputs.hpp"
 #include "bitemesh/core/version.hpp"
@@ -142,28 +144,53 @@ bitemesh_status bitemesh_metric_callback(bitemesh_context* ctx, bitemesh_metric_
   return guarded(ctx, [&] { *out = new bitemesh_metric{std::make_unique<CallbackField>(fn, user)}; });
 }
 
+namespace {
+
+// A triangle mesh from the C arrays. \throws InvalidInput naming the triangle with an index out of range.
+bitemesh::Mesh mesh_of_arrays(const double* xy, size_t n_vertices, const uint32_t* triangles, size_t n_triangles,
+                              const char* source) {
+  bitemesh::Mesh m;
+  m.source = source;
+  for (size_t i = 0; i < n_vertices; ++i) m.vertices.emplace_back(xy[2 * i], xy[2 * i + 1]);
+  m.vertex_refs.assign(n_vertices, 0);
+  for (size_t t = 0; t < n_triangles; ++t) {
+    for (int k = 0; k < 3; ++k)
+      if (triangles[3 * t + k] >= n_vertices)
+        throw bitemesh::InvalidInput("vertex index out of range", {m.source, 0, "triangle " + std::to_string(t)});
+    m.t2v.push_back({triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]});
+  }
+  m.triangle_refs.assign(n_triangles, 0);
+  return m;
+}
+
+}  // namespace
+
 bitemesh_status bitemesh_metric_background(bitemesh_context* ctx, const double* xy, size_t n_vertices,
                                            const uint32_t* triangles, size_t n_triangles, const double* metrics,
                                            bitemesh_metric** out) {
   if (!out || !xy || !triangles || !metrics) return bad_argument(ctx, "a required pointer is NULL");
   *out = nullptr;
   return guarded(ctx, [&] {
-    bitemesh::Mesh bg;
-    bg.source = "C API background";
-    for (size_t i = 0; i < n_vertices; ++i) bg.vertices.emplace_back(xy[2 * i], xy[2 * i + 1]);
-    bg.vertex_refs.assign(n_vertices, 0);
-    for (size_t t = 0; t < n_triangles; ++t) {
-      for (int k = 0; k < 3; ++k)
-        if (triangles[3 * t + k] >= n_vertices)
-          throw bitemesh::InvalidInput("vertex index out of range", {bg.source, 0, "triangle " + std::to_string(t)});
-      bg.t2v.push_back({triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]});
-    }
-    bg.triangle_refs.assign(n_triangles, 0);
+    bitemesh::Mesh bg = mesh_of_arrays(xy, n_vertices, triangles, n_triangles, "C API background");
     std::vector<bitemesh::Metric> m;
     for (size_t i = 0; i < n_vertices; ++i)
       m.push_back(bitemesh::metric_from_components(metrics[3 * i], metrics[3 * i + 1], metrics[3 * i + 2],
                                                    {bg.source, 0, "metric at vertex " + std::to_string(i)}));
     *out = new bitemesh_metric{std::make_unique<bitemesh::BackgroundMeshField>(std::move(bg), std::move(m))};
+  });
+}
+
+bitemesh_status bitemesh_transfer(bitemesh_context* ctx, const double* xy, size_t n_vertices, const uint32_t* triangles,
+                                  size_t n_triangles, const double* values, size_t width, const double* points,
+                                  size_t n_points, double* out) {
+  if (!xy || !triangles || !values || (n_points > 0 && (!points || !out))) return bad_argument(ctx, "a required pointer is NULL");
+  return guarded(ctx, [&] {
+    const bitemesh::Mesh from = mesh_of_arrays(xy, n_vertices, triangles, n_triangles, "C API transfer mesh");
+    std::vector<bitemesh::Vec2> p;
+    p.reserve(n_points);
+    for (size_t i = 0; i < n_points; ++i) p.emplace_back(points[2 * i], points[2 * i + 1]);
+    const std::vector<double> v = bitemesh::transfer_p1(from, std::span<const double>(values, n_vertices * width), width, p);
+    std::copy(v.begin(), v.end(), out);
   });
 }
 

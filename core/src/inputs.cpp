@@ -20,19 +20,18 @@ namespace {
 
 InputLocation options_entity() { return {{}, 0, "options"}; }
 
-bool is_mesh_file(const std::string& path) {
+}  // namespace
+
+bool is_mesh_path(const std::string& path) {
   return path.ends_with(".mesh") || path.ends_with(".meshb") || path.ends_with(".msh");
 }
 
-// A mesh file by its extension: Medit (.mesh, .meshb) or .msh (Gmsh, or FreeFem's own).
-Mesh read_mesh_file(const std::string& path) { return path.ends_with(".msh") ? read_gmsh(path) : read_medit_mesh(path); }
-
-}  // namespace
+Mesh read_mesh_path(const std::string& path) { return path.ends_with(".msh") ? read_gmsh(path) : read_medit_mesh(path); }
 
 Domain load_domain(const std::string& spec, Mesh* mesh) {
   if (spec.ends_with(".poly")) return read_poly(spec);
-  if (is_mesh_file(spec)) {
-    Mesh m = read_mesh_file(spec);
+  if (is_mesh_path(spec)) {
+    Mesh m = read_mesh_path(spec);
     Domain d = domain_from_mesh_boundary(m);
     if (mesh) *mesh = std::move(m);
     return d;
@@ -56,11 +55,11 @@ std::unique_ptr<MetricField> load_metric(const MetricSource& c, const Domain& do
   if (!c.size.empty()) return std::make_unique<ExpressionField>(ExpressionField::isotropic(c.size));
   if (!c.h1.empty()) return std::make_unique<ExpressionField>(ExpressionField::Form::kSizes, c.h1, c.h2, c.theta);
   if (c.sol.empty() && c.hessian.empty()) return nullptr;  // geometry only
-  const std::string bg_path = !c.background.empty() ? c.background : (is_mesh_file(domain_spec) ? domain_spec : "");
+  const std::string bg_path = !c.background.empty() ? c.background : (is_mesh_path(domain_spec) ? domain_spec : "");
   if (bg_path.empty())
     throw InvalidInput("a .sol needs the mesh it lives on: give --background, or a .mesh domain", options_entity());
   const bool have = domain_mesh && bg_path == domain_spec && !domain_mesh->vertices.empty();
-  Mesh bg = have ? std::move(*domain_mesh) : read_mesh_file(bg_path);
+  Mesh bg = have ? std::move(*domain_mesh) : read_mesh_path(bg_path);
   if (!c.sol.empty()) {
     std::vector<Metric> metrics = read_medit_sol(c.sol, bg.vertices.size(), c.sol_field);
     return std::make_unique<BackgroundMeshField>(std::move(bg), std::move(metrics));

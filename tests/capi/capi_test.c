@@ -260,6 +260,24 @@ int main(int argc, char** argv) {
     CHECK(bg == NULL && strlen(bitemesh_context_error(ctx)) > 0);
   }
 
+  /* The transfer: a linear field of two components on the square's two triangles, exact inside
+   * and, outside, the value at the nearest point ((1.5, 0.25) -> (1, 0.25)). */
+  {
+    const double corners[] = {0, 0, 1, 0, 1, 1, 0, 1};
+    const uint32_t halves[] = {0, 1, 2, 0, 2, 3};
+    double values[8];
+    for (int k = 0; k < 4; ++k) values[2 * k] = 1 + 2 * corners[2 * k] - corners[2 * k + 1], values[2 * k + 1] = 3 * corners[2 * k + 1];
+    const double at[] = {0.3, 0.6, 0.9, 0.05, 1.5, 0.25};
+    const double want[] = {1.0, 1.8, 2.75, 0.15, 2.75, 0.75};
+    double got[6] = {0};
+    CHECK(bitemesh_transfer(ctx, corners, 4, halves, 2, values, 2, at, 3, got) == BITEMESH_OK);
+    for (int k = 0; k < 6; ++k) CHECK(fabs(got[k] - want[k]) < 1e-14);
+    values[3] = NAN;
+    CHECK(bitemesh_transfer(ctx, corners, 4, halves, 2, values, 2, at, 3, got) == BITEMESH_BAD_INPUT);
+    CHECK(strstr(bitemesh_context_error(ctx), "vertex 2: a value to transfer is not finite") != NULL);
+    CHECK(bitemesh_transfer(ctx, corners, 4, halves, 2, values, 2, NULL, 3, got) == BITEMESH_BAD_ARGUMENT);
+  }
+
   /* Failures: status codes and messages, never a crash. */
   const uint32_t crossing[] = {0, 2, 1, 3, 0, 1, 2, 3};
   bitemesh_domain* bowtie = NULL;

@@ -11,6 +11,7 @@
 
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/core/fields/transfer.hpp"
 #include "bitemesh/core/inputs.hpp"
 #include "bitemesh/core/io/medit_io.hpp"
 #include "bitemesh/core/io/mesh_formats.hpp"
@@ -43,6 +44,8 @@ struct MeshRequest {
   bool msh_binary = false;     // .msh outputs as MSH 4.1 binary
   std::string sol_out = "auto";
   std::vector<std::string> sol_outputs;  // the metric at the output's vertices (mmg2d's out.sol)
+  std::vector<std::string> transfer_specs;                      // --transfer IN=OUT, as given
+  std::vector<std::pair<std::string, std::string>> transfers;  // ... split
   MeshRequest() { parallel.threads = 0; }
 };
 
@@ -103,6 +106,31 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
       check_writable(sol, inputs);
       q.sol_outputs.push_back(sol);
     }
+  // --transfer IN=OUT: solutions at the background's vertices, interpolated at the new mesh's.
+  for (const std::string& spec : q.transfer_specs) {
+    const std::size_t eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+      throw InvalidInput("'" + spec + "': give IN=OUT, a .sol (.solb) at the background's vertices and the file to write",
+                         {{}, 0, "--transfer"});
+    const std::string in = spec.substr(0, eq), out = spec.substr(eq + 1);
+    for (const std::string& f : {in, out})
+      if (!ends_with(f, ".sol") && !ends_with(f, ".solb"))
+        throw InvalidInput("'" + f + "' is not a .sol or .solb", {{}, 0, "--transfer"});
+    if (ends_with(out, ".sol") && q.mesh_version > 2)
+      throw InvalidInput("a text .sol is MeshVersionFormatted 1 or 2, not " + std::to_string(q.mesh_version), {out, 0, "--mesh-version"});
+    std::vector<std::string> all = inputs;
+    for (const std::string& s : q.transfer_specs) all.push_back(s.substr(0, s.find('=')));
+    check_writable(out, all);
+    for (const auto& [other_in, other_out] : q.transfers)
+      if (other_out == out) throw InvalidInput("two transfers write the same file", {out, 0, "--transfer"});
+    for (const std::string& mesh_out : q.outputs)
+      if (mesh_out == out) throw InvalidInput("-o writes the mesh there", {out, 0, "--transfer"});
+    for (const std::string& sol : q.sol_outputs)
+      if (sol == out) throw InvalidInput("the metric at the new vertices is written there (--sol-out none frees it)", {out, 0, "--transfer"});
+    q.transfers.emplace_back(in, out);
+  }
+  if (!q.transfers.empty() && q.metric.background.empty() && !is_mesh_path(q.domain_spec))
+    throw InvalidInput("a transfer needs the mesh the solutions live on: give --background, or a mesh as DOMAIN", {{}, 0, "--transfer"});
   if (!q.report.empty()) {
     if (!ends_with(q.report, ".json")) throw InvalidInput("the report is JSON: name it .json", {q.report, 0, "--report"});
     check_output(q.report.substr(0, q.report.size() - 5) + ".svg", inputs);  // the same directory checks
@@ -163,6 +191,9 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "hessian", po::value(&q.metric.hessian), "a scalar .sol at the background vertices: mesh for its Hessian")(
       "hessian-error", po::value(&q.metric.hessian_error)->default_value(q.metric.hessian_error), "target interpolation error")(
       "background", po::value(&q.metric.background), "the .mesh that --sol or --hessian lives on (default: DOMAIN)")(
+      "transfer", po::value(&q.transfer_specs)->composing(),
+      "IN=OUT, repeatable: the solutions of IN (a .sol or .solb at the vertices of --background, or of DOMAIN), "
+      "every field as it is, P1-interpolated at the new mesh's vertices and written to OUT")(
       "output,o", po::value(&q.outputs)->composing(), "output file, repeatable; format by extension: .mesh .msh .vtu .node .svg")(
       "out", po::value(&q.mmg_outputs)->composing(),
       "the same as -o (mmg2d); without -o or -out, a DOMAIN in.mesh (in.meshb) writes in.o.mesh (in.o.meshb) beside it, as mmg2d does")(
@@ -211,6 +242,7 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
               << "  bitemesh mesh lshape --h1 0.05 --h2 '0.002 + 0.1*abs(y-1)' -o l.vtu --report l.json\n"
               << "  bitemesh mesh domain.poly --size '0.01 + 0.2*sqrt(x^2+y^2)' -o out.mesh\n"
               << "  bitemesh mesh bg.mesh --hessian u.sol --hessian-error 0.001 -o adapted.mesh\n"
+              << "  bitemesh mesh bg.mesh --hessian u.sol -o new.mesh --transfer u.sol=u_new.sol   # adapt, carry u over\n"
               << "  bitemesh mesh in.mesh -sol in.sol -out out.mesh -hmin 0.001 -hmax 0.1 -hgrad 1.3   # as mmg2d\n";
     return false;
   }
@@ -253,6 +285,16 @@ int run_mesh(const std::vector<std::string>& args) {
   Mesh domain_mesh;  // the mmg2d form's input mesh, read once for the domain and the background
   Domain domain = load_domain(q.domain_spec, &domain_mesh);
   for (const int m : q.required_markers) require_vertices_with_marker(domain, m);
+  // The mesh the transfers' solutions live on, and their values, read before meshing: a bad file
+  // fails before the long part.
+  Mesh transfer_mesh;
+  std::vector<SolValues> transfer_values;
+  if (!q.transfers.empty()) {
+    transfer_mesh = !q.metric.background.empty() && q.metric.background != q.domain_spec ? read_mesh_path(q.metric.background)
+                                                                                          : domain_mesh;
+    for (const auto& [in, out] : q.transfers)
+      transfer_values.push_back(read_medit_sol_values(in, transfer_mesh.vertices.size(), {SolSelect::Want::kAll, 0}));
+  }
   const std::unique_ptr<MetricField> metric = load_metric(q.metric, domain, q.domain_spec, &domain_mesh);
   domain_mesh = Mesh{};
   // bitemesh-mpi: every process meshes its share; rank 0 gets the mesh, reports and writes.
@@ -300,6 +342,12 @@ int run_mesh(const std::vector<std::string>& args) {
       else write_medit_sol(at_vertices, sol, true, q.mesh_version);
     }
   }
+  for (std::size_t k = 0; k < q.transfers.size(); ++k) {
+    SolValues& sol = transfer_values[k];
+    sol.values = transfer_p1(transfer_mesh, sol.values, sol.width(), r.mesh.vertices);
+    sol.vertices = r.mesh.vertices.size();
+    write_medit_sol_values(sol, q.transfers[k].second, true, q.mesh_version);
+  }
   const std::string metric_name = metric ? metric->describe() : "geometry only (lfs)";
   if (!q.report.empty())
     write_file_atomically(q.report, [&](std::ostream& f) { f << mesh_json(domain.source, metric_name, r, pr).dump(2) << "\n"; });
@@ -307,6 +355,7 @@ int run_mesh(const std::vector<std::string>& args) {
   print_mesh_summary(domain, metric_name, r, pr, q.options.spacing.alpha);
   for (const std::string& out : q.outputs) std::printf("  wrote      %s\n", out.c_str());
   for (const std::string& sol : q.sol_outputs) std::printf("  wrote      %s (the input metric at its vertices)\n", sol.c_str());
+  for (const auto& [in, out] : q.transfers) std::printf("  wrote      %s (%s at its vertices)\n", out.c_str(), in.c_str());
   if (!q.report.empty()) std::printf("  wrote      %s\n", q.report.c_str());
   return kExitOk;
 }

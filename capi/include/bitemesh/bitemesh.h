@@ -90,6 +90,14 @@ bitemesh_status bitemesh_metric_background(bitemesh_context* ctx, const double* 
                                            bitemesh_metric** out);
 void bitemesh_metric_free(bitemesh_metric* metric);
 
+/* Solution transfer: `width` values per vertex (vertex k's at values[k * width + c]) at the
+ * n_vertices points of a triangle mesh (n_triangles triples), P1-interpolated at n_points points
+ * (x y pairs) into out (n_points * width values). A point outside the mesh takes the value at the
+ * mesh's nearest point. Exact on linear fields inside the mesh. */
+bitemesh_status bitemesh_transfer(bitemesh_context* ctx, const double* xy, size_t n_vertices, const uint32_t* triangles,
+                                  size_t n_triangles, const double* values, size_t width, const double* points,
+                                  size_t n_points, double* out);
+
 void bitemesh_options_default(bitemesh_options* options);
 
 /* Meshes the domain for the metric (NULL: the geometry alone). options may be NULL (defaults). */

@@ -72,8 +72,8 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     report_.smoothing_converged = s.converged;
     report_.smoothed_nodes = s.reduced;
   };
-  BackgroundMeshField::Index index;
-  auto build_index = [&] { index = BackgroundMeshField::make_index(bg.mesh, /*conforming=*/true); };
+  MeshLocator locator;
+  auto build_index = [&] { locator = MeshLocator(bg.mesh, /*conforming=*/true); };
   if (executor) {
     executor->run(2, [&](std::size_t task) { task == 0 ? smooth() : build_index(); });
   } else {
@@ -93,7 +93,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
                              " (raise the vertex limit, or coarsen the metric or hmin)",
                          {domain.source, 0, ""});
   field_ = std::make_unique<BackgroundMeshField>(std::move(bg.mesh), std::move(metrics), MetricInterpolation::kPaper,
-                                                 std::move(index));
+                                                 std::move(locator));
   if (report_input) {
     const detail::Fidelity f = detail::fidelity(*field_, unsmoothed, demand, detail::fidelity_points(domain, numerical, 20000, 2000),
                                                 0.05, executor);

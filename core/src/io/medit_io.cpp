@@ -214,10 +214,8 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
     std::string why;
     const std::size_t pick = detail::pick_solution(types, select, why);
     if (!why.empty()) throw InvalidInput(why, {name, types_line, ""});
-    std::size_t first = 0;  // the picked solution's first value within a vertex's line
-    for (std::size_t k = 0; k < pick; ++k) first += detail::sol_width(types[k]);
-    const std::size_t per = detail::sol_width(types[pick]);
-    out.type = types[pick];
+    const detail::SolPick layout = detail::pick_layout(types, pick, select, out);
+    const std::size_t first = layout.first, per = layout.per;  // the values read within a vertex's line
     detail::reserve_huge(out.values, t.reservation(n * static_cast<long long>(per), 2 * width / per));
     static const char* const kOfVertex[] = {"value 1 of vertex", "value 2 of vertex", "value 3 of vertex", "value 4 of vertex"};
     out.vertices = static_cast<std::size_t>(n);
@@ -233,7 +231,7 @@ SolValues parse_medit_sol_values(std::istream& in, const std::string& name, std:
         for (long long j = 0; j < k; ++j) out.lines.push_back(out.first_line + static_cast<std::size_t>(j));
         out.lines.push_back(line);
       }
-      if (width == per) {  // the common case: one solution
+      if (width == per && per <= 4) {  // the common case: one solution
         for (std::size_t c = 0; c < per; ++c) out.values.push_back(t.real(What{kOfVertex[c], k + 1}));
         continue;
       }
@@ -339,6 +337,52 @@ void write_medit_sol(std::span<const Metric> metrics, const std::string& path, b
     detail::TextWriter f(os);
     f << "MeshVersionFormatted " << version << "\nDimension 2\n\nSolAtVertices\n" << metrics.size() << "\n1 3\n";
     for (const Metric& m : metrics) f << Real{m(0, 0), single} << ' ' << Real{m(0, 1), single} << ' ' << Real{m(1, 1), single} << '\n';
+    f << "\nEnd\n";
+    f.flush();
+  }, overwrite);
+}
+
+std::size_t SolValues::width() const {
+  if (types.empty()) return detail::sol_width(type);
+  std::size_t w = 0;
+  for (const int t : types) w += detail::sol_width(t);
+  return w;
+}
+
+namespace detail {
+
+void check_sol_values(const SolValues& sol, const std::string& path) {
+  const std::vector<int> one{sol.type};
+  for (const int t : sol.types.empty() ? one : sol.types)
+    if (sol_width(t) == 0) throw InvalidInput("unknown solution type " + std::to_string(t) + " (1 to 4 are)", {path, 0, ""});
+  if (sol.types.size() > 64) throw InvalidInput("more than 64 solutions", {path, 0, ""});
+  if (sol.values.size() != sol.vertices * sol.width())
+    throw InvalidInput(std::to_string(sol.values.size()) + " values for " + std::to_string(sol.vertices) + " vertices of " +
+                           std::to_string(sol.width()) + " each",
+                       {path, 0, ""});
+}
+
+}  // namespace detail
+
+void write_medit_sol_values(const SolValues& sol, const std::string& path, bool overwrite, int version) {
+  if (path.ends_with(".solb")) return write_solb_values(sol, path, version, overwrite);
+  check_version(version, path);
+  detail::check_sol_values(sol, path);
+  const bool single = version == 1;
+  const std::vector<int> types = sol.types.empty() ? std::vector<int>{sol.type} : sol.types;
+  const std::size_t width = sol.width();
+  write_file_atomically(path, [&](std::ostream& os) {
+    detail::TextWriter f(os);
+    f << "MeshVersionFormatted " << version << "\nDimension 2\n\nSolAtVertices\n" << sol.vertices << '\n' << types.size();
+    for (const int t : types) f << ' ' << t;
+    f << '\n';
+    for (std::size_t k = 0; k < sol.vertices; ++k) {
+      for (std::size_t c = 0; c < width; ++c) {
+        if (c) f << ' ';
+        f << Real{sol.values[k * width + c], single};
+      }
+      f << '\n';
+    }
     f << "\nEnd\n";
     f.flush();
   }, overwrite);

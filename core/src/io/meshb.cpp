@@ -276,13 +276,11 @@ SolValues parse_solb_values(std::istream& in, const std::string& path, std::size
     std::string why;
     const std::size_t pick = detail::pick_solution(types, select, why);
     if (!why.empty()) r.fail(why);
-    std::size_t first = 0;  // the picked solution's first value within a vertex's values
-    for (std::size_t k = 0; k < pick; ++k) first += detail::sol_width(types[k]);
-    const std::size_t per = detail::sol_width(types[pick]);
+    const detail::SolPick layout = detail::pick_layout(types, pick, select, out);
+    const std::size_t first = layout.first, per = layout.per;  // the values read within a vertex's values
     if (static_cast<std::uint64_t>(n) > r.left() / (width * r.real_size()))
       r.fail("truncated: SolAtVertices declares " + std::to_string(n) + " vertices, the file has " + std::to_string(r.left()) +
              " bytes left");
-    out.type = types[pick];
     detail::reserve_huge(out.values, static_cast<std::size_t>(n) * per);
     out.vertices = static_cast<std::size_t>(n);  // first_line 0: no lines in a binary file
     const std::size_t line = width * r.real_size();
@@ -406,6 +404,23 @@ void write_solb(std::span<const Metric> metrics, const std::string& path, int ve
       w.real(m(0, 1));
       w.real(m(1, 1));
     }
+    w.header(kEnd, 0, false, 0);
+    w.flush();
+  }, overwrite);
+}
+
+void write_solb_values(const SolValues& sol, const std::string& path, int version, bool overwrite) {
+  detail::check_sol_values(sol, path);
+  const std::vector<int> types = sol.types.empty() ? std::vector<int>{sol.type} : sol.types;
+  const std::size_t width = sol.width();
+  write_file_atomically(path, [&](std::ostream& os) {
+    BinaryWriter w(os, version);
+    w.header(kDimension, 0, false, 4);
+    w.u32(2);
+    w.header(kSolAtVertices, sol.vertices, true, 4 * (1 + types.size()) + sol.values.size() * w.real_size());
+    w.u32(static_cast<std::uint32_t>(types.size()));
+    for (const int t : types) w.u32(static_cast<std::uint32_t>(t));
+    for (std::size_t i = 0; i < sol.vertices * width; ++i) w.real(sol.values[i]);
     w.header(kEnd, 0, false, 0);
     w.flush();
   }, overwrite);

@@ -35,6 +35,10 @@ inline std::string sol_types_text(std::span<const int> types) {
 // The 0-based position of the solution to read among `types` (all known), or a message saying why
 // none can be read. An empty message means the returned position is valid.
 inline std::size_t pick_solution(std::span<const int> types, const SolSelect& select, std::string& why) {
+  if (select.want == SolSelect::Want::kAll) {  // every solution: the caller reads them all from the first
+    if (select.index != 0) why = "every solution is read here: no solution index applies";
+    return 0;
+  }
   const bool metric = select.want == SolSelect::Want::kMetric;
   const auto fits = [&](int type) { return type == 1 || (metric && type == 3); };
   const char* wanted = metric ? "a size (type 1) or a metric tensor (type 3)" : "a scalar (type 1)";
@@ -69,6 +73,30 @@ inline std::size_t pick_solution(std::span<const int> types, const SolSelect& se
   else
     why = "holds solutions of types " + sol_types_text(types) + ", none of them " + wanted;
   return 0;
+}
+
+// \throws InvalidInput naming `path` unless sol's types are known and its values fill sol.vertices
+// lines of sol.width() (what the writers check first).
+void check_sol_values(const SolValues& sol, const std::string& path);
+
+// Where the solution picked starts within a vertex's values and how many values it has (kAll:
+// every solution, from 0), and what `out` records of the types.
+struct SolPick {
+  std::size_t first = 0, per = 0;
+};
+inline SolPick pick_layout(std::span<const int> types, std::size_t pick, const SolSelect& select, SolValues& out) {
+  SolPick p;
+  if (select.want == SolSelect::Want::kAll) {
+    for (const int t : types) p.per += sol_width(t);
+    out.types.assign(types.begin(), types.end());
+    out.type = types[0];
+    return p;
+  }
+  for (std::size_t k = 0; k < pick; ++k) p.first += sol_width(types[k]);
+  p.per = sol_width(types[pick]);
+  out.type = types[pick];
+  out.types.assign(1, types[pick]);
+  return p;
 }
 
 }  // namespace bitemesh::detail

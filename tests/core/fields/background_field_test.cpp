@@ -75,8 +75,8 @@ TEST(BackgroundField, BadInput) {
   // An index made beforehand must be of this mesh's triangles; one of another mesh is refused.
   const Mesh other = grid(3);
   const std::vector<Metric> ones(m.vertices.size(), Metric::Identity());
-  EXPECT_THROW(BackgroundMeshField(m, ones, MetricInterpolation::kPaper, BackgroundMeshField::make_index(other, true)), InvalidInput);
-  const BackgroundMeshField given(m, ones, MetricInterpolation::kPaper, BackgroundMeshField::make_index(m, true));
+  EXPECT_THROW(BackgroundMeshField(m, ones, MetricInterpolation::kPaper, MeshLocator(other, true)), InvalidInput);
+  const BackgroundMeshField given(m, ones, MetricInterpolation::kPaper, MeshLocator(m, true));
   const BackgroundMeshField built(m, ones, MetricInterpolation::kPaper, true);
   for (const Vec2& p : {Vec2(0.3, 0.7), Vec2(0.5, 0.5), Vec2(1.5, -0.2)}) {
     std::uint32_t hint = MetricField::kNoHint;

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -544,6 +546,51 @@ TEST(Meshb, SolbInEveryVersionAndByteOrder) {
   const BinaryFile file("bitemesh_be.solb");
   file.write(f.b);
   EXPECT_EQ(read_medit_sol_values(file.path, 2, {SolSelect::Want::kScalar, 0}).values, (std::vector<double>{0.5, 0.25}));
+}
+
+TEST(MeditSol, EverySolutionReadAsItIsAndWrittenBackInBothForms) {
+  // Want::kAll (a transfer's input): the three solutions of kThreeSolutions (types 1, 2, 3), each
+  // vertex's six values in the file's order.
+  std::istringstream in(kThreeSolutions);
+  const SolValues all = parse_medit_sol_values(in, "f.sol", 2, {SolSelect::Want::kAll, 0});
+  EXPECT_EQ(all.types, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(all.width(), 6u);
+  EXPECT_EQ(all.vertices, 2u);
+  ASSERT_EQ(all.values.size(), 12u);
+  EXPECT_EQ(std::vector<double>(all.values.begin() + 6, all.values.end()), (std::vector<double>{0.25, 9, 10, 9, 2, 1}));
+  std::istringstream in1(kThreeSolutions);
+  EXPECT_NE(error_of([&] { parse_medit_sol_values(in1, "f.sol", 2, {SolSelect::Want::kAll, 2}); }).find("no solution index applies"),
+            std::string::npos);
+  // Written and read back, text and binary, every version: the same bits (version 1: as floats).
+  SolValues odd = all;
+  odd.values = {0.1, -1e-30, 3.0 / 7.0, 1e30, std::nextafter(1.0, 2.0), -0.0, 1e-40, 2.5, 1.0 / 3.0, 7, 8, 9};
+  for (const char* ext : {".sol", ".solb"})
+    for (const int version : {1, 2, 3, 4}) {
+      if (std::string(ext) == ".sol" && version > 2) continue;
+      SCOPED_TRACE(std::string(ext) + " " + std::to_string(version));
+      const BinaryFile file(std::string("bitemesh_all") + ext);
+      write_medit_sol_values(odd, file.path, true, version);
+      const SolValues back = read_medit_sol_values(file.path, 2, {SolSelect::Want::kAll, 0});
+      EXPECT_EQ(back.types, odd.types);
+      ASSERT_EQ(back.values.size(), odd.values.size());
+      for (std::size_t i = 0; i < odd.values.size(); ++i) {
+        // Version 1 keeps floats: the binary form their bits, the text form their shortest digits.
+        if (version == 1)
+          EXPECT_EQ(std::bit_cast<std::uint32_t>(static_cast<float>(back.values[i])),
+                    std::bit_cast<std::uint32_t>(static_cast<float>(odd.values[i]))) << i;
+        else
+          EXPECT_EQ(std::bit_cast<std::uint64_t>(back.values[i]), std::bit_cast<std::uint64_t>(odd.values[i])) << i;
+      }
+    }
+  // A writer checks the values against the types before it writes.
+  SolValues bad = all;
+  bad.values.pop_back();
+  const BinaryFile file("bitemesh_bad.sol");
+  EXPECT_NE(error_of([&] { write_medit_sol_values(bad, file.path); }).find("11 values for 2 vertices of 6 each"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(file.path));
+  bad = all;
+  bad.types = {1, 5};
+  EXPECT_NE(error_of([&] { write_medit_sol_values(bad, file.path + "b"); }).find("unknown solution type 5"), std::string::npos);
 }
 
 }  // namespace

@@ -16,6 +16,12 @@
 
 namespace bitemesh {
 
+/// Whether `path` names a mesh file by its extension: .mesh, .meshb or .msh.
+bool is_mesh_path(const std::string& path);
+/// A mesh file by its extension: Medit (.mesh, .meshb) or .msh (Gmsh's, or FreeFem's own).
+/// \throws InvalidInput naming the file and line.
+Mesh read_mesh_path(const std::string& path);
+
 /// A domain from a built-in name (builtin_domain), a Triangle .poly, or the boundary of a mesh
 /// (domain_from_mesh_boundary) in a Medit .mesh or .meshb or a .msh (Gmsh's, or FreeFem's own), by
 /// the extension. Not validated (prepare() does it).

@@ -3,17 +3,17 @@
 /// \file
 /// A metric field stored at the vertices of a background mesh (Section 4.3): M(x) is interpolated
 /// in the triangle that contains x, by Def 4.12 or, as an option, log-Euclidean. Triangles are
-/// found through an R-tree of their bounding boxes (index/BoxTree). A point outside the background
-/// mesh snaps to the nearest point of the nearest triangle, so the field is defined everywhere and
-/// continuous (the domain may stick out of the background mesh by rounding, or more).
+/// found by a MeshLocator. A point outside the background mesh snaps to the nearest point of the
+/// nearest triangle, so the field is defined everywhere and continuous (the domain may stick out
+/// of the background mesh by rounding, or more).
 
 #include <array>
 #include <cstdint>
 #include <vector>
 
-#include "bitemesh/core/mesh.hpp"
+#include "bitemesh/core/fields/mesh_locator.hpp"
 #include "bitemesh/core/fields/metric_field.hpp"
-#include "bitemesh/index/box_tree.hpp"
+#include "bitemesh/core/mesh.hpp"
 
 namespace bitemesh {
 
@@ -34,17 +34,10 @@ class BackgroundMeshField final : public MetricField {
   BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics,
                       MetricInterpolation interpolation = MetricInterpolation::kPaper, bool conforming = false);
 
-  /// What locates points in a mesh: it depends on the geometry alone, so a caller can build it
-  /// while it computes the metrics (the control spacing does, during its Def 4.19 smoothing).
-  struct Index {
-    index::BoxTree tree;                             ///< the triangles' boxes
-    std::vector<std::array<std::uint32_t, 3>> t2t;  ///< conforming only: neighbour opposite vertex i
-    bool conforming = false;
-  };
-  static Index make_index(const Mesh& mesh, bool conforming);
-  /// As above, with `index` = make_index(mesh, ...) made beforehand.
-  /// \throws InvalidInput as above, or if the index is not of as many triangles as the mesh.
-  BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics, MetricInterpolation interpolation, Index index);
+  /// As above, with `locator` = MeshLocator(mesh, conforming) made beforehand (the control spacing
+  /// builds it while it computes the metrics).
+  /// \throws InvalidInput as above, or if the locator is not of as many triangles as the mesh.
+  BackgroundMeshField(Mesh mesh, std::vector<Metric> metrics, MetricInterpolation interpolation, MeshLocator locator);
 
   Metric at(const Vec2& p) const override;
   /// The same bits as at() for each point. On a conforming mesh each point walks from the previous
@@ -58,12 +51,8 @@ class BackgroundMeshField final : public MetricField {
 
   /// The triangle used for p and the barycentric weights of the point interpolated (p itself, or its
   /// projection onto the nearest triangle). Exposed for tests and diagnostics.
-  struct Location {
-    std::uint32_t triangle = 0;
-    double weights[3] = {1.0, 0.0, 0.0};
-    bool inside = true;  ///< false if p was outside every triangle and was snapped
-  };
-  Location locate(const Vec2& p) const;
+  using Location = MeshLocator::Location;
+  Location locate(const Vec2& p) const { return locator_.locate(mesh_, p); }
 
   const Mesh& mesh() const { return mesh_; }
   const std::vector<Metric>& metrics() const { return metrics_; }  ///< at mesh().vertices
@@ -76,9 +65,7 @@ class BackgroundMeshField final : public MetricField {
   void check() const;
 
   MetricInterpolation interpolation_;
-  bool conforming_;
-  index::BoxTree tree_;
-  std::vector<std::array<std::uint32_t, 3>> t2t_;  // conforming only: the neighbour opposite vertex i (or kNoHint)
+  MeshLocator locator_;
 };
 
 }  // namespace bitemesh

@@ -36,10 +36,13 @@ Mesh read_medit_mesh(const std::string& path);
 Mesh parse_medit_mesh(std::istream& in, const std::string& name);
 
 /// The raw values of a .sol: `type` 1 (one scalar per vertex) or 3 (m11 m12 m22 per vertex), with
-/// the file line of each vertex's values for messages.
+/// the file line of each vertex's values for messages. Read with SolSelect::Want::kAll, every
+/// solution of the file: `types` lists them (libMeshb's 1 scalar, 2 vector, 3 symmetric tensor,
+/// 4 full tensor) and each vertex has their values in that order.
 struct SolValues {
-  int type = 1;
-  std::vector<double> values;  ///< #V * (1 or 3) values
+  int type = 1;                ///< the solution read (kAll: the first)
+  std::vector<int> types;      ///< every solution read: {type}, or the file's list for kAll
+  std::vector<double> values;  ///< #V * width() values
   std::size_t vertices = 0;    ///< #V
   /// Where vertex k's values start, for messages: lines[k] if `lines` is not empty; otherwise
   /// first_line + k (a vertex a line, as every writer does, so no array of #V lines is kept), and 0
@@ -47,15 +50,18 @@ struct SolValues {
   std::size_t first_line = 0;
   std::vector<std::size_t> lines;
   std::size_t line(std::size_t k) const { return !lines.empty() ? lines[k] : first_line == 0 ? 0 : first_line + k; }
+  /// Values per vertex: the sum of the solutions' widths (1, 2, 3 or 4 each).
+  std::size_t width() const;
 };
 
 /// Which solution to read from a .sol whose SolAtVertices holds several (its types line lists more
 /// than one, e.g. a metric and the fields it came from): `index` (1-based, in the file's order)
 /// picks one; 0 takes the only one that fits `want`. For a metric that is the only tensor (type
 /// 3), or where there is none, the only size (type 1); for a scalar, the only type 1. Where
-/// several fit, the reader refuses and asks for an index.
+/// several fit, the reader refuses and asks for an index. kAll reads every solution as it is (a
+/// solution transfer's input); `index` must then be 0.
 struct SolSelect {
-  enum class Want : std::uint8_t { kMetric, kScalar };
+  enum class Want : std::uint8_t { kMetric, kScalar, kAll };
   Want want = Want::kMetric;
   int index = 0;
 };
@@ -87,6 +93,11 @@ void write_medit_mesh(const Mesh& mesh, const std::string& path, bool overwrite 
 /// Writes the metrics at the vertices as a .sol of type 3 (m11 m12 m22), as MMG reads it. Atomic.
 /// `version` as for write_medit_mesh.
 void write_medit_sol(std::span<const Metric> metrics, const std::string& path, bool overwrite = true, int version = 2);
+/// Writes solutions of any types (sol.types, sol.values; sol.vertices of them) as a text .sol, or
+/// a binary one for a .solb path (write_solb_values). Atomic. `version` as for write_medit_mesh
+/// (text) or write_solb (binary).
+/// \throws Error as write_medit_mesh; InvalidInput if the values do not match the types.
+void write_medit_sol_values(const SolValues& sol, const std::string& path, bool overwrite = true, int version = 2);
 
 /// Binary Medit files (.meshb, .solb: the Gamma Mesh Format of libMeshb, versions 1 to 4, either
 /// byte order): the same keywords as the text form. read_medit_mesh() and read_medit_sol*() take a
@@ -104,6 +115,7 @@ SolValues parse_solb_values(std::istream& in, const std::string& name, std::size
 ///                 offsets), 4 (64-bit integers too)
 void write_meshb(const Mesh& mesh, const std::string& path, int version = 2, bool overwrite = true);
 void write_solb(std::span<const Metric> metrics, const std::string& path, int version = 2, bool overwrite = true);
+void write_solb_values(const SolValues& sol, const std::string& path, int version = 2, bool overwrite = true);
 
 /// The domain bounded by a mesh, as mmg2d takes it: its Edges with their references if it has any,
 /// otherwise the triangle edges that belong to one triangle only (reference 0). Subdomains are
