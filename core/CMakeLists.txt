@@ -2,7 +2,7 @@
 # core/: the sequential mesher and its vocabulary. No TBB, no MPI, no global state.
 bitemesh_library(bitemesh_core core
   # the vocabulary and the pipeline: errors, stages, the two entry points
-  src/error.cpp src/generate.cpp src/inputs.cpp src/pipeline.cpp
+  src/error.cpp src/generate.cpp src/inputs.cpp src/pipeline.cpp src/vertex_target.cpp
   # the metric algebra of Section 4, exact predicates, ellipse geometry
   src/algebra/ellipse.cpp src/algebra/metric.cpp src/algebra/metric_distance.cpp src/algebra/predicates.cpp
   # domains, their validation, curves and local feature size

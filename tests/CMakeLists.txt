@@ -16,7 +16,7 @@ endfunction()
 
 # core/: tests/core/<folder>/<name>_test.cpp, mirroring core/src, is the executable core_<name>_test.
 set(core_tests
-  error generate curves_pipeline flat_map
+  error generate curves_pipeline flat_map vertex_target
   algebra/metric algebra/metric_distance algebra/predicates algebra/ellipse
   domain/domain domain/lfs domain/boundary_curves
   fields/metric_field fields/metric_presets fields/background_field fields/control_spacing fields/control_spacing_steps
@@ -91,6 +91,9 @@ if(BITEMESH_BUILD_TOOLS)
   # --transfer (issue 26): P1 transfer judged by brute force, text and binary, and its bad requests.
   add_test(NAME cli_transfer COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/transfer.py
                                      $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/transfer)
+  # Metrics from solutions and --target-vertices (issue 26): seven cases within 5 %, the fields' intersection.
+  add_test(NAME cli_adaptation COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/adaptation.py
+                                       $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/adaptation)
   add_test(NAME conformity COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/conformity/conformity.py
                                    $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/conformity
                                    --table ${CMAKE_CURRENT_BINARY_DIR}/conformity/table.md)

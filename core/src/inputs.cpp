@@ -64,10 +64,21 @@ std::unique_ptr<MetricField> load_metric(const MetricSource& c, const Domain& do
     std::vector<Metric> metrics = read_medit_sol(c.sol, bg.vertices.size(), c.sol_field);
     return std::make_unique<BackgroundMeshField>(std::move(bg), std::move(metrics));
   }
-  const SolValues u = read_medit_sol_values(c.hessian, bg.vertices.size(), {SolSelect::Want::kScalar, c.sol_field});
+  // Every field of every file, a vector's components one by one.
+  std::vector<std::vector<double>> fields;
+  for (const std::string& path : c.hessian) {
+    const SolValues u = read_medit_sol_values(path, bg.vertices.size(), {SolSelect::Want::kField, c.sol_field});
+    const std::size_t width = u.width();
+    for (std::size_t k = 0; k < width; ++k) {
+      std::vector<double>& f = fields.emplace_back(u.vertices);
+      for (std::size_t v = 0; v < u.vertices; ++v) f[v] = u.values[v * width + k];
+    }
+  }
   HessianOptions ho;
   ho.error = c.hessian_error;
-  return std::make_unique<HessianField>(std::move(bg), u.values, ho);
+  ho.target_vertices = c.hessian_vertices;
+  ho.lp = c.lp;
+  return std::make_unique<HessianField>(std::move(bg), fields, ho);
 }
 
 double alpha_of_hgrad(double g, const std::string& option) {

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/error.hpp"
@@ -15,6 +16,7 @@
 #include "bitemesh/core/inputs.hpp"
 #include "bitemesh/core/io/medit_io.hpp"
 #include "bitemesh/core/io/mesh_formats.hpp"
+#include "bitemesh/core/vertex_target.hpp"
 #include "bitemesh/parallel/generate.hpp"
 #ifdef BITEMESH_MPI_DRIVER
 #include "bitemesh/parallel/mpi.hpp"
@@ -33,6 +35,8 @@ struct MeshRequest {
   std::vector<std::string> outputs, mmg_outputs;  // -o and mmg2d's -out (one variable each: two options
                                                    // storing into one vector kept only the last's)
   std::string mmg_in, mmg_met;  // mmg2d's -in and -met, checked against DOMAIN and --sol
+  std::string lp;               // --lp: a number >= 1, or inf
+  double target_vertices = 0.0;  // --target-vertices
   double mmg_hsiz = 0.0;        // mmg2d's -hsiz: a constant size
   int mmg_verbosity = 1;        // mmg2d's -v: 0 or less prints nothing but errors
   Options options;
@@ -86,7 +90,33 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
     if (q.window.size() != 4 || !(q.window[0] < q.window[1]) || !(q.window[2] < q.window[3]))
       throw InvalidInput("give x0,x1,y0,y1 with x0 < x1 and y0 < y1", {{}, 0, "--svg-window"});
   }
-  const std::vector<std::string> inputs{q.domain_spec, q.metric.sol, q.metric.hessian, q.metric.background};
+  std::vector<std::string> inputs{q.domain_spec, q.metric.sol, q.metric.background};
+  inputs.insert(inputs.end(), q.metric.hessian.begin(), q.metric.hessian.end());
+  // The target count: the metric scaled until the mesh has it; a Hessian metric is Lp-normalised to
+  // it first.
+  if (vm.count("target-vertices")) {
+    if (!(q.target_vertices >= 1.0 && std::isfinite(q.target_vertices)))
+      throw InvalidInput("give a vertex count >= 1", {{}, 0, "--target-vertices"});
+    if (!q.metric.hessian.empty()) {
+      if (!vm["hessian-error"].defaulted())
+        throw InvalidInput("the Hessian metric is normalised to --target-vertices: give it or --hessian-error, not both",
+                           {{}, 0, "--hessian-error"});
+      q.metric.hessian_vertices = q.target_vertices;
+    }
+  }
+  if (!q.lp.empty()) {
+    if (q.metric.hessian.empty() || q.target_vertices <= 0.0)
+      throw InvalidInput("--lp normalises a Hessian metric to a vertex count: give --hessian and --target-vertices", {{}, 0, "--lp"});
+    if (q.lp == "inf" || q.lp == "infinity") {
+      q.metric.lp = std::numeric_limits<double>::infinity();
+    } else {
+      double p = 0.0;
+      const auto [end, ec] = std::from_chars(q.lp.data(), q.lp.data() + q.lp.size(), p);
+      if (ec != std::errc() || end != q.lp.data() + q.lp.size() || !(p >= 1.0) || !std::isfinite(p))
+        throw InvalidInput("'" + q.lp + "' is not an exponent: give a number >= 1, or inf", {{}, 0, "--lp"});
+      q.metric.lp = p;
+    }
+  }
   for (const std::string& out : q.outputs) check_output(out, inputs);
   if (q.mesh_version < 1 || q.mesh_version > 4)
     throw InvalidInput("MeshVersionFormatted is 1, 2 (.mesh and .meshb), 3 or 4 (.meshb)", {{}, 0, "--mesh-version"});
@@ -188,8 +218,13 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "theta", po::value(&q.metric.theta), "... and the direction theta(x, y) of h1, radians")(
       "sol", po::value(&q.metric.sol), "a .sol at the background vertices: sizes (type 1) or tensors (type 3)")(
       "sol-field", po::value(&q.metric.sol_field), "which solution of a .sol that holds several (1, 2, ...; default: the only metric in it)")(
-      "hessian", po::value(&q.metric.hessian), "a scalar .sol at the background vertices: mesh for its Hessian")(
+      "hessian", po::value(&q.metric.hessian)->composing(),
+      "a .sol at the background vertices, a scalar or a vector (each component a field): mesh for its Hessian; "
+      "repeatable, the metrics intersected")(
       "hessian-error", po::value(&q.metric.hessian_error)->default_value(q.metric.hessian_error), "target interpolation error")(
+      "lp", po::value(&q.lp), "with --hessian and --target-vertices: normalise the Hessian metric in Lp (a number >= 1, or inf; default 2)")(
+      "target-vertices", po::value(&q.target_vertices),
+      "mesh with this many vertices (within 2 %): the metric is scaled, and the domain meshed again, until the count holds")(
       "background", po::value(&q.metric.background), "the .mesh that --sol or --hessian lives on (default: DOMAIN)")(
       "transfer", po::value(&q.transfer_specs)->composing(),
       "IN=OUT, repeatable: the solutions of IN (a .sol or .solb at the vertices of --background, or of DOMAIN), "
@@ -243,6 +278,7 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
               << "  bitemesh mesh domain.poly --size '0.01 + 0.2*sqrt(x^2+y^2)' -o out.mesh\n"
               << "  bitemesh mesh bg.mesh --hessian u.sol --hessian-error 0.001 -o adapted.mesh\n"
               << "  bitemesh mesh bg.mesh --hessian u.sol -o new.mesh --transfer u.sol=u_new.sol   # adapt, carry u over\n"
+              << "  bitemesh mesh bg.mesh --hessian u.sol --hessian v.sol --target-vertices 5000 --lp 4 -o new.mesh\n"
               << "  bitemesh mesh in.mesh -sol in.sol -out out.mesh -hmin 0.001 -hmax 0.1 -hgrad 1.3   # as mmg2d\n";
     return false;
   }
@@ -297,6 +333,8 @@ int run_mesh(const std::vector<std::string>& args) {
   }
   const std::unique_ptr<MetricField> metric = load_metric(q.metric, domain, q.domain_spec, &domain_mesh);
   domain_mesh = Mesh{};
+  if (q.target_vertices > 0.0 && !metric)
+    throw InvalidInput("a target vertex count scales a metric: give one (--size, --sol, --hessian, ...)", {{}, 0, "--target-vertices"});
   // bitemesh-mpi: every process meshes its share; rank 0 gets the mesh, reports and writes.
 #ifdef BITEMESH_MPI_DRIVER
   int rank = 0;
@@ -308,11 +346,21 @@ int run_mesh(const std::vector<std::string>& args) {
   ProgressBar bar(!q.quiet && root);
   q.options.progress = [&](std::string_view stage, double f) { bar.update(stage, f); };
   parallel::ParallelReport pr;
+  auto mesh_for = [&](const MetricField* m) {
 #ifdef BITEMESH_MPI_DRIVER
-  const Result r = parallel::generate_mpi(MPI_COMM_WORLD, domain, metric.get(), q.options, q.parallel, &pr);
+    return parallel::generate_mpi(MPI_COMM_WORLD, domain, m, q.options, q.parallel, &pr);
 #else
-  const Result r = parallel::generate(domain, metric.get(), q.options, q.parallel, &pr);
+    return parallel::generate(domain, m, q.options, q.parallel, &pr);
 #endif
+  };
+  VertexTargetReport target;
+  const Result r = q.target_vertices > 0.0
+                       ? generate_to_vertex_count(*metric, {q.target_vertices}, [&](const MetricField& m) { return mesh_for(&m); }, &target)
+                       : mesh_for(metric.get());
+  // The metric the mesh was made for: the one given, scaled where a target count asked for it.
+  std::optional<ScaledField> scaled;
+  if (metric && target.scale != 1.0) scaled.emplace(*metric, target.scale);
+  const MetricField* made_for = scaled ? &*scaled : metric.get();
   bar.finish();
   if (!root) return kExitOk;
 
@@ -336,7 +384,7 @@ int run_mesh(const std::vector<std::string>& args) {
   for (const std::string& out : q.outputs) write_mesh(r.mesh, out, fields, wo);
   if (!q.sol_outputs.empty()) {  // the metric the user gave, at the new vertices
     std::vector<Metric> at_vertices(r.mesh.vertices.size());
-    metric->at_many(r.mesh.vertices, at_vertices);
+    made_for->at_many(r.mesh.vertices, at_vertices);
     for (const std::string& sol : q.sol_outputs) {
       if (ends_with(sol, ".solb")) write_solb(at_vertices, sol, q.mesh_version);
       else write_medit_sol(at_vertices, sol, true, q.mesh_version);
@@ -348,11 +396,26 @@ int run_mesh(const std::vector<std::string>& args) {
     sol.vertices = r.mesh.vertices.size();
     write_medit_sol_values(sol, q.transfers[k].second, true, q.mesh_version);
   }
-  const std::string metric_name = metric ? metric->describe() : "geometry only (lfs)";
+  const std::string metric_name = made_for ? made_for->describe() : "geometry only (lfs)";
   if (!q.report.empty())
-    write_file_atomically(q.report, [&](std::ostream& f) { f << mesh_json(domain.source, metric_name, r, pr).dump(2) << "\n"; });
+    write_file_atomically(q.report, [&](std::ostream& f) {
+      Json j = mesh_json(domain.source, metric_name, r, pr);
+      if (q.target_vertices > 0.0)
+        j["target_vertices"] = {{"asked", q.target_vertices}, {"vertices", target.vertices}, {"meshes", target.meshes},
+                                {"scale", target.scale}, {"reached", target.reached}};
+      f << j.dump(2) << "\n";
+    });
+  if (q.target_vertices > 0.0 && !target.reached)
+    std::fprintf(stderr,
+                 "bitemesh mesh: warning: %.0f vertices were asked for; the closest of %d meshes has %zu (hmin, hmax or the "
+                 "domain's features bound the count)\n",
+                 q.target_vertices, target.meshes, target.vertices);
   if (q.quiet) return kExitOk;
   print_mesh_summary(domain, metric_name, r, pr, q.options.spacing.alpha);
+  if (q.target_vertices > 0.0)
+    std::printf("  target     %.0f vertices: %zu (%+.1f %%) after %d mesh%s, the metric scaled by %.4g\n", q.target_vertices,
+                target.vertices, 100.0 * (static_cast<double>(target.vertices) / q.target_vertices - 1.0), target.meshes,
+                target.meshes == 1 ? "" : "es", target.scale);
   for (const std::string& out : q.outputs) std::printf("  wrote      %s\n", out.c_str());
   for (const std::string& sol : q.sol_outputs) std::printf("  wrote      %s (the input metric at its vertices)\n", sol.c_str());
   for (const auto& [in, out] : q.transfers) std::printf("  wrote      %s (%s at its vertices)\n", out.c_str(), in.c_str());

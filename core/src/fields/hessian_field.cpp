@@ -89,21 +89,14 @@ std::vector<Metric> recover_hessian(const Mesh& mesh, std::span<const double> u)
   return out;
 }
 
-HessianField::HessianField(Mesh mesh, std::span<const double> u, const HessianOptions& o) {
-  auto bad = [](const std::string& what) { throw InvalidInput(what, {{}, 0, "Hessian metric options"}); };
-  if (!(o.error > 0) || !std::isfinite(o.error)) bad("the target error must be positive");
-  if (!(o.constant > 0) || !std::isfinite(o.constant)) bad("the constant c must be positive");
-  if (!(o.hmin >= 0) || !(o.hmax >= 0) || (o.hmax > 0 && o.hmin > o.hmax)) bad("need 0 <= hmin <= hmax");
-  if (!(o.max_anisotropy >= 1)) bad("the maximum anisotropy must be >= 1");
-  if (!(o.lp >= 1) || !std::isfinite(o.lp)) bad("the Lp exponent must be finite and >= 1");
-  if (!(o.target_vertices >= 0) || !std::isfinite(o.target_vertices)) bad("the target vertex count must be >= 0");
+HessianField::HessianField(Mesh mesh, std::span<const double> u, const HessianOptions& o)
+    : HessianField(std::move(mesh), std::vector<std::vector<double>>{std::vector<double>(u.begin(), u.end())}, o) {}
 
-  const std::vector<Metric> hessian = recover_hessian(mesh, u);
-  Vec2 lo = mesh.vertices[0], hi = lo;
-  for (const Vec2& p : mesh.vertices) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  const double hmax = o.hmax > 0 ? o.hmax : (hi - lo).norm();
+namespace {
 
-  // |H|, with its eigenvalues kept away from 0 (a linear u has no curvature: hmax decides there).
+// |H| as a metric's eigen-decomposition, eigenvalues kept away from 0 (a linear u has no curvature:
+// hmax decides there), relative to the field's largest curvature.
+std::vector<SymEigen> absolute_hessian(const std::vector<Metric>& hessian) {
   double largest = 0.0;
   std::vector<SymEigen> abs_h(hessian.size());
   for (std::size_t v = 0; v < hessian.size(); ++v) {
@@ -118,42 +111,92 @@ HessianField::HessianField(Mesh mesh, std::span<const double> u, const HessianOp
   }
   const double floor = std::max(largest * 1e-12, 1e-300);
   for (auto& e : abs_h) e.l_min = std::max(e.l_min, floor), e.l_max = std::max(e.l_max, floor);
+  return abs_h;
+}
 
-  metrics_.resize(hessian.size());
-  if (o.target_vertices > 0) {
-    // M = D det(|H|)^(-1/(2p+2)) |H|, with D such that (2/sqrt3) int sqrt(det M) = target.
-    const double expo = -1.0 / (2.0 * o.lp + 2.0);
-    std::vector<double> scale(abs_h.size());
-    for (std::size_t v = 0; v < abs_h.size(); ++v) scale[v] = std::pow(abs_h[v].l_min * abs_h[v].l_max, expo);
-    double integral = 0.0;  // int sqrt(det(det(|H|)^expo |H|)) over the mesh, vertex-averaged per triangle
-    for (const auto& t : mesh.t2v) {
-      const Vec2 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
-      const double area = 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
-      double mean = 0.0;
-      for (std::uint32_t w : t) mean += scale[w] * std::sqrt(abs_h[w].l_min * abs_h[w].l_max);
-      integral += area * mean / 3.0;
+// The vertex count of the unit mesh of the metrics: (2 / sqrt3) int sqrt(det M), sqrt(det M)
+// averaged over each triangle's vertices.
+double complexity(const Mesh& mesh, std::span<const double> sqrt_det) {
+  double integral = 0.0;
+  for (const auto& t : mesh.t2v) {
+    const Vec2 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    const double area = 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
+    integral += area * (sqrt_det[t[0]] + sqrt_det[t[1]] + sqrt_det[t[2]]) / 3.0;
+  }
+  return 2.0 / std::sqrt(3.0) * integral;
+}
+
+}  // namespace
+
+HessianField::HessianField(Mesh mesh, const std::vector<std::vector<double>>& fields, const HessianOptions& o) {
+  auto bad = [](const std::string& what) { throw InvalidInput(what, {{}, 0, "Hessian metric options"}); };
+  if (!(o.error > 0) || !std::isfinite(o.error)) bad("the target error must be positive");
+  if (!(o.constant > 0) || !std::isfinite(o.constant)) bad("the constant c must be positive");
+  if (!(o.hmin >= 0) || !(o.hmax >= 0) || (o.hmax > 0 && o.hmin > o.hmax)) bad("need 0 <= hmin <= hmax");
+  if (!(o.max_anisotropy >= 1)) bad("the maximum anisotropy must be >= 1");
+  if (!(o.lp >= 1)) bad("the Lp exponent must be >= 1 (or infinity)");
+  if (!(o.target_vertices >= 0) || !std::isfinite(o.target_vertices)) bad("the target vertex count must be >= 0");
+  if (fields.empty()) bad("at least one field is needed");
+
+  Vec2 lo = mesh.vertices.empty() ? Vec2(0, 0) : mesh.vertices[0], hi = lo;
+  for (const Vec2& p : mesh.vertices) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double hmax = o.hmax > 0 ? o.hmax : (hi - lo).norm();
+  const std::size_t nv = mesh.vertices.size();
+
+  // Each field's metric, intersected into `joint` in the fields' order (Def 4.9 is not
+  // associative, so the order is fixed).
+  std::vector<Metric> joint;
+  std::vector<double> root(nv);
+  for (const std::vector<double>& u : fields) {
+    const std::vector<SymEigen> abs_h = absolute_hessian(recover_hessian(mesh, u));
+    std::vector<Metric> m(nv);
+    if (o.target_vertices > 0) {
+      // M = D det(|H|)^(-1/(2p+2)) |H| (p = infinity: D |H|), D such that the unit mesh has the
+      // target count.
+      const double expo = std::isinf(o.lp) ? 0.0 : -1.0 / (2.0 * o.lp + 2.0);
+      std::vector<double> scale(nv);
+      for (std::size_t v = 0; v < nv; ++v) {
+        const double det = abs_h[v].l_min * abs_h[v].l_max;
+        scale[v] = std::pow(det, expo);
+        root[v] = scale[v] * std::sqrt(det);
+      }
+      const double d = o.target_vertices / complexity(mesh, root);
+      for (std::size_t v = 0; v < nv; ++v) {
+        SymEigen e = abs_h[v];
+        e.l_min *= d * scale[v];
+        e.l_max *= d * scale[v];
+        m[v] = from_sym_eigen(e);
+      }
+    } else {
+      for (std::size_t v = 0; v < nv; ++v) {
+        SymEigen e = abs_h[v];
+        e.l_min *= o.constant / o.error;
+        e.l_max *= o.constant / o.error;
+        m[v] = from_sym_eigen(e);
+      }
     }
-    const double d = o.target_vertices / (2.0 / std::sqrt(3.0) * integral);
-    for (std::size_t v = 0; v < abs_h.size(); ++v) {
-      SymEigen e = abs_h[v];
-      e.l_min *= d * scale[v];
-      e.l_max *= d * scale[v];
-      metrics_[v] = clamp_radii(from_sym_eigen(e), o.hmin, hmax, o.max_anisotropy);
-    }
-  } else {
-    for (std::size_t v = 0; v < abs_h.size(); ++v) {
-      SymEigen e = abs_h[v];
-      e.l_min *= o.constant / o.error;
-      e.l_max *= o.constant / o.error;
-      metrics_[v] = clamp_radii(from_sym_eigen(e), o.hmin, hmax, o.max_anisotropy);
+    if (joint.empty()) {
+      joint = std::move(m);
+    } else {
+      for (std::size_t v = 0; v < nv; ++v) joint[v] = intersect(joint[v], m[v]);
     }
   }
-  char buf[160];
+  // The intersection of fields normalised one by one asks for more than the target: scaled back
+  // (a metric s M has s times the vertices).
+  if (o.target_vertices > 0 && fields.size() > 1) {
+    for (std::size_t v = 0; v < nv; ++v) root[v] = std::sqrt(std::max(metric_det(joint[v]), 0.0));
+    const double s = o.target_vertices / complexity(mesh, root);
+    for (Metric& m : joint) m *= s;
+  }
+  metrics_.resize(nv);
+  for (std::size_t v = 0; v < nv; ++v) metrics_[v] = clamp_radii(joint[v], o.hmin, hmax, o.max_anisotropy);
+  char buf[200];
+  const std::string what = fields.size() == 1 ? "" : std::to_string(fields.size()) + " fields of ";
   if (o.target_vertices > 0)
-    std::snprintf(buf, sizeof buf, "Hessian metric of %s (L%g normalised to %.0f vertices)", mesh.source.c_str(), o.lp,
-                  o.target_vertices);
+    std::snprintf(buf, sizeof buf, "Hessian metric of %s%s (L%g normalised to %.0f vertices)", what.c_str(), mesh.source.c_str(),
+                  o.lp, o.target_vertices);
   else
-    std::snprintf(buf, sizeof buf, "Hessian metric of %s (error %g)", mesh.source.c_str(), o.error);
+    std::snprintf(buf, sizeof buf, "Hessian metric of %s%s (error %g)", what.c_str(), mesh.source.c_str(), o.error);
   description_ = buf;
   field_ = std::make_unique<BackgroundMeshField>(std::move(mesh), metrics_);
 }

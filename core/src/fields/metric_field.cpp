@@ -8,6 +8,8 @@
 #include <mutex>
 #include <vector>
 
+#include "bitemesh/core/error.hpp"
+
 namespace bitemesh {
 namespace {
 
@@ -24,6 +26,21 @@ void MetricField::at_many(std::span<const Vec2> points, std::span<Metric> out) c
 }
 
 // --- FunctionField ------------------------------------------------------------------------------
+
+ScaledField::ScaledField(const MetricField& base, double s) : base_(base), scale_(s) {
+  if (!(s > 0.0) || !std::isfinite(s)) throw InvalidInput("a metric's scale must be finite and positive", {{}, 0, "scaled field"});
+}
+
+void ScaledField::at_many(std::span<const Vec2> points, std::span<Metric> out) const {
+  base_.at_many(points, out);
+  for (Metric& m : out) m *= scale_;
+}
+
+std::string ScaledField::describe() const {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, " (scaled by %.6g)", scale_);
+  return base_.describe() + buf;
+}
 
 FunctionField::FunctionField(Function f, std::string name) : f_(std::move(f)), name_(std::move(name)) {
   if (!f_) throw InvalidInput("empty function", {{}, 0, name_});

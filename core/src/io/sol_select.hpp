@@ -39,9 +39,11 @@ inline std::size_t pick_solution(std::span<const int> types, const SolSelect& se
     if (select.index != 0) why = "every solution is read here: no solution index applies";
     return 0;
   }
-  const bool metric = select.want == SolSelect::Want::kMetric;
-  const auto fits = [&](int type) { return type == 1 || (metric && type == 3); };
-  const char* wanted = metric ? "a size (type 1) or a metric tensor (type 3)" : "a scalar (type 1)";
+  const bool metric = select.want == SolSelect::Want::kMetric, field = select.want == SolSelect::Want::kField;
+  const auto fits = [&](int type) { return type == 1 || (metric && type == 3) || (field && type == 2); };
+  const char* wanted = metric ? "a size (type 1) or a metric tensor (type 3)"
+                       : field ? "a scalar (type 1) or a vector (type 2)"
+                               : "a scalar (type 1)";
   if (select.index > 0) {
     const auto k = static_cast<std::size_t>(select.index - 1);
     if (k >= types.size()) {
@@ -53,6 +55,17 @@ inline std::size_t pick_solution(std::span<const int> types, const SolSelect& se
       return 0;
     }
     return k;
+  }
+  // Automatic, for a field: the only scalar or vector.
+  if (field) {
+    std::size_t found = 0, count = 0;
+    for (std::size_t k = types.size(); k-- > 0;)
+      if (fits(types[k])) found = k, ++count;
+    if (count == 1) return found;
+    why = count == 0 ? "holds solutions of types " + sol_types_text(types) + ", none of them " + wanted
+                     : "holds " + std::to_string(types.size()) + " solutions of types " + sol_types_text(types) + ", " +
+                           std::to_string(count) + " of them scalars or vectors: pick one by its position (--sol-field K)";
+    return 0;
   }
   // Automatic: the only tensor (for a metric), else the only scalar.
   const int order[] = {metric ? 3 : 1, 1};

@@ -8,6 +8,8 @@
 #include <limits>
 #include <random>
 
+#include "bitemesh/core/fields/metric_presets.hpp"
+#include "bitemesh/core/generate.hpp"
 #include "core/test_util.hpp"
 
 namespace bitemesh {
@@ -83,10 +85,9 @@ TEST(HessianField, LinearSolutionsFallBackToHmax) {
 // A quadratic has one Hessian everywhere, so the normalised metric is known in closed form: with
 // |H| constant, M = c |H| with c fixed by the target count N = (2 / sqrt3) int sqrt(det M) over
 // the unit square, c = (sqrt3 / 2) N / sqrt(det |H|), whatever the exponent of the Lp norm.
-// (p = infinity is not an option yet: issue 26.)
 TEST(HessianField, LpNormalisationHitsTheTargetCount) {
   const Mesh m = grid(16);
-  for (const double p : {1.0, 2.0, 4.0}) {
+  for (const double p : {1.0, 2.0, 4.0, std::numeric_limits<double>::infinity()}) {
     SCOPED_TRACE(p);
     HessianOptions o;
     o.target_vertices = 5000;
@@ -98,6 +99,68 @@ TEST(HessianField, LpNormalisationHitsTheTargetCount) {
     const Metric want = (std::sqrt(3.0) / 2.0 * 5000.0 / std::sqrt(metric_det(h))) * h;
     for (const Metric& mv : f.vertex_metrics()) ASSERT_LT((mv - want).norm(), 1e-6 * want.norm()) << mv;
   }
+}
+
+TEST(HessianRecovery, FirstOrderOnCubicsOnBitemeshMeshes) {
+  // A cubic's Hessian is linear: the least-squares quadratic of a ring is off by O(h) (the cubic
+  // terms over a patch of size h, divided by h^2), on meshes that no grid underlies (isotropic
+  // bitemesh meshes of the square, h = 0.1 to 0.0125).
+  auto u = [](const Vec2& p) {
+    const double x = p.x(), y = p.y();
+    return x * x * x - 2 * x * x * y + 0.5 * x * y * y + 3 * y * y * y + x * y - y;
+  };
+  auto exact = [](const Vec2& p) {
+    const double x = p.x(), y = p.y();
+    Metric h;
+    h << 6 * x - 4 * y, -4 * x + y + 1, -4 * x + y + 1, x + 18 * y;
+    return h;
+  };
+  std::vector<double> err;
+  for (const double h : {0.1, 0.05, 0.025, 0.0125}) {
+    Options o;
+    o.measure = false;
+    const Result r = generate(builtin_domain("square"), std::make_unique<ExpressionField>(ExpressionField::isotropic(std::to_string(h))).get(), o);
+    const auto hh = recover_hessian(r.mesh, sample(r.mesh, u));
+    double e = 0;
+    for (std::size_t v = 0; v < hh.size(); ++v) e = std::max(e, (hh[v] - exact(r.mesh.vertices[v])).norm());
+    err.push_back(e);
+  }
+  for (std::size_t k = 1; k < err.size(); ++k)
+    EXPECT_GT(std::log2(err[k - 1] / err[k]), 0.9) << "errors " << err[k - 1] << " -> " << err[k];
+  // And exact for a quadratic on the same kind of mesh.
+  Options o;
+  o.measure = false;
+  const Result r = generate(builtin_domain("square"), std::make_unique<ExpressionField>(ExpressionField::isotropic("0.05")).get(), o);
+  const auto hq = recover_hessian(r.mesh, sample(r.mesh, [](const Vec2& p) { return 2 * p.x() * p.x() - p.x() * p.y() + p.y(); }));
+  Metric want;
+  want << 4, -1, -1, 0;
+  for (const Metric& x : hq) ASSERT_LT((x - want).norm(), 1e-7);
+}
+
+TEST(HessianField, SeveralFieldsAreIntersectedInTheirOrder) {
+  const Mesh m = grid(10, 0.2, 3);
+  // Constant Hessians diag(2, 0.02) and diag(0.02, 8) (from x^2 + 0.01 y^2 and 0.01 x^2 + 4 y^2).
+  const auto u = sample(m, [](const Vec2& p) { return p.x() * p.x() + 0.01 * p.y() * p.y(); });
+  const auto v = sample(m, [](const Vec2& p) { return 0.01 * p.x() * p.x() + 4 * p.y() * p.y(); });
+  HessianOptions o;
+  o.error = 0.01;
+  const HessianField fu(m, u, o), fv(m, v, o), both(m, std::vector<std::vector<double>>{u, v}, o);
+  for (std::size_t k = 0; k < m.vertices.size(); ++k) {
+    const Metric want = clamp_radii(intersect(fu.vertex_metrics()[k], fv.vertex_metrics()[k]), 0.0, std::sqrt(2.0), 1e4);
+    ASSERT_LT((both.vertex_metrics()[k] - want).norm(), 1e-9 * want.norm()) << k;
+  }
+  // The intersection of diagonal metrics is their entrywise max.
+  EXPECT_NEAR(both.vertex_metrics()[50](0, 0), 2 * (2.0 / 9.0) / 0.01, 1e-6);
+  EXPECT_NEAR(both.vertex_metrics()[50](1, 1), 8 * (2.0 / 9.0) / 0.01, 1e-6);
+  EXPECT_NE(both.describe().find("2 fields of"), std::string::npos);
+  // Normalised to a count: each field to it, then the intersection scaled back to it. With constant
+  // Hessians the result is known: each field alone becomes k diag(10, 0.1) and k diag(0.05, 20)
+  // (k = sqrt3 N / 2, sqrt det = k), their intersection k diag(10, 20), scaled back to sqrt det = k.
+  o.target_vertices = 4000;
+  const HessianField t(m, std::vector<std::vector<double>>{u, v}, o);
+  const Metric& mt = t.vertex_metrics()[50];
+  EXPECT_NEAR(2.0 / std::sqrt(3.0) * std::sqrt(metric_det(mt)), 4000.0, 1e-6 * 4000.0);
+  EXPECT_NEAR(mt(1, 1) / mt(0, 0), 2.0, 1e-7);
 }
 
 TEST(HessianField, BadInput) {

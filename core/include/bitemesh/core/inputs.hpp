@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bitemesh/core/fields/control_spacing.hpp"
 #include "bitemesh/core/domain/domain.hpp"
@@ -38,8 +39,13 @@ struct MetricSource {
   std::string h1, h2;         ///< radii h1(x, y) along theta and h2(x, y) across it, expressions ...
   std::string theta = "0";    ///< ... and the direction theta(x, y) of h1, radians
   std::string sol;            ///< a Medit .sol at the background's vertices: sizes (type 1) or tensors (type 3)
-  std::string hessian;        ///< a scalar .sol at the background's vertices: the metric of its Hessian
+  /// .sol (.solb) files at the background's vertices, each a scalar or a vector field (each
+  /// component a field): the metric of their Hessians, intersected (HessianField).
+  std::vector<std::string> hessian;
   double hessian_error = 0.01;  ///< the interpolation error the Hessian's metric asks for
+  /// > 0: the Hessian metric Lp-normalised to this many vertices instead (HessianOptions), p = lp.
+  double hessian_vertices = 0.0;
+  double lp = 2.0;
   /// Which solution of the .sol (sol or hessian) to read, where it holds several: 1-based, 0 for
   /// the only one that fits (SolSelect).
   int sol_field = 0;

@@ -33,13 +33,18 @@ struct HessianOptions {
   /// > 0: ignore eps and scale the metric (Lp normalisation) so that its unit mesh has about this
   /// many vertices; the clamps apply afterwards and may change the count.
   double target_vertices = 0.0;
-  double lp = 2.0;                ///< p of the Lp normalisation, >= 1
+  double lp = 2.0;                ///< p of the Lp normalisation, >= 1; infinity: D |H|, every vertex alike
 };
 
 class HessianField final : public MetricField {
  public:
   /// \throws InvalidInput for bad options or values (see recover_hessian).
   HessianField(Mesh mesh, std::span<const double> u, const HessianOptions& options = {});
+  /// Several fields (each #V values): each field's metric as above, intersected at every vertex
+  /// (Def 4.9, in the fields' order: it is not associative). With a target count, each field's
+  /// metric is normalised to it first, and the intersection, which asks for more, is scaled back
+  /// to it. The clamps apply last.
+  HessianField(Mesh mesh, const std::vector<std::vector<double>>& fields, const HessianOptions& options = {});
   Metric at(const Vec2& p) const override { return field_->at(p); }
   std::string describe() const override;
   std::span<const Vec2> feature_points() const override { return field_->feature_points(); }

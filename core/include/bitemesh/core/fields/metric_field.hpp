@@ -61,6 +61,24 @@ class FunctionField final : public MetricField {
   std::string name_;
 };
 
+/// s M(x) for a field M and a constant s > 0: its unit mesh has s times M's vertices. What a
+/// target vertex count scales (core/vertex_target.hpp). Holds a reference: `base` must outlive it.
+class ScaledField final : public MetricField {
+ public:
+  /// \throws InvalidInput unless s is finite and positive.
+  ScaledField(const MetricField& base, double s);
+  Metric at(const Vec2& p) const override { return scale_ * base_.at(p); }
+  void at_many(std::span<const Vec2> points, std::span<Metric> out) const override;
+  Metric at_near(const Vec2& p, std::uint32_t& hint) const override { return scale_ * base_.at_near(p, hint); }
+  std::string describe() const override;
+  std::span<const Vec2> feature_points() const override { return base_.feature_points(); }
+  double scale() const { return scale_; }
+
+ private:
+  const MetricField& base_;
+  double scale_;
+};
+
 /// A field given as expressions in x and y, parsed by muparser (functions sin, cos, tan, exp, log,
 /// sqrt, abs, min, max, ..., constants pi and _e, operators + - * / ^ and the ternary ?:).
 /// Two forms:

@@ -61,7 +61,12 @@ struct SolValues {
 /// several fit, the reader refuses and asks for an index. kAll reads every solution as it is (a
 /// solution transfer's input); `index` must then be 0.
 struct SolSelect {
-  enum class Want : std::uint8_t { kMetric, kScalar, kAll };
+  enum class Want : std::uint8_t {
+    kMetric,  ///< a size (type 1) or a tensor (type 3)
+    kScalar,  ///< type 1
+    kField,   ///< a scalar (type 1) or a vector (type 2), for the Hessian: the only one of either
+    kAll,     ///< every solution
+  };
   Want want = Want::kMetric;
   int index = 0;
 };
