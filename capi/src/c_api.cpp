@@ -14,6 +14,7 @@
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/inputs.hpp"
 #include "bitemesh/core/version.hpp"
+#include "bitemesh/core/vertex_target.hpp"
 #include "bitemesh/core/generate.hpp"
 #include "bitemesh/core/io/medit_io.hpp"
 #include "bitemesh/core/io/mesh_formats.hpp"
@@ -208,6 +209,7 @@ void bitemesh_options_default(bitemesh_options* o) {
   o->max_vertices = d.spacing.max_vertices;
   o->threads = bitemesh::parallel::ParallelOptions{}.threads;
   o->keep_boundary = d.prepare.merge_collinear || d.prepare.resample_curves ? 0 : 1;
+  o->target_vertices = 0.0;
 }
 
 bitemesh_status bitemesh_generate(bitemesh_context* ctx, const bitemesh_domain* domain, const bitemesh_metric* metric,
@@ -219,6 +221,8 @@ bitemesh_status bitemesh_generate(bitemesh_context* ctx, const bitemesh_domain* 
   if (options) c = *options;
   if (!(c.hgrad == 0.0 || c.hgrad >= 1.0) || c.threads < 0 || !(c.hmax >= 0.0))
     return bad_argument(ctx, "options: hgrad must be 0 or >= 1, threads >= 0, hmax >= 0");
+  if (!(c.target_vertices >= 0.0) || (c.target_vertices > 0.0 && !metric))
+    return bad_argument(ctx, "options: target_vertices must be >= 0, and a target count needs a metric");
   return guarded(ctx, [&] {
     bitemesh::Options o;
     o.bite.c_b = c.c_b;
@@ -235,7 +239,13 @@ bitemesh_status bitemesh_generate(bitemesh_context* ctx, const bitemesh_domain* 
     // The parallel pipeline, as the command line runs it: large inputs are cut into subregions
     // meshed on `threads` threads (the mesh is the same for any count), small ones go to core's
     // sequential generate().
-    m->result = bitemesh::parallel::generate(domain->domain, metric ? metric->field.get() : nullptr, o, po);
+    const bitemesh::MetricField* field = metric ? metric->field.get() : nullptr;
+    if (c.target_vertices > 0.0)
+      m->result = bitemesh::generate_to_vertex_count(*field, {c.target_vertices}, [&](const bitemesh::MetricField& f) {
+        return bitemesh::parallel::generate(domain->domain, &f, o, po);
+      });
+    else
+      m->result = bitemesh::parallel::generate(domain->domain, field, o, po);
     *out = m.release();
   });
 }

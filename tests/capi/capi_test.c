@@ -160,6 +160,15 @@ int main(int argc, char** argv) {
   bitemesh_mesh_quality(mesh, &q);
   CHECK(q.edges_in_range > 0.95 && q.length_min > 0.6);
   bitemesh_mesh_free(mesh);
+  /* A target count: the metric scaled until the mesh has it (within 2 %); none without a metric. */
+  CHECK(o.target_vertices == 0.0);
+  o.target_vertices = 1500;
+  CHECK(bitemesh_generate(ctx, sq, cb, &o, &mesh) == BITEMESH_OK);
+  CHECK(fabs((double)bitemesh_mesh_vertex_count(mesh) / 1500.0 - 1.0) <= 0.02);
+  bitemesh_mesh_free(mesh);
+  CHECK(bitemesh_generate(ctx, sq, NULL, &o, &mesh) == BITEMESH_BAD_ARGUMENT);
+  CHECK(strstr(bitemesh_context_error(ctx), "target") != NULL);
+  o.target_vertices = 0.0;
 
   /* Large enough for the parallel pipeline (about 128k estimated vertices, over its 100k
    * threshold): the same mesh, to the byte, on 1 thread, 2 threads and all cores. */

@@ -46,6 +46,8 @@ typedef struct bitemesh_options {
   int threads;           /* threads, 0 for all cores; the mesh does not depend on it. Default 1 */
   int keep_boundary;     /* 1: protect every input boundary vertex (no collinear merging, no curve
                             resampling); default 0: boundaries are followed as curves */
+  double target_vertices; /* > 0: the metric is scaled, and the domain meshed again, until the mesh
+                             has this many vertices (within 2 %); needs a metric. Default 0 */
 } bitemesh_options;
 
 /* Summary of a mesh's quality against the metric that was given (the control spacing when
