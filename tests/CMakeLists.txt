@@ -94,6 +94,18 @@ if(BITEMESH_BUILD_TOOLS)
   # Metrics from solutions and --target-vertices (issue 26): seven cases within 5 %, the fields' intersection.
   add_test(NAME cli_adaptation COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/adaptation.py
                                        $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/adaptation)
+  # The adaptation loop with FreeFem++ (examples/adapt-freefem): four cycles, and the convergence
+  # rate asserted from what the example prints. Not under the sanitizers, which the solver's
+  # ten-second loop would stretch past the budget; the transfer and the Hessian metric it calls
+  # are tested under them by cli_transfer and cli_adaptation.
+  find_program(BITEMESH_FREEFEM FreeFem++)
+  if(BITEMESH_FREEFEM AND NOT BITEMESH_SANITIZE)
+    add_test(NAME example_adapt_freefem COMMAND ${BITEMESH_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/examples/adapt-freefem/adapt.py
+                                                $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/adapt_freefem
+                                                --start 250 --cycles 4 --assert)
+  elseif(NOT BITEMESH_FREEFEM)
+    message(WARNING "FreeFem++ not found: the adaptation example's test is skipped (tools/bootstrap installs it)")
+  endif()
   add_test(NAME conformity COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/conformity/conformity.py
                                    $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/conformity
                                    --table ${CMAKE_CURRENT_BINARY_DIR}/conformity/table.md)
