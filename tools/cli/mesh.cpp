@@ -245,6 +245,9 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "hmax", po::value(&q.options.spacing.hmax), "largest edge length (default: none)")(
       "hgrad", po::value(&q.hgrad)->default_value(q.hgrad), "gradation g >= 1 (alpha = g - 1); 'off' or -1: none")(
       "max-vertices", po::value(&q.options.spacing.max_vertices)->default_value(q.options.spacing.max_vertices), "refuse larger requests (exit 3)")(
+      "pregrade", po::bool_switch(&q.options.spacing.pregrade),
+      "with the gradation on, grade a background or Hessian metric on its own mesh before sampling it "
+      "(SpacingOptions::pregrade: a much smaller spacing for the Hessian of a layer; docs/adaptation.md)")(
       "max-anisotropy", po::value(&q.options.spacing.max_anisotropy)->default_value(q.options.spacing.max_anisotropy), "largest r1/r2")(
       "c-b", po::value(&q.options.bite.c_b)->default_value(q.options.bite.c_b), "biting radius c_b (Section 5.2)")(
       "c-uniform", po::value(&q.options.bite.c_uniform)->default_value(q.options.bite.c_uniform),

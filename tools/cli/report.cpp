@@ -79,6 +79,7 @@ Json mesh_json(const std::string& domain, const std::string& metric, const Resul
        {{"nodes", r.spacing.nodes}, {"input_area", r.spacing.input_area}, {"geometry_area", r.spacing.geometry_area},
         {"limited_area", r.spacing.limited_area}, {"anisotropy_area", r.spacing.anisotropy_area},
         {"metric_area", r.spacing.metric_area}, {"smoothing_passes", r.spacing.smoothing_passes},
+        {"pregraded_nodes", r.spacing.pregraded_nodes},
         {"smoothing_converged", r.spacing.smoothing_converged}, {"fidelity_samples", r.spacing.fidelity_samples},
         {"fidelity_within_5pct", r.spacing.fidelity_within}, {"fidelity_worst", r.spacing.fidelity_worst},
         {"fidelity_worst_at", {r.spacing.fidelity_worst_at.x(), r.spacing.fidelity_worst_at.y()}}}},
@@ -100,6 +101,9 @@ void print_mesh_summary(const Domain& domain, const std::string& metric, const R
                 sp.nodes, sp.smoothed_nodes, 1.0 + alpha, sp.smoothing_passes);
   else
     std::printf("  spacing    %zu background nodes, gradation off\n", sp.nodes);
+  if (sp.pregraded_nodes > 0)
+    std::printf("             the input graded first on its own mesh: %zu of its vertices (SpacingOptions::pregrade)\n",
+                sp.pregraded_nodes);
   const bool input = sp.input_area > 0;
   if (input) {
     // What each deliberate change did to the metric area, so to the triangle count.

@@ -41,7 +41,25 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   numerical_name_ = numerical ? numerical->describe() : "geometry only";
   if (!numerical && !(o.lfs_divisor > 0))
     throw InvalidInput("no numerical metric and no geometry metric", {{}, 0, "spacing options"});
-  const detail::Demand demand(domain, numerical, o, executor);
+  // Pre-grading (SpacingOptions::pregrade): Def 4.19 on the numerical metric's own mesh, then the
+  // demand samples that copy; the report's areas are the input's. A field already graded there
+  // is sampled as it is.
+  std::unique_ptr<BackgroundMeshField> graded;
+  if (numerical && o.alpha > 0 && o.pregrade) {
+    const MetricField::Discretisation d = numerical->discretisation();
+    if (d.mesh && !d.mesh->t2v.empty()) {
+      std::vector<Metric> m(d.metrics.begin(), d.metrics.end());
+      if (d.scale != 1.0)
+        for (Metric& x : m) x *= d.scale;
+      const detail::LipschitzSmoothing s = detail::smooth_lipschitz(*d.mesh, m, o.alpha, o.max_smoothing_passes);
+      if (s.reduced > 0) {
+        report_.pregraded_nodes = s.reduced;
+        graded = std::make_unique<BackgroundMeshField>(
+            *d.mesh, std::move(m), d.log_euclidean ? MetricInterpolation::kLogEuclidean : MetricInterpolation::kPaper);
+      }
+    }
+  }
+  const detail::Demand demand(domain, graded ? graded.get() : numerical, o, executor, numerical);
   detail::Samples sampled;
   detail::Quadtree qt = detail::refine(domain, demand, o, sampled, executor);
   detail::balance(qt, o, domain.source, executor);
@@ -58,7 +76,12 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
     report_.input_area = detail::metric_area(bg.mesh, given, domain, executor);
     report_.geometry_area = detail::metric_area(bg.mesh, geometric, domain, executor);
     report_.limited_area = detail::metric_area(bg.mesh, limited, domain, executor);
-    report_.anisotropy_area = detail::metric_area(bg.mesh, metrics, domain, executor);
+    if (graded) {  // the input's own, not the graded copy's
+      for (Metric& m : limited) m = clamp(m, o);
+      report_.anisotropy_area = detail::metric_area(bg.mesh, limited, domain, executor);
+    } else {
+      report_.anisotropy_area = detail::metric_area(bg.mesh, metrics, domain, executor);
+    }
   }
   // Def 4.19 needs the metrics and is serial; the background's point-location index needs its
   // geometry alone: the two run side by side on the executor (the smoothing is 0.8 s of the wall

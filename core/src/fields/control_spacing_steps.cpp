@@ -21,8 +21,9 @@ Quadtree Quadtree::around(const Vec2& lo, const Vec2& hi) {
 
 // --- Demand -----------------------------------------------------------------------------------
 
-Demand::Demand(const Domain& domain, const MetricField* numerical, const SpacingOptions& options, const Executor* executor)
-    : numerical_(numerical), o_(options), executor_(executor) {
+Demand::Demand(const Domain& domain, const MetricField* numerical, const SpacingOptions& options, const Executor* executor,
+               const MetricField* reported)
+    : numerical_(numerical), reported_(reported ? reported : numerical), o_(options), executor_(executor) {
   if (options.lfs_divisor > 0) {
     // With a numerical metric, a corner is judged in it (lfs.hpp): the trailing edge of an airfoil
     // under a boundary layer along it is 16 degrees in the plane and 134 in the metric, and its
@@ -91,7 +92,7 @@ void Demand::stages_all(std::span<const Vec2> points, std::span<Metric> numerica
   std::vector<std::exception_ptr> failed(chunk_count(points.size(), kChunk));
   for_chunks(executor_, points.size(), kChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
     try {
-      numerical_->at_many(points.subspan(b, e - b), numerical.subspan(b, e - b));
+      reported_->at_many(points.subspan(b, e - b), numerical.subspan(b, e - b));
       for (std::size_t k = b; k < e; ++k) {
         geometric_out[k] = geometric(points[k], &numerical[k]);
         limited[k] = clamp_radii(geometric_out[k], o_.hmin, o_.hmax, no_limit);

@@ -94,14 +94,18 @@ struct Quadtree {
 // asked for at Domain::size_points), clamped by SpacingOptions.
 class Demand {
  public:
-  Demand(const Domain& domain, const MetricField* numerical, const SpacingOptions& options, const Executor* executor);
+  // `reported`: the field whose stages stages_all() measures (null: `numerical`); the control
+  // spacing samples a graded copy of the input and reports against the input itself.
+  Demand(const Domain& domain, const MetricField* numerical, const SpacingOptions& options, const Executor* executor,
+         const MetricField* reported = nullptr);
   Metric at(const Vec2& p) const;
   // out[k] = at(points[k]), concurrently on the executor, the numerical field evaluated a chunk at
   // a time (at_many). The first error in index order reaches the caller whatever the executor.
   void at_all(std::span<const Vec2> points, std::span<Metric> out) const;
   // The demand's stages at each point, for SpacingReport's areas (numerical() must not be null):
-  // the numerical metric, then intersected with the geometry (lfs, size points), then clamped to
-  // [hmin, hmax]. The anisotropy clamp after them gives at(). Concurrent on the executor.
+  // the reported metric, then intersected with the geometry (lfs, size points), then clamped to
+  // [hmin, hmax]. The anisotropy clamp after them gives at() where the reported metric is the
+  // numerical one. Concurrent on the executor.
   void stages_all(std::span<const Vec2> points, std::span<Metric> numerical, std::span<Metric> geometric,
                   std::span<Metric> limited) const;
   const std::vector<Vec2>& size_points() const { return size_points_; }
@@ -113,6 +117,7 @@ class Demand {
   double size_at(const Vec2& p) const;
 
   const MetricField* numerical_;
+  const MetricField* reported_;
   SpacingOptions o_;
   const Executor* executor_;
   std::unique_ptr<LocalFeatureSize> lfs_;

@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "bitemesh/core/algebra/metric_distance.hpp"
+#include "bitemesh/core/fields/background_field.hpp"
+#include "bitemesh/core/fields/hessian_field.hpp"
 #include "bitemesh/core/fields/metric_presets.hpp"
 #include "core/test_util.hpp"
 
@@ -199,6 +201,61 @@ TEST(ControlSpacing, SmoothingSatisfiesAlphaAndNeverGrows) {
   const auto e = edges(bg);
   for (MetricDistance dist : {MetricDistance::kFrobenius, MetricDistance::kShimada, MetricDistance::kEllipse})
     EXPECT_LE(lipschitz_coefficient(bg.vertices, m, e, dist).alpha, o.alpha * (1 + 1e-6));
+}
+
+// SpacingOptions::pregrade, on what it is for: the Hessian metric of a layer, u = tanh(40 d) with
+// d the distance to an oblique line, on a 60 x 60 grid. |H| vanishes on the layer's centre line and
+// peaks on its flanks, so the metric varies by orders of magnitude inside the background's
+// triangles there, and the quadtree splits down to the smallest radius along the layer, only for
+// Def 4.19 to flatten it afterwards; graded on its own mesh first, it does not. The spacing it ends
+// with is the same within a few per cent of area, the report's input area is still the input's,
+// and a scaled copy of the field grades after its scale.
+TEST(ControlSpacing, PregradingKeepsTheSpacingAndCutsTheQuadtree) {
+  const Mesh grid = test::grid_mesh(60, 0.2, 3);
+  std::vector<double> u;
+  for (const Vec2& p : grid.vertices) u.push_back(std::tanh(40.0 * (p.x() - 0.4 * p.y() - 0.3) / std::sqrt(1.16)));
+  HessianOptions ho;
+  ho.target_vertices = 2000;
+  const HessianField hessian(grid, u, ho);
+  const std::vector<Metric> metrics = hessian.vertex_metrics();
+  const BackgroundMeshField field(grid, metrics);
+  SpacingOptions o;
+  o.alpha = 0.3;
+  o.lfs_divisor = 0;
+  o.pregrade = true;
+  const ControlSpacing with(unit_square(), &field, o);
+  o.pregrade = false;
+  const ControlSpacing without(unit_square(), &field, o);
+  EXPECT_EQ(without.report().pregraded_nodes, 0u);
+  EXPECT_GT(with.report().pregraded_nodes, 20u);
+  // Measured: 10544 nodes against 21144 (on the FreeFem example's cycle 5, 144841 against 561518).
+  EXPECT_LT(3 * with.report().nodes, 2 * without.report().nodes) << with.report().nodes << " against " << without.report().nodes;
+  EXPECT_NEAR(with.report().metric_area / without.report().metric_area, 1.0, 0.05);
+  EXPECT_NEAR(with.report().input_area / without.report().input_area, 1.0, 0.02);
+  EXPECT_LT(with.report().input_area, 0.8 * with.report().metric_area);  // the gradation's share is still reported
+  // Both are alpha-Lipschitz and below the input (what Def 4.19 guarantees) at the nodes.
+  const Mesh& bg = with.background().mesh();
+  const auto m = node_metrics(with);
+  for (std::size_t v = 0; v < m.size(); ++v)
+    ASSERT_LE(max_on_boundary(m[v], ControlSpacing::clamp(field.at(bg.vertices[v]), o)), 1.0 + 1e-8) << v;
+  // A scaled field is graded after its scale: the same quadtree as the field with scaled metrics.
+  o.pregrade = true;
+  std::vector<Metric> times4 = metrics;
+  for (Metric& x : times4) x *= 4.0;
+  const BackgroundMeshField field4(grid, times4);
+  const ScaledField scaled(field, 4.0);
+  const ControlSpacing a(unit_square(), &field4, o), b(unit_square(), &scaled, o);
+  EXPECT_EQ(a.report().nodes, b.report().nodes);
+  EXPECT_EQ(a.report().metric_area, b.report().metric_area);
+  EXPECT_NEAR(a.report().input_area / b.report().input_area, 1.0, 1e-12);
+  // A field already graded on its mesh is sampled as it is: pre-grading changes nothing.
+  const BackgroundMeshField iso(grid, std::vector<Metric>(grid.vertices.size(), metric_isotropic(0.05)));
+  const ControlSpacing c(unit_square(), &iso, o);
+  o.pregrade = false;
+  const ControlSpacing d(unit_square(), &iso, o);
+  EXPECT_EQ(c.report().pregraded_nodes, 0u);
+  EXPECT_EQ(c.report().nodes, d.report().nodes);
+  EXPECT_EQ(c.report().metric_area, d.report().metric_area);
 }
 
 // The relaxation bound (issue 9: every loop carries a bound). A fine anisotropic corner region in a

@@ -48,6 +48,9 @@ class BackgroundMeshField final : public MetricField {
   Metric at_near(const Vec2& p, std::uint32_t& hint) const override;
   std::string describe() const override;
   std::span<const Vec2> feature_points() const override { return mesh_.vertices; }
+  Discretisation discretisation() const override {
+    return {&mesh_, metrics_, 1.0, interpolation_ == MetricInterpolation::kLogEuclidean};
+  }
 
   /// The triangle used for p and the barycentric weights of the point interpolated (p itself, or its
   /// projection onto the nearest triangle). Exposed for tests and diagnostics.

@@ -60,6 +60,17 @@ struct SpacingOptions {
   /// follows the changes; 400 is the bound of the former 200 forward-and-backward sweeps). When it
   /// binds, SpacingReport::smoothing_converged is false and the command line warns.
   int max_smoothing_passes = 400;
+  /// With alpha > 0 and a numerical metric that has its own discretisation (a background mesh, a
+  /// Hessian metric: MetricField::discretisation()), grade it by Def 4.19 on its own edges first
+  /// and sample that. A metric that varies by orders of magnitude inside a background triangle (the
+  /// Hessian of a layer, whose |H| vanishes on the layer's centre line) otherwise makes the quadtree
+  /// split down to the smallest radius along the whole layer only for the smoothing to flatten it
+  /// afterwards: 561518 nodes and 18.5 s on the FreeFem example's cycle 5 against 144841 and 3.6 s
+  /// (docs/adaptation.md). The areas of SpacingReport stay those of the metric as given. Off by
+  /// default: on that example the loop ran 4.6 times faster but its L2 error came out 1.25 to 2.1
+  /// times larger from cycle 3 on (H1 5 to 10 % smaller), a trade not yet understood
+  /// (docs/adaptation.md).
+  bool pregrade = false;
   /// Measure what the spacing did to the numerical metric (SpacingReport's areas and fidelity):
   /// the numerical metric evaluated once more at every node and at up to 22000 sample points.
   /// prepare()'s provisional spacing, which only shapes the curves, turns it off.
@@ -74,6 +85,7 @@ struct SpacingReport {
   int smoothing_passes = 0;             ///< relaxations of Def 4.19 per node, rounded up (a sweep's worth each)
   bool smoothing_converged = true;      ///< false if the relaxation cap stopped it
   std::size_t smoothed_nodes = 0;       ///< nodes whose metric smoothing reduced
+  std::size_t pregraded_nodes = 0;      ///< vertices of the numerical metric's own mesh that pre-grading reduced (SpacingOptions::pregrade)
   double metric_area = 0.0;             ///< integral of sqrt(det M) over the domain
   /// What each deliberate change of the numerical metric did to its area (on the background,
   /// before metric_area's last step): the numerical metric as given, then intersected with the

@@ -48,6 +48,7 @@ class HessianField final : public MetricField {
   Metric at(const Vec2& p) const override { return field_->at(p); }
   std::string describe() const override;
   std::span<const Vec2> feature_points() const override { return field_->feature_points(); }
+  Discretisation discretisation() const override { return field_->discretisation(); }
   /// The metric at each background vertex.
   const std::vector<Metric>& vertex_metrics() const { return metrics_; }
 

@@ -18,6 +18,8 @@
 
 namespace bitemesh {
 
+struct Mesh;  // mesh.hpp
+
 /// A metric field M(x) on the plane.
 class MetricField {
  public:
@@ -44,6 +46,18 @@ class MetricField {
   /// spacing resolves its background at each of them, so that no feature the field's own data
   /// resolves falls between the spacing's samples. Empty for analytic fields.
   virtual std::span<const Vec2> feature_points() const { return {}; }
+
+  /// The field's own discretisation, where it has one: `scale` times `metrics` at the vertices of
+  /// `mesh`, interpolated in its triangles by Def 4.12 (`log_euclidean`: log-Euclidean instead).
+  /// A background mesh and a Hessian metric have one; the control spacing grades it on its own
+  /// edges before sampling it (SpacingOptions::pregrade). `mesh` is null where there is none.
+  struct Discretisation {
+    const Mesh* mesh = nullptr;
+    std::span<const Metric> metrics;
+    double scale = 1.0;
+    bool log_euclidean = false;
+  };
+  virtual Discretisation discretisation() const { return {}; }
 };
 
 /// A field from any C++ callable (for embedding bitemesh in a solver). The callable must be safe
@@ -72,6 +86,11 @@ class ScaledField final : public MetricField {
   Metric at_near(const Vec2& p, std::uint32_t& hint) const override { return scale_ * base_.at_near(p, hint); }
   std::string describe() const override;
   std::span<const Vec2> feature_points() const override { return base_.feature_points(); }
+  Discretisation discretisation() const override {
+    Discretisation d = base_.discretisation();
+    d.scale *= scale_;
+    return d;
+  }
   double scale() const { return scale_; }
 
  private:
