@@ -120,6 +120,13 @@ if(BITEMESH_BUILD_TOOLS)
   add_test(NAME cli_read_back COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/read_back.py
                                       $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/read_back ${BITEMESH_GMSH})
   cli_expect(mesh_parts 0 "4 parts on 2 threads" mesh square --size 0.01 --parts 4 --threads 2)
+  # mmg2d's parameter file: -f, or IN.mmg2d beside IN.mesh, is refused rather than silently ignored.
+  cli_expect(mesh_mmg_parameter_option 2 "mmg2d's option -f is not supported: mmg2d's parameter file"
+             mesh ${data}/dialects/mmg_keywords.mesh --size 0.2 -f ${data}/dialects/mmg_parameters.mmg2d)
+  cli_expect(mesh_mmg_parameter_file 2 "mmg_parameters.mmg2d: mmg2d's parameter file lies beside the input"
+             mesh ${data}/dialects/mmg_parameters.mesh --size 0.2 -o ${out}/params.mesh)
+  cli_expect(mesh_mmg_parameter_file_ignored 0 "wrote +.*params.mesh"
+             mesh ${data}/dialects/mmg_parameters.mesh --size 0.2 -o ${out}/params.mesh --ignore-parameter-file)
   # A neighbour's protection point outside a subregion, with no segment near, bit outwards until
   # memory ran out (24 GB, then the OOM killer); now 3142 triangles in 0.1 s.
   cli_expect(mesh_parts_fixed_outside 0 "mesh       [0-9]+ vertices, 31[0-9][0-9] triangles"

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -42,6 +43,7 @@ struct MeshRequest {
   Options options;
   parallel::ParallelOptions parallel;
   bool quiet = false, keep_boundary = false;
+  bool ignore_parameter_file = false;  // --ignore-parameter-file: mesh although IN.mmg2d is beside IN.mesh
   std::vector<int> required_markers;
   std::vector<double> window;  // of the .svg outputs; empty: all
   int mesh_version = 2;        // MeshVersionFormatted of the Medit outputs
@@ -193,6 +195,8 @@ void refuse_unsupported_mmg_options(const std::vector<std::string>& args) {
       {"-val", "the defaults are in bitemesh mesh --help"},
       {"-default", "there is no parameter file; the defaults are in bitemesh mesh --help"},
       {"-d", "there is no debug mode; --report writes everything measured as JSON"},
+      {"-f", "mmg2d's parameter file (hmin, hmax and hausd per reference) is not supported: give -hmin, -hmax and "
+             "-hausd, which apply everywhere"},
   };
   for (const std::string& a : args) {
     const auto it = unsupported.find(a);
@@ -272,6 +276,8 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "sol-out", po::value(&q.sol_out)->default_value(q.sol_out),
       "auto: with a metric from a file (-sol, --hessian), each .mesh (.meshb) output gets the metric at its vertices "
       "beside it, STEM.sol (STEM.solb), as mmg2d writes it; none: not written")(
+      "ignore-parameter-file", po::bool_switch(&q.ignore_parameter_file),
+      "mesh although mmg2d's parameter file IN.mmg2d lies beside IN.mesh (it is not read: its per-reference sizes are not supported)")(
       "quiet,q", po::bool_switch(&q.quiet), "print nothing but errors");
   po::variables_map vm = parse_mmg_style(args, opts, "domain");
   if (vm.count("help")) {
@@ -312,6 +318,16 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
     q.outputs.push_back(q.domain_spec.substr(0, q.domain_spec.size() - 5) + ".o.mesh");
   if (q.outputs.empty() && ends_with(q.domain_spec, ".meshb"))
     q.outputs.push_back(q.domain_spec.substr(0, q.domain_spec.size() - 6) + ".o.meshb");
+  // mmg2d reads IN.mmg2d beside IN.mesh (per-reference hmin, hmax, hausd): a mesh made without it
+  // would silently differ from what that file asks for, so its presence is an error unless waived.
+  for (const char* ext : {".mesh", ".meshb"})
+    if (ends_with(q.domain_spec, ext) && !q.ignore_parameter_file) {
+      const std::string param = q.domain_spec.substr(0, q.domain_spec.size() - std::string(ext).size()) + ".mmg2d";
+      if (std::ifstream(param))
+        throw InvalidInput("mmg2d's parameter file lies beside the input; its per-reference hmin, hmax and hausd are not "
+                           "supported and would be ignored (give -hmin, -hmax and -hausd instead, or --ignore-parameter-file)",
+                           {param, 0, ""});
+    }
   translate(vm, q);
   return true;
 }
