@@ -120,6 +120,11 @@ if(BITEMESH_BUILD_TOOLS)
   add_test(NAME cli_read_back COMMAND ${BITEMESH_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/read_back.py
                                       $<TARGET_FILE:bitemesh_cli> ${CMAKE_CURRENT_BINARY_DIR}/read_back ${BITEMESH_GMSH})
   cli_expect(mesh_parts 0 "4 parts on 2 threads" mesh square --size 0.01 --parts 4 --threads 2)
+  # A Hessian metric with the gradation off, which biting cannot follow: a warning, not a silent mesh.
+  cli_expect(mesh_ungraded_hessian_warns 0 "warning: [0-9]+ triangles where the control spacing asks for about [0-9]+: with the gradation off"
+             mesh ${data}/good/grid20.mesh --hessian ${data}/good/grid20_u.sol --hessian-error 0.01 -hgrad -1 -o ${out}/ungraded.mesh)
+  cli_expect_without(mesh_graded_hessian_quiet "quality +Q mean" "warning: [0-9]+ triangles where"
+             mesh ${data}/good/grid20.mesh --hessian ${data}/good/grid20_u.sol --hessian-error 0.001 -hgrad -1 -o ${out}/graded.mesh)
   # mmg2d's parameter file: -f, or IN.mmg2d beside IN.mesh, is refused rather than silently ignored.
   cli_expect(mesh_mmg_parameter_option 2 "mmg2d's option -f is not supported: mmg2d's parameter file"
              mesh ${data}/dialects/mmg_keywords.mesh --size 0.2 -f ${data}/dialects/mmg_parameters.mmg2d)

@@ -388,6 +388,17 @@ int run_mesh(const std::vector<std::string>& args) {
                  "bitemesh mesh: warning: the spacing's gradation smoothing stopped at its bound (%d passes) before "
                  "it converged; the metric varies faster than --hgrad allows in places\n",
                  r.spacing.smoothing_passes);
+  // Biting's packing holds for an alpha-Lipschitz spacing with alpha c_b <= 0.5 (Theorem 5.1). With
+  // the gradation off, a metric that varies faster lets one ellipse cover what finer ones needed
+  // (the Hessian of a layer: 7 vertices where the spacing asked for 1328 triangles), and the mesh
+  // comes out far coarser than its own spacing: say so rather than leave it silent.
+  if (q.options.spacing.alpha <= 0.0 && r.spacing_quality.ideal_triangles > 20.0 &&
+      static_cast<double>(r.mesh.t2v.size()) < 0.5 * r.spacing_quality.ideal_triangles)
+    std::fprintf(stderr,
+                 "bitemesh mesh: warning: %zu triangles where the control spacing asks for about %.0f: with the gradation "
+                 "off, the metric varies faster than biting can follow (Theorem 5.1 needs alpha c_b <= 0.5); give -hgrad, "
+                 "e.g. 1.3\n",
+                 r.mesh.t2v.size(), r.spacing_quality.ideal_triangles);
   if (!r.curves.refused.empty())
     std::fprintf(stderr,
                  "bitemesh mesh: warning: the boundary is meshed as given, every input vertex kept: its resampled "
