@@ -77,6 +77,10 @@ if(BITEMESH_BUILD_TOOLS)
     add_test(NAME mpi_same_mesh_as_one_process
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/parallel/mpi_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:bitemesh_cli>
                      $<TARGET_FILE:bitemesh_mpi> ${CMAKE_CURRENT_BINARY_DIR}/mpi_out)
+    # --target-vertices needs the count on every rank; only rank 0 has the mesh: refused, not a hang.
+    add_test(NAME mpi_target_vertices_refused COMMAND ${CMAKE_COMMAND}
+             "-DCMD=$<TARGET_FILE:bitemesh_mpi>|mesh|square|--size|0.05|--target-vertices|500" -DCODE=2
+             "-DREGEX=--target-vertices: not supported by bitemesh-mpi" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
   endif()
   # The --report JSON: valid, with the counts of the mesh written beside it.
   add_test(NAME cli_report_json COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_json.py $<TARGET_FILE:bitemesh_cli>

@@ -99,6 +99,11 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
   if (vm.count("target-vertices")) {
     if (!(q.target_vertices >= 1.0 && std::isfinite(q.target_vertices)))
       throw InvalidInput("give a vertex count >= 1", {{}, 0, "--target-vertices"});
+#ifdef BITEMESH_MPI_DRIVER
+    // Only rank 0 holds the mesh, so the other ranks could not follow the scales the count asks
+    // for, and the processes would part ways.
+    throw InvalidInput("not supported by bitemesh-mpi (only rank 0 would know the count): run bitemesh mesh", {{}, 0, "--target-vertices"});
+#endif
     if (!q.metric.hessian.empty()) {
       if (!vm["hessian-error"].defaulted())
         throw InvalidInput("the Hessian metric is normalised to --target-vertices: give it or --hessian-error, not both",
