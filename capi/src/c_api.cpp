@@ -74,6 +74,24 @@ class CallbackField final : public bitemesh::MetricField {
   void* user_;
 };
 
+// A triangle mesh from the C arrays. \throws InvalidInput naming the triangle with an index out of range.
+bitemesh::Mesh mesh_of_arrays(const double* xy, size_t n_vertices, const uint32_t* triangles, size_t n_triangles,
+                              const char* source) {
+  bitemesh::Mesh m;
+  m.source = source;
+  for (size_t i = 0; i < n_vertices; ++i) m.vertices.emplace_back(xy[2 * i], xy[2 * i + 1]);
+  m.vertex_refs.assign(n_vertices, 0);
+  for (size_t t = 0; t < n_triangles; ++t) {
+    for (int k = 0; k < 3; ++k)
+      if (triangles[3 * t + k] >= n_vertices)
+        throw bitemesh::InvalidInput("vertex index out of range", {m.source, 0, "triangle " + std::to_string(t)});
+    m.t2v.push_back({triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]});
+  }
+  m.triangle_refs.assign(n_triangles, 0);
+  return m;
+}
+
+
 }  // namespace
 
 extern "C" {
@@ -144,27 +162,6 @@ bitemesh_status bitemesh_metric_callback(bitemesh_context* ctx, bitemesh_metric_
   *out = nullptr;
   return guarded(ctx, [&] { *out = new bitemesh_metric{std::make_unique<CallbackField>(fn, user)}; });
 }
-
-namespace {
-
-// A triangle mesh from the C arrays. \throws InvalidInput naming the triangle with an index out of range.
-bitemesh::Mesh mesh_of_arrays(const double* xy, size_t n_vertices, const uint32_t* triangles, size_t n_triangles,
-                              const char* source) {
-  bitemesh::Mesh m;
-  m.source = source;
-  for (size_t i = 0; i < n_vertices; ++i) m.vertices.emplace_back(xy[2 * i], xy[2 * i + 1]);
-  m.vertex_refs.assign(n_vertices, 0);
-  for (size_t t = 0; t < n_triangles; ++t) {
-    for (int k = 0; k < 3; ++k)
-      if (triangles[3 * t + k] >= n_vertices)
-        throw bitemesh::InvalidInput("vertex index out of range", {m.source, 0, "triangle " + std::to_string(t)});
-    m.t2v.push_back({triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]});
-  }
-  m.triangle_refs.assign(n_triangles, 0);
-  return m;
-}
-
-}  // namespace
 
 bitemesh_status bitemesh_metric_background(bitemesh_context* ctx, const double* xy, size_t n_vertices,
                                            const uint32_t* triangles, size_t n_triangles, const double* metrics,
