@@ -94,6 +94,7 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
   }
   std::vector<std::string> inputs{q.domain_spec, q.metric.sol, q.metric.background};
   inputs.insert(inputs.end(), q.metric.hessian.begin(), q.metric.hessian.end());
+  for (const std::string& spec : q.transfer_specs) inputs.push_back(spec.substr(0, spec.find('=')));  // --transfer's INs
   // The target count: the metric scaled until the mesh has it; a Hessian metric is Lp-normalised to
   // it first.
   if (vm.count("target-vertices")) {
@@ -155,9 +156,7 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
         throw InvalidInput("'" + f + "' is not a .sol or .solb", {{}, 0, "--transfer"});
     if (ends_with(out, ".sol") && q.mesh_version > 2)
       throw InvalidInput("a text .sol is MeshVersionFormatted 1 or 2, not " + std::to_string(q.mesh_version), {out, 0, "--mesh-version"});
-    std::vector<std::string> all = inputs;
-    for (const std::string& s : q.transfer_specs) all.push_back(s.substr(0, s.find('=')));
-    check_writable(out, all);
+    check_writable(out, inputs);
     for (const auto& [other_in, other_out] : q.transfers)
       if (other_out == out) throw InvalidInput("two transfers write the same file", {out, 0, "--transfer"});
     for (const std::string& mesh_out : q.outputs)

@@ -48,8 +48,7 @@ void BackgroundMeshField::at_many(std::span<const Vec2> points, std::span<Metric
 }
 
 Metric BackgroundMeshField::at_near(const Vec2& p, std::uint32_t& hint) const {
-  if (!locator_.conforming()) return at(p);
-  return interpolated(locator_.locate_near(mesh_, p, hint));
+  return interpolated(locator_.locate_near(mesh_, p, hint));  // locate() itself where the mesh is not conforming
 }
 
 std::string BackgroundMeshField::describe() const {
