@@ -9,8 +9,13 @@ bitemesh_library(bitemesh_parallel parallel
   src/subregions.cpp
   src/exchange.cpp
   src/stitch.cpp
-  src/generate.cpp)
-target_link_libraries(bitemesh_parallel PUBLIC bitemesh_core bitemesh_index PRIVATE TBB::tbb TBB::tbbmalloc)
+  src/generate.cpp
+  src/report.cpp)
+# nlohmann's JSON is header-only and used inside report.cpp alone: a build-time need, not one that
+# consumers of the installed library inherit.
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(bitemesh_parallel PUBLIC bitemesh_core bitemesh_index PRIVATE TBB::tbb TBB::tbbmalloc
+                      $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 
 # The MPI driver (bitemesh/parallel/mpi.hpp): the same pipeline with its subregions spread over the
 # processes of a communicator. A library of its own, so that bitemesh::parallel never needs MPI;

@@ -2,7 +2,6 @@
 # tools/: the bitemesh command line (cli/, one file per command). Thin: parse options, call the
 # library, print or write.
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
-find_package(nlohmann_json 3 REQUIRED)  # the --report JSON
 
 set(BITEMESH_CLI_SOURCES cli/main.cpp cli/common.cpp cli/report.cpp cli/mesh.cpp cli/quality.cpp cli/spacing.cpp
                          cli/demo.cpp cli/info.cpp)
@@ -11,7 +10,7 @@ set(BITEMESH_CLI_SOURCES cli/main.cpp cli/common.cpp cli/report.cpp cli/mesh.cpp
 function(bitemesh_command_line target name)
   add_executable(${target} ${BITEMESH_CLI_SOURCES})
   set_target_properties(${target} PROPERTIES OUTPUT_NAME ${name})
-  target_link_libraries(${target} PRIVATE bitemesh::bitemesh Boost::program_options nlohmann_json::nlohmann_json)
+  target_link_libraries(${target} PRIVATE bitemesh::bitemesh Boost::program_options)
   target_compile_definitions(${target} PRIVATE
     BITEMESH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
     BITEMESH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"

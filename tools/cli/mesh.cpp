@@ -19,6 +19,7 @@
 #include "bitemesh/core/io/mesh_formats.hpp"
 #include "bitemesh/core/vertex_target.hpp"
 #include "bitemesh/parallel/generate.hpp"
+#include "bitemesh/parallel/report.hpp"
 #ifdef BITEMESH_MPI_DRIVER
 #include "bitemesh/parallel/mpi.hpp"
 #endif
@@ -433,11 +434,8 @@ int run_mesh(const std::vector<std::string>& args) {
   const std::string metric_name = made_for ? made_for->describe() : "geometry only (lfs)";
   if (!q.report.empty())
     write_file_atomically(q.report, [&](std::ostream& f) {
-      Json j = mesh_json(domain.source, metric_name, r, pr);
-      if (q.target_vertices > 0.0)
-        j["target_vertices"] = {{"asked", q.target_vertices}, {"vertices", target.vertices}, {"meshes", target.meshes},
-                                {"scale", target.scale}, {"reached", target.reached}};
-      f << j.dump(2) << "\n";
+      const parallel::TargetSummary asked{q.target_vertices, target};
+      f << parallel::mesh_report_json(domain.source, metric_name, r, pr, q.target_vertices > 0.0 ? &asked : nullptr) << "\n";
     });
   if (q.target_vertices > 0.0 && !target.reached)
     std::fprintf(stderr,

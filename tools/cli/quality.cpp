@@ -10,6 +10,7 @@
 #include "bitemesh/core/io/medit_io.hpp"
 #include "bitemesh/core/io/mesh_formats.hpp"
 #include "bitemesh/core/quality/quality.hpp"
+#include "bitemesh/parallel/report.hpp"
 #include "common.hpp"
 #include "report.hpp"
 
@@ -59,7 +60,7 @@ int run_quality(const std::vector<std::string>& args) {
   const std::unique_ptr<MetricField> metric = load_metric(ms, frame, mesh_path);
   if (!metric) throw InvalidInput("give the metric to judge against", {{}, 0, "options"});
   const QualityReport q = measure_quality(mesh.vertices, mesh.t2v, *metric);
-  if (!report.empty()) write_file_atomically(report, [&](std::ostream& f) { f << quality_json(q).dump() << "\n"; });
+  if (!report.empty()) write_file_atomically(report, [&](std::ostream& f) { f << parallel::quality_report_json(q) << "\n"; });
   std::printf("bitemesh quality: %s against %s\n%s", mesh_path.c_str(), metric->describe().c_str(), q.text().c_str());
   return kExitOk;
 }
