@@ -14,6 +14,7 @@ option(BITEMESH_WERROR "Treat warnings on bitemesh's own targets as errors (CI)"
 option(BITEMESH_SCALABLE_MALLOC
   "Link oneTBB's scalable allocator (tbbmalloc_proxy) into the command line and the parallel benchmark (off: it costs 60 % more peak memory for no measured speed; docs/memory.md)" OFF)
 option(BITEMESH_MPI "Build the MPI driver (bitemesh::parallel_mpi and bitemesh-mpi) when CMake finds MPI" ON)
+option(BITEMESH_PYTHON "Build the Python module (python/) when pybind11 and NumPy are found" ON)
 option(BITEMESH_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments every target)" OFF)
 set(BITEMESH_SANITIZE "" CACHE STRING
   "Comma-separated sanitizers for every target of this build, e.g. address,undefined")
@@ -56,6 +57,11 @@ target_link_libraries(bitemesh INTERFACE bitemesh_core bitemesh_index bitemesh_p
 
 if(BITEMESH_BUILD_TOOLS)
   add_subdirectory(tools)
+endif()
+# (Not under the sanitizers: an instrumented extension needs their runtime preloaded into Python.)
+set(BITEMESH_PYTHON_BUILT OFF)
+if(BITEMESH_PYTHON AND NOT BITEMESH_SANITIZE AND NOT BITEMESH_FUZZ)
+  add_subdirectory(python)
 endif()
 if(BITEMESH_BUILD_TESTS)
   enable_testing()

@@ -291,6 +291,22 @@ if(BITEMESH_TEST_PACKAGE AND NOT BITEMESH_SANITIZE)
   set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
 endif()
 
+# The Python module (issue 27): pytest from Debian's python3-pytest, on the interpreter the module
+# was built for. test_mesh.py: arrays in and out, the command line's meshes byte for byte, meshio,
+# bad input, threads; test_process.py: Ctrl-C, peak memory against the command line, the install.
+if(BITEMESH_PYTHON_BUILT)
+  set(python_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "BITEMESH_BUILD_DIR=${PROJECT_BINARY_DIR}")
+  if(TARGET bitemesh_cli)
+    list(APPEND python_env "BITEMESH_CLI=$<TARGET_FILE:bitemesh_cli>")
+  endif()
+  foreach(suite mesh process)
+    add_test(NAME python_${suite}
+             COMMAND ${BITEMESH_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_${suite}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
+    set_tests_properties(python_${suite} PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 900)
+  endforeach()
+endif()
+
 # Fuzz targets and the replay of their corpus.
 add_subdirectory(fuzz)
 

@@ -667,7 +667,10 @@ Packing Biter::run() {
     w_[n] = metric_inv_sqrt(a_[n]);
     insert(n, true);
     ++(kind == PointKind::kSegment ? pack_.stats.segment_points : pack_.stats.interior);
-    if (o_.progress && (n & 4095u) == 0) o_.progress(n);
+    if ((n & 4095u) == 0) {
+      if (o_.progress) o_.progress(n);
+      if (o_.stop && o_.stop->load(std::memory_order_relaxed)) throw Cancelled("biting stopped at its caller's request");
+    }
   }
   finish_chains();
   return std::move(pack_);

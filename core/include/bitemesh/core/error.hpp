@@ -71,6 +71,13 @@ class InternalError : public Error {
   using Error::Error;
 };
 
+/// A run stopped because its caller asked it to (BiteOptions::stop): not a failure of the input
+/// or of bitemesh. The shell that asked knows why (the Python module: Ctrl-C) and says so.
+class Cancelled : public Error {
+ public:
+  using Error::Error;
+};
+
 /// An operation asked for outside the set where it is defined, e.g. the subtraction of Def 4.8
 /// when the first ellipse is not larger than the second in both reduced directions.
 class UndefinedOperation : public Error {

@@ -39,6 +39,7 @@
 /// docs/biting.md for why one tree, and for the measurements behind the defaults.
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -82,6 +83,9 @@ struct BiteOptions {
   std::size_t max_points = 100'000'000;
   /// Called every 4096 points with the number of points so far; may be empty.
   std::function<void(std::size_t)> progress;
+  /// If not null, read every 4096 points (from any thread: the parallel layer's subregions too);
+  /// once true, biting throws Cancelled. How a shell stops a long run (the Python module on Ctrl-C).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// Where a point came from. kGap points are not bitten: fill_gaps() adds them after triangulation.
