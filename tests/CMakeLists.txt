@@ -305,6 +305,13 @@ if(BITEMESH_PYTHON_BUILT)
                      ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
     set_tests_properties(python_${suite} PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 900)
   endforeach()
+  # examples/python: the airfoil drawn by Q (a PNG and a .msh), and the NumPy adaptation loop,
+  # whose last mesh must beat a uniform one of the same count in L2 and L-infinity.
+  add_test(NAME example_python_airfoil COMMAND ${BITEMESH_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/airfoil.py
+                                               ${CMAKE_CURRENT_BINARY_DIR}/example_python/airfoil.png)
+  add_test(NAME example_python_adapt COMMAND ${BITEMESH_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/adapt.py --check)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/example_python)
+  set_tests_properties(example_python_airfoil example_python_adapt PROPERTIES ENVIRONMENT "${python_env};MPLBACKEND=Agg")
 endif()
 
 # Fuzz targets and the replay of their corpus.
