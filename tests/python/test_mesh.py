@@ -145,6 +145,30 @@ def test_report_is_the_cli_json(cli, tmp_path):
     assert strip(mine) == strip(theirs)
 
 
+def test_every_format_is_written_as_the_cli_writes_it(cli, tmp_path):
+    formats = ["mesh", "meshb", "msh", "vtu", "node", "svg"]
+    run_cli(cli, "mesh", "annulus", "--metric", "aniso", "--quiet", *sum((["-o", tmp_path / ("cli." + f)] for f in formats), []))
+    m = bitemesh.mesh("annulus", metric="aniso")
+    for f in formats:
+        m.write(tmp_path / ("py." + f))
+        assert (tmp_path / ("py." + f)).read_bytes() == (tmp_path / ("cli." + f)).read_bytes(), f
+    assert (tmp_path / "py.ele").read_bytes() == (tmp_path / "cli.ele").read_bytes()
+    m.write(tmp_path / "v4.meshb", mesh_version=4)
+    run_cli(cli, "mesh", "annulus", "--metric", "aniso", "--quiet", "--mesh-version", "4", "-o", tmp_path / "cli4.meshb")
+    assert (tmp_path / "v4.meshb").read_bytes() == (tmp_path / "cli4.meshb").read_bytes()
+
+
+def test_errors_carry_the_cli_s_message(cli, tmp_path):
+    import subprocess
+    bad = tmp_path / "bad.poly"
+    bad.write_text("4 2 0 0\n1 0 0\n2 1 0\n3 1 1\n4 0 1\n4 0\n1 1 3\n2 2 4\n3 3 4\n4 4 1\n0\n")  # crossing
+    r = subprocess.run([cli, "mesh", str(bad), "--size", "0.1", "-o", str(tmp_path / "x.mesh")], capture_output=True, text=True)
+    assert r.returncode == 2
+    with pytest.raises(bitemesh.InvalidDomain) as e:
+        bitemesh.mesh(bad, size="0.1")
+    assert str(e.value) in r.stderr and str(bad) in str(e.value)
+
+
 def test_meshio_round_trip(tmp_path):
     meshio = pytest.importorskip("meshio")
     m = bitemesh.mesh("annulus", metric="rotated")
@@ -189,12 +213,15 @@ def test_transfer_is_exact_on_linear_fields():
 
 
 def test_threads_mesh_at_once_as_one_after_the_other():
-    jobs = [dict(domain="naca0012", metric="wall"), dict(domain="lshape", metric=aniso_lshape)]
+    # A preset and a callable; sizes where the boundary's preparation (before the first progress
+    # event) is short next to the rest.
+    jobs = [dict(domain="square", size="0.006"), dict(domain="lshape", metric=aniso_lshape)]
     alone = [bitemesh.mesh(**j, threads=1) for j in jobs]
     together = [None, None]
+    events = []  # (job, stage) in the order the two runs reached them
 
     def work(k):
-        together[k] = bitemesh.mesh(**jobs[k], threads=1)
+        together[k] = bitemesh.mesh(**jobs[k], threads=1, progress=lambda stage, f: events.append((k, stage)))
     threads = [threading.Thread(target=work, args=(k,)) for k in range(2)]
     for th in threads:
         th.start()
@@ -202,6 +229,9 @@ def test_threads_mesh_at_once_as_one_after_the_other():
         th.join()
     for a, b in zip(alone, together):
         assert np.array_equal(a.points, b.points) and np.array_equal(a.triangles, b.triangles)
+    # The GIL is released while meshing: each run started before the other finished.
+    first_done = min(events.index((k, "done")) for k in range(2))
+    assert all(events.index(next(e for e in events if e[0] == k)) < first_done for k in range(2)), events
 
 
 def aniso_lshape(x, y):
