@@ -26,7 +26,7 @@ __all__ = ["mesh", "quality", "transfer", "Mesh", "Error", "InvalidInput", "Inva
            "BudgetExceeded", "InternalError", "DEFAULTS", "__version__"]
 
 #: The defaults of the options, as the command line has them (bitemesh mesh --help).
-DEFAULTS = dict(hmin=0.0, hmax=None, hgrad=1.3, threads=0, parts=0, c_b=0.93, c_uniform=0.98, uniform_tolerance=0.05,
+DEFAULTS = dict(hmin=0.0, hmax=None, hgrad=1.3, gradation_space="physical", threads=0, parts=0, c_b=0.93, c_uniform=0.98, uniform_tolerance=0.05,
                 rule="layer", rho=1.0 - 1e-9, max_vertices=1e8, max_anisotropy=1e4, collapse=0.8, keep_boundary=False,
                 ar=45.0, hausd=None, pregrade=False, hessian_error=0.01)
 
@@ -120,7 +120,7 @@ def _field(metric, background=None, domain_spec=None, domain_arrays=None):
 
 def mesh(domain="naca0012", metric=None, *, points=None, segments=None, holes=None, markers=None, size=None, h1=None,
          h2=None, theta="0", sol=None, sol_field=0, background=None, hessian=None, hessian_error=0.01, lp=None,
-         target_vertices=None, hmin=0.0, hmax=None, hgrad=1.3, threads=0, parts=0, c_b=0.93, c_uniform=0.98,
+         target_vertices=None, hmin=0.0, hmax=None, hgrad=1.3, gradation_space="physical", threads=0, parts=0, c_b=0.93, c_uniform=0.98,
          uniform_tolerance=0.05, rule="layer", rho=1.0 - 1e-9, max_vertices=1e8, max_anisotropy=1e4, collapse=0.8,
          keep_boundary=False, ar=45.0, hausd=None, required_markers=(), pregrade=False, progress=None):
     """Meshes a domain for a metric by ellipse biting; returns a :class:`Mesh`.
@@ -157,6 +157,9 @@ def mesh(domain="naca0012", metric=None, *, points=None, segments=None, holes=No
                      domain meshed again, until the count holds.
         hmin, hmax   smallest and largest edge length (hmax None: no bound).
         hgrad        gradation g >= 1 (Def 4.19 alpha = g - 1); "off", -1 or None: none.
+        gradation_space  "physical" (Def 4.19: every radius grows by alpha times the distance) or
+                     "metric" (every radius times 1 + alpha d_M, the distance in the metric: ellipses
+                     keep their shape; better for thin layers of a Hessian metric, docs/adaptation.md).
         max_vertices refuse larger requests (BudgetExceeded) before the memory is taken.
         max_anisotropy  the largest ratio of an ellipse's radii.
         pregrade     with the gradation on, grade a background or Hessian metric on its own mesh
@@ -238,6 +241,7 @@ def mesh(domain="naca0012", metric=None, *, points=None, segments=None, holes=No
     if lp is not None and lp != _math.inf:
         lp = float(lp)
     options = dict(hmin=float(hmin), hmax=None if hmax is None or hmax <= 0 else float(hmax), hgrad=hgrad,
+                   gradation_space=str(gradation_space),
                    threads=int(threads), parts=int(parts), c_b=float(c_b), c_uniform=float(c_uniform),
                    uniform_tolerance=float(uniform_tolerance), rule=str(rule), rho=float(rho),
                    max_vertices=float(max_vertices), max_anisotropy=float(max_anisotropy), collapse=float(collapse),

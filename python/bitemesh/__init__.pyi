@@ -48,7 +48,7 @@ def mesh(domain: PathLike = ..., metric: Union[None, str, MetricCallable, ArrayL
          theta: str = ..., sol: Optional[PathLike] = ..., sol_field: int = ..., background: Union[None, PathLike, Background] = ...,
          hessian: Union[None, PathLike, Sequence[PathLike], ArrayLike] = ..., hessian_error: float = ...,
          lp: Optional[float] = ..., target_vertices: Optional[float] = ..., hmin: float = ..., hmax: Optional[float] = ...,
-         hgrad: Union[None, float, str] = ..., threads: int = ..., parts: int = ..., c_b: float = ..., c_uniform: float = ...,
+         hgrad: Union[None, float, str] = ..., gradation_space: str = ..., threads: int = ..., parts: int = ..., c_b: float = ..., c_uniform: float = ...,
          uniform_tolerance: float = ..., rule: str = ..., rho: float = ..., max_vertices: float = ...,
          max_anisotropy: float = ..., collapse: float = ..., keep_boundary: bool = ..., ar: float = ...,
          hausd: Optional[float] = ..., required_markers: Sequence[int] = ..., pregrade: bool = ...,

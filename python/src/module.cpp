@@ -313,6 +313,10 @@ void translate(const py::dict& o, bitemesh::Options& opt, bitemesh::parallel::Pa
   double g = -1.0;
   if (!hgrad.is_none() && !(py::isinstance<py::str>(hgrad) && hgrad.cast<std::string>() == "off")) g = hgrad.cast<double>();
   opt.spacing.alpha = bitemesh::alpha_of_hgrad(g, "hgrad");
+  const std::string space = option<std::string>(o, "gradation_space");
+  if (space == "physical") opt.spacing.gradation_space = bitemesh::SpacingOptions::GradationSpace::kPhysical;
+  else if (space == "metric") opt.spacing.gradation_space = bitemesh::SpacingOptions::GradationSpace::kMetric;
+  else throw InvalidInput("unknown space '" + space + "' (physical or metric)", {{}, 0, "gradation_space"});
   opt.spacing.max_vertices = option<double>(o, "max_vertices");
   opt.spacing.max_anisotropy = option<double>(o, "max_anisotropy");
   opt.spacing.pregrade = option<bool>(o, "pregrade");

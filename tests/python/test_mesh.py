@@ -93,6 +93,7 @@ def test_background_arrays_give_the_cli_mesh_of_the_same_files(cli, tmp_path):
     (["square", "--metric", "rotated", "--target-vertices", "3000"], dict(domain="square", metric="rotated", target_vertices=3000)),
     (["rectangle", "--size", "0.03", "--keep-boundary", "--c-b", "0.9", "--parts", "3"],
      dict(domain="rectangle", size="0.03", keep_boundary=True, c_b=0.9, parts=3)),
+    (["lshape", "--metric", "layer", "--gradation-space", "metric"], dict(domain="lshape", metric="layer", gradation_space="metric")),
 ])
 def test_same_mesh_as_the_cli_byte_for_byte(cli, tmp_path, args, kwargs):
     run_cli(cli, "mesh", *args, "-o", tmp_path / "cli.mesh", "--quiet")
@@ -278,6 +279,7 @@ def test_progress_is_called_and_can_stop_the_run():
     (dict(domain="square", size="0.1", hgrad=0.5), bitemesh.InvalidInput, "hgrad"),
     (dict(domain="square", size="0.1", threads=-1), bitemesh.InvalidInput, "threads"),
     (dict(domain="square", size="0.1", rule="best"), bitemesh.InvalidInput, "rule"),
+    (dict(domain="square", size="0.1", gradation_space="euclid"), bitemesh.InvalidInput, "gradation_space: unknown space"),
     (dict(domain="square", target_vertices=100), bitemesh.InvalidInput, "target_vertices"),
     (dict(domain="square", size="0.1", metric="iso"), bitemesh.InvalidInput, "give one metric"),
     (dict(domain="square", metric=np.ones(10)), bitemesh.InvalidInput, "background"),

@@ -31,7 +31,7 @@ namespace {
 
 // What `bitemesh mesh` was asked, parsed.
 struct MeshRequest {
-  std::string domain_spec = "naca0012", report, hgrad = "1.3", rule = "layer", svg_window;
+  std::string domain_spec = "naca0012", report, hgrad = "1.3", rule = "layer", svg_window, gradation_space = "physical";
   double feature_deg = 45.0;
   MetricSource metric;
   std::vector<std::string> outputs, mmg_outputs;  // -o and mmg2d's -out (one variable each: two options
@@ -73,6 +73,9 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
       throw InvalidInput("'" + q.hgrad + "' is not a gradation: give a number >= 1, or off", {{}, 0, "--hgrad"});
   }
   o.spacing.alpha = alpha_of_hgrad(g, "--hgrad");
+  if (q.gradation_space == "physical") o.spacing.gradation_space = SpacingOptions::GradationSpace::kPhysical;
+  else if (q.gradation_space == "metric") o.spacing.gradation_space = SpacingOptions::GradationSpace::kMetric;
+  else throw InvalidInput("unknown space '" + q.gradation_space + "' (physical or metric)", {{}, 0, "--gradation-space"});
   if (q.rule == "layer") {
     o.bite.rule = CandidateRule::kLayer;
   } else if (q.rule == "closest") {
@@ -253,6 +256,9 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "hmin", po::value(&q.options.spacing.hmin)->default_value(q.options.spacing.hmin), "smallest edge length")(
       "hmax", po::value(&q.options.spacing.hmax), "largest edge length (default: none)")(
       "hgrad", po::value(&q.hgrad)->default_value(q.hgrad), "gradation g >= 1 (alpha = g - 1); 'off' or -1: none")(
+      "gradation-space", po::value(&q.gradation_space)->default_value(q.gradation_space),
+      "physical: Def 4.19, every radius grows by alpha d; metric: every radius times 1 + alpha d_M, so that "
+      "ellipses keep their shape (thin layers of a Hessian metric; SpacingOptions::gradation_space)")(
       "max-vertices", po::value(&q.options.spacing.max_vertices)->default_value(q.options.spacing.max_vertices), "refuse larger requests (exit 3)")(
       "pregrade", po::bool_switch(&q.options.spacing.pregrade),
       "with the gradation on, grade a background or Hessian metric on its own mesh before sampling it "

@@ -51,7 +51,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
       std::vector<Metric> m(d.metrics.begin(), d.metrics.end());
       if (d.scale != 1.0)
         for (Metric& x : m) x *= d.scale;
-      const detail::LipschitzSmoothing s = detail::smooth_lipschitz(*d.mesh, m, o.alpha, o.max_smoothing_passes);
+      const detail::LipschitzSmoothing s = detail::smooth_lipschitz(*d.mesh, m, o.alpha, o.max_smoothing_passes, o.gradation_space);
       if (s.reduced > 0) {
         report_.pregraded_nodes = s.reduced;
         graded = std::make_unique<BackgroundMeshField>(
@@ -90,7 +90,7 @@ ControlSpacing::ControlSpacing(const Domain& domain, const MetricField* numerica
   if (report_input) unsmoothed = metrics;
   auto smooth = [&] {
     if (!(o.alpha > 0)) return;
-    const detail::LipschitzSmoothing s = detail::smooth_lipschitz(bg.mesh, metrics, o.alpha, o.max_smoothing_passes);
+    const detail::LipschitzSmoothing s = detail::smooth_lipschitz(bg.mesh, metrics, o.alpha, o.max_smoothing_passes, o.gradation_space);
     report_.smoothing_passes = s.passes;
     report_.smoothing_converged = s.converged;
     report_.smoothed_nodes = s.reduced;

@@ -514,23 +514,33 @@ Metric expanded(const Axes& a, double c) {  // expand(m, c) of the metric whose 
 // max_passes relaxations per node on average. (Tried and dropped in session 7: a colored
 // worklist, whose colors relax concurrently; on lshape/rotated it took 21 passes against 15 and
 // gave 96.69 % of edges in range against 97.87 %: docs/parallel.md.)
-LipschitzSmoothing smooth_lipschitz(const Mesh& mesh, std::vector<Metric>& metrics, double alpha, int max_passes) {
+LipschitzSmoothing smooth_lipschitz(const Mesh& mesh, std::vector<Metric>& metrics, double alpha, int max_passes,
+                                    SpacingOptions::GradationSpace space) {
   LipschitzSmoothing out;
   const std::size_t nn = metrics.size();
   const Neighbours nb = neighbours_of(mesh, nn);
   std::vector<std::uint8_t> reduced(nn, 0);
   std::vector<Axes> axes(nn);
-  for (std::size_t v = 0; v < nn; ++v) axes[v] = axes_of(metrics[v]);
+  const bool in_metric = space == SpacingOptions::GradationSpace::kMetric;
+  if (!in_metric)
+    for (std::size_t v = 0; v < nn; ++v) axes[v] = axes_of(metrics[v]);
   auto relax = [&](std::uint32_t v) {
     Metric m = metrics[v];
     for (const std::uint32_t u : nb.of(v)) {
-      const Metric e = expanded(axes[u], alpha * (mesh.vertices[v] - mesh.vertices[u]).norm());
+      const Vec2 d = mesh.vertices[v] - mesh.vertices[u];
+      Metric e;
+      if (in_metric) {
+        const double f = 1.0 + alpha * std::sqrt(d.dot(metrics[u] * d));  // every radius times f
+        e = metrics[u] / (f * f);
+      } else {
+        e = expanded(axes[u], alpha * d.norm());
+      }
       if (!holds(e, m)) m = intersect(m, e);
     }
     // Changes at the rounding level of the intersection are not changes: it keeps passes finite.
     if ((m - metrics[v]).norm() > 1e-10 * metrics[v].norm()) {
       metrics[v] = m;
-      axes[v] = axes_of(m);
+      if (!in_metric) axes[v] = axes_of(m);
       reduced[v] = 1;
       return true;
     }

@@ -165,13 +165,15 @@ std::vector<Metric> node_metrics(const Background& bg, const Samples& sampled, c
 
 // Def 4.19 on the edges of `mesh`: each node's metric is intersected with its neighbours',
 // expanded by alpha times their distance (Def 4.5), on a worklist until nothing changes or the
-// relaxations reach max_passes per node.
+// relaxations reach max_passes per node. In metric space (SpacingOptions::gradation_space), the
+// neighbour's metric divided by (1 + alpha d_M)^2 instead, d_M the edge's length in it.
 struct LipschitzSmoothing {
   int passes = 0;            // relaxations per node, rounded up
   bool converged = true;     // false if the bound stopped it
   std::size_t reduced = 0;   // nodes whose metric it reduced
 };
-LipschitzSmoothing smooth_lipschitz(const Mesh& mesh, std::vector<Metric>& metrics, double alpha, int max_passes);
+LipschitzSmoothing smooth_lipschitz(const Mesh& mesh, std::vector<Metric>& metrics, double alpha, int max_passes,
+                                    SpacingOptions::GradationSpace space = SpacingOptions::GradationSpace::kPhysical);
 
 // How closely the background reproduces the demand (SpacingReport::fidelity_*): at each point, the
 // demand against `node_metrics` (the nodes' demand, before Def 4.19) interpolated by Def 4.12 in the

@@ -124,6 +124,62 @@ TEST(SpacingSteps, LipschitzSmoothingOfSizesIsTheShortestPathClosure) {
   }
 }
 
+// The two spaces on one edge, exactly: node A's ellipse is 0.1 along x and 0.001 along y; node B,
+// 0.01 above it (across: 10 of A's metric lengths), is coarse. Def 4.19 gives B A's radii plus
+// alpha d = 0.003 (0.103 and 0.004); in metric space both times 1 + alpha 10 = 4 (0.4 and 0.004),
+// the shape A had.
+TEST(SpacingSteps, MetricSpaceGradationKeepsTheShapePhysicalGradationRoundsIt) {
+  Mesh m;
+  m.vertices = {Vec2(0, 0), Vec2(0, 0.01), Vec2(50, 50)};
+  m.t2v = {{0u, 1u, 2u}};
+  const Metric thin = metric_from_radii(0.1, 0.001, 0.0);
+  for (const auto space : {SpacingOptions::GradationSpace::kPhysical, SpacingOptions::GradationSpace::kMetric}) {
+    std::vector<Metric> metrics{thin, metric_isotropic(1.0), metric_isotropic(1.0)};
+    const LipschitzSmoothing s = smooth_lipschitz(m, metrics, 0.3, 400, space);
+    ASSERT_TRUE(s.converged);
+    const bool metric = space == SpacingOptions::GradationSpace::kMetric;
+    const Metric want = metric_from_radii(metric ? 0.4 : 0.103, 0.004, 0.0);
+    EXPECT_LT((metrics[1] - want).norm(), 1e-9 * want.norm()) << (metric ? "metric" : "physical") << "\n" << metrics[1];
+    EXPECT_LT((metrics[0] - thin).norm(), 1e-12 * thin.norm());  // the finer node is left alone
+  }
+}
+
+// Metric space, relaxed until nothing changes, is a fixed point: along every edge (u, v), v's
+// ellipse lies inside u's scaled by 1 + alpha |uv|_{M_u} (M_v - M_u / f^2 positive semi-definite),
+// checked by brute force with the formula, not the code's.
+TEST(SpacingSteps, MetricSpaceGradationReachesItsFixedPoint) {
+  Quadtree qt = deep_corner(Vec2(0.2, 0.3), 4);
+  balance(qt, SpacingOptions{}, "test", nullptr);
+  const Background bg = triangulate_leaves(qt, "test", nullptr);
+  const Mesh& m = bg.mesh;
+  std::vector<Metric> metrics;
+  for (const Vec2& p : m.vertices)  // a thin layer along y = 0.5 that turns with x
+    metrics.push_back(metric_from_radii(0.2, 0.001 + 0.5 * std::abs(p.y() - 0.5), 0.8 * p.x()));
+  const std::vector<Metric> before = metrics;
+  const double alpha = 0.3;
+  const LipschitzSmoothing s = smooth_lipschitz(m, metrics, alpha, 400, SpacingOptions::GradationSpace::kMetric);
+  ASSERT_TRUE(s.converged);
+  EXPECT_GT(s.reduced, 0u);
+  std::size_t edges = 0;
+  for (const auto& t : m.t2v)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t u = t[k], v = t[(k + 1) % 3];
+      for (const auto& [a, b] : {std::pair{u, v}, std::pair{v, u}}) {
+        const Vec2 d = m.vertices[b] - m.vertices[a];
+        const double f = 1.0 + alpha * std::sqrt(d.dot(metrics[a] * d));
+        const Metric gap = metrics[b] - metrics[a] / (f * f);
+        const SymEigen e = sym_eigen(gap);
+        EXPECT_GE(e.l_min, -1e-9 * metrics[b].norm()) << "edge " << a << " -> " << b;
+        ++edges;
+      }
+    }
+  EXPECT_GT(edges, 100u);
+  for (std::size_t v = 0; v < metrics.size(); ++v) {  // only ever finer
+    const SymEigen e = sym_eigen(metrics[v] - before[v]);
+    EXPECT_GE(e.l_min, -1e-9 * metrics[v].norm()) << "node " << v;
+  }
+}
+
 TEST(SpacingSteps, MetricAreaOfAConstantMetricIsItsDeterminantTimesTheArea) {
   Domain d = unit_square();
   Quadtree qt = deep_corner(Vec2(0.5, 0.5), 3);

@@ -40,6 +40,20 @@ struct SpacingOptions {
   double max_anisotropy = 1e4;
   /// Lipschitz coefficient of Def 4.18/4.19 (see the file comment). <= 0 disables smoothing.
   double alpha = 0.3;
+  /// Where the gradation measures distance (the command line's --gradation-space):
+  /// - kPhysical, Def 4.19 itself: a neighbour's ellipse at Euclidean distance d is expanded by
+  ///   Def 4.5, every radius plus alpha d. Alpha-Lipschitz, as Theorem 5.1 asks; across a thin
+  ///   layer the long radius grows by alpha d like the short one, so the transition around the
+  ///   layer turns round.
+  /// - kMetric: every radius times 1 + alpha d_M, d_M the edge's length in the neighbour's metric
+  ///   (the neighbour's metric divided by (1 + alpha d_M)^2): the ellipse keeps its shape as it
+  ///   grows. Not alpha-Lipschitz in the plane. On the Hessian of a thin layer at adaptmesh's
+  ///   vertex counts, 2.6 to 3.5 times smaller L2 errors than kPhysical, the curved shock and the
+  ///   smooth field within 3 %; on metrics that turn along a shock (conformity.py --hgrad 1.3,
+  ///   the circular shock) 2.1 times the input's count against 1.3 (docs/adaptation.md). Hence not
+  ///   the default.
+  enum class GradationSpace : std::uint8_t { kPhysical, kMetric };
+  GradationSpace gradation_space = GradationSpace::kPhysical;
   /// Background cells are at most this times the largest radius demanded at their nine samples
   /// and at the feature points inside them (the input's vertices, a background mesh's vertices)
   /// ... The default 8 was chosen by measurement (docs/biting.md): against 2, the presets' summaries
