@@ -48,8 +48,8 @@ struct SpacingOptions {
   /// - kMetric: every radius times 1 + alpha d_M, d_M the edge's length in the neighbour's metric
   ///   (the neighbour's metric divided by (1 + alpha d_M)^2): the ellipse keeps its shape as it
   ///   grows. Not alpha-Lipschitz in the plane. On the Hessian of a thin layer at adaptmesh's
-  ///   vertex counts, 2.6 to 3.5 times smaller L2 errors than kPhysical, the curved shock and the
-  ///   smooth field within 3 %; on metrics that turn along a shock (conformity.py --hgrad 1.3,
+  ///   vertex counts, 3.1 to 3.5 times smaller L2 errors than kPhysical, the curved shock and the
+  ///   smooth field within 5 %; on metrics that turn along a shock (conformity.py --hgrad 1.3,
   ///   the circular shock) 2.1 times the input's count against 1.3 (docs/adaptation.md). Hence not
   ///   the default.
   enum class GradationSpace : std::uint8_t { kPhysical, kMetric };
