@@ -6,7 +6,8 @@ at a growing vertex count (--hessian, --target-vertices) and carries the solutio
 (--transfer). The same counts on uniform isotropic meshes (bitemesh's own, --target-vertices with
 a constant size) give the comparison. Prints one line per cycle and the fitted convergence rates.
 
-usage: adapt.py BITEMESH WORKDIR [--cycles 5] [--start 500] [--hgrad 1.3] [--pregrade] [--assert]
+usage: adapt.py BITEMESH WORKDIR [--cycles 5] [--start 500] [--hgrad 1.3] [--pregrade]
+                [--gradation-space physical|metric] [--assert]
 --assert checks the rates: the adapted L2 error at least N^-0.85, and better than uniform's at
 every count. The last cycle's mesh is also drawn, WORKDIR/meshN.svg.
 Debian's FreeFem++ needs its plugin directory: FF_LOADPATH is set to /usr/lib/freefem++."""
@@ -24,6 +25,7 @@ ap.add_argument("--cycles", type=int, default=5)
 ap.add_argument("--start", type=int, default=500, help="vertices of the first adapted mesh; each cycle doubles it")
 ap.add_argument("--hgrad", default="1.3", help="bitemesh's gradation (its default); off: none")
 ap.add_argument("--pregrade", action="store_true", help="bitemesh mesh --pregrade (docs/adaptation.md)")
+ap.add_argument("--gradation-space", default="physical", help="bitemesh mesh --gradation-space: physical or metric")
 ap.add_argument("--assert", dest="check", action="store_true")
 a = ap.parse_args()
 os.makedirs(a.work, exist_ok=True)
@@ -64,7 +66,7 @@ for c in range(1, a.cycles + 1):
     target = a.start * 2 ** (c - 1)
     prev_mesh, prev_sol = path(f"mesh{c - 1}.mesh"), path(f"u{c - 1}.sol")
     run([a.bitemesh, "mesh", prev_mesh, "--hessian", prev_sol, "--target-vertices", str(target), "-hgrad", a.hgrad,
-         *(["--pregrade"] if a.pregrade else []),
+         *(["--pregrade"] if a.pregrade else []), "--gradation-space", a.gradation_space,
          "-o", path(f"mesh{c}.mesh"), *(["-o", path(f"mesh{c}.svg")] if c == a.cycles else []), "--transfer", f"{prev_sol}={path(f'carried{c}.sol')}", "--sol-out", "none", "-q"])
     r = solve(path(f"mesh{c}.mesh"), path(f"u{c}.sol"), path(f"carried{c}.sol"))
     r["target"] = target
