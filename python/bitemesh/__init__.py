@@ -159,7 +159,8 @@ def mesh(domain="naca0012", metric=None, *, points=None, segments=None, holes=No
         hgrad        gradation g >= 1 (Def 4.19 alpha = g - 1); "off", -1 or None: none.
         gradation_space  "physical" (Def 4.19: every radius grows by alpha times the distance) or
                      "metric" (every radius times 1 + alpha d_M, the distance in the metric: ellipses
-                     keep their shape; better for thin layers of a Hessian metric, docs/adaptation.md).
+                     keep their shape; better for thin layers of a Hessian metric) or "mixed" (each
+                     radius the larger of the two; docs/adaptation.md).
         max_vertices refuse larger requests (BudgetExceeded) before the memory is taken.
         max_anisotropy  the largest ratio of an ellipse's radii.
         pregrade     with the gradation on, grade a background or Hessian metric on its own mesh

@@ -316,7 +316,8 @@ void translate(const py::dict& o, bitemesh::Options& opt, bitemesh::parallel::Pa
   const std::string space = option<std::string>(o, "gradation_space");
   if (space == "physical") opt.spacing.gradation_space = bitemesh::SpacingOptions::GradationSpace::kPhysical;
   else if (space == "metric") opt.spacing.gradation_space = bitemesh::SpacingOptions::GradationSpace::kMetric;
-  else throw InvalidInput("unknown space '" + space + "' (physical or metric)", {{}, 0, "gradation_space"});
+  else if (space == "mixed") opt.spacing.gradation_space = bitemesh::SpacingOptions::GradationSpace::kMixed;
+  else throw InvalidInput("unknown space '" + space + "' (physical, metric or mixed)", {{}, 0, "gradation_space"});
   opt.spacing.max_vertices = option<double>(o, "max_vertices");
   opt.spacing.max_anisotropy = option<double>(o, "max_anisotropy");
   opt.spacing.pregrade = option<bool>(o, "pregrade");

@@ -94,6 +94,7 @@ def test_background_arrays_give_the_cli_mesh_of_the_same_files(cli, tmp_path):
     (["rectangle", "--size", "0.03", "--keep-boundary", "--c-b", "0.9", "--parts", "3"],
      dict(domain="rectangle", size="0.03", keep_boundary=True, c_b=0.9, parts=3)),
     (["lshape", "--metric", "layer", "--gradation-space", "metric"], dict(domain="lshape", metric="layer", gradation_space="metric")),
+    (["naca0012", "--metric", "wall", "--gradation-space", "mixed"], dict(domain="naca0012", metric="wall", gradation_space="mixed")),
 ])
 def test_same_mesh_as_the_cli_byte_for_byte(cli, tmp_path, args, kwargs):
     run_cli(cli, "mesh", *args, "-o", tmp_path / "cli.mesh", "--quiet")

@@ -75,7 +75,8 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
   o.spacing.alpha = alpha_of_hgrad(g, "--hgrad");
   if (q.gradation_space == "physical") o.spacing.gradation_space = SpacingOptions::GradationSpace::kPhysical;
   else if (q.gradation_space == "metric") o.spacing.gradation_space = SpacingOptions::GradationSpace::kMetric;
-  else throw InvalidInput("unknown space '" + q.gradation_space + "' (physical or metric)", {{}, 0, "--gradation-space"});
+  else if (q.gradation_space == "mixed") o.spacing.gradation_space = SpacingOptions::GradationSpace::kMixed;
+  else throw InvalidInput("unknown space '" + q.gradation_space + "' (physical, metric or mixed)", {{}, 0, "--gradation-space"});
   if (q.rule == "layer") {
     o.bite.rule = CandidateRule::kLayer;
   } else if (q.rule == "closest") {
@@ -258,7 +259,8 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "hgrad", po::value(&q.hgrad)->default_value(q.hgrad), "gradation g >= 1 (alpha = g - 1); 'off' or -1: none")(
       "gradation-space", po::value(&q.gradation_space)->default_value(q.gradation_space),
       "physical: Def 4.19, every radius grows by alpha d; metric: every radius times 1 + alpha d_M, so that "
-      "ellipses keep their shape (thin layers of a Hessian metric; SpacingOptions::gradation_space)")(
+      "ellipses keep their shape (thin layers of a Hessian metric); mixed: each radius the larger of the two "
+      "(SpacingOptions::gradation_space, docs/adaptation.md)")(
       "max-vertices", po::value(&q.options.spacing.max_vertices)->default_value(q.options.spacing.max_vertices), "refuse larger requests (exit 3)")(
       "pregrade", po::bool_switch(&q.options.spacing.pregrade),
       "with the gradation on, grade a background or Hessian metric on its own mesh before sampling it "

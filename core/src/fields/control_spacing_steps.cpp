@@ -522,6 +522,7 @@ LipschitzSmoothing smooth_lipschitz(const Mesh& mesh, std::vector<Metric>& metri
   std::vector<std::uint8_t> reduced(nn, 0);
   std::vector<Axes> axes(nn);
   const bool in_metric = space == SpacingOptions::GradationSpace::kMetric;
+  const bool mixed = space == SpacingOptions::GradationSpace::kMixed;
   if (!in_metric)
     for (std::size_t v = 0; v < nn; ++v) axes[v] = axes_of(metrics[v]);
   auto relax = [&](std::uint32_t v) {
@@ -532,6 +533,10 @@ LipschitzSmoothing smooth_lipschitz(const Mesh& mesh, std::vector<Metric>& metri
       if (in_metric) {
         const double f = 1.0 + alpha * std::sqrt(d.dot(metrics[u] * d));  // every radius times f
         e = metrics[u] / (f * f);
+      } else if (mixed) {  // each radius the larger of r + alpha d and r (1 + alpha d_M)
+        const Axes& a = axes[u];
+        const double f = 1.0 + alpha * std::sqrt(d.dot(metrics[u] * d)), c = alpha * d.norm();
+        e = expanded(Axes{std::max(a.r_major + c, a.r_major * f), std::max(a.r_minor + c, a.r_minor * f), a.v}, 0.0);
       } else {
         e = expanded(axes[u], alpha * d.norm());
       }

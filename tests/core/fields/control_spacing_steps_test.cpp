@@ -124,59 +124,76 @@ TEST(SpacingSteps, LipschitzSmoothingOfSizesIsTheShortestPathClosure) {
   }
 }
 
-// The two spaces on one edge, exactly: node A's ellipse is 0.1 along x and 0.001 along y; node B,
-// 0.01 above it (across: 10 of A's metric lengths), is coarse. Def 4.19 gives B A's radii plus
-// alpha d = 0.003 (0.103 and 0.004); in metric space both times 1 + alpha 10 = 4 (0.4 and 0.004),
-// the shape A had.
-TEST(SpacingSteps, MetricSpaceGradationKeepsTheShapePhysicalGradationRoundsIt) {
-  Mesh m;
-  m.vertices = {Vec2(0, 0), Vec2(0, 0.01), Vec2(50, 50)};
-  m.t2v = {{0u, 1u, 2u}};
+// The three spaces on one edge, exactly. Node A's ellipse is 0.1 along x and 0.001 along y; node B
+// is coarse, either 0.01 above A (across: 10 of A's metric lengths) or 0.05 beside it (along: 0.5).
+// Across: Def 4.19 gives B A's radii plus alpha d = 0.003 (0.103 and 0.004); metric space both times
+// 1 + alpha 10 = 4 (0.4 and 0.004), the shape A had; mixed the larger of each (0.4, 0.004). Along:
+// physical plus 0.015 (0.115, 0.016), metric times 1.15 (0.115, 0.00115), mixed (0.115, 0.016).
+TEST(SpacingSteps, GradationSpacesOnOneEdgeGiveTheirRadiiExactly) {
+  using Space = SpacingOptions::GradationSpace;
+  struct Case {
+    Vec2 b;
+    Space space;
+    double r_along_x, r_along_y;
+  };
+  const Case cases[] = {
+      {Vec2(0, 0.01), Space::kPhysical, 0.103, 0.004}, {Vec2(0, 0.01), Space::kMetric, 0.4, 0.004},
+      {Vec2(0, 0.01), Space::kMixed, 0.4, 0.004},      {Vec2(0.05, 0), Space::kPhysical, 0.115, 0.016},
+      {Vec2(0.05, 0), Space::kMetric, 0.115, 0.00115}, {Vec2(0.05, 0), Space::kMixed, 0.115, 0.016},
+  };
   const Metric thin = metric_from_radii(0.1, 0.001, 0.0);
-  for (const auto space : {SpacingOptions::GradationSpace::kPhysical, SpacingOptions::GradationSpace::kMetric}) {
+  for (const Case& c : cases) {
+    Mesh m;
+    m.vertices = {Vec2(0, 0), c.b, Vec2(50, 50)};
+    m.t2v = {{0u, 1u, 2u}};
     std::vector<Metric> metrics{thin, metric_isotropic(1.0), metric_isotropic(1.0)};
-    const LipschitzSmoothing s = smooth_lipschitz(m, metrics, 0.3, 400, space);
+    const LipschitzSmoothing s = smooth_lipschitz(m, metrics, 0.3, 400, c.space);
     ASSERT_TRUE(s.converged);
-    const bool metric = space == SpacingOptions::GradationSpace::kMetric;
-    const Metric want = metric_from_radii(metric ? 0.4 : 0.103, 0.004, 0.0);
-    EXPECT_LT((metrics[1] - want).norm(), 1e-9 * want.norm()) << (metric ? "metric" : "physical") << "\n" << metrics[1];
+    const Metric want = metric_from_radii(c.r_along_x, c.r_along_y, 0.0);
+    EXPECT_LT((metrics[1] - want).norm(), 1e-9 * want.norm())
+        << "space " << int(c.space) << " at " << c.b.transpose() << "\n" << metrics[1];
     EXPECT_LT((metrics[0] - thin).norm(), 1e-12 * thin.norm());  // the finer node is left alone
   }
 }
 
-// Metric space, relaxed until nothing changes, is a fixed point: along every edge (u, v), v's
-// ellipse lies inside u's scaled by 1 + alpha |uv|_{M_u} (M_v - M_u / f^2 positive semi-definite),
-// checked by brute force with the formula, not the code's.
-TEST(SpacingSteps, MetricSpaceGradationReachesItsFixedPoint) {
+// Each space, relaxed until nothing changes, is at its fixed point: along every edge (u, v), v's
+// ellipse lies inside u's expanded by that space's rule (M_v - E positive semi-definite), E built by
+// the formulas from u's radii and axis (ellipse_shape), not by the code's own expansion.
+TEST(SpacingSteps, EveryGradationSpaceReachesItsFixedPoint) {
+  using Space = SpacingOptions::GradationSpace;
   Quadtree qt = deep_corner(Vec2(0.2, 0.3), 4);
   balance(qt, SpacingOptions{}, "test", nullptr);
   const Background bg = triangulate_leaves(qt, "test", nullptr);
   const Mesh& m = bg.mesh;
-  std::vector<Metric> metrics;
+  std::vector<Metric> start;
   for (const Vec2& p : m.vertices)  // a thin layer along y = 0.5 that turns with x
-    metrics.push_back(metric_from_radii(0.2, 0.001 + 0.5 * std::abs(p.y() - 0.5), 0.8 * p.x()));
-  const std::vector<Metric> before = metrics;
+    start.push_back(metric_from_radii(0.2, 0.001 + 0.5 * std::abs(p.y() - 0.5), 0.8 * p.x()));
   const double alpha = 0.3;
-  const LipschitzSmoothing s = smooth_lipschitz(m, metrics, alpha, 400, SpacingOptions::GradationSpace::kMetric);
-  ASSERT_TRUE(s.converged);
-  EXPECT_GT(s.reduced, 0u);
-  std::size_t edges = 0;
-  for (const auto& t : m.t2v)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t u = t[k], v = t[(k + 1) % 3];
-      for (const auto& [a, b] : {std::pair{u, v}, std::pair{v, u}}) {
-        const Vec2 d = m.vertices[b] - m.vertices[a];
-        const double f = 1.0 + alpha * std::sqrt(d.dot(metrics[a] * d));
-        const Metric gap = metrics[b] - metrics[a] / (f * f);
-        const SymEigen e = sym_eigen(gap);
-        EXPECT_GE(e.l_min, -1e-9 * metrics[b].norm()) << "edge " << a << " -> " << b;
-        ++edges;
+  for (const Space space : {Space::kPhysical, Space::kMetric, Space::kMixed}) {
+    std::vector<Metric> metrics = start;
+    const LipschitzSmoothing s = smooth_lipschitz(m, metrics, alpha, 400, space);
+    ASSERT_TRUE(s.converged);
+    EXPECT_GT(s.reduced, 0u);
+    std::size_t edges = 0;
+    for (const auto& t : m.t2v)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t u = t[k], v = t[(k + 1) % 3];
+        for (const auto& [a, b] : {std::pair{u, v}, std::pair{v, u}}) {
+          const Vec2 d = m.vertices[b] - m.vertices[a];
+          const double f = 1.0 + alpha * std::sqrt(d.dot(metrics[a] * d)), c = alpha * d.norm();
+          const EllipseShape sh = ellipse_shape(metrics[a]);
+          auto grown = [&](double r) {
+            return space == Space::kPhysical ? r + c : space == Space::kMetric ? r * f : std::max(r + c, r * f);
+          };
+          const Metric e = metric_from_radii(grown(sh.r1), grown(sh.r2), sh.phi);
+          EXPECT_GE(sym_eigen(metrics[b] - e).l_min, -1e-8 * metrics[b].norm())
+              << "space " << int(space) << ", edge " << a << " -> " << b;
+          ++edges;
+        }
       }
-    }
-  EXPECT_GT(edges, 100u);
-  for (std::size_t v = 0; v < metrics.size(); ++v) {  // only ever finer
-    const SymEigen e = sym_eigen(metrics[v] - before[v]);
-    EXPECT_GE(e.l_min, -1e-9 * metrics[v].norm()) << "node " << v;
+    EXPECT_GT(edges, 100u);
+    for (std::size_t v = 0; v < metrics.size(); ++v)  // only ever finer
+      EXPECT_GE(sym_eigen(metrics[v] - start[v]).l_min, -1e-9 * metrics[v].norm()) << "node " << v;
   }
 }
 

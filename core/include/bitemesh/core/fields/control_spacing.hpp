@@ -52,7 +52,13 @@ struct SpacingOptions {
   ///   smooth field within 5 %; on metrics that turn along a shock (conformity.py --hgrad 1.3,
   ///   the circular shock) 2.1 times the input's count against 1.3 (docs/adaptation.md). Hence not
   ///   the default.
-  enum class GradationSpace : std::uint8_t { kPhysical, kMetric };
+  /// - kMixed: each radius the larger of the two, r + alpha d and r (1 + alpha d_M): across a
+  ///   layer the long radius grows as in metric space, along it the short one as in the plane. The
+  ///   looser of the two constraints, so not alpha-Lipschitz either. Measured (docs/adaptation.md):
+  ///   the thin layer's L2 error 3.3 to 3.5 times smaller than kPhysical's, and better than
+  ///   kPhysical on every case of conformity.py --hgrad 1.3 that moves (naca-layer: 95.72 ->
+  ///   99.31 % in range), but not yet tried on the presets and benchmarks: a candidate default.
+  enum class GradationSpace : std::uint8_t { kPhysical, kMetric, kMixed };
   GradationSpace gradation_space = GradationSpace::kPhysical;
   /// Background cells are at most this times the largest radius demanded at their nine samples
   /// and at the feature points inside them (the input's vertices, a background mesh's vertices)
