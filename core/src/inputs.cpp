@@ -93,4 +93,18 @@ double alpha_of_hgrad(double g, const std::string& option) {
 
 double hmax_of(double hmax) { return hmax > 0.0 ? hmax : std::numeric_limits<double>::infinity(); }
 
+CandidateRule candidate_rule_of(const std::string& name, const std::string& option) {
+  if (name == "layer") return CandidateRule::kLayer;
+  if (name == "closest") return CandidateRule::kClosestPair;
+  throw InvalidInput("unknown rule '" + name + "' (layer or closest)", {{}, 0, option});
+}
+
+SpacingOptions::GradationSpace gradation_space_of(const std::string& name, const std::string& option) {
+  using Space = SpacingOptions::GradationSpace;
+  if (name == "physical") return Space::kPhysical;
+  if (name == "metric") return Space::kMetric;
+  if (name == "mixed") return Space::kMixed;
+  throw InvalidInput("unknown space '" + name + "' (physical, metric or mixed)", {{}, 0, option});
+}
+
 }  // namespace bitemesh

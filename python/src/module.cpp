@@ -178,12 +178,13 @@ class CallableField final : public MetricField {
           if (!(h > 0.0) || !std::isfinite(h))
             throw bitemesh::InvalidMetric("size " + std::to_string(h) + " is not a positive length",
                                           where_at(points[static_cast<std::size_t>(i)]));
-          out[static_cast<std::size_t>(i)] = bitemesh::metric_isotropic(h);
+          out[static_cast<std::size_t>(i)] = valid(bitemesh::Metric{{1.0 / (h * h), 0.0}, {0.0, 1.0 / (h * h)}},
+                                                   points[static_cast<std::size_t>(i)]);
         }
       } else if (a.ndim() == 2 && a.shape(0) == n && a.shape(1) == 3) {
         for (py::ssize_t i = 0; i < n; ++i)
-          out[static_cast<std::size_t>(i)] =
-              bitemesh::metric_from_components(a.at(i, 0), a.at(i, 1), a.at(i, 2), where_at(points[static_cast<std::size_t>(i)]));
+          out[static_cast<std::size_t>(i)] = valid(bitemesh::Metric{{a.at(i, 0), a.at(i, 1)}, {a.at(i, 1), a.at(i, 2)}},
+                                                   points[static_cast<std::size_t>(i)]);
       } else {
         throw InvalidInput("returned an array of shape " + shape_of(a) + " for " + std::to_string(n) +
                                " points: give (n, 3) arrays of m11, m12, m22 or (n,) arrays of sizes",
@@ -198,6 +199,11 @@ class CallableField final : public MetricField {
 
  private:
   static InputLocation where() { return {{}, 0, "the metric callable"}; }
+  // m, validated; the location (a string) is built on the error path only, not per point.
+  static const Metric& valid(const Metric& m, const Vec2& p) {
+    if (!bitemesh::is_valid_metric(m)) bitemesh::validate_metric(m, where_at(p));
+    return m;
+  }
   static InputLocation where_at(const Vec2& p) {
     return {{}, 0, "the metric callable at (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ")"};
   }
@@ -251,22 +257,24 @@ bitemesh::Mesh mesh_of_arrays(const Array<double>& points, const Array<std::int6
 
 // Metrics from an (n, 3) array of m11 m12 m22 or an (n,) array of sizes, one per vertex.
 std::vector<Metric> metrics_of_array(const Array<double>& values, py::ssize_t n, const std::string& what) {
+  // The location is built on the error path only (as core's .sol reader does).
+  auto where = [&](py::ssize_t i) { return InputLocation{{}, 0, what + " at vertex " + std::to_string(i)}; };
   std::vector<Metric> m;
   m.reserve(static_cast<std::size_t>(n));
   if (values.ndim() == 1) {
     check_shape(values, n, 0, what, "(n,) sizes or (n, 3) m11, m12, m22 at the n background vertices");
     for (py::ssize_t i = 0; i < n; ++i) {
       const double h = values.at(i);
-      if (!(h > 0.0))
-        throw bitemesh::InvalidMetric("size " + std::to_string(h) + " is not a positive length",
-                                      {{}, 0, what + " at vertex " + std::to_string(i)});
-      m.push_back(bitemesh::metric_isotropic(h));
+      if (!(h > 0.0)) throw bitemesh::InvalidMetric("size " + std::to_string(h) + " is not a positive length", where(i));
+      m.push_back(Metric{{1.0 / (h * h), 0.0}, {0.0, 1.0 / (h * h)}});
+      if (!bitemesh::is_valid_metric(m.back())) bitemesh::validate_metric(m.back(), where(i));
     }
   } else {
     check_shape(values, n, 3, what, "(n,) sizes or (n, 3) m11, m12, m22 at the n background vertices");
-    for (py::ssize_t i = 0; i < n; ++i)
-      m.push_back(bitemesh::metric_from_components(values.at(i, 0), values.at(i, 1), values.at(i, 2),
-                                                   {{}, 0, what + " at vertex " + std::to_string(i)}));
+    for (py::ssize_t i = 0; i < n; ++i) {
+      m.push_back(Metric{{values.at(i, 0), values.at(i, 1)}, {values.at(i, 1), values.at(i, 2)}});
+      if (!bitemesh::is_valid_metric(m.back())) bitemesh::validate_metric(m.back(), where(i));
+    }
   }
   return m;
 }
@@ -284,6 +292,9 @@ auto guarded(F&& f) -> decltype(f()) {
   } catch (const py::error_already_set&) {
     throw;
   } catch (const bitemesh::Error&) {
+    raise_failure(bitemesh::classify(std::current_exception()));
+    throw py::error_already_set();
+  } catch (const std::bad_alloc&) {
     raise_failure(bitemesh::classify(std::current_exception()));
     throw py::error_already_set();
   }
@@ -313,21 +324,14 @@ void translate(const py::dict& o, bitemesh::Options& opt, bitemesh::parallel::Pa
   double g = -1.0;
   if (!hgrad.is_none() && !(py::isinstance<py::str>(hgrad) && hgrad.cast<std::string>() == "off")) g = hgrad.cast<double>();
   opt.spacing.alpha = bitemesh::alpha_of_hgrad(g, "hgrad");
-  const std::string space = option<std::string>(o, "gradation_space");
-  if (space == "physical") opt.spacing.gradation_space = bitemesh::SpacingOptions::GradationSpace::kPhysical;
-  else if (space == "metric") opt.spacing.gradation_space = bitemesh::SpacingOptions::GradationSpace::kMetric;
-  else if (space == "mixed") opt.spacing.gradation_space = bitemesh::SpacingOptions::GradationSpace::kMixed;
-  else throw InvalidInput("unknown space '" + space + "' (physical, metric or mixed)", {{}, 0, "gradation_space"});
+  opt.spacing.gradation_space = bitemesh::gradation_space_of(option<std::string>(o, "gradation_space"), "gradation_space");
   opt.spacing.max_vertices = option<double>(o, "max_vertices");
   opt.spacing.max_anisotropy = option<double>(o, "max_anisotropy");
   opt.spacing.pregrade = option<bool>(o, "pregrade");
   opt.bite.c_b = option<double>(o, "c_b");
   opt.bite.c_uniform = option<double>(o, "c_uniform");
   opt.bite.uniform_tolerance = option<double>(o, "uniform_tolerance");
-  const std::string rule = option<std::string>(o, "rule");
-  if (rule == "layer") opt.bite.rule = bitemesh::CandidateRule::kLayer;
-  else if (rule == "closest") opt.bite.rule = bitemesh::CandidateRule::kClosestPair;
-  else throw InvalidInput("unknown rule '" + rule + "' (layer or closest)", {{}, 0, "rule"});
+  opt.bite.rule = bitemesh::candidate_rule_of(option<std::string>(o, "rule"), "rule");
   opt.triangulation.flips.rho = option<double>(o, "rho");
   opt.triangulation.collapse.min_length = option<double>(o, "collapse");
   po.threads = option<int>(o, "threads");
@@ -458,7 +462,7 @@ std::unique_ptr<Run> generate(const py::object& spec, const py::object& arrays, 
     }
   };
   bitemesh::VertexTargetReport target;
-  try {
+  guarded([&] {
     run_released(
         [&] {
           auto mesh_for = [&](const MetricField* m) { return bitemesh::parallel::generate(domain, m, opt, po, &run->parallel); };
@@ -468,13 +472,7 @@ std::unique_ptr<Run> generate(const py::object& spec, const py::object& arrays, 
                             : mesh_for(metric.get());
         },
         stop, pending);
-  } catch (const bitemesh::Error&) {
-    raise_failure(bitemesh::classify(std::current_exception()));
-    throw py::error_already_set();
-  } catch (const std::bad_alloc&) {
-    raise_failure(bitemesh::classify(std::current_exception()));
-    throw py::error_already_set();
-  }
+  });
   opt.progress = nullptr;  // it refers to this frame
   std::optional<bitemesh::ScaledField> scaled;
   if (metric && target.scale != 1.0) scaled.emplace(*metric, target.scale);

@@ -73,17 +73,8 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
       throw InvalidInput("'" + q.hgrad + "' is not a gradation: give a number >= 1, or off", {{}, 0, "--hgrad"});
   }
   o.spacing.alpha = alpha_of_hgrad(g, "--hgrad");
-  if (q.gradation_space == "physical") o.spacing.gradation_space = SpacingOptions::GradationSpace::kPhysical;
-  else if (q.gradation_space == "metric") o.spacing.gradation_space = SpacingOptions::GradationSpace::kMetric;
-  else if (q.gradation_space == "mixed") o.spacing.gradation_space = SpacingOptions::GradationSpace::kMixed;
-  else throw InvalidInput("unknown space '" + q.gradation_space + "' (physical, metric or mixed)", {{}, 0, "--gradation-space"});
-  if (q.rule == "layer") {
-    o.bite.rule = CandidateRule::kLayer;
-  } else if (q.rule == "closest") {
-    o.bite.rule = CandidateRule::kClosestPair;
-  } else {
-    throw InvalidInput("unknown rule '" + q.rule + "' (layer or closest)", {{}, 0, "--rule"});
-  }
+  o.spacing.gradation_space = gradation_space_of(q.gradation_space, "--gradation-space");
+  o.bite.rule = candidate_rule_of(q.rule, "--rule");
   if (q.parallel.threads < 0) throw InvalidInput("the thread count must be >= 0 (0: all cores)", {{}, 0, "--threads"});
   if (q.parallel.partition.parts < 0 || q.parallel.partition.parts > 4096)
     throw InvalidInput("the part count must be in [0, 4096] (0: automatic)", {{}, 0, "--parts"});

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "bitemesh/core/biting/biter.hpp"
 #include "bitemesh/core/fields/control_spacing.hpp"
 #include "bitemesh/core/domain/domain.hpp"
 #include "bitemesh/core/fields/metric_field.hpp"
@@ -67,5 +68,11 @@ double alpha_of_hgrad(double hgrad, const std::string& option = "hgrad");
 
 /// mmg2d's hmax: 0 (or less) is no bound, i.e. infinity.
 double hmax_of(double hmax);
+
+/// The candidate rule by its name: layer or closest. \throws InvalidInput naming `option`.
+CandidateRule candidate_rule_of(const std::string& name, const std::string& option = "rule");
+
+/// The gradation space by its name: physical, metric or mixed. \throws InvalidInput naming `option`.
+SpacingOptions::GradationSpace gradation_space_of(const std::string& name, const std::string& option = "gradation_space");
 
 }  // namespace bitemesh

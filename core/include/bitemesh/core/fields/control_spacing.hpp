@@ -57,7 +57,8 @@ struct SpacingOptions {
   ///   looser of the two constraints, so not alpha-Lipschitz either. Measured (docs/adaptation.md):
   ///   the thin layer's L2 error 3.3 to 3.5 times smaller than kPhysical's, and better than
   ///   kPhysical on every case of conformity.py --hgrad 1.3 that moves (naca-layer: 95.72 ->
-  ///   99.31 % in range), but not yet tried on the presets and benchmarks: a candidate default.
+  ///   99.31 % in range) and on naca0012/wall (85.8 -> 95.6 %); but in the FreeFem++ solver loop
+  ///   the solution's L2 error at 8000 vertices is 1.7 times kPhysical's. A candidate default.
   enum class GradationSpace : std::uint8_t { kPhysical, kMetric, kMixed };
   GradationSpace gradation_space = GradationSpace::kPhysical;
   /// Background cells are at most this times the largest radius demanded at their nine samples
