@@ -8,6 +8,7 @@ bitemesh_library(bitemesh_parallel parallel
   src/arena.cpp
   src/subregions.cpp
   src/exchange.cpp
+  src/seam_band.cpp
   src/stitch.cpp
   src/generate.cpp
   src/report.cpp)

@@ -218,7 +218,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
   // Stitch, in subregion order.
   progress("stitch", 0.0);
   t0 = clock::now();
-  PackingMesh whole = stitch(sub, part, spacing, options.triangulation, arena, executor, rep);
+  PackingMesh whole = stitch(sub, part, spacing, options.triangulation, arena, rep);
   const BiteStats biting = sum_parts(sub, part, timings, rep);
   timings.triangulation = whole.triangulation_seconds;
   timings.flips = whole.flip_seconds;

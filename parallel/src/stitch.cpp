@@ -11,15 +11,12 @@
 #include "bitemesh/core/triangulation/metric_flips.hpp"
 #include "bitemesh/core/triangulation/smoothing.hpp"
 #include "bitemesh/core/storage.hpp"
+#include "seam_band.hpp"
 
 namespace bitemesh::parallel {
 namespace {
 
 constexpr std::uint32_t kNone = Triangulation::kNone;
-
-std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-}
 
 // The seam edges (consecutive points of a seam's chain), each with the first open triangle side
 // found on it (t, i), kNone until then; i is set to -1 once both sides are joined.
@@ -188,54 +185,13 @@ std::vector<std::uint32_t> collect(const Arena& arena, const std::vector<std::ui
   return all;
 }
 
-// The band around the seams: the vertices within two rings of a seam point, and the triangles
-// touching them.
-struct Band {
-  std::vector<std::uint8_t> ring;  // per vertex: 1 seam point, 2/3 its first/second ring, 0 outside
-  std::vector<std::uint8_t> in_band;  // per triangle
-  std::vector<std::uint32_t> triangles;
-};
-
-Band find_band(const Merged& m, const Partition& part, const Packing& guard, const Arena& arena) {
-  const Triangulation& tri = m.ct.tri;
-  Band band;
-  band.ring.assign(tri.vertices.size(), 0);
-  for (std::size_t s = 0; s < part.domain.segments.size(); ++s) {
-    if (!part.seam[s]) continue;
-    for (std::uint32_t c = guard.chain_offsets[s] + 1; c + 1 < guard.chain_offsets[s + 1]; ++c) band.ring[guard.chain_points[c]] = 1;
-  }
-  for (std::uint8_t level = 1; level <= 2; ++level) {
-    const std::vector<std::uint32_t> reached =
-        collect(arena, m.first_triangle, [&](std::uint32_t b, std::uint32_t e, std::vector<std::uint32_t>& out) {
-          for (std::uint32_t t = b; t < e; ++t) {
-            const auto& tv = tri.t2v[t];
-            if (band.ring[tv[0]] != level && band.ring[tv[1]] != level && band.ring[tv[2]] != level) continue;
-            for (const std::uint32_t v : tv)
-              if (band.ring[v] == 0) out.push_back(v);
-          }
-        });
-    for (const std::uint32_t v : reached) band.ring[v] = static_cast<std::uint8_t>(level + 1);
-  }
-  band.in_band.assign(tri.t2v.size(), 0);
-  band.triangles = collect(arena, m.first_triangle, [&](std::uint32_t b, std::uint32_t e, std::vector<std::uint32_t>& out) {
-    for (std::uint32_t t = b; t < e; ++t) {
-      const auto& tv = tri.t2v[t];
-      if (!band.ring[tv[0]] && !band.ring[tv[1]] && !band.ring[tv[2]]) continue;
-      out.push_back(t);
-      band.in_band[t] = 1;
-    }
-  });
-  return band;
-}
-
 // Each seam edge is on the boundary of the two subregions beside it: joins them across it and
-// lifts the constraint. Returns the triangles on both sides of the seams.
-std::vector<std::uint32_t> join_seams(Merged& m, SeamEdges& open, const std::vector<std::uint8_t>& is_seam_edge_point,
-                                      const Arena& arena) {
-  ConstrainedTriangulation& ct = m.ct;
-  // Open sides whose two ends are seam points, in triangle order: (t, i) pairs, flat.
-  const std::vector<std::uint32_t> open_sides =
-      collect(arena, m.first_triangle, [&](std::uint32_t b, std::uint32_t e, std::vector<std::uint32_t>& out) {
+// lifts the constraint.
+// Open sides whose two ends are seam points, in triangle order: (t, i) pairs, flat.
+std::vector<std::uint32_t> open_seam_sides(const Merged& m, const std::vector<std::uint8_t>& is_seam_edge_point,
+                                           const Arena& arena) {
+  const ConstrainedTriangulation& ct = m.ct;
+  return collect(arena, m.first_triangle, [&](std::uint32_t b, std::uint32_t e, std::vector<std::uint32_t>& out) {
         for (std::uint32_t t = b; t < e; ++t)
           for (std::uint32_t i = 0; i < 3; ++i) {
             if (ct.tri.t2t[t][i] != kNone) continue;
@@ -243,7 +199,10 @@ std::vector<std::uint32_t> join_seams(Merged& m, SeamEdges& open, const std::vec
             if (va < m.ng && vb < m.ng && is_seam_edge_point[va] && is_seam_edge_point[vb]) out.insert(out.end(), {t, i});
           }
       });
-  std::vector<std::uint32_t> seam_triangles;
+}
+
+void join_seams(Merged& m, SeamEdges& open, const std::vector<std::uint32_t>& open_sides) {
+  ConstrainedTriangulation& ct = m.ct;
   for (std::size_t side = 0; side < open_sides.size(); side += 2) {
     const std::uint32_t t = open_sides[side];
     const int i = static_cast<int>(open_sides[side + 1]);
@@ -259,120 +218,223 @@ std::vector<std::uint32_t> join_seams(Merged& m, SeamEdges& open, const std::vec
     ct.tri.t2t[u][j] = t;
     ct.t2c[t][i] = ct.t2c[u][j] = 0;
     it->second.second = -1;  // joined
-    seam_triangles.push_back(t);
-    seam_triangles.push_back(u);
   }
   for (const auto& [key, side] : open)
     if (side.second != -1)
       throw InternalError("parallel stitch: seam edge (" + std::to_string(key >> 32) + ", " + std::to_string(key & 0xffffffffu) +
                           ") is not shared by two subregions");
-  return seam_triangles;
 }
 
-// Smooths the band (its seam points and the subregions' own points move; junctions, boundary
-// points and the band's rim do not) and returns the band triangles with a moved vertex.
-std::vector<std::uint32_t> smooth_band(Merged& m, const Band& band, const ControlSpacing& spacing, const SmoothOptions& smooth,
-                                       SmoothReport& report) {
-  Triangulation& tri = m.ct.tri;
-  // The band in local numbering: every triangle around a ring vertex is in it.
-  std::vector<std::uint32_t> local(tri.vertices.size(), kNone), band_vertices;
-  std::vector<std::array<std::uint32_t, 3>> band_t2v;
-  for (const std::uint32_t t : band.triangles) {
-    std::array<std::uint32_t, 3> lt{};
-    for (int i = 0; i < 3; ++i) {
-      const std::uint32_t v = tri.t2v[t][i];
-      if (local[v] == kNone) {
-        local[v] = static_cast<std::uint32_t>(band_vertices.size());
-        band_vertices.push_back(v);
-      }
-      lt[i] = local[v];
+// The bands' labels (seam_band.hpp) on the merged mesh: each subregion labels its own triangles.
+struct Labels {
+  std::vector<std::uint32_t> triangle;       // per triangle: a pair, kManyPairs or kNoPair
+  std::vector<std::uint32_t> band;           // the triangles of exactly one pair, increasing
+  std::unordered_map<std::uint32_t, std::uint32_t> star;  // united over the sides, by vertex
+  std::vector<std::uint32_t> seam_pair;      // per protection point: the pair it is a seam point of
+};
+
+Labels label_sides(const Merged& m, const std::vector<SeamPair>& pairs, const Arena& arena) {
+  const std::size_t k = m.first_triangle.size() - 1;
+  std::vector<std::vector<std::uint32_t>> pairs_of(k);
+  for (std::uint32_t q = 0; q < pairs.size(); ++q) {
+    pairs_of[pairs[q].a].push_back(q);
+    pairs_of[pairs[q].b].push_back(q);
+  }
+  Labels l;
+  const std::vector<std::array<std::uint32_t, 3>>& t2v = m.ct.tri.t2v;
+  l.triangle.assign(t2v.size(), kNoPair);
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> stars(k);
+  arena.run(k, [&](std::size_t p) {
+    const std::uint32_t b = m.first_triangle[p], e = m.first_triangle[p + 1];
+    SideLabels side = label_side(std::span(t2v).subspan(b, e - b), pairs, pairs_of[p]);
+    std::copy(side.triangle.begin(), side.triangle.end(), l.triangle.begin() + b);
+    stars[p] = std::move(side.star);
+  });
+  for (const auto& side : stars)  // in subregion order; uniting does not depend on it
+    for (const auto& [v, lab] : side) {
+      const auto [it, added] = l.star.try_emplace(v, lab);
+      if (!added && it->second != lab) it->second = kManyPairs;
     }
-    band_t2v.push_back(lt);
+  l.band = collect(arena, m.first_triangle, [&](std::uint32_t b, std::uint32_t e, std::vector<std::uint32_t>& out) {
+    for (std::uint32_t t = b; t < e; ++t)
+      if (l.triangle[t] < kManyPairs) out.push_back(t);
+  });
+  l.seam_pair.assign(m.ng, kNoPair);
+  for (std::uint32_t q = 0; q < pairs.size(); ++q)
+    for (const std::uint32_t v : pairs[q].points) l.seam_pair[v] = q;
+  return l;
+}
+
+// A side of a band triangle that leaves its pair's band, as it was before the pair's stitch: the
+// triangle on the other side (kNone on the boundary) and that triangle's side facing it.
+struct Outside {
+  std::uint64_t key;
+  std::uint32_t u;
+  int j;
+  bool operator<(const Outside& o) const { return key < o.key; }
+};
+
+// Stitches every pair's band, concurrently (they are independent: seam_band.hpp), and writes the
+// results into the merged mesh.
+PairReport stitch_pairs(Merged& m, const std::vector<SeamPair>& pairs, const Labels& l, const ControlSpacing& spacing,
+                        const TriangulateOptions& options, const Arena& arena) {
+  Triangulation& tri = m.ct.tri;
+  std::vector<std::vector<std::uint32_t>> of_pair(pairs.size());
+  for (const std::uint32_t t : l.band) of_pair[l.triangle[t]].push_back(t);
+  std::vector<std::vector<Outside>> outside(pairs.size());
+  std::vector<std::vector<Outside>> open_after(pairs.size());  // key, triangle, side
+  std::vector<PairReport> reports(pairs.size());
+  // First every band is copied out (the mesh is only read), then each is stitched and written
+  // back (each pair writes its own triangles and vertices only).
+  std::vector<PairBand> bands(pairs.size());
+  arena.run(pairs.size(), [&](std::size_t q) {
+    const std::vector<std::uint32_t>& ts = of_pair[q];
+    if (ts.empty()) return;
+    PairBand& band = bands[q];
+    band.triangles = ts;
+    band.t2v.resize(ts.size());
+    band.t2t.resize(ts.size());
+    band.t2c.resize(ts.size());
+    std::unordered_map<std::uint32_t, std::uint32_t> seen;
+    for (std::size_t i = 0; i < ts.size(); ++i) {
+      const std::uint32_t t = ts[i];
+      band.t2v[i] = tri.t2v[t];
+      band.t2c[i] = m.ct.t2c[t];
+      for (int s = 0; s < 3; ++s) {
+        const std::uint32_t u = tri.t2t[t][s];
+        if (u != kNone && l.triangle[u] == q) {
+          band.t2t[i][s] = static_cast<std::uint32_t>(std::lower_bound(ts.begin(), ts.end(), u) - ts.begin());
+          continue;
+        }
+        band.t2t[i][s] = kNone;
+        int j = -1;
+        if (u != kNone)
+          for (int r = 0; r < 3; ++r)
+            if (tri.t2t[u][r] == t) j = r;
+        outside[q].push_back({edge_key(tri.t2v[t][(s + 1) % 3], tri.t2v[t][(s + 2) % 3]), u, j});
+      }
+      for (const std::uint32_t v : tri.t2v[t])
+        if (seen.try_emplace(v, static_cast<std::uint32_t>(band.vertices.size())).second) band.vertices.push_back(v);
+    }
+    std::sort(outside[q].begin(), outside[q].end());
+    band.x.resize(band.vertices.size());
+    band.metrics.resize(band.vertices.size());
+    band.movable.resize(band.vertices.size());
+    for (std::size_t i = 0; i < band.vertices.size(); ++i) {
+      const std::uint32_t v = band.vertices[i];
+      band.x[i] = tri.vertices[v];
+      band.metrics[i] = m.metrics[v];
+      const auto st = l.star.find(v);
+      const bool exclusive = st != l.star.end() && st->second == q;
+      const bool own = v >= m.ng && !m.own_on_boundary[v - m.ng];
+      const bool seam_point = v < m.ng && l.seam_pair[v] == q;
+      band.movable[i] = exclusive && (own || seam_point);
+    }
+  });
+  arena.run(pairs.size(), [&](std::size_t q) {
+    const std::vector<std::uint32_t>& ts = of_pair[q];
+    if (ts.empty()) return;
+    PairBand& band = bands[q];
+    reports[q] = stitch_pair(band, pairs[q], spacing, options);
+    // Its triangles, neighbours within the band and moved vertices are its own: written back here.
+    for (std::size_t i = 0; i < ts.size(); ++i) {
+      const std::uint32_t t = ts[i];
+      tri.t2v[t] = band.t2v[i];
+      m.ct.t2c[t] = band.t2c[i];
+      for (int s = 0; s < 3; ++s) {
+        if (band.t2t[i][s] != kNone) {
+          tri.t2t[t][s] = ts[band.t2t[i][s]];
+          continue;
+        }
+        open_after[q].push_back({edge_key(band.t2v[i][(s + 1) % 3], band.t2v[i][(s + 2) % 3]), t, s});
+      }
+    }
+    for (std::size_t i = 0; i < band.vertices.size(); ++i)
+      if (band.movable[i]) {
+        tri.vertices[band.vertices[i]] = band.x[i];
+        m.metrics[band.vertices[i]] = band.metrics[i];
+      }
+    band = PairBand{};
+  });
+  // The sides that leave a band, joined again: to the same side of another pair's band, or to the
+  // triangle (or boundary) that was there, which no pair changed.
+  struct Open {
+    std::uint64_t key;
+    std::uint32_t t;
+    int s;
+    std::uint32_t q;
+  };
+  std::vector<Open> all;
+  for (std::uint32_t q = 0; q < pairs.size(); ++q)
+    for (const Outside& o : open_after[q]) all.push_back({o.key, o.u, o.j, q});
+  std::sort(all.begin(), all.end(), [](const Open& a, const Open& b) { return a.key != b.key ? a.key < b.key : a.q < b.q; });
+  for (std::size_t i = 0; i < all.size();) {
+    std::size_t e = i;
+    while (e < all.size() && all[e].key == all[i].key) ++e;
+    if (e - i == 2) {
+      tri.t2t[all[i].t][all[i].s] = all[i + 1].t;
+      tri.t2t[all[i + 1].t][all[i + 1].s] = all[i].t;
+    } else if (e - i == 1) {
+      const std::vector<Outside>& before = outside[all[i].q];
+      const auto it = std::lower_bound(before.begin(), before.end(), Outside{all[i].key, 0, 0});
+      if (it == before.end() || it->key != all[i].key)
+        throw InternalError("parallel stitch: a band side lost its edge (" + std::to_string(all[i].key >> 32) + ", " +
+                            std::to_string(all[i].key & 0xffffffffu) + ")");
+      tri.t2t[all[i].t][all[i].s] = it->u;
+      if (it->u != kNone) tri.t2t[it->u][it->j] = all[i].t;
+    } else {
+      throw InternalError("parallel stitch: an edge on more than two band sides");
+    }
+    i = e;
   }
-  std::vector<Vec2> bx(band_vertices.size());
-  std::vector<Metric> bm(band_vertices.size());
-  std::vector<std::uint8_t> movable(band_vertices.size(), 0);
-  for (std::size_t i = 0; i < band_vertices.size(); ++i) {
-    const std::uint32_t v = band_vertices[i];
-    bx[i] = tri.vertices[v];
-    bm[i] = m.metrics[v];
-    const bool own = v >= m.ng && !m.own_on_boundary[v - m.ng];
-    const bool seam_point = v < m.ng && band.ring[v] == 1;
-    movable[i] = (band.ring[v] != 0) && (own || seam_point);
+  PairReport total;
+  for (const PairReport& r : reports) {
+    total.flips += r.flips;
+    total.moves += r.moves;
+    total.converged = total.converged && r.converged;
   }
-  SmoothOptions band_smooth = smooth;
-  band_smooth.passes = std::max(1, smooth.passes);
-  if (smooth.passes > 0) report = smooth_vertices(bx, bm, band_t2v, movable, spacing, band_smooth);
-  std::vector<std::uint8_t> moved(band_vertices.size(), 0);
-  for (std::size_t i = 0; i < band_vertices.size(); ++i) {
-    moved[i] = bx[i] != tri.vertices[band_vertices[i]];
-    tri.vertices[band_vertices[i]] = bx[i];
-    m.metrics[band_vertices[i]] = bm[i];
-  }
-  // After the first flips the band is rho-Delaunay; the smoothing can only have spoilt the edges of
-  // triangles with a moved vertex (an edge's test reads the four points of its two triangles, and
-  // their metrics), so those are the seeds (412 moves on the 1e6-triangle square: the flips from
-  // every band triangle took 13.6 ms, serial, at the end of the stitch).
-  std::vector<std::uint32_t> touched;
-  for (std::size_t b = 0; b < band.triangles.size(); ++b) {
-    const auto& lt = band_t2v[b];
-    if (moved[lt[0]] || moved[lt[1]] || moved[lt[2]]) touched.push_back(band.triangles[b]);
-  }
-  return touched;
+  return total;
 }
 
 }  // namespace
 
 PackingMesh stitch(Subregions& sub, const Partition& part, const ControlSpacing& spacing, const TriangulateOptions& options,
-                   const Arena& arena, const Executor* executor, ParallelReport& rep) {
+                   const Arena& arena, ParallelReport& rep) {
   std::vector<std::uint8_t> is_seam_edge_point;
   SeamEdges open = seam_edges(part, sub.guard, is_seam_edge_point);
   Merged m = merge(sub, open, arena);
   PackingMesh out = part_totals(sub.pieces);
-  Band band = find_band(m, part, sub.guard, arena);
-  // The parts counted their rho-Delaunay edges; only the band's can change (its flips stay in it,
-  // checked below): take its edges' count out now and put it back after the stitch.
+  const std::vector<SeamPair> pairs = seam_pairs(part, sub.guard);
+  Labels labels = label_sides(m, pairs, arena);
+  // The parts counted their rho-Delaunay edges; only those of the bands' triangles can change (the
+  // pairs flip and move nothing else), and the seam edges become interior: take the count of the
+  // edges of those triangles out now and put it back after the stitch.
+  const std::vector<std::uint32_t> open_sides = open_seam_sides(m, is_seam_edge_point, arena);
+  std::vector<std::uint8_t> counted(m.ct.tri.t2v.size(), 0);
+  std::vector<std::uint32_t> counted_list;
+  for (std::size_t side = 0; side < open_sides.size(); side += 2) counted[open_sides[side]] = 1;
+  for (std::uint32_t t = 0; t < counted.size(); ++t) {
+    counted[t] = counted[t] || labels.triangle[t] != kNoPair;
+    if (counted[t]) counted_list.push_back(t);
+  }
   const double rho = options.flips.rho;
-  const FlipReport band_before = count_rho_delaunay_edges(m.ct, m.metrics, rho, &arena, band.triangles, band.in_band);
+  const FlipReport band_before = count_rho_delaunay_edges(m.ct, m.metrics, rho, &arena, counted_list, counted);
 
   rep.seam_edges = open.size();
-  const std::vector<std::uint32_t> seam_triangles = join_seams(m, open, is_seam_edge_point, arena);
+  join_seams(m, open, open_sides);
   release_storage(open);
 
-  FlipOptions quiet = options.flips;
-  quiet.count_edges = false;
-  std::vector<std::uint32_t> flipped;
-  const FlipReport f1 = metric_flips(m.ct, m.metrics, quiet, seam_triangles, nullptr, &flipped);
-  const bool escaped = std::any_of(flipped.begin(), flipped.end(), [&](std::uint32_t t) { return !band.in_band[t]; });
-  if (escaped) {  // a flip left the band (not seen so far): take every triangle touching a ring vertex
-    band.triangles.clear();
-    for (std::uint32_t t = 0; t < m.ct.tri.t2v.size(); ++t) {
-      const auto& tv = m.ct.tri.t2v[t];
-      if (band.ring[tv[0]] || band.ring[tv[1]] || band.ring[tv[2]]) band.triangles.push_back(t);
-    }
-  }
-  SmoothReport sr;
-  const std::vector<std::uint32_t> touched = smooth_band(m, band, spacing, options.smooth, sr);
-  FlipReport f2;  // nothing moved: nothing to flip (an empty start would mean every triangle)
-  f2.converged = true;
-  if (!touched.empty()) f2 = metric_flips(m.ct, m.metrics, quiet, touched, nullptr, &flipped);
-  rep.stitch_flips = f1.flips + f2.flips;
-  rep.stitch_moves = sr.moves;
-  out.flips.flips += rep.stitch_flips;
-  out.flips.converged = f1.converged && f2.converged;
-  const bool escaped_again = escaped || std::any_of(flipped.begin(), flipped.end(), [&](std::uint32_t t) { return !band.in_band[t]; });
+  const PairReport stitched = stitch_pairs(m, pairs, labels, spacing, options, arena);
+  rep.stitch_flips = stitched.flips;
+  rep.stitch_moves = stitched.moves;
+  out.flips.flips += stitched.flips;
+  out.flips.converged = stitched.converged;
   if (options.flips.count_edges) {
-    if (!escaped_again) {
-      const FlipReport band_after = count_rho_delaunay_edges(m.ct, m.metrics, rho, &arena, band.triangles, band.in_band);
-      out.flips.interior_edges += band_after.interior_edges - band_before.interior_edges;
-      out.flips.rho_delaunay_edges += band_after.rho_delaunay_edges - band_before.rho_delaunay_edges;
-    } else {  // the count of the whole mesh
-      const FlipReport c = count_rho_delaunay_edges(m.ct, m.metrics, rho, executor);
-      out.flips.interior_edges = c.interior_edges;
-      out.flips.rho_delaunay_edges = c.rho_delaunay_edges;
-    }
+    const FlipReport band_after = count_rho_delaunay_edges(m.ct, m.metrics, rho, &arena, counted_list, counted);
+    out.flips.interior_edges += band_after.interior_edges - band_before.interior_edges;
+    out.flips.rho_delaunay_edges += band_after.rho_delaunay_edges - band_before.rho_delaunay_edges;
   }
-  out.smoothing.moves += sr.moves;
+  out.smoothing.moves += stitched.moves;
 
   out.mesh.source = part.domain.source;
   out.mesh.vertices = std::move(m.ct.tri.vertices);
