@@ -24,7 +24,7 @@ class PartTransport {
 /// generate(), with the subregions spread over the processes of `transport` (null: this process
 /// holds them all, as generate() does): each process builds the same spacing, partition and seam
 /// protection (they depend on the input alone), bites its share of the subregions (contiguous
-/// runs, in subregion order) on its own threads, receives every other process's packings so that
+/// runs, in subregion order) on its own threads, receives every other process's points near seams so that
 /// each resolves the conflicts across seams identically, meshes its share, and sends the meshes to
 /// rank 0, which stitches and measures as generate() does. The mesh on rank 0 is therefore the
 /// one generate() makes, byte for byte. Other ranks return a Result whose mesh is empty.

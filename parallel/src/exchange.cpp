@@ -63,11 +63,21 @@ void exchange_packings(const Arena& arena, const PartTransport& t, const Partiti
   wire::write(w, failed);
   if (failed.kind == ErrorKind::kNone)
     for (const std::size_t p : mine) {
+      // What resolve_part() reads: the points near seams (a few per cent of the part's), not the
+      // packing, which stays here.
       const Piece& pc = sub.pieces[p];
+      Packing near;
+      for (const std::uint32_t j : pc.near_seam) {
+        near.points.push_back(pc.packing.points[j]);
+        near.metrics.push_back(pc.packing.metrics[j]);
+        near.scale.push_back(pc.packing.scale[j]);
+      }
       w.value<std::uint64_t>(p);
       w.array(pc.fixed_global);
-      wire::write(w, pc.packing);
-      w.array(pc.near_seam);
+      w.value<std::uint64_t>(pc.own_points());
+      w.array(near.points);
+      w.array(near.metrics);
+      w.array(near.scale);
       w.value(pc.stats);
       w.value(pc.bite_seconds);
     }
@@ -91,8 +101,13 @@ void exchange_packings(const Arena& arena, const PartTransport& t, const Partiti
       if (rd.value<std::uint64_t>() != p) throw InternalError("parallel transport: subregions arrived out of order");
       Piece& pc = sub.pieces[p];
       rd.array(pc.fixed_global);
-      wire::read(rd, pc.packing);
-      rd.array(pc.near_seam);
+      pc.remote = true;
+      pc.remote_own = rd.value<std::uint64_t>();
+      rd.array(pc.packing.points);
+      rd.array(pc.packing.metrics);
+      rd.array(pc.packing.scale);
+      pc.near_seam.resize(pc.packing.points.size());
+      for (std::uint32_t j = 0; j < pc.near_seam.size(); ++j) pc.near_seam[j] = j;
       pc.stats = rd.value<BiteStats>();
       pc.bite_seconds = rd.value<double>();
     }

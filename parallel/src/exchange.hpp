@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The MPI driver's exchanges (distributed.hpp's PartTransport): the subregions spread over
-// processes, each process's packings sent to every other, its meshes to rank 0, and a failure in
+// processes, each process's points near seams sent to every other, its meshes to rank 0, and a failure in
 // any share carried to every process that waits for it. Private to parallel/.
 #include <cstddef>
 #include <functional>
@@ -24,9 +24,10 @@ std::vector<std::size_t> share(std::size_t k, int ranks, int rank);
 using PartTask = std::function<void(std::size_t)>;
 
 // Step 4's biting, spread over processes: this one bites its share on `arena` (bite_one(p)), then
-// every process receives every other's packings, so that each holds all of them for
-// Subregions::resolve_conflicts(). A failure anywhere is thrown on every process as the error of
-// the lowest failing rank; processes that computed different seams are refused.
+// every process receives every other's points near seams (Piece::remote), which is all that
+// Subregions::resolve_conflicts() reads of them; the packings stay where they were bitten. A
+// failure anywhere is thrown on every process as the error of the lowest failing rank; processes
+// that computed different seams are refused.
 void exchange_packings(const Arena& arena, const PartTransport& t, const Partition& part, Subregions& sub,
                        const PartTask& bite_one);
 

@@ -144,7 +144,8 @@ std::size_t Subregions::resolve_part(std::size_t p) {
     kept_ellipses_.push_back(pk.ellipse(j));
     kept_near_.insert(id, box_of(pk.points[j], pk.metrics[j], pk.scale[j]));
   }
-  if (!pc.drop.empty()) compact(pc);
+  if (!pc.remote && !pc.drop.empty()) compact(pc);  // a remote part's process compacts its own
+  if (pc.remote) pc.remote_own -= pc.drop.size();
   return pc.drop.size();
 }
 

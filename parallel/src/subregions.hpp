@@ -29,8 +29,13 @@ struct Piece {
   BiteStats stats;
   double seconds = 0, bite_seconds = 0;
   std::size_t vertices = 0, triangles = 0;  // of its mesh, kept when the merge frees it
+  // Bitten by another process (the MPI driver): `packing` holds only its points near seams
+  // (near_seam is 0, 1, ...), which is all that resolve_part() reads, and remote_own counts its
+  // own points; that process drops the same points from its whole packing.
+  bool remote = false;
+  std::size_t remote_own = 0;
 
-  std::size_t own_points() const { return packing.size() - fixed_global.size(); }  // bitten here
+  std::size_t own_points() const { return remote ? remote_own : packing.size() - fixed_global.size(); }  // bitten here
 };
 
 // The box of the ellipse scale (x) m around x.

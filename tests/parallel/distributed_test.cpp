@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/core/fields/metric_field.hpp"
 #include "bitemesh/core/fields/metric_presets.hpp"
 #include "bitemesh/parallel/detail/bite_partitioned.hpp"
 #include "bitemesh/parallel/generate.hpp"
@@ -149,6 +150,34 @@ TEST(Distributed, RankZeroHasTheSingleProcessMesh) {
       EXPECT_EQ(run.results[0].biting.interior, single.biting.interior);  // the parts' stats travel too
       for (int rank = 1; rank < ranks; ++rank) EXPECT_TRUE(run.results[static_cast<std::size_t>(rank)].mesh.t2v.empty());
     }
+  }
+}
+
+// Points that a subregion bit inside an earlier one's ellipse across a seam are dropped by every
+// process alike, though each holds only the others' points near seams (Piece::remote): the
+// pipeline fuzzer's triangle, whose last part loses a point on a boundary segment.
+TEST(Distributed, PointsDroppedAcrossSeamsAreTheSingleProcessOnes) {
+  Domain d;
+  d.source = "fuzz triangle";
+  d.vertices = {{0.0, 0.0}, {0.0, 120.0 / 255}, {128.0 / 255, 40.0 / 255}};
+  d.vertex_markers = {0, 0, 0};
+  d.segments = {{0, 1}, {1, 2}, {2, 0}};
+  d.segment_markers = {1, 1, 1};
+  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.02 + 0.3 * 14 / 255.0); }, "iso");
+  Options o;
+  ParallelOptions po;
+  po.threads = 1;
+  po.min_parallel_vertices = 0;
+  po.partition.parts = 3;
+  ParallelReport single_report;
+  const Result single = generate(d, &iso, o, po, &single_report);
+  ASSERT_GE(single_report.dropped, 1u);  // else this case no longer tests the exchange
+  for (const int ranks : {2, 3}) {
+    SCOPED_TRACE(std::to_string(ranks) + " processes");
+    const Ranks run = run_ranks(ranks, d, &iso, o, po);
+    for (const auto& e : run.errors) ASSERT_FALSE(e) << message_of(e);
+    EXPECT_EQ(run.reports[0].dropped, single_report.dropped);
+    EXPECT_TRUE(bytes_of(run.results[0].mesh) == bytes_of(single.mesh)) << "rank 0 has another mesh";
   }
 }
 

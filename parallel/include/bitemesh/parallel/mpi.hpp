@@ -7,7 +7,7 @@
 ///
 /// Every process builds the same control spacing, partition and seam protection: they depend on
 /// the input alone, so neighbours agree on the seam points without talking. Each process bites a
-/// contiguous run of the subregions; the packings are exchanged so that every process resolves the
+/// contiguous run of the subregions; their points near seams are exchanged so that every process resolves the
 /// conflicts across seams identically; each meshes its run and sends it to rank 0, which stitches
 /// and measures. The mesh on rank 0 is the one generate() makes on one process, byte for byte,
 /// for any number of processes and threads (tests/parallel/mpi_test.sh).
