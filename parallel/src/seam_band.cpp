@@ -124,6 +124,69 @@ SideLabels label_side(std::span<const std::array<std::uint32_t, 3>> t2v, const s
   return out;
 }
 
+PairBand join_sides(const BandSide& a, const BandSide& b, const SeamPair& pair) {
+  PairBand band;
+  const std::size_t na = a.triangles.size();
+  band.triangles = a.triangles;
+  band.triangles.insert(band.triangles.end(), b.triangles.begin(), b.triangles.end());
+  if (!std::is_sorted(band.triangles.begin(), band.triangles.end()))
+    throw InternalError("parallel stitch: a pair's sides out of order");
+  band.t2v = a.t2v;
+  band.t2v.insert(band.t2v.end(), b.t2v.begin(), b.t2v.end());
+  band.t2c = a.t2c;
+  band.t2c.insert(band.t2c.end(), b.t2c.begin(), b.t2c.end());
+  const std::size_t nt = band.triangles.size();
+  band.t2t.assign(nt, {kNone, kNone, kNone});
+  // Seam sides (kNone, on one of the pair's seam edges) of a, by edge, to be met from b.
+  std::unordered_map<std::uint64_t, std::pair<std::uint32_t, int>> seam_side;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const bool in_a = t < na;
+    const auto& nb = in_a ? a.t2t[t] : b.t2t[t - na];
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t u = nb[i];
+      if (u != kNone) {
+        const auto it = std::lower_bound(band.triangles.begin(), band.triangles.end(), u);
+        if (it != band.triangles.end() && *it == u) band.t2t[t][i] = static_cast<std::uint32_t>(it - band.triangles.begin());
+        continue;
+      }
+      const std::uint64_t key = edge_key(band.t2v[t][(i + 1) % 3], band.t2v[t][(i + 2) % 3]);
+      if (!std::binary_search(pair.edges.begin(), pair.edges.end(), key)) continue;
+      if (in_a) {
+        seam_side.emplace(key, std::make_pair(static_cast<std::uint32_t>(t), i));
+      } else if (const auto it = seam_side.find(key); it != seam_side.end()) {
+        band.t2t[t][i] = it->second.first;
+        band.t2t[it->second.first][it->second.second] = static_cast<std::uint32_t>(t);
+      }
+    }
+  }
+  // Vertices in order of first use; movable where every side that holds one says so.
+  std::unordered_map<std::uint32_t, std::uint32_t> seen;
+  for (const auto& tv : band.t2v)
+    for (const std::uint32_t v : tv)
+      if (seen.try_emplace(v, static_cast<std::uint32_t>(band.vertices.size())).second) band.vertices.push_back(v);
+  const std::size_t nv = band.vertices.size();
+  band.x.resize(nv);
+  band.metrics.resize(nv);
+  band.movable.resize(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    const std::uint32_t v = band.vertices[i];
+    bool movable = true, found = false;
+    for (const BandSide* side : {&a, &b}) {
+      const auto it = std::lower_bound(side->vertices.begin(), side->vertices.end(), v);
+      if (it == side->vertices.end() || *it != v) continue;
+      const std::size_t j = static_cast<std::size_t>(it - side->vertices.begin());
+      if (!found) {
+        band.x[i] = side->x[j];
+        band.metrics[i] = side->metrics[j];
+      }
+      found = true;
+      movable = movable && side->movable[j];
+    }
+    band.movable[i] = movable;
+  }
+  return band;
+}
+
 PairReport stitch_pair(PairBand& band, const SeamPair& pair, const MetricField& spacing, const TriangulateOptions& options) {
   const std::size_t nt = band.triangles.size();
   ConstrainedTriangulation ct;

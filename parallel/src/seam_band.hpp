@@ -62,6 +62,19 @@ struct SideLabels {
 SideLabels label_side(std::span<const std::array<std::uint32_t, 3>> t2v, const std::vector<SeamPair>& pairs,
                       std::span<const std::uint32_t> pairs_here);
 
+// One subregion's share of a pair's band, as the process that holds the subregion sees it before
+// the seams are joined: its triangles labelled with the pair, and their vertices.
+struct BandSide {
+  std::vector<std::uint32_t> triangles;                 // ids in the whole mesh, increasing
+  std::vector<std::array<std::uint32_t, 3>> t2v;        // vertex ids in the whole mesh
+  std::vector<std::array<std::uint32_t, 3>> t2t;        // neighbours' ids; kNone on seams and the boundary
+  std::vector<std::array<std::uint8_t, 3>> t2c;
+  std::vector<std::uint32_t> vertices;                  // ids, increasing
+  std::vector<Vec2> x;
+  std::vector<Metric> metrics;
+  std::vector<std::uint8_t> movable;  // its own interior point or the pair's seam point, every triangle on this side the pair's
+};
+
 // What one pair's stitch works on: its triangles (those labelled with it on both sides, in
 // increasing id), their neighbours (kNone outside the set: such sides are never flipped), and
 // their vertices.
@@ -75,6 +88,11 @@ struct PairBand {
   std::vector<Metric> metrics;
   std::vector<std::uint8_t> movable;
 };
+
+// The pair's band from its two sides (a's triangles come first): neighbours within a side kept
+// where both triangles are in the band, the seam edges joined across, and a vertex movable where
+// every side that holds it says so.
+PairBand join_sides(const BandSide& a, const BandSide& b, const SeamPair& pair);
 
 struct PairReport {
   std::size_t flips = 0, moves = 0;

@@ -45,8 +45,16 @@ struct Merged {
   std::vector<std::array<std::uint32_t, 2>> e2v;  // the boundary: every constrained edge but the seams
   std::vector<int> edge_refs;
   std::vector<std::uint8_t> own_on_boundary;  // own points a subregion put on a segment: they stay
-  std::vector<std::uint32_t> first_triangle;  // of each subregion, and the total
+  std::vector<std::uint32_t> first_triangle;  // of each subregion held, and the total
   std::uint32_t ng = 0;
+  // Where the held subregions sit in the whole mesh (all of them on one process: 0, ng, 0): the
+  // first one's index, its first own vertex's id, its first triangle's id.
+  std::uint32_t first_part = 0, vertex_base = 0, triangle_base = 0;
+
+  std::uint32_t global_vertex(std::uint32_t v) const { return v < ng ? v : v - ng + vertex_base; }
+  std::uint32_t local_vertex(std::uint32_t g) const { return g < ng ? g : g - vertex_base + ng; }
+  std::uint32_t global_triangle(std::uint32_t t) const { return t + triangle_base; }
+  std::uint32_t local_triangle(std::uint32_t g) const { return g - triangle_base; }
 };
 
 // The copies go one array at a time, one task per subregion (disjoint ranges), and each
@@ -57,7 +65,7 @@ Merged merge(Subregions& sub, const SeamEdges& open, const Arena& arena) {
   const Packing& guard = sub.guard;
   const std::size_t k = pieces.size();
   Merged m;
-  m.ng = static_cast<std::uint32_t>(guard.size());
+  m.ng = m.vertex_base = static_cast<std::uint32_t>(guard.size());
   const std::uint32_t ng = m.ng;
   std::vector<std::uint32_t> first_own(k + 1, ng);
   m.first_triangle.assign(k + 1, 0);
@@ -227,42 +235,87 @@ void join_seams(Merged& m, SeamEdges& open, const std::vector<std::uint32_t>& op
 
 // The bands' labels (seam_band.hpp) on the merged mesh: each subregion labels its own triangles.
 struct Labels {
-  std::vector<std::uint32_t> triangle;       // per triangle: a pair, kManyPairs or kNoPair
-  std::vector<std::uint32_t> band;           // the triangles of exactly one pair, increasing
-  std::unordered_map<std::uint32_t, std::uint32_t> star;  // united over the sides, by vertex
-  std::vector<std::uint32_t> seam_pair;      // per protection point: the pair it is a seam point of
+  std::vector<std::uint32_t> triangle;  // per triangle: a pair, kManyPairs or kNoPair
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> star;  // per held subregion, by local vertex id
+  std::vector<std::uint32_t> seam_pair;  // per protection point: the pair it is a seam point of
+  // Per pair and side (0: its a, 1: its b), that side's triangles labelled with it, increasing.
+  std::vector<std::array<std::vector<std::uint32_t>, 2>> of_pair;
+  std::vector<std::uint64_t> seam_edges;  // of every pair, sorted
 };
 
 Labels label_sides(const Merged& m, const std::vector<SeamPair>& pairs, const Arena& arena) {
-  const std::size_t k = m.first_triangle.size() - 1;
+  const std::size_t k = m.first_triangle.size() - 1;  // the subregions held here
   std::vector<std::vector<std::uint32_t>> pairs_of(k);
-  for (std::uint32_t q = 0; q < pairs.size(); ++q) {
-    pairs_of[pairs[q].a].push_back(q);
-    pairs_of[pairs[q].b].push_back(q);
-  }
+  for (std::uint32_t q = 0; q < pairs.size(); ++q)
+    for (const std::uint32_t p : {pairs[q].a, pairs[q].b})
+      if (p >= m.first_part && p < m.first_part + k) pairs_of[p - m.first_part].push_back(q);
   Labels l;
   const std::vector<std::array<std::uint32_t, 3>>& t2v = m.ct.tri.t2v;
   l.triangle.assign(t2v.size(), kNoPair);
-  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> stars(k);
+  l.star.resize(k);
   arena.run(k, [&](std::size_t p) {
     const std::uint32_t b = m.first_triangle[p], e = m.first_triangle[p + 1];
     SideLabels side = label_side(std::span(t2v).subspan(b, e - b), pairs, pairs_of[p]);
     std::copy(side.triangle.begin(), side.triangle.end(), l.triangle.begin() + b);
-    stars[p] = std::move(side.star);
-  });
-  for (const auto& side : stars)  // in subregion order; uniting does not depend on it
-    for (const auto& [v, lab] : side) {
-      const auto [it, added] = l.star.try_emplace(v, lab);
-      if (!added && it->second != lab) it->second = kManyPairs;
-    }
-  l.band = collect(arena, m.first_triangle, [&](std::uint32_t b, std::uint32_t e, std::vector<std::uint32_t>& out) {
-    for (std::uint32_t t = b; t < e; ++t)
-      if (l.triangle[t] < kManyPairs) out.push_back(t);
+    l.star[p] = std::move(side.star);
   });
   l.seam_pair.assign(m.ng, kNoPair);
   for (std::uint32_t q = 0; q < pairs.size(); ++q)
     for (const std::uint32_t v : pairs[q].points) l.seam_pair[v] = q;
+  for (const SeamPair& sp : pairs) l.seam_edges.insert(l.seam_edges.end(), sp.edges.begin(), sp.edges.end());
+  std::sort(l.seam_edges.begin(), l.seam_edges.end());
+  l.of_pair.resize(pairs.size());
+  for (std::size_t p = 0; p < k; ++p)
+    for (std::uint32_t t = m.first_triangle[p]; t < m.first_triangle[p + 1]; ++t) {
+      const std::uint32_t q = l.triangle[t];
+      if (q >= kManyPairs) continue;
+      l.of_pair[q][pairs[q].a == m.first_part + p ? 0 : 1].push_back(t);
+    }
   return l;
+}
+
+// Side `side` of pair q, from the merged mesh before the seams are joined, in the ids of the whole
+// mesh. Its sides on seams (of any pair) are unconstrained already, as the join leaves them.
+BandSide side_of(const Merged& m, const Labels& l, const std::vector<SeamPair>& pairs, std::uint32_t q, int side) {
+  const SeamPair& pair = pairs[q];
+  const std::uint32_t part = side == 0 ? pair.a : pair.b;
+  const auto& star = l.star[part - m.first_part];
+  const Triangulation& tri = m.ct.tri;
+  BandSide out;
+  const std::vector<std::uint32_t>& ts = l.of_pair[q][static_cast<std::size_t>(side)];
+  std::vector<std::uint32_t> local_vertices(pair.points);  // the seam points, whatever this side's labels
+  for (const std::uint32_t t : ts) {
+    out.triangles.push_back(m.global_triangle(t));
+    std::array<std::uint32_t, 3> gv{}, gt{};
+    for (int i = 0; i < 3; ++i) {
+      gv[i] = m.global_vertex(tri.t2v[t][i]);
+      const std::uint32_t u = tri.t2t[t][i];
+      gt[i] = u == kNone ? kNone : m.global_triangle(u);
+      local_vertices.push_back(tri.t2v[t][i]);
+    }
+    std::array<std::uint8_t, 3> c = m.ct.t2c[t];
+    for (int i = 0; i < 3; ++i)
+      if (gt[i] == kNone &&
+          std::binary_search(l.seam_edges.begin(), l.seam_edges.end(), edge_key(tri.t2v[t][(i + 1) % 3], tri.t2v[t][(i + 2) % 3])))
+        c[i] = 0;
+    out.t2v.push_back(gv);
+    out.t2t.push_back(gt);
+    out.t2c.push_back(c);
+  }
+  std::sort(local_vertices.begin(), local_vertices.end());
+  local_vertices.erase(std::unique(local_vertices.begin(), local_vertices.end()), local_vertices.end());
+  // Increasing local ids are increasing global ids: the protection points come first in both.
+  for (const std::uint32_t v : local_vertices) {
+    out.vertices.push_back(m.global_vertex(v));
+    out.x.push_back(tri.vertices[v]);
+    out.metrics.push_back(m.metrics[v]);
+    const auto st = std::lower_bound(star.begin(), star.end(), std::make_pair(v, std::uint32_t{0}));
+    const bool exclusive = st != star.end() && st->first == v && st->second == q;
+    const bool own = v >= m.ng && !m.own_on_boundary[v - m.ng];
+    const bool seam_point = v < m.ng && l.seam_pair[v] == q;
+    out.movable.push_back(exclusive && (own || seam_point));
+  }
+  return out;
 }
 
 // A side of a band triangle that leaves its pair's band, as it was before the pair's stitch: the
@@ -274,90 +327,37 @@ struct Outside {
   bool operator<(const Outside& o) const { return key < o.key; }
 };
 
-// Stitches every pair's band, concurrently (they are independent: seam_band.hpp), and writes the
-// results into the merged mesh.
-PairReport stitch_pairs(Merged& m, const std::vector<SeamPair>& pairs, const Labels& l, const ControlSpacing& spacing,
-                        const TriangulateOptions& options, const Arena& arena) {
+// Writes a stitched band's triangles and vertices back into the merged mesh (which holds both of
+// its sides): its triangles, their neighbours within the band, and the moved vertices. Returns
+// the band's sides that leave it, for rejoin().
+std::vector<Outside> write_back(Merged& m, const PairBand& band) {
   Triangulation& tri = m.ct.tri;
-  std::vector<std::vector<std::uint32_t>> of_pair(pairs.size());
-  for (const std::uint32_t t : l.band) of_pair[l.triangle[t]].push_back(t);
-  std::vector<std::vector<Outside>> outside(pairs.size());
-  std::vector<std::vector<Outside>> open_after(pairs.size());  // key, triangle, side
-  std::vector<PairReport> reports(pairs.size());
-  // First every band is copied out (the mesh is only read), then each is stitched and written
-  // back (each pair writes its own triangles and vertices only).
-  std::vector<PairBand> bands(pairs.size());
-  arena.run(pairs.size(), [&](std::size_t q) {
-    const std::vector<std::uint32_t>& ts = of_pair[q];
-    if (ts.empty()) return;
-    PairBand& band = bands[q];
-    band.triangles = ts;
-    band.t2v.resize(ts.size());
-    band.t2t.resize(ts.size());
-    band.t2c.resize(ts.size());
-    std::unordered_map<std::uint32_t, std::uint32_t> seen;
-    for (std::size_t i = 0; i < ts.size(); ++i) {
-      const std::uint32_t t = ts[i];
-      band.t2v[i] = tri.t2v[t];
-      band.t2c[i] = m.ct.t2c[t];
-      for (int s = 0; s < 3; ++s) {
-        const std::uint32_t u = tri.t2t[t][s];
-        if (u != kNone && l.triangle[u] == q) {
-          band.t2t[i][s] = static_cast<std::uint32_t>(std::lower_bound(ts.begin(), ts.end(), u) - ts.begin());
-          continue;
-        }
-        band.t2t[i][s] = kNone;
-        int j = -1;
-        if (u != kNone)
-          for (int r = 0; r < 3; ++r)
-            if (tri.t2t[u][r] == t) j = r;
-        outside[q].push_back({edge_key(tri.t2v[t][(s + 1) % 3], tri.t2v[t][(s + 2) % 3]), u, j});
+  std::vector<Outside> open;
+  for (std::size_t i = 0; i < band.triangles.size(); ++i) {
+    const std::uint32_t t = m.local_triangle(band.triangles[i]);
+    for (int s = 0; s < 3; ++s) tri.t2v[t][s] = m.local_vertex(band.t2v[i][s]);
+    m.ct.t2c[t] = band.t2c[i];
+    for (int s = 0; s < 3; ++s) {
+      if (band.t2t[i][s] != kNone) {
+        tri.t2t[t][s] = m.local_triangle(band.triangles[band.t2t[i][s]]);
+        continue;
       }
-      for (const std::uint32_t v : tri.t2v[t])
-        if (seen.try_emplace(v, static_cast<std::uint32_t>(band.vertices.size())).second) band.vertices.push_back(v);
+      open.push_back({edge_key(tri.t2v[t][(s + 1) % 3], tri.t2v[t][(s + 2) % 3]), t, s});
     }
-    std::sort(outside[q].begin(), outside[q].end());
-    band.x.resize(band.vertices.size());
-    band.metrics.resize(band.vertices.size());
-    band.movable.resize(band.vertices.size());
-    for (std::size_t i = 0; i < band.vertices.size(); ++i) {
-      const std::uint32_t v = band.vertices[i];
-      band.x[i] = tri.vertices[v];
-      band.metrics[i] = m.metrics[v];
-      const auto st = l.star.find(v);
-      const bool exclusive = st != l.star.end() && st->second == q;
-      const bool own = v >= m.ng && !m.own_on_boundary[v - m.ng];
-      const bool seam_point = v < m.ng && l.seam_pair[v] == q;
-      band.movable[i] = exclusive && (own || seam_point);
+  }
+  for (std::size_t i = 0; i < band.vertices.size(); ++i)
+    if (band.movable[i]) {
+      const std::uint32_t v = m.local_vertex(band.vertices[i]);
+      tri.vertices[v] = band.x[i];
+      m.metrics[v] = band.metrics[i];
     }
-  });
-  arena.run(pairs.size(), [&](std::size_t q) {
-    const std::vector<std::uint32_t>& ts = of_pair[q];
-    if (ts.empty()) return;
-    PairBand& band = bands[q];
-    reports[q] = stitch_pair(band, pairs[q], spacing, options);
-    // Its triangles, neighbours within the band and moved vertices are its own: written back here.
-    for (std::size_t i = 0; i < ts.size(); ++i) {
-      const std::uint32_t t = ts[i];
-      tri.t2v[t] = band.t2v[i];
-      m.ct.t2c[t] = band.t2c[i];
-      for (int s = 0; s < 3; ++s) {
-        if (band.t2t[i][s] != kNone) {
-          tri.t2t[t][s] = ts[band.t2t[i][s]];
-          continue;
-        }
-        open_after[q].push_back({edge_key(band.t2v[i][(s + 1) % 3], band.t2v[i][(s + 2) % 3]), t, s});
-      }
-    }
-    for (std::size_t i = 0; i < band.vertices.size(); ++i)
-      if (band.movable[i]) {
-        tri.vertices[band.vertices[i]] = band.x[i];
-        m.metrics[band.vertices[i]] = band.metrics[i];
-      }
-    band = PairBand{};
-  });
-  // The sides that leave a band, joined again: to the same side of another pair's band, or to the
-  // triangle (or boundary) that was there, which no pair changed.
+  return open;
+}
+
+// The sides that leave a band, joined again: to the same side of another pair's band, or to the
+// triangle (or boundary) that was there before, which no pair changed.
+void rejoin(Merged& m, const std::vector<std::vector<Outside>>& before, const std::vector<std::vector<Outside>>& after) {
+  Triangulation& tri = m.ct.tri;
   struct Open {
     std::uint64_t key;
     std::uint32_t t;
@@ -365,8 +365,8 @@ PairReport stitch_pairs(Merged& m, const std::vector<SeamPair>& pairs, const Lab
     std::uint32_t q;
   };
   std::vector<Open> all;
-  for (std::uint32_t q = 0; q < pairs.size(); ++q)
-    for (const Outside& o : open_after[q]) all.push_back({o.key, o.u, o.j, q});
+  for (std::uint32_t q = 0; q < after.size(); ++q)
+    for (const Outside& o : after[q]) all.push_back({o.key, o.u, o.j, q});
   std::sort(all.begin(), all.end(), [](const Open& a, const Open& b) { return a.key != b.key ? a.key < b.key : a.q < b.q; });
   for (std::size_t i = 0; i < all.size();) {
     std::size_t e = i;
@@ -375,9 +375,9 @@ PairReport stitch_pairs(Merged& m, const std::vector<SeamPair>& pairs, const Lab
       tri.t2t[all[i].t][all[i].s] = all[i + 1].t;
       tri.t2t[all[i + 1].t][all[i + 1].s] = all[i].t;
     } else if (e - i == 1) {
-      const std::vector<Outside>& before = outside[all[i].q];
-      const auto it = std::lower_bound(before.begin(), before.end(), Outside{all[i].key, 0, 0});
-      if (it == before.end() || it->key != all[i].key)
+      const std::vector<Outside>& was = before[all[i].q];
+      const auto it = std::lower_bound(was.begin(), was.end(), Outside{all[i].key, 0, 0});
+      if (it == was.end() || it->key != all[i].key)
         throw InternalError("parallel stitch: a band side lost its edge (" + std::to_string(all[i].key >> 32) + ", " +
                             std::to_string(all[i].key & 0xffffffffu) + ")");
       tri.t2t[all[i].t][all[i].s] = it->u;
@@ -387,6 +387,28 @@ PairReport stitch_pairs(Merged& m, const std::vector<SeamPair>& pairs, const Lab
     }
     i = e;
   }
+}
+
+// The sides of pair q's band triangles that leave it, with what is across them (after the join).
+std::vector<Outside> outside_of(const Merged& m, const Labels& l, std::uint32_t q) {
+  const Triangulation& tri = m.ct.tri;
+  std::vector<Outside> out;
+  for (const auto& ts : l.of_pair[q])
+    for (const std::uint32_t t : ts)
+      for (int s = 0; s < 3; ++s) {
+        const std::uint32_t u = tri.t2t[t][s];
+        if (u != kNone && l.triangle[u] == q) continue;
+        int j = -1;
+        if (u != kNone)
+          for (int r = 0; r < 3; ++r)
+            if (tri.t2t[u][r] == t) j = r;
+        out.push_back({edge_key(tri.t2v[t][(s + 1) % 3], tri.t2v[t][(s + 2) % 3]), u, j});
+      }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+PairReport total_of(const std::vector<PairReport>& reports) {
   PairReport total;
   for (const PairReport& r : reports) {
     total.flips += r.flips;
@@ -420,11 +442,27 @@ PackingMesh stitch(Subregions& sub, const Partition& part, const ControlSpacing&
   const double rho = options.flips.rho;
   const FlipReport band_before = count_rho_delaunay_edges(m.ct, m.metrics, rho, &arena, counted_list, counted);
 
+  // Each pair's sides as the processes holding them would send them (before the join), then the
+  // join, and what lies outside each band; then the pairs, each on its own.
+  const std::size_t np = pairs.size();
+  std::vector<std::array<BandSide, 2>> sides(np);
+  arena.run(np, [&](std::size_t q) {
+    for (int side = 0; side < 2; ++side) sides[q][side] = side_of(m, labels, pairs, static_cast<std::uint32_t>(q), side);
+  });
   rep.seam_edges = open.size();
   join_seams(m, open, open_sides);
   release_storage(open);
-
-  const PairReport stitched = stitch_pairs(m, pairs, labels, spacing, options, arena);
+  std::vector<std::vector<Outside>> before(np), after(np);
+  arena.run(np, [&](std::size_t q) { before[q] = outside_of(m, labels, static_cast<std::uint32_t>(q)); });
+  std::vector<PairReport> reports(np);
+  arena.run(np, [&](std::size_t q) {
+    PairBand band = join_sides(sides[q][0], sides[q][1], pairs[q]);
+    sides[q] = {};
+    reports[q] = stitch_pair(band, pairs[q], spacing, options);
+    after[q] = write_back(m, band);  // its triangles and moved vertices are its own
+  });
+  rejoin(m, before, after);
+  const PairReport stitched = total_of(reports);
   rep.stitch_flips = stitched.flips;
   rep.stitch_moves = stitched.moves;
   out.flips.flips += stitched.flips;
