@@ -11,7 +11,8 @@ bitemesh_library(bitemesh_parallel parallel
   src/seam_band.cpp
   src/stitch.cpp
   src/generate.cpp
-  src/report.cpp)
+  src/report.cpp
+  src/pieces.cpp)
 # nlohmann's JSON is header-only and used inside report.cpp alone: a build-time need, not one that
 # consumers of the installed library inherit.
 find_package(nlohmann_json 3 REQUIRED)

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bitemesh/parallel/generate.hpp"
+#include "bitemesh/parallel/partitioned.hpp"
 
 namespace bitemesh::parallel {
 
@@ -19,6 +20,9 @@ class PartTransport {
   virtual std::vector<std::vector<std::byte>> all_gather(std::vector<std::byte> mine) const = 0;
   /// Every process's message, in rank order, on rank 0; an empty list elsewhere.
   virtual std::vector<std::vector<std::byte>> gather(std::vector<std::byte> mine) const = 0;
+  /// to[r] goes to process r (to.size() == size()); returns what each process sent this one, by
+  /// rank. Empty messages cost a count each.
+  virtual std::vector<std::vector<std::byte>> all_to_all(std::vector<std::vector<std::byte>> to) const = 0;
 };
 
 /// generate(), with the subregions spread over the processes of `transport` (null: this process
@@ -32,5 +36,17 @@ class PartTransport {
 /// (the one of the lowest failing rank), so no process is left waiting.
 Result generate_distributed(const Domain& input, const MetricField* metric, const Options& options,
                             const ParallelOptions& po, ParallelReport* report_out, const PartTransport* transport);
+
+/// generate_distributed() without the gather (bitemesh/parallel/partitioned.hpp): each process
+/// keeps its share's mesh, each neighbouring pair of subregions is stitched by the process of the
+/// lower one, and every process returns its piece; rank 0 also every piece's summary. The
+/// result's report has the counts of this process's share; its mesh is empty and not measured.
+/// \throws InvalidInput for a domain with regions (not carried yet).
+PartitionedResult generate_partitioned(const Domain& input, const MetricField* metric, const Options& options,
+                                       const ParallelOptions& po, ParallelReport* report_out, const PartTransport& transport);
+
+// Both: `partitioned` null for generate_distributed().
+Result run_distributed(const Domain& input, const MetricField* metric, const Options& options, const ParallelOptions& po,
+                       ParallelReport* report_out, const PartTransport* transport, PartitionedResult* partitioned);
 
 }  // namespace bitemesh::parallel

@@ -115,6 +115,40 @@ void exchange_packings(const Arena& arena, const PartTransport& t, const Partiti
   }
 }
 
+void mesh_and_count(const Arena& arena, const PartTransport& t, Subregions& sub, const PartTask& mesh_one) {
+  const std::size_t k = sub.pieces.size();
+  const std::vector<std::size_t> mine = share(k, t.size(), t.rank());
+  for (std::size_t p = 0; p < k; ++p)  // resolve_conflicts() has run: others' packings are spent
+    if (owner(p, k, t.size()) != t.rank()) sub.pieces[p].packing = Packing{};
+  const Failure failed = run_share(arena, mine, mesh_one);
+  std::vector<std::byte> message;
+  wire::Writer w(message);
+  wire::write(w, failed);
+  if (failed.kind == ErrorKind::kNone)
+    for (const std::size_t p : mine) {
+      const Piece& pc = sub.pieces[p];
+      w.value<std::uint64_t>(pc.mesh.mesh.vertices.size());
+      w.value<std::uint64_t>(pc.mesh.mesh.t2v.size());
+      w.value(pc.seconds);
+    }
+  const std::vector<std::vector<std::byte>> all = t.all_gather(std::move(message));
+  std::vector<wire::Reader> readers(all.begin(), all.end());
+  for (wire::Reader& rd : readers) {
+    const Failure f = wire::read_failure(rd);
+    if (f.kind != ErrorKind::kNone) rethrow(f);
+  }
+  for (int rank = 0; rank < t.size(); ++rank) {
+    wire::Reader& rd = readers[static_cast<std::size_t>(rank)];
+    for (const std::size_t p : share(k, t.size(), rank)) {
+      Piece& pc = sub.pieces[p];
+      pc.vertices = rd.value<std::uint64_t>();
+      pc.triangles = rd.value<std::uint64_t>();
+      pc.seconds = rd.value<double>();
+    }
+    if (!rd.done()) throw InternalError("parallel transport: a count message is longer than its subregions");
+  }
+}
+
 bool gather_meshes(const Arena& arena, const PartTransport& t, Subregions& sub, const PartTask& mesh_one) {
   const std::size_t k = sub.pieces.size();
   const std::vector<std::size_t> mine = share(k, t.size(), t.rank());

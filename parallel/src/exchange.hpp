@@ -31,6 +31,12 @@ using PartTask = std::function<void(std::size_t)>;
 void exchange_packings(const Arena& arena, const PartTransport& t, const Partition& part, Subregions& sub,
                        const PartTask& bite_one);
 
+// Step 4's meshing in a partitioned run: this one meshes its share (mesh_one(p)) and keeps it;
+// every process gets every subregion's vertex and triangle counts (Piece::vertices, triangles),
+// from which each numbers its share within the whole mesh. A failure anywhere is thrown on every
+// process as the lowest failing rank's.
+void mesh_and_count(const Arena& arena, const PartTransport& t, Subregions& sub, const PartTask& mesh_one);
+
 // Step 4's meshing, spread over processes: this one meshes its share (mesh_one(p)) and sends it to
 // rank 0. True on rank 0, which then holds every subregion's mesh; false elsewhere. A failure is
 // thrown on rank 0 as the lowest failing rank's, and on the process where it happened.

@@ -19,6 +19,7 @@
 #include "exchange.hpp"
 #include "stitch.hpp"
 #include "subregions.hpp"
+#include "wire.hpp"
 
 namespace bitemesh::parallel {
 namespace {
@@ -124,8 +125,124 @@ Result generate(const Domain& input, const MetricField* metric, const Options& o
   return generate_distributed(input, metric, options, po, report_out, nullptr);
 }
 
+namespace {
+
+// The partitioned run's ending (generate_partitioned()): this process's piece, numbered within
+// the whole mesh, and on rank 0 every piece's summary.
+void finish_piece(PieceStitch&& ps, const Partition& part, const std::vector<std::size_t>& mine, std::uint32_t first_vertex,
+                  std::uint32_t first_triangle, std::size_t input_vertices, std::uint64_t protection, std::uint64_t vertices,
+                  const PartTransport& transport, PartitionedResult& out) {
+  MeshPiece& piece = out.piece;
+  piece.rank = transport.rank();
+  piece.mesh = finish(ps.mesh, part.domain, input_vertices);
+  piece.first_vertex = first_vertex;
+  piece.own_vertices = ps.own_vertices;
+  piece.other_vertices = std::move(ps.other_vertices);
+  piece.first_triangle = first_triangle;
+  for (const std::size_t p : mine) piece.subregions.push_back(static_cast<std::uint32_t>(p));
+  // Every process's counts, for the totals and the edge offsets; the rest to rank 0 only.
+  std::vector<std::byte> counts;
+  wire::Writer cw(counts);
+  cw.value<std::uint64_t>(piece.mesh.vertices.size());
+  cw.value<std::uint64_t>(piece.mesh.t2v.size());
+  cw.value<std::uint64_t>(piece.mesh.e2v.size());
+  const std::vector<std::vector<std::byte>> all = transport.all_gather(std::move(counts));
+  std::vector<std::array<std::uint64_t, 3>> c(all.size());
+  for (std::size_t r = 0; r < all.size(); ++r) {
+    wire::Reader rd(all[r]);
+    for (auto& x : c[r]) x = rd.value<std::uint64_t>();
+  }
+  out.protection = protection;
+  out.vertices = vertices;
+  for (std::size_t r = 0; r < c.size(); ++r) {
+    if (static_cast<int>(r) == piece.rank) piece.first_edge = out.edges;
+    out.triangles += c[r][1];
+    out.edges += c[r][2];
+  }
+  std::vector<std::byte> summary;
+  wire::Writer w(summary);
+  w.value<std::uint64_t>(piece.first_vertex);
+  w.value<std::uint64_t>(piece.own_vertices);
+  w.value<std::uint64_t>(piece.first_triangle);
+  w.array(piece.other_vertices);
+  w.array(piece.subregions);
+  std::vector<std::vector<std::byte>> pieces = transport.gather(std::move(summary));
+  for (std::size_t r = 0; r < pieces.size(); ++r) {
+    wire::Reader rd(pieces[r]);
+    PieceSummary ps_r;
+    ps_r.rank = static_cast<int>(r);
+    ps_r.vertices = c[r][0];
+    ps_r.triangles = c[r][1];
+    ps_r.edges = c[r][2];
+    ps_r.first_vertex = rd.value<std::uint64_t>();
+    ps_r.own_vertices = rd.value<std::uint64_t>();
+    ps_r.first_triangle = rd.value<std::uint64_t>();
+    rd.array(ps_r.other_vertices);
+    rd.array(ps_r.subregions);
+    out.pieces.push_back(std::move(ps_r));
+  }
+  std::uint64_t e = 0;
+  for (PieceSummary& ps_r : out.pieces) {
+    ps_r.first_edge = e;
+    e += ps_r.edges;
+  }
+}
+
+// The whole mesh as rank 0's piece (a run too small to partition: every process made it).
+void whole_piece(Mesh&& mesh, const PartTransport& transport, PartitionedResult& out) {
+  out.vertices = mesh.vertices.size();
+  out.triangles = mesh.t2v.size();
+  out.edges = mesh.e2v.size();
+  out.piece.rank = transport.rank();
+  if (transport.rank() == 0) {
+    out.piece.own_vertices = out.vertices;
+    out.piece.subregions = {0};
+    out.piece.mesh = std::move(mesh);
+  } else {
+    out.piece.first_vertex = out.vertices;
+    out.piece.first_triangle = out.triangles;
+    out.piece.first_edge = out.edges;
+    out.piece.mesh.source = mesh.source;
+    mesh = Mesh{};
+  }
+  if (transport.rank() != 0) return;
+  for (int r = 0; r < transport.size(); ++r) {
+    PieceSummary ps;
+    ps.rank = r;
+    if (r == 0) {
+      ps.vertices = ps.own_vertices = out.vertices;
+      ps.triangles = out.triangles;
+      ps.edges = out.edges;
+      ps.subregions = {0};
+    } else {
+      ps.first_vertex = out.vertices;
+      ps.first_triangle = out.triangles;
+      ps.first_edge = out.edges;
+    }
+    out.pieces.push_back(std::move(ps));
+  }
+}
+
+}  // namespace
+
 Result generate_distributed(const Domain& input, const MetricField* metric, const Options& options, const ParallelOptions& po,
                             ParallelReport* report_out, const PartTransport* transport) {
+  return run_distributed(input, metric, options, po, report_out, transport, nullptr);
+}
+
+PartitionedResult generate_partitioned(const Domain& input, const MetricField* metric, const Options& options,
+                                       const ParallelOptions& po, ParallelReport* report_out, const PartTransport& transport) {
+  if (!input.regions.empty())
+    throw InvalidInput("a partitioned run does not carry regions yet (their tags are flooded over the whole mesh): "
+                       "mesh without --partitioned",
+                       {input.source, 0, "regions"});
+  PartitionedResult out;
+  out.result = run_distributed(input, metric, options, po, report_out, &transport, &out);
+  return out;
+}
+
+Result run_distributed(const Domain& input, const MetricField* metric, const Options& options, const ParallelOptions& po,
+                       ParallelReport* report_out, const PartTransport* transport, PartitionedResult* partitioned) {
   const auto start = clock::now();
   auto progress = [&](std::string_view stage, double f) {
     if (options.progress) options.progress(stage, f);
@@ -165,6 +282,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
     const Timings& t = r.timings;
     rep.part.push_back({spacing.report().estimated_vertices, 1.0, r.mesh.e2v.size(), r.mesh.vertices.size(),
                         r.mesh.t2v.size(), t.biting + t.triangulation + t.flips + t.gaps + t.smoothing});
+    if (partitioned) whole_piece(std::move(r.mesh), *transport, *partitioned);
     return finish(std::move(r));
   }
   rep.parts = static_cast<int>(part.parts.size());
@@ -201,6 +319,53 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
     std::size_t own = 0;
     for (const Piece& pc : sub.pieces) own += pc.own_points();
     sub.check_total(own);
+    if (partitioned) {
+      mesh_and_count(arena, *transport, sub, mesh_one);
+      rep.timings.parts = seconds_since(t0);
+      progress("stitch", 0.0);
+      t0 = clock::now();
+      const std::size_t k = sub.pieces.size();
+      const std::vector<std::size_t> mine = share(k, transport->size(), transport->rank());
+      std::vector<int> rank_of_part(k);
+      for (std::size_t p = 0; p < k; ++p) rank_of_part[p] = owner(p, k, transport->size());
+      std::uint32_t first = 0;
+      while (first < k && rank_of_part[first] < transport->rank()) ++first;
+      const auto last = static_cast<std::uint32_t>(first + mine.size());
+      const auto ng = static_cast<std::uint32_t>(sub.guard.size());
+      std::uint32_t vertex_base = ng, triangle_base = 0;
+      std::uint64_t vertices = ng;
+      for (std::size_t p = 0; p < k; ++p) {
+        const std::size_t own_p = sub.pieces[p].vertices - sub.pieces[p].fixed_global.size();
+        vertices += own_p;
+        if (p < first) {
+          vertex_base += static_cast<std::uint32_t>(own_p);
+          triangle_base += static_cast<std::uint32_t>(sub.pieces[p].triangles);
+        }
+      }
+      PieceStitch ps = stitch_partitioned(sub, part, spacing, options.triangulation, arena, *transport, rank_of_part, first, last,
+                                          vertex_base, triangle_base, rep);
+      const BiteStats biting = sum_parts(sub, part, timings, rep);
+      Result r;
+      r.timings = timings;
+      r.timings.triangulation = ps.totals.triangulation_seconds;
+      r.timings.flips = ps.totals.flip_seconds;
+      r.timings.gaps = ps.totals.gap_seconds;
+      r.timings.smoothing = ps.totals.smoothing.seconds;
+      r.spacing = spacing.report();
+      r.biting = biting;
+      r.flips = ps.totals.flips;
+      r.smoothing = ps.totals.smoothing;
+      r.collapsed_points = ps.totals.collapsed_points;
+      r.gap_points = ps.totals.gap_points;
+      r.gap_passes = ps.totals.gap_passes;
+      r.merged_vertices = prepared.merged_vertices;
+      r.curves = prepared.curves;
+      finish_piece(std::move(ps), part, mine, vertex_base, triangle_base, prepared.domain.vertices.size(), ng, vertices, *transport,
+                   *partitioned);
+      r.domain = std::move(prepared.domain);
+      rep.timings.stitch = seconds_since(t0);
+      return finish(std::move(r));
+    }
     if (!gather_meshes(arena, *transport, sub, mesh_one)) {  // not rank 0: its share is sent
       rep.timings.parts = seconds_since(t0);
       Result r;

@@ -51,6 +51,41 @@ class MpiTransport final : public PartTransport {
     return all;
   }
 
+  // The sizes by MPI_Alltoall, then every message in pieces, received into place (non-blocking
+  // sends and receives, waited for together, so no pair of processes waits on the other).
+  std::vector<std::vector<std::byte>> all_to_all(std::vector<std::vector<std::byte>> to) const override {
+    constexpr int kTag = 3;
+    const auto n = static_cast<std::size_t>(size_);
+    if (to.size() != n) throw Error("MPI: all_to_all needs one message per process");
+    std::vector<std::uint64_t> out_sizes(n), in_sizes(n);
+    for (std::size_t r = 0; r < n; ++r) out_sizes[r] = to[r].size();
+    check(MPI_Alltoall(out_sizes.data(), 1, MPI_UINT64_T, in_sizes.data(), 1, MPI_UINT64_T, comm_), "MPI_Alltoall");
+    std::vector<std::vector<std::byte>> from(n);
+    std::vector<MPI_Request> requests;
+    for (std::size_t r = 0; r < n; ++r) {
+      if (static_cast<int>(r) == rank_) continue;
+      from[r].resize(in_sizes[r]);
+      for (std::size_t at = 0; at < in_sizes[r]; at += kPiece) {
+        requests.emplace_back();
+        check(MPI_Irecv(from[r].data() + at, static_cast<int>(std::min<std::size_t>(kPiece, in_sizes[r] - at)), MPI_BYTE,
+                        static_cast<int>(r), kTag, comm_, &requests.back()),
+              "MPI_Irecv");
+      }
+    }
+    for (std::size_t r = 0; r < n; ++r) {
+      if (static_cast<int>(r) == rank_) continue;
+      for (std::size_t at = 0; at < out_sizes[r]; at += kPiece) {
+        requests.emplace_back();
+        check(MPI_Isend(to[r].data() + at, static_cast<int>(std::min<std::size_t>(kPiece, out_sizes[r] - at)), MPI_BYTE,
+                        static_cast<int>(r), kTag, comm_, &requests.back()),
+              "MPI_Isend");
+      }
+    }
+    check(MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
+    from[static_cast<std::size_t>(rank_)] = std::move(to[static_cast<std::size_t>(rank_)]);
+    return from;
+  }
+
   // Rank 0 receives from rank 1, 2, ... in order.
   std::vector<std::vector<std::byte>> gather(std::vector<std::byte> mine) const override {
     constexpr int kSizeTag = 1, kDataTag = 2;

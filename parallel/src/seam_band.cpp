@@ -167,6 +167,8 @@ PairBand join_sides(const BandSide& a, const BandSide& b, const SeamPair& pair) 
   const std::size_t nv = band.vertices.size();
   band.x.resize(nv);
   band.metrics.resize(nv);
+  band.kind.resize(nv);
+  band.entity.resize(nv);
   band.movable.resize(nv);
   for (std::size_t i = 0; i < nv; ++i) {
     const std::uint32_t v = band.vertices[i];
@@ -178,6 +180,8 @@ PairBand join_sides(const BandSide& a, const BandSide& b, const SeamPair& pair) 
       if (!found) {
         band.x[i] = side->x[j];
         band.metrics[i] = side->metrics[j];
+        band.kind[i] = side->kind[j];
+        band.entity[i] = side->entity[j];
       }
       found = true;
       movable = movable && side->movable[j];

@@ -72,6 +72,8 @@ struct BandSide {
   std::vector<std::uint32_t> vertices;                  // ids, increasing
   std::vector<Vec2> x;
   std::vector<Metric> metrics;
+  std::vector<PointKind> kind;
+  std::vector<std::int32_t> entity;   // in the partitioned domain's numbering
   std::vector<std::uint8_t> movable;  // its own interior point or the pair's seam point, every triangle on this side the pair's
 };
 
@@ -86,6 +88,8 @@ struct PairBand {
   std::vector<std::uint32_t> vertices;                  // ids, in order of first use by t2v
   std::vector<Vec2> x;
   std::vector<Metric> metrics;
+  std::vector<PointKind> kind;
+  std::vector<std::int32_t> entity;
   std::vector<std::uint8_t> movable;
 };
 

@@ -12,6 +12,7 @@
 #include "bitemesh/core/triangulation/smoothing.hpp"
 #include "bitemesh/core/storage.hpp"
 #include "seam_band.hpp"
+#include "wire.hpp"
 
 namespace bitemesh::parallel {
 namespace {
@@ -36,7 +37,9 @@ SeamEdges seam_edges(const Partition& part, const Packing& guard, std::vector<st
 }
 
 // The subregions' meshes in one triangulation: the protection points first (ng of them), then
-// each subregion's own vertices; triangles in subregion order.
+// each subregion's own vertices; triangles in subregion order. On one process it holds every
+// subregion; in a partitioned run, a process's run of them, and the vertices of others that the
+// stitch brings into its triangles (ghosts, after its own).
 struct Merged {
   ConstrainedTriangulation ct;
   std::vector<Metric> metrics;
@@ -46,26 +49,52 @@ struct Merged {
   std::vector<int> edge_refs;
   std::vector<std::uint8_t> own_on_boundary;  // own points a subregion put on a segment: they stay
   std::vector<std::uint32_t> first_triangle;  // of each subregion held, and the total
-  std::uint32_t ng = 0;
+  std::uint32_t ng = 0, own = 0;
   // Where the held subregions sit in the whole mesh (all of them on one process: 0, ng, 0): the
   // first one's index, its first own vertex's id, its first triangle's id.
   std::uint32_t first_part = 0, vertex_base = 0, triangle_base = 0;
+  std::vector<std::uint32_t> ghost_ids;                    // after the own vertices
+  std::unordered_map<std::uint32_t, std::uint32_t> ghosts;  // id -> local
 
-  std::uint32_t global_vertex(std::uint32_t v) const { return v < ng ? v : v - ng + vertex_base; }
-  std::uint32_t local_vertex(std::uint32_t g) const { return g < ng ? g : g - vertex_base + ng; }
+  bool holds(std::uint32_t g) const { return g < ng || (g >= vertex_base && g - vertex_base < own); }
+  std::uint32_t global_vertex(std::uint32_t v) const {
+    return v < ng ? v : v < ng + own ? v - ng + vertex_base : ghost_ids[v - ng - own];
+  }
+  std::uint32_t local_vertex(std::uint32_t g) const { return holds(g) ? (g < ng ? g : g - vertex_base + ng) : ghosts.at(g); }
   std::uint32_t global_triangle(std::uint32_t t) const { return t + triangle_base; }
   std::uint32_t local_triangle(std::uint32_t g) const { return g - triangle_base; }
+  bool holds_triangle(std::uint32_t g) const { return g >= triangle_base && g - triangle_base < ct.tri.t2v.size(); }
+  // Local id of vertex g, made a ghost if it is not held.
+  std::uint32_t vertex_for(std::uint32_t g, const Vec2& x, const Metric& metric, PointKind k, std::int32_t e) {
+    if (holds(g)) return local_vertex(g);
+    const auto [it, added] = ghosts.try_emplace(g, static_cast<std::uint32_t>(ct.tri.vertices.size()));
+    if (added) {
+      ghost_ids.push_back(g);
+      ct.tri.vertices.push_back(x);
+      metrics.push_back(metric);
+      kind.push_back(k);
+      entity.push_back(e);
+      own_on_boundary.push_back(1);
+    }
+    return it->second;
+  }
 };
 
 // The copies go one array at a time, one task per subregion (disjoint ranges), and each
 // subregion's copy of an array is freed before the next array is allocated: the merge holds the
 // parts plus one merged array, never the mesh twice (docs/memory.md).
-Merged merge(Subregions& sub, const SeamEdges& open, const Arena& arena) {
-  std::vector<Piece>& pieces = sub.pieces;
+// Subregions first..last-1 (every one: 0, K), whose first own vertex and first triangle are
+// vertex_base and triangle_base in the whole mesh (ng and 0 for the first subregion).
+Merged merge(Subregions& sub, const SeamEdges& open, const Arena& arena, std::uint32_t first, std::uint32_t last,
+             std::uint32_t vertex_base, std::uint32_t triangle_base) {
+  std::span<Piece> pieces = std::span(sub.pieces).subspan(first, last - first);
   const Packing& guard = sub.guard;
   const std::size_t k = pieces.size();
   Merged m;
-  m.ng = m.vertex_base = static_cast<std::uint32_t>(guard.size());
+  m.ng = static_cast<std::uint32_t>(guard.size());
+  m.first_part = first;
+  m.vertex_base = vertex_base;
+  m.triangle_base = triangle_base;
   const std::uint32_t ng = m.ng;
   std::vector<std::uint32_t> first_own(k + 1, ng);
   m.first_triangle.assign(k + 1, 0);
@@ -77,6 +106,7 @@ Merged merge(Subregions& sub, const SeamEdges& open, const Arena& arena) {
     m.first_triangle[p + 1] = m.first_triangle[p] + static_cast<std::uint32_t>(pc.triangles);
   }
   const std::size_t nv = first_own[k], nt = m.first_triangle[k];
+  m.own = static_cast<std::uint32_t>(nv - ng);
   auto global = [&](std::size_t p, std::uint32_t v) {
     const auto nfixed = static_cast<std::uint32_t>(pieces[p].fixed_global.size());
     return v < nfixed ? pieces[p].fixed_global[v] : first_own[p] + (v - nfixed);
@@ -309,6 +339,8 @@ BandSide side_of(const Merged& m, const Labels& l, const std::vector<SeamPair>& 
     out.vertices.push_back(m.global_vertex(v));
     out.x.push_back(tri.vertices[v]);
     out.metrics.push_back(m.metrics[v]);
+    out.kind.push_back(m.kind[v]);
+    out.entity.push_back(m.entity[v]);
     const auto st = std::lower_bound(star.begin(), star.end(), std::make_pair(v, std::uint32_t{0}));
     const bool exclusive = st != star.end() && st->first == v && st->second == q;
     const bool own = v >= m.ng && !m.own_on_boundary[v - m.ng];
@@ -327,26 +359,38 @@ struct Outside {
   bool operator<(const Outside& o) const { return key < o.key; }
 };
 
-// Writes a stitched band's triangles and vertices back into the merged mesh (which holds both of
-// its sides): its triangles, their neighbours within the band, and the moved vertices. Returns
-// the band's sides that leave it, for rejoin().
+// Writes a stitched band back into the merged mesh: the triangles it holds (on one process, all),
+// their neighbours within the band, and the moved vertices it holds; a vertex of another process
+// that one of its triangles now uses becomes a ghost. Returns the band's sides that leave it, for
+// rejoin(). Not concurrently with another write_back that may make ghosts.
 std::vector<Outside> write_back(Merged& m, const PairBand& band) {
   Triangulation& tri = m.ct.tri;
+  std::unordered_map<std::uint32_t, std::uint32_t> index;  // band vertex of an id
+  for (std::uint32_t i = 0; i < band.vertices.size(); ++i) index.emplace(band.vertices[i], i);
   std::vector<Outside> open;
   for (std::size_t i = 0; i < band.triangles.size(); ++i) {
+    if (!m.holds_triangle(band.triangles[i])) continue;
     const std::uint32_t t = m.local_triangle(band.triangles[i]);
-    for (int s = 0; s < 3; ++s) tri.t2v[t][s] = m.local_vertex(band.t2v[i][s]);
+    for (int s = 0; s < 3; ++s) {
+      const std::uint32_t g = band.t2v[i][s], j = index.at(g);
+      tri.t2v[t][s] = m.vertex_for(g, band.x[j], band.metrics[j], band.kind[j], band.entity[j]);
+    }
     m.ct.t2c[t] = band.t2c[i];
     for (int s = 0; s < 3; ++s) {
-      if (band.t2t[i][s] != kNone) {
-        tri.t2t[t][s] = m.local_triangle(band.triangles[band.t2t[i][s]]);
+      const std::uint32_t u = band.t2t[i][s];
+      if (u != kNone && m.holds_triangle(band.triangles[u])) {
+        tri.t2t[t][s] = m.local_triangle(band.triangles[u]);
+        continue;
+      }
+      if (u != kNone) {  // the other side, on another process: no neighbour here
+        tri.t2t[t][s] = kNone;
         continue;
       }
       open.push_back({edge_key(tri.t2v[t][(s + 1) % 3], tri.t2v[t][(s + 2) % 3]), t, s});
     }
   }
   for (std::size_t i = 0; i < band.vertices.size(); ++i)
-    if (band.movable[i]) {
+    if (band.movable[i] && m.holds(band.vertices[i])) {
       const std::uint32_t v = m.local_vertex(band.vertices[i]);
       tri.vertices[v] = band.x[i];
       m.metrics[v] = band.metrics[i];
@@ -424,7 +468,7 @@ PackingMesh stitch(Subregions& sub, const Partition& part, const ControlSpacing&
                    const Arena& arena, ParallelReport& rep) {
   std::vector<std::uint8_t> is_seam_edge_point;
   SeamEdges open = seam_edges(part, sub.guard, is_seam_edge_point);
-  Merged m = merge(sub, open, arena);
+  Merged m = merge(sub, open, arena, 0, static_cast<std::uint32_t>(sub.pieces.size()), static_cast<std::uint32_t>(sub.guard.size()), 0);
   PackingMesh out = part_totals(sub.pieces);
   const std::vector<SeamPair> pairs = seam_pairs(part, sub.guard);
   Labels labels = label_sides(m, pairs, arena);
@@ -488,6 +532,163 @@ PackingMesh stitch(Subregions& sub, const Partition& part, const ControlSpacing&
   }
   m = Merged{};  // otherwise the adjacency is not needed past the stitch
   release_free_memory();
+  return out;
+}
+
+namespace {
+
+// A band's side (BandSide), or a stitched band (PairBand) as the process of its b side needs it
+// back: the two have the same arrays.
+template <class Band>
+void write_band(wire::Writer& w, const Band& b) {
+  w.array(b.triangles);
+  w.array(b.t2v);
+  w.array(b.t2t);
+  w.array(b.t2c);
+  w.array(b.vertices);
+  w.array(b.x);
+  w.array(b.metrics);
+  w.array(b.kind);
+  w.array(b.entity);
+  w.array(b.movable);
+}
+template <class Band>
+void read_band(wire::Reader& r, Band& b) {
+  r.array(b.triangles);
+  r.array(b.t2v);
+  r.array(b.t2t);
+  r.array(b.t2c);
+  r.array(b.vertices);
+  r.array(b.x);
+  r.array(b.metrics);
+  r.array(b.kind);
+  r.array(b.entity);
+  r.array(b.movable);
+}
+
+}  // namespace
+
+PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const ControlSpacing& spacing,
+                               const TriangulateOptions& options, const Arena& arena, const PartTransport& transport,
+                               const std::vector<int>& rank_of_part, std::uint32_t first, std::uint32_t last,
+                               std::uint32_t vertex_base, std::uint32_t triangle_base, ParallelReport& rep) {
+  std::vector<std::uint8_t> is_seam_edge_point;
+  SeamEdges open = seam_edges(part, sub.guard, is_seam_edge_point);
+  Merged m = merge(sub, open, arena, first, last, vertex_base, triangle_base);
+  PieceStitch out;
+  out.totals = part_totals(sub.pieces);
+  const std::vector<SeamPair> pairs = seam_pairs(part, sub.guard);
+  const Labels labels = label_sides(m, pairs, arena);
+  const std::size_t np = pairs.size();
+  auto held = [&](std::uint32_t p) { return p >= first && p < last; };
+  // The sides held here; the b sides of pairs whose a is elsewhere go to a's process.
+  std::vector<std::array<BandSide, 2>> sides(np);
+  std::vector<std::uint32_t> mine;  // pairs whose a is held here: stitched here
+  for (std::uint32_t q = 0; q < np; ++q) {
+    if (held(pairs[q].a)) mine.push_back(q);
+    rep.seam_edges += held(pairs[q].a) ? pairs[q].edges.size() : 0;
+  }
+  arena.run(np, [&](std::size_t q) {
+    for (int side = 0; side < 2; ++side)
+      if (held(side == 0 ? pairs[q].a : pairs[q].b)) sides[q][side] = side_of(m, labels, pairs, static_cast<std::uint32_t>(q), side);
+  });
+  const auto ranks = static_cast<std::size_t>(transport.size());
+  std::vector<std::vector<std::byte>> to(ranks);
+  for (std::uint32_t q = 0; q < np; ++q) {
+    if (!held(pairs[q].b) || held(pairs[q].a)) continue;
+    wire::Writer w(to[static_cast<std::size_t>(rank_of_part[pairs[q].a])]);
+    w.value(q);
+    write_band(w, sides[q][1]);
+    sides[q][1] = BandSide{};
+  }
+  std::vector<std::vector<std::byte>> from = transport.all_to_all(std::move(to));
+  for (std::size_t r = 0; r < ranks; ++r) {
+    wire::Reader rd(from[r]);
+    while (!rd.done()) {
+      const auto q = rd.value<std::uint32_t>();
+      if (q >= np || !held(pairs[q].a) || rank_of_part[pairs[q].b] != static_cast<int>(r))
+        throw InternalError("parallel transport: a band side arrived for a pair not stitched here");
+      read_band(rd, sides[q][1]);
+    }
+  }
+  from.clear();
+  // The pairs stitched here, concurrently; written back in pair order (ghosts are made then).
+  std::vector<PairBand> bands(np);
+  std::vector<PairReport> reports(mine.size());
+  arena.run(mine.size(), [&](std::size_t i) {
+    const std::uint32_t q = mine[i];
+    bands[q] = join_sides(sides[q][0], sides[q][1], pairs[q]);
+    sides[q] = {};
+    reports[i] = stitch_pair(bands[q], pairs[q], spacing, options);
+  });
+  to.assign(ranks, {});
+  for (const std::uint32_t q : mine) {
+    write_back(m, bands[q]);
+    if (held(pairs[q].b)) continue;
+    wire::Writer w(to[static_cast<std::size_t>(rank_of_part[pairs[q].b])]);
+    w.value(q);
+    write_band(w, bands[q]);
+    bands[q] = PairBand{};
+  }
+  from = transport.all_to_all(std::move(to));
+  for (std::size_t r = 0; r < ranks; ++r) {
+    wire::Reader rd(from[r]);
+    while (!rd.done()) {
+      const auto q = rd.value<std::uint32_t>();
+      if (q >= np || !held(pairs[q].b) || rank_of_part[pairs[q].a] != static_cast<int>(r))
+        throw InternalError("parallel transport: a stitched band arrived for a pair not held here");
+      PairBand band;
+      read_band(rd, band);
+      write_back(m, band);
+    }
+  }
+  from.clear();
+  const PairReport stitched = total_of(reports);
+  rep.stitch_flips = stitched.flips;
+  rep.stitch_moves = stitched.moves;
+  out.totals.flips.flips += stitched.flips;
+  out.totals.flips.converged = stitched.converged;
+  out.totals.smoothing.moves += stitched.moves;
+
+  // The piece: its own vertices first, then the others its triangles use, by id.
+  const std::uint32_t nlocal = static_cast<std::uint32_t>(m.ct.tri.vertices.size());
+  std::vector<std::uint8_t> used(nlocal, 0);
+  for (const auto& tv : m.ct.tri.t2v)
+    for (const std::uint32_t v : tv) used[v] = 1;
+  std::vector<std::uint32_t> others;  // local ids of the used vertices outside the own range
+  for (std::uint32_t v = 0; v < nlocal; ++v)
+    if (used[v] && (v < m.ng || v >= m.ng + m.own)) others.push_back(v);
+  std::sort(others.begin(), others.end(), [&](std::uint32_t a, std::uint32_t b) { return m.global_vertex(a) < m.global_vertex(b); });
+  std::vector<std::uint32_t> renumber(nlocal, kNone);
+  for (std::uint32_t i = 0; i < m.own; ++i) renumber[m.ng + i] = i;
+  for (std::uint32_t i = 0; i < others.size(); ++i) renumber[others[i]] = m.own + i;
+  PackingMesh& pm = out.mesh;
+  pm.mesh.source = part.domain.source;
+  const std::uint32_t n = m.own + static_cast<std::uint32_t>(others.size());
+  pm.mesh.vertices.resize(n);
+  pm.kind.resize(n);
+  pm.entity.resize(n);
+  pm.metrics.resize(n);
+  for (std::uint32_t v = 0; v < nlocal; ++v) {
+    const std::uint32_t w = renumber[v];
+    if (w == kNone) continue;
+    pm.mesh.vertices[w] = m.ct.tri.vertices[v];
+    pm.kind[w] = m.kind[v];
+    pm.entity[w] = m.entity[v];
+    pm.metrics[w] = m.metrics[v];
+  }
+  pm.mesh.t2v = std::move(m.ct.tri.t2v);
+  for (auto& tv : pm.mesh.t2v)
+    for (auto& v : tv) v = renumber[v];
+  pm.mesh.e2v = std::move(m.e2v);
+  for (auto& e : pm.mesh.e2v)
+    for (auto& v : e) {
+      if (renumber[v] == kNone) throw InternalError("parallel stitch: a boundary edge's vertex is on no triangle of its piece");
+      v = renumber[v];
+    }
+  pm.mesh.edge_refs = std::move(m.edge_refs);
+  out.own_vertices = m.own;
+  for (const std::uint32_t v : others) out.other_vertices.push_back(m.global_vertex(v));
   return out;
 }
 

@@ -7,6 +7,7 @@
 #include "bitemesh/core/pipeline.hpp"
 #include "bitemesh/parallel/generate.hpp"
 #include "bitemesh/parallel/partition.hpp"
+#include "distributed.hpp"
 #include "subregions.hpp"
 
 namespace bitemesh::parallel {
@@ -21,5 +22,24 @@ namespace bitemesh::parallel {
 // \throws InternalError if a seam edge is not shared by exactly two subregions.
 PackingMesh stitch(Subregions& sub, const Partition& part, const ControlSpacing& spacing, const TriangulateOptions& options,
                    const Arena& arena, ParallelReport& rep);
+
+// One process's piece of a partitioned run: its mesh (own vertices first, then the others it
+// uses, by id), with the ids of those others, and the parts' totals with its stitch's.
+struct PieceStitch {
+  PackingMesh mesh;
+  PackingMesh totals;  // counts and reports of the subregions held here, and of the pairs stitched here
+  std::uint32_t own_vertices = 0;
+  std::vector<std::uint64_t> other_vertices;
+};
+
+// stitch() for a partitioned run: this process holds subregions first..last-1, meshed, whose
+// first own vertex and first triangle have ids vertex_base and triangle_base in the whole mesh.
+// Each pair is stitched by the process of its a (seam_band.hpp): the process of b sends its side
+// there and gets the stitched band back (two all-to-all exchanges), so the piece's triangles are
+// those the same ids hold in the mesh stitch() makes.
+PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const ControlSpacing& spacing,
+                               const TriangulateOptions& options, const Arena& arena, const PartTransport& transport,
+                               const std::vector<int>& rank_of_part, std::uint32_t first, std::uint32_t last,
+                               std::uint32_t vertex_base, std::uint32_t triangle_base, ParallelReport& rep);
 
 }  // namespace bitemesh::parallel

@@ -25,7 +25,8 @@ namespace {
 // `ranks` threads exchanging through slots; a barrier before and after each exchange.
 class SharedMemory {
  public:
-  explicit SharedMemory(int ranks) : ranks_(ranks), slots_(static_cast<std::size_t>(ranks)), sync_(ranks) {}
+  explicit SharedMemory(int ranks)
+      : ranks_(ranks), slots_(static_cast<std::size_t>(ranks)), boxes_(static_cast<std::size_t>(ranks * ranks)), sync_(ranks) {}
   int ranks() const { return ranks_; }
   std::vector<std::vector<std::byte>> exchange(int rank, std::vector<std::byte> mine, bool everyone) {
     slots_[static_cast<std::size_t>(rank)] = std::move(mine);
@@ -35,10 +36,20 @@ class SharedMemory {
     sync_.arrive_and_wait();
     return all;
   }
+  std::vector<std::vector<std::byte>> all_to_all(int rank, std::vector<std::vector<std::byte>> to) {
+    const auto n = static_cast<std::size_t>(ranks_);
+    for (std::size_t r = 0; r < n; ++r) boxes_[static_cast<std::size_t>(rank) * n + r] = std::move(to[r]);
+    sync_.arrive_and_wait();
+    std::vector<std::vector<std::byte>> from(n);
+    for (std::size_t r = 0; r < n; ++r) from[r] = std::move(boxes_[r * n + static_cast<std::size_t>(rank)]);
+    sync_.arrive_and_wait();
+    return from;
+  }
 
  private:
   int ranks_;
   std::vector<std::vector<std::byte>> slots_;
+  std::vector<std::vector<std::byte>> boxes_;  // [from * ranks + to]
   std::barrier<> sync_;
 };
 
@@ -52,6 +63,9 @@ class ThreadTransport final : public PartTransport {
   }
   std::vector<std::vector<std::byte>> gather(std::vector<std::byte> mine) const override {
     return shared_.exchange(rank_, std::move(mine), false);
+  }
+  std::vector<std::vector<std::byte>> all_to_all(std::vector<std::vector<std::byte>> to) const override {
+    return shared_.all_to_all(rank_, std::move(to));
   }
 
  private:
@@ -178,6 +192,73 @@ TEST(Distributed, PointsDroppedAcrossSeamsAreTheSingleProcessOnes) {
     for (const auto& e : run.errors) ASSERT_FALSE(e) << message_of(e);
     EXPECT_EQ(run.reports[0].dropped, single_report.dropped);
     EXPECT_TRUE(bytes_of(run.results[0].mesh) == bytes_of(single.mesh)) << "rank 0 has another mesh";
+  }
+}
+
+struct Pieces {
+  std::vector<PartitionedResult> results;
+  std::vector<std::exception_ptr> errors;
+};
+
+Pieces run_partitioned(int ranks, const Domain& d, const MetricField* metric, const Options& o, const ParallelOptions& po) {
+  SharedMemory shared(ranks);
+  Pieces run;
+  run.results.resize(static_cast<std::size_t>(ranks));
+  run.errors.resize(static_cast<std::size_t>(ranks));
+  std::vector<std::thread> threads;
+  for (int rank = 0; rank < ranks; ++rank)
+    threads.emplace_back([&, rank] {
+      const auto i = static_cast<std::size_t>(rank);
+      try {
+        const ThreadTransport transport(shared, rank);
+        run.results[i] = generate_partitioned(d, metric, o, po, nullptr, transport);
+      } catch (...) {
+        run.errors[i] = std::current_exception();
+      }
+    });
+  for (std::thread& t : threads) t.join();
+  return run;
+}
+
+// The partitioned output (no process gathers the mesh): the pieces, put together by their ids,
+// are the single-process mesh byte for byte, whatever the number of processes; each piece holds
+// only its share; every vertex a piece uses beyond its own range is listed, by increasing id.
+TEST(Distributed, PartitionedPiecesMakeTheSingleProcessMesh) {
+  for (const Case& c : {Case{"square", "aniso", 5}, Case{"naca0012", "wall", 6}, Case{"annulus", "wall", 4}}) {
+    SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
+    const Domain d = builtin_domain(c.domain);
+    const auto metric = builtin_metric(c.metric, d);
+    Options o;
+    ParallelOptions po;
+    po.threads = 1;
+    po.partition.parts = c.parts;
+    const Result single = generate(d, metric.get(), o, po);
+    const std::string reference = bytes_of(single.mesh);
+    for (const int ranks : {1, 2, 3, 4}) {
+      SCOPED_TRACE(std::to_string(ranks) + " processes");
+      Pieces run = run_partitioned(ranks, d, metric.get(), o, po);
+      for (const auto& e : run.errors) ASSERT_FALSE(e) << message_of(e);
+      const PartitionedResult& root = run.results[0];
+      ASSERT_EQ(root.pieces.size(), static_cast<std::size_t>(ranks));
+      EXPECT_EQ(root.vertices, single.mesh.vertices.size());
+      EXPECT_EQ(root.triangles, single.mesh.t2v.size());
+      std::vector<MeshPiece> pieces;
+      std::size_t triangles = 0;
+      for (PartitionedResult& r : run.results) {
+        EXPECT_TRUE(std::is_sorted(r.piece.other_vertices.begin(), r.piece.other_vertices.end()));
+        EXPECT_EQ(r.piece.mesh.vertices.size(), r.piece.own_vertices + r.piece.other_vertices.size());
+        if (ranks > 1) {
+          EXPECT_LT(r.piece.mesh.t2v.size(), single.mesh.t2v.size());
+        }
+        triangles += r.piece.mesh.t2v.size();
+        pieces.push_back(std::move(r.piece));
+      }
+      EXPECT_EQ(triangles, single.mesh.t2v.size());
+      const Mesh whole = assemble_pieces(root, std::move(pieces));
+      EXPECT_TRUE(bytes_of(whole) == reference) << "the pieces make another mesh";
+      EXPECT_EQ(whole.required_vertices, single.mesh.required_vertices);
+      EXPECT_EQ(whole.triangle_refs, single.mesh.triangle_refs);
+    }
   }
 }
 
