@@ -4,7 +4,7 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 
 set(BITEMESH_CLI_SOURCES cli/main.cpp cli/common.cpp cli/report.cpp cli/mesh.cpp cli/quality.cpp cli/spacing.cpp
-                         cli/demo.cpp cli/info.cpp)
+                         cli/demo.cpp cli/info.cpp cli/merge.cpp)
 
 # bitemesh_command_line(<target> <output name>): the command line over the library.
 function(bitemesh_command_line target name)

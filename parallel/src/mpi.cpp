@@ -125,4 +125,10 @@ Result generate_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metr
   return generate_distributed(domain, metric, options, parallel, report, &transport);
 }
 
+PartitionedResult generate_partitioned_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metric, const Options& options,
+                                           const ParallelOptions& parallel, ParallelReport* report) {
+  const MpiTransport transport(comm);
+  return generate_partitioned(domain, metric, options, parallel, report, transport);
+}
+
 }  // namespace bitemesh::parallel

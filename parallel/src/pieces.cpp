@@ -34,11 +34,14 @@ int range_owner(const std::vector<PieceSummary>& pieces, std::uint64_t g) {
 // Every piece in rank order assembled into the mesh of the whole: the one a single process makes.
 Mesh assemble(const std::vector<PieceSummary>& summaries, std::vector<Mesh>& meshes, std::uint64_t vertices, std::uint64_t triangles,
               const std::string& where) {
+  auto fail = [&](const std::string& what) { throw InvalidInput(what, {where, 0, ""}); };
+  std::uint64_t held = 0;  // the count is not trusted for allocation: every vertex is in some piece
+  for (const Mesh& m : meshes) held += m.vertices.size();
+  if (vertices > held) fail("the manifest says " + std::to_string(vertices) + " vertices; its pieces hold " + std::to_string(held));
   Mesh whole;
   whole.vertices.resize(vertices);
   whole.vertex_refs.assign(vertices, 0);
   std::vector<std::uint8_t> seen(vertices, 0);
-  auto fail = [&](const std::string& what) { throw InvalidInput(what, {where, 0, ""}); };
   for (std::size_t r = 0; r < meshes.size(); ++r) {
     const PieceSummary& s = summaries[r];
     Mesh& m = meshes[r];
@@ -168,30 +171,34 @@ Mesh merge_pieces(const std::string& manifest_path) {
   std::vector<Mesh> meshes;
   for (const json& p : j["pieces"]) {
     const std::string where = manifest_path + " (piece " + std::to_string(summaries.size()) + ")";
-    PieceSummary s;
-    s.rank = static_cast<int>(summaries.size());
-    s.vertices = count_of(p, "vertices", where);
-    s.first_vertex = count_of(p, "first_vertex", where);
-    s.own_vertices = count_of(p, "own_vertices", where);
-    s.first_triangle = count_of(p, "first_triangle", where);
-    s.first_edge = count_of(p, "first_edge", where);
-    if (!p.contains("other_vertices") || !p["other_vertices"].is_array())
-      throw InvalidInput("a piece has no other_vertices", {where, 0, "other_vertices"});
-    s.other_vertices = p["other_vertices"].get<std::vector<std::uint64_t>>();
-    if (!std::is_sorted(s.other_vertices.begin(), s.other_vertices.end()))
-      throw InvalidInput("a piece's other_vertices are not increasing", {where, 0, "other_vertices"});
-    std::string file;
-    for (const json& f : p.value("files", json::array())) {
-      const std::string name = f.get<std::string>();
-      if (name.ends_with(".mesh") || name.ends_with(".meshb")) {
-        file = (dir / name).string();
-        break;
+    try {
+      PieceSummary s;
+      s.rank = static_cast<int>(summaries.size());
+      s.vertices = count_of(p, "vertices", where);
+      s.first_vertex = count_of(p, "first_vertex", where);
+      s.own_vertices = count_of(p, "own_vertices", where);
+      s.first_triangle = count_of(p, "first_triangle", where);
+      s.first_edge = count_of(p, "first_edge", where);
+      if (!p.contains("other_vertices") || !p["other_vertices"].is_array())
+        throw InvalidInput("a piece has no other_vertices", {where, 0, "other_vertices"});
+      s.other_vertices = p["other_vertices"].get<std::vector<std::uint64_t>>();
+      if (!std::is_sorted(s.other_vertices.begin(), s.other_vertices.end()))
+        throw InvalidInput("a piece's other_vertices are not increasing", {where, 0, "other_vertices"});
+      std::string file;
+      for (const json& f : p.value("files", json::array())) {
+        const std::string name = f.get<std::string>();
+        if (name.ends_with(".mesh") || name.ends_with(".meshb")) {
+          file = (dir / name).string();
+          break;
+        }
       }
+      if (file.empty())
+        throw InvalidInput("a piece has no .mesh or .meshb file to merge (write the pieces with -o STEM.mesh)", {where, 0, "files"});
+      meshes.push_back(read_mesh_path(file));
+      summaries.push_back(std::move(s));
+    } catch (const json::exception& e) {  // a value of the wrong type
+      throw InvalidInput(std::string("a piece's entry is malformed: ") + e.what(), {where, 0, ""});
     }
-    if (file.empty())
-      throw InvalidInput("a piece has no .mesh or .meshb file to merge (write the pieces with -o STEM.mesh)", {where, 0, "files"});
-    meshes.push_back(read_mesh_path(file));
-    summaries.push_back(std::move(s));
   }
   return assemble(summaries, meshes, vertices, triangles, manifest_path);
 }

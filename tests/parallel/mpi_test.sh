@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 # The MPI driver end to end: bitemesh-mpi under mpirun writes the same file, byte for byte, as
-# bitemesh on one process, for 2 and 3 processes and 1 or 2 threads each; a bad input fails with
-# the single-process exit code and its message printed once.
+# bitemesh on one process, for 2 and 3 processes and 1 or 2 threads each; with --partitioned the
+# merged pieces are that file too, for 1 to 4 processes; a bad input fails with the
+# single-process exit code and its message printed once.
 # usage: mpi_test.sh MPIEXEC BITEMESH BITEMESH_MPI WORKDIR
 set -euo pipefail
 mpiexec=$1 single=$2 multi=$3 work=$4
@@ -24,6 +25,43 @@ same_mesh square 2 1 square --size 0.003 --parts 5
 same_mesh naca 3 1 naca0012 --metric wall --parts 6
 same_mesh annulus 2 2 annulus --metric aniso --parts 4
 
+# Partitioned output: no process gathers the mesh; each writes its piece, rank 0 the manifest.
+# Merged, the pieces are bitemesh's file byte for byte, for 1 to 4 processes; the manifest's
+# interface tables agree with the pieces (check_parts.py).
+python=$(command -v /usr/bin/python3 || command -v python3)
+here=$(dirname "$0")
+partitioned() {  # name bitemesh-arguments...
+  local name=$1
+  shift
+  "$single" mesh "$@" --threads 1 -o "$work/$name.single.mesh" -q
+  for n in 1 2 3 4; do
+    rm -f "$work/$name".p*
+    "$mpiexec" -n "$n" "$multi" mesh "$@" --threads 1 --partitioned -o "$work/$name.p.mesh" -o "$work/$name.p.vtu" -q
+    [ -f "$work/$name.p.parts.json" ] && [ -f "$work/$name.p.pvtu" ] || { echo "$name: no manifest or .pvtu for $n processes"; exit 1; }
+    for ((r = 0; r < n; r++)); do [ -f "$work/$name.p.$r.mesh" ] || { echo "$name: no piece $r of $n"; exit 1; }; done
+    "$single" merge "$work/$name.p.parts.json" -o "$work/$name.merged.mesh" -q
+    cmp "$work/$name.single.mesh" "$work/$name.merged.mesh"
+    "$python" "$here/check_parts.py" "$work/$name.p.parts.json" > /dev/null
+    echo "$name: $n processes, partitioned: the merged pieces are the single-process mesh"
+  done
+}
+partitioned square-part square --size 0.003 --parts 5
+partitioned annulus-part annulus --metric wall --parts 4
+partitioned naca-part naca0012 --metric wall --parts 6
+
+# A partitioned run refuses what it cannot do yet, with the message once.
+set +e
+"$mpiexec" -n 2 "$multi" mesh square --size 0.01 --partitioned --report "$work/r.json" -o "$work/r.mesh" -q 2> "$work/part.err"
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || { echo "partitioned --report: exit code $rc, not 2"; cat "$work/part.err"; exit 1; }
+[ "$(grep -c "no quality report yet" "$work/part.err")" -eq 1 ] || { echo "partitioned --report: message not once"; cat "$work/part.err"; exit 1; }
+set +e
+"$single" mesh square --partitioned -o "$work/r.mesh" -q 2> "$work/part1.err"
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "bitemesh-mpi" "$work/part1.err" || { echo "bitemesh --partitioned: not refused"; exit 1; }
+
 # A bad metric: exit code 2, as bitemesh, and the message once (from rank 0 only).
 set +e
 "$mpiexec" -n 2 "$multi" mesh square --size -1 -q 2> "$work/bad.err"
@@ -33,3 +71,10 @@ set -e
 count=$(grep -c "sizes must be finite and positive" "$work/bad.err" || true)
 [ "$count" -eq 1 ] || { echo "bad metric: the message was printed $count times"; cat "$work/bad.err"; exit 1; }
 echo "bad metric: exit code 2, one message"
+set +e
+"$mpiexec" -n 3 "$multi" mesh square --size -1 --partitioned -o "$work/bad.mesh" -q 2> "$work/bad-part.err"
+rc=$?
+set -e
+count=$(grep -c "sizes must be finite and positive" "$work/bad-part.err" || true)
+[ "$rc" -eq 2 ] && [ "$count" -eq 1 ] || { echo "bad metric, partitioned: exit code $rc, $count messages"; cat "$work/bad-part.err"; exit 1; }
+echo "bad metric, partitioned: exit code 2, one message"

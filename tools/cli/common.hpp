@@ -21,6 +21,7 @@ int run_info(const std::vector<std::string>& args);
 int run_spacing(const std::vector<std::string>& args);
 int run_mesh(const std::vector<std::string>& args);
 int run_quality(const std::vector<std::string>& args);
+int run_merge(const std::vector<std::string>& args);
 
 bool ends_with(const std::string& s, const std::string& suffix);
 double deg(double rad);

@@ -31,6 +31,7 @@ void usage(std::ostream& out) {
          "  mesh    mesh a domain for a metric: the main job (try: bitemesh mesh naca0012 --metric wall\n"
          "          -o naca.msh -o naca.svg)\n"
          "  quality judge any mesh against a metric\n"
+         "  merge   put the pieces of a partitioned run (bitemesh-mpi mesh --partitioned) together\n"
          "  demo    the metric algebra of Section 4 on two metrics (sum, intersection, union,\n"
          "          with radii and angles)\n"
          "  spacing read a domain and a metric, build the control spacing, print its budget\n"
@@ -92,6 +93,7 @@ int main(int argc, char** argv) {
     if (command == "spacing") return run_spacing(args);
     if (command == "mesh") return run_mesh(args);
     if (command == "quality") return run_quality(args);
+    if (command == "merge") return run_merge(args);
     if (command == "--help" || command == "-h" || command == "help") {
       usage(std::cout);
       return kExitOk;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // bitemesh mesh: the main job. Parses the request, meshes it through the parallel pipeline (or,
 // in bitemesh-mpi, the MPI driver), writes the outputs and prints the summary.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include "bitemesh/core/io/atomic_file.hpp"
 #include "bitemesh/core/error.hpp"
@@ -44,6 +46,7 @@ struct MeshRequest {
   Options options;
   parallel::ParallelOptions parallel;
   bool quiet = false, keep_boundary = false;
+  bool partitioned = false;  // --partitioned: bitemesh-mpi's processes each write their piece
   bool ignore_parameter_file = false;  // --ignore-parameter-file: mesh although IN.mmg2d is beside IN.mesh
   std::vector<int> required_markers;
   std::vector<double> window;  // of the .svg outputs; empty: all
@@ -93,6 +96,17 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
   for (const std::string& spec : q.transfer_specs) inputs.push_back(spec.substr(0, spec.find('=')));  // --transfer's INs
   // The target count: the metric scaled until the mesh has it; a Hessian metric is Lp-normalised to
   // it first.
+  if (q.partitioned) {
+#ifndef BITEMESH_MPI_DRIVER
+    throw InvalidInput("a partitioned run is the MPI driver's: run bitemesh-mpi under mpirun", {{}, 0, "--partitioned"});
+#endif
+    // Not measured yet: the report by reductions is to come (docs/parallel.md, "Partitioned output").
+    if (!q.report.empty())
+      throw InvalidInput("a partitioned run has no quality report yet: bitemesh merge the pieces, then bitemesh quality",
+                         {{}, 0, "--report"});
+    if (!q.transfer_specs.empty())
+      throw InvalidInput("solutions are not carried over in a partitioned run yet", {{}, 0, "--transfer"});
+  }
   if (vm.count("target-vertices")) {
     if (!(q.target_vertices >= 1.0 && std::isfinite(q.target_vertices)))
       throw InvalidInput("give a vertex count >= 1", {{}, 0, "--target-vertices"});
@@ -242,6 +256,9 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
       "nr", "no angle detection: the same as -ar 180 (mmg2d)")(
       "v", po::value(&q.mmg_verbosity)->default_value(1), "verbosity (mmg2d): 0 or less prints nothing but errors")(
       "report", po::value(&q.report), "write the quality report and the timings as JSON")(
+      "partitioned", po::bool_switch(&q.partitioned),
+      "bitemesh-mpi: each process writes its piece, -o STEM.EXT as STEM.RANK.EXT, and rank 0 STEM.parts.json (bitemesh merge "
+      "puts them together); no process gathers the mesh")(
       "threads", po::value(&q.parallel.threads)->default_value(q.parallel.threads), "threads, 0: all cores (the mesh does not depend on it)")(
       "parts", po::value(&q.parallel.partition.parts)->default_value(0),
       "subregions bitten concurrently; 0: from the size (one per ~20k vertices, none below 100k)")(
@@ -336,6 +353,105 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
   return true;
 }
 
+#ifdef BITEMESH_MPI_DRIVER
+// STEM.EXT as STEM.RANK.EXT (a name without an extension gets .RANK).
+std::string piece_path(const std::string& out, int rank) {
+  const auto slash = out.find_last_of('/');
+  const auto dot = out.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return out + "." + std::to_string(rank);
+  return out.substr(0, dot) + "." + std::to_string(rank) + out.substr(dot);
+}
+std::string stem_of(const std::string& out) {
+  const auto slash = out.find_last_of('/');
+  const auto dot = out.find_last_of('.');
+  return dot == std::string::npos || (slash != std::string::npos && dot < slash) ? out : out.substr(0, dot);
+}
+std::string base_name(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// ParaView's index of the pieces of one .vtu output (the arrays write_vtu writes without fields).
+void write_pvtu(const std::string& path, const std::vector<std::string>& pieces) {
+  write_file_atomically(path, [&](std::ostream& f) {
+    f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      << "<PUnstructuredGrid GhostLevel=\"0\">\n<PPoints>\n<PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n"
+      << "</PPoints>\n<PCellData>\n<PDataArray type=\"Int32\" Name=\"ref\"/>\n</PCellData>\n";
+    for (const std::string& piece : pieces) f << "<Piece Source=\"" << piece << "\"/>\n";
+    f << "</PUnstructuredGrid>\n</VTKFile>\n";
+  });
+}
+
+// bitemesh-mpi --partitioned: every process writes its piece; rank 0 the manifests, the .pvtu
+// indexes and the summary. A failure to write anywhere fails every process with the worst code.
+int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricField* metric, ProgressBar& bar) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  parallel::ParallelReport pr;
+  const parallel::PartitionedResult run =
+      parallel::generate_partitioned_mpi(MPI_COMM_WORLD, domain, metric, q.options, q.parallel, &pr);
+  bar.finish();
+  int code = 0;
+  try {
+    WriteOptions wo;
+    wo.svg_window = q.window;
+    wo.medit_version = q.mesh_version;
+    wo.msh_binary = q.msh_binary;
+    for (const std::string& out : q.outputs) write_mesh(run.piece.mesh, piece_path(out, rank), {}, wo);
+    if (!q.sol_outputs.empty()) {  // the metric the user gave, at the piece's vertices
+      std::vector<Metric> at_vertices(run.piece.mesh.vertices.size());
+      if (metric) metric->at_many(run.piece.mesh.vertices, at_vertices);
+      for (const std::string& sol : q.sol_outputs) {
+        if (ends_with(sol, ".solb")) write_solb(at_vertices, piece_path(sol, rank), q.mesh_version);
+        else write_medit_sol(at_vertices, piece_path(sol, rank), true, q.mesh_version);
+      }
+    }
+    if (rank == 0) {
+      std::map<std::string, std::vector<std::string>> by_stem;  // one manifest per stem, its outputs in order
+      for (const std::string& out : q.outputs) by_stem[stem_of(out)].push_back(out);
+      for (const auto& [stem, outs] : by_stem) {
+        std::vector<std::vector<std::string>> files(static_cast<std::size_t>(size));
+        for (int r = 0; r < size; ++r)
+          for (const std::string& out : outs) files[static_cast<std::size_t>(r)].push_back(base_name(piece_path(out, r)));
+        write_file_atomically(stem + ".parts.json", [&](std::ostream& f) { f << parallel::parts_manifest_json(run, files) << "\n"; });
+        for (const std::string& out : outs) {
+          if (!ends_with(out, ".vtu")) continue;
+          std::vector<std::string> pieces;
+          for (int r = 0; r < size; ++r) pieces.push_back(base_name(piece_path(out, r)));
+          write_pvtu(stem + ".pvtu", pieces);
+        }
+      }
+    }
+  } catch (...) {
+    const Failure f = classify(std::current_exception());
+    std::fprintf(stderr, "bitemesh mesh: process %d: %s\n", rank, user_message(f).c_str());
+    code = exit_code(f.kind);
+  }
+  int worst = 0;
+  MPI_Allreduce(&code, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  if (worst != 0 || rank != 0 || q.quiet) return worst;
+  std::uint64_t smallest = run.triangles, largest = 0;
+  for (const parallel::PieceSummary& p : run.pieces) {
+    smallest = std::min(smallest, p.triangles);
+    largest = std::max(largest, p.triangles);
+  }
+  std::printf("bitemesh mesh: %s, %s\n", domain.source.c_str(), metric ? metric->describe().c_str() : "geometry only (lfs)");
+  std::printf("  mesh       %llu vertices, %llu triangles, %llu boundary edges, in %d pieces (%llu to %llu triangles)\n",
+              static_cast<unsigned long long>(run.vertices), static_cast<unsigned long long>(run.triangles),
+              static_cast<unsigned long long>(run.edges), size, static_cast<unsigned long long>(smallest),
+              static_cast<unsigned long long>(largest));
+  std::printf("  parts      %d subregions over %d processes, each pair stitched by the process of its lower one\n", pr.parts, size);
+  std::printf("  quality    not measured in a partitioned run: bitemesh merge STEM.parts.json -o whole.mesh, then bitemesh quality\n");
+  std::printf("  time       %.2f s on rank 0\n", run.result.timings.total);
+  for (const std::string& out : q.outputs) std::printf("  wrote      %s (one per process)\n", piece_path(out, 0).c_str());
+  std::set<std::string> stems;
+  for (const std::string& out : q.outputs) stems.insert(stem_of(out));
+  for (const std::string& stem : stems) std::printf("  wrote      %s.parts.json\n", stem.c_str());
+  return kExitOk;
+}
+#endif
+
 }  // namespace
 
 int run_mesh(const std::vector<std::string>& args) {
@@ -368,6 +484,9 @@ int run_mesh(const std::vector<std::string>& args) {
 #endif
   ProgressBar bar(!q.quiet && root);
   q.options.progress = [&](std::string_view stage, double f) { bar.update(stage, f); };
+#ifdef BITEMESH_MPI_DRIVER
+  if (q.partitioned) return run_partitioned(q, domain, metric.get(), bar);
+#endif
   parallel::ParallelReport pr;
   auto mesh_for = [&](const MetricField* m) {
 #ifdef BITEMESH_MPI_DRIVER

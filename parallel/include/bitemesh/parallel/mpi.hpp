@@ -20,10 +20,17 @@
 #include <mpi.h>
 
 #include "bitemesh/parallel/generate.hpp"
+#include "bitemesh/parallel/partitioned.hpp"
 
 namespace bitemesh::parallel {
 
 Result generate_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metric, const Options& options,
                     const ParallelOptions& parallel = {}, ParallelReport* report = nullptr);
+
+/// The partitioned run (bitemesh/parallel/partitioned.hpp): no process gathers the mesh; each
+/// returns its piece, rank 0 every piece's summary too. Errors as generate_mpi()'s; a domain with
+/// regions is refused (InvalidInput).
+PartitionedResult generate_partitioned_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metric, const Options& options,
+                                           const ParallelOptions& parallel = {}, ParallelReport* report = nullptr);
 
 }  // namespace bitemesh::parallel
