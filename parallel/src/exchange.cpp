@@ -41,6 +41,15 @@ std::uint64_t shared_state_hash(const Partition& part, const Packing& guard) {
   return h;
 }
 
+// Meshes this process's share; the others' packings, spent by resolve_conflicts(), are freed.
+Failure mesh_share(const Arena& arena, const PartTransport& t, Subregions& sub, const std::vector<std::size_t>& mine,
+                   const PartTask& mesh_one) {
+  const std::size_t k = sub.pieces.size();
+  for (std::size_t p = 0; p < k; ++p)
+    if (owner(p, k, t.size()) != t.rank()) sub.pieces[p].packing = Packing{};
+  return run_share(arena, mine, mesh_one);
+}
+
 }  // namespace
 
 int owner(std::size_t p, std::size_t k, int ranks) { return static_cast<int>(p * static_cast<std::size_t>(ranks) / k); }
@@ -118,9 +127,7 @@ void exchange_packings(const Arena& arena, const PartTransport& t, const Partiti
 void mesh_and_count(const Arena& arena, const PartTransport& t, Subregions& sub, const PartTask& mesh_one) {
   const std::size_t k = sub.pieces.size();
   const std::vector<std::size_t> mine = share(k, t.size(), t.rank());
-  for (std::size_t p = 0; p < k; ++p)  // resolve_conflicts() has run: others' packings are spent
-    if (owner(p, k, t.size()) != t.rank()) sub.pieces[p].packing = Packing{};
-  const Failure failed = run_share(arena, mine, mesh_one);
+  const Failure failed = mesh_share(arena, t, sub, mine, mesh_one);
   std::vector<std::byte> message;
   wire::Writer w(message);
   wire::write(w, failed);
@@ -152,9 +159,7 @@ void mesh_and_count(const Arena& arena, const PartTransport& t, Subregions& sub,
 bool gather_meshes(const Arena& arena, const PartTransport& t, Subregions& sub, const PartTask& mesh_one) {
   const std::size_t k = sub.pieces.size();
   const std::vector<std::size_t> mine = share(k, t.size(), t.rank());
-  for (std::size_t p = 0; p < k; ++p)  // resolve_conflicts() has run: others' packings are spent
-    if (owner(p, k, t.size()) != t.rank()) sub.pieces[p].packing = Packing{};
-  const Failure failed = run_share(arena, mine, mesh_one);
+  const Failure failed = mesh_share(arena, t, sub, mine, mesh_one);
   std::vector<std::byte> message;
   if (t.rank() != 0) {
     wire::Writer w(message);

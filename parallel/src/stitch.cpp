@@ -650,7 +650,13 @@ PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const Con
   out.totals.flips.converged = stitched.converged;
   out.totals.smoothing.moves += stitched.moves;
 
-  // The piece: its own vertices first, then the others its triangles use, by id.
+  // The piece: its own vertices first, then the others its triangles use, by id. Its adjacency
+  // and metrics are not needed past the stitch: freed before the piece's arrays are made.
+  release_storage(m.ct.tri.t2t);
+  release_storage(m.ct.t2c);
+  release_storage(m.metrics);
+  bands = {};
+  release_free_memory();
   const std::uint32_t nlocal = static_cast<std::uint32_t>(m.ct.tri.vertices.size());
   std::vector<std::uint8_t> used(nlocal, 0);
   for (const auto& tv : m.ct.tri.t2v)
@@ -668,15 +674,16 @@ PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const Con
   pm.mesh.vertices.resize(n);
   pm.kind.resize(n);
   pm.entity.resize(n);
-  pm.metrics.resize(n);
   for (std::uint32_t v = 0; v < nlocal; ++v) {
     const std::uint32_t w = renumber[v];
     if (w == kNone) continue;
     pm.mesh.vertices[w] = m.ct.tri.vertices[v];
     pm.kind[w] = m.kind[v];
     pm.entity[w] = m.entity[v];
-    pm.metrics[w] = m.metrics[v];
   }
+  release_storage(m.ct.tri.vertices);
+  release_storage(m.kind);
+  release_storage(m.entity);
   pm.mesh.t2v = std::move(m.ct.tri.t2v);
   for (auto& tv : pm.mesh.t2v)
     for (auto& v : tv) v = renumber[v];

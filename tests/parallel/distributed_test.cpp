@@ -18,6 +18,7 @@
 #include "bitemesh/parallel/detail/bite_partitioned.hpp"
 #include "bitemesh/parallel/generate.hpp"
 #include "distributed.hpp"
+#include "fuzz_triangle.hpp"
 
 namespace bitemesh::parallel {
 namespace {
@@ -91,26 +92,33 @@ struct Ranks {
   std::vector<std::exception_ptr> errors;
 };
 
-// Rank r meshes domains[r] (the same domain for all, but in the test of disagreeing processes).
-Ranks run_ranks(const std::vector<Domain>& domains, const MetricField* metric, const Options& o, const ParallelOptions& po) {
-  const auto ranks = static_cast<int>(domains.size());
+// Runs body(rank, transport) on `ranks` threads, one process each; returns what each threw.
+template <class Body>
+std::vector<std::exception_ptr> on_ranks(int ranks, Body&& body) {
   SharedMemory shared(ranks);
-  Ranks run;
-  run.results.resize(static_cast<std::size_t>(ranks));
-  run.reports.resize(static_cast<std::size_t>(ranks));
-  run.errors.resize(static_cast<std::size_t>(ranks));
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(ranks));
   std::vector<std::thread> threads;
   for (int rank = 0; rank < ranks; ++rank)
     threads.emplace_back([&, rank] {
-      const auto i = static_cast<std::size_t>(rank);
       try {
         const ThreadTransport transport(shared, rank);
-        run.results[i] = generate_distributed(domains[i], metric, o, po, &run.reports[i], &transport);
+        body(static_cast<std::size_t>(rank), transport);
       } catch (...) {
-        run.errors[i] = std::current_exception();
+        errors[static_cast<std::size_t>(rank)] = std::current_exception();
       }
     });
   for (std::thread& t : threads) t.join();
+  return errors;
+}
+
+// Rank r meshes domains[r] (the same domain for all, but in the test of disagreeing processes).
+Ranks run_ranks(const std::vector<Domain>& domains, const MetricField* metric, const Options& o, const ParallelOptions& po) {
+  Ranks run;
+  run.results.resize(domains.size());
+  run.reports.resize(domains.size());
+  run.errors = on_ranks(static_cast<int>(domains.size()), [&](std::size_t i, const PartTransport& transport) {
+    run.results[i] = generate_distributed(domains[i], metric, o, po, &run.reports[i], &transport);
+  });
   return run;
 }
 Ranks run_ranks(int ranks, const Domain& d, const MetricField* metric, const Options& o, const ParallelOptions& po) {
@@ -171,13 +179,8 @@ TEST(Distributed, RankZeroHasTheSingleProcessMesh) {
 // process alike, though each holds only the others' points near seams (Piece::remote): the
 // pipeline fuzzer's triangle, whose last part loses a point on a boundary segment.
 TEST(Distributed, PointsDroppedAcrossSeamsAreTheSingleProcessOnes) {
-  Domain d;
-  d.source = "fuzz triangle";
-  d.vertices = {{0.0, 0.0}, {0.0, 120.0 / 255}, {128.0 / 255, 40.0 / 255}};
-  d.vertex_markers = {0, 0, 0};
-  d.segments = {{0, 1}, {1, 2}, {2, 0}};
-  d.segment_markers = {1, 1, 1};
-  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.02 + 0.3 * 14 / 255.0); }, "iso");
+  const Domain d = test::fuzz_triangle();
+  const FunctionField iso = test::fuzz_triangle_metric();
   Options o;
   ParallelOptions po;
   po.threads = 1;
@@ -201,22 +204,11 @@ struct Pieces {
 };
 
 Pieces run_partitioned(int ranks, const Domain& d, const MetricField* metric, const Options& o, const ParallelOptions& po) {
-  SharedMemory shared(ranks);
   Pieces run;
   run.results.resize(static_cast<std::size_t>(ranks));
-  run.errors.resize(static_cast<std::size_t>(ranks));
-  std::vector<std::thread> threads;
-  for (int rank = 0; rank < ranks; ++rank)
-    threads.emplace_back([&, rank] {
-      const auto i = static_cast<std::size_t>(rank);
-      try {
-        const ThreadTransport transport(shared, rank);
-        run.results[i] = generate_partitioned(d, metric, o, po, nullptr, transport);
-      } catch (...) {
-        run.errors[i] = std::current_exception();
-      }
-    });
-  for (std::thread& t : threads) t.join();
+  run.errors = on_ranks(ranks, [&](std::size_t i, const PartTransport& transport) {
+    run.results[i] = generate_partitioned(d, metric, o, po, nullptr, transport);
+  });
   return run;
 }
 

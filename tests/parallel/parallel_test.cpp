@@ -17,6 +17,7 @@
 #include <string>
 
 #include "bitemesh/core/triangulation/cdt.hpp"
+#include "fuzz_triangle.hpp"
 #include "bitemesh/core/algebra/ellipse.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/quality/mesh_validator.hpp"
@@ -204,13 +205,8 @@ TEST(Parallel, UnionOfSubregionPackingsIsAPacking) {
 // segment. Its chain must lose it and renumber the rest, or the stitched mesh loses a piece of the
 // boundary.
 TEST(Parallel, DroppedSegmentPointsLeaveTheirChains) {
-  Domain d;
-  d.source = "fuzz triangle";
-  d.vertices = {{0.0, 0.0}, {0.0, 120.0 / 255}, {128.0 / 255, 40.0 / 255}};
-  d.vertex_markers = {0, 0, 0};
-  d.segments = {{0, 1}, {1, 2}, {2, 0}};
-  d.segment_markers = {1, 1, 1};
-  const FunctionField iso([](const Vec2&) { return metric_isotropic(0.02 + 0.3 * 14 / 255.0); }, "iso");
+  const Domain d = test::fuzz_triangle();
+  const FunctionField iso = test::fuzz_triangle_metric();
   Options o;
   ParallelOptions po;
   po.threads = 2;
