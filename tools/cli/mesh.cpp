@@ -3,6 +3,7 @@
 // in bitemesh-mpi, the MPI driver), writes the outputs and prints the summary.
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -392,6 +393,7 @@ int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricFiel
   const parallel::PartitionedResult run =
       parallel::generate_partitioned_mpi(MPI_COMM_WORLD, domain, metric, q.options, q.parallel, &pr);
   bar.finish();
+  const auto written_from = std::chrono::steady_clock::now();
   int code = 0;
   try {
     WriteOptions wo;
@@ -428,6 +430,7 @@ int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricFiel
     std::fprintf(stderr, "bitemesh mesh: process %d: %s\n", rank, user_message(f).c_str());
     code = exit_code(f.kind);
   }
+  const double writing = std::chrono::duration<double>(std::chrono::steady_clock::now() - written_from).count();
   int worst = 0;
   MPI_Allreduce(&code, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
   if (worst != 0 || rank != 0 || q.quiet) return worst;
@@ -443,7 +446,11 @@ int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricFiel
               static_cast<unsigned long long>(largest));
   std::printf("  parts      %d subregions over %d processes, each pair stitched by the process of its lower one\n", pr.parts, size);
   std::printf("  quality    not measured in a partitioned run: bitemesh merge STEM.parts.json -o whole.mesh, then bitemesh quality\n");
-  std::printf("  time       %.2f s on rank 0\n", run.result.timings.total);
+  const Timings& t = run.result.timings;
+  std::printf("  time       on rank 0: spacing %.3f s, decompose %.3f s, seams %.3f s, parts %.3f s, stitch %.3f s, "
+              "writing %.3f s; total %.3f s\n",
+              t.spacing, pr.timings.decompose, pr.timings.seams, pr.timings.parts, pr.timings.stitch, writing,
+              t.total + writing);
   for (const std::string& out : q.outputs) std::printf("  wrote      %s (one per process)\n", piece_path(out, 0).c_str());
   std::set<std::string> stems;
   for (const std::string& out : q.outputs) stems.insert(stem_of(out));
