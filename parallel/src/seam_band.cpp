@@ -60,23 +60,28 @@ std::vector<SeamPair> seam_pairs(const Partition& part, const Packing& guard) {
 }
 
 SideLabels label_side(std::span<const std::array<std::uint32_t, 3>> t2v, const std::vector<SeamPair>& pairs,
-                      std::span<const std::uint32_t> pairs_here) {
-  // The side's vertices, numbered densely in order of first use.
-  std::unordered_map<std::uint32_t, std::uint32_t> dense;
-  std::vector<std::uint32_t> id;
+                      std::span<const std::uint32_t> pairs_here, std::uint32_t own_begin, std::uint32_t own_end) {
+  // The side's vertices, numbered densely: its own by their offset in their range (no lookup for
+  // most), the protection points it uses after them, in order of first use.
+  const std::uint32_t own = own_end - own_begin;
+  std::unordered_map<std::uint32_t, std::uint32_t> dense;  // protection point -> local
+  std::vector<std::uint32_t> id(own);
+  for (std::uint32_t i = 0; i < own; ++i) id[i] = own_begin + i;
+  auto local_of = [&](std::uint32_t v) {
+    if (v >= own_begin && v < own_end) return v - own_begin;
+    const auto [it, added] = dense.try_emplace(v, static_cast<std::uint32_t>(id.size()));
+    if (added) id.push_back(v);
+    return it->second;
+  };
   std::vector<std::array<std::uint32_t, 3>> local(t2v.size());
   for (std::size_t t = 0; t < t2v.size(); ++t)
-    for (int i = 0; i < 3; ++i) {
-      const auto [it, added] = dense.try_emplace(t2v[t][i], static_cast<std::uint32_t>(id.size()));
-      if (added) id.push_back(t2v[t][i]);
-      local[t][i] = it->second;
-    }
+    for (int i = 0; i < 3; ++i) local[t][i] = local_of(t2v[t][i]);
   const std::size_t n = id.size();
   std::vector<std::uint8_t> level(n, 0);
   std::vector<std::uint32_t> label(n, kNoPair), pending(n, kUnset);
   for (const std::uint32_t q : pairs_here)
     for (const std::uint32_t v : pairs[q].points) {
-      const auto it = dense.find(v);
+      const auto it = dense.find(v);  // seam points are protection points
       if (it == dense.end()) continue;  // a seam point on no triangle of this side (none so far)
       level[it->second] = 1;
       label[it->second] = unite(label[it->second] == kNoPair ? kUnset : label[it->second], q);

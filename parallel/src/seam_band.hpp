@@ -58,9 +58,10 @@ struct SideLabels {
 };
 
 // Labels subregion `side`'s triangles (t2v in the ids of the whole mesh, before any seam is
-// joined) for the pairs `pairs_here` (indices into `pairs`, each holding `side`).
+// joined) for the pairs `pairs_here` (indices into `pairs`, each holding `side`). Its own vertices
+// are ids own_begin..own_end-1; any other is a protection point.
 SideLabels label_side(std::span<const std::array<std::uint32_t, 3>> t2v, const std::vector<SeamPair>& pairs,
-                      std::span<const std::uint32_t> pairs_here);
+                      std::span<const std::uint32_t> pairs_here, std::uint32_t own_begin, std::uint32_t own_end);
 
 // One subregion's share of a pair's band, as the process that holds the subregion sees it before
 // the seams are joined: its triangles labelled with the pair, and their vertices.

@@ -49,6 +49,7 @@ struct Merged {
   std::vector<int> edge_refs;
   std::vector<std::uint8_t> own_on_boundary;  // own points a subregion put on a segment: they stay
   std::vector<std::uint32_t> first_triangle;  // of each subregion held, and the total
+  std::vector<std::uint32_t> first_own;       // local id of each one's first own vertex, and the end
   std::uint32_t ng = 0, own = 0;
   // Where the held subregions sit in the whole mesh (all of them on one process: 0, ng, 0): the
   // first one's index, its first own vertex's id, its first triangle's id.
@@ -96,7 +97,8 @@ Merged merge(Subregions& sub, const SeamEdges& open, const Arena& arena, std::ui
   m.vertex_base = vertex_base;
   m.triangle_base = triangle_base;
   const std::uint32_t ng = m.ng;
-  std::vector<std::uint32_t> first_own(k + 1, ng);
+  std::vector<std::uint32_t>& first_own = m.first_own;
+  first_own.assign(k + 1, ng);
   m.first_triangle.assign(k + 1, 0);
   for (std::size_t p = 0; p < k; ++p) {
     Piece& pc = pieces[p];
@@ -285,7 +287,7 @@ Labels label_sides(const Merged& m, const std::vector<SeamPair>& pairs, const Ar
   l.star.resize(k);
   arena.run(k, [&](std::size_t p) {
     const std::uint32_t b = m.first_triangle[p], e = m.first_triangle[p + 1];
-    SideLabels side = label_side(std::span(t2v).subspan(b, e - b), pairs, pairs_of[p]);
+    SideLabels side = label_side(std::span(t2v).subspan(b, e - b), pairs, pairs_of[p], m.first_own[p], m.first_own[p + 1]);
     std::copy(side.triangle.begin(), side.triangle.end(), l.triangle.begin() + b);
     l.star[p] = std::move(side.star);
   });

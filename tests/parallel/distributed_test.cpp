@@ -215,6 +215,7 @@ Pieces run_partitioned(int ranks, const Domain& d, const MetricField* metric, co
 // The partitioned output (no process gathers the mesh): the pieces, put together by their ids,
 // are the single-process mesh byte for byte, whatever the number of processes; each piece holds
 // only its share; every vertex a piece uses beyond its own range is listed, by increasing id.
+// (2 to 4 processes; mpirun -n 1 is in mpi_test.sh.)
 TEST(Distributed, PartitionedPiecesMakeTheSingleProcessMesh) {
   for (const Case& c : {Case{"square", "aniso", 5}, Case{"naca0012", "wall", 6}, Case{"annulus", "wall", 4}}) {
     SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
@@ -226,7 +227,7 @@ TEST(Distributed, PartitionedPiecesMakeTheSingleProcessMesh) {
     po.partition.parts = c.parts;
     const Result single = generate(d, metric.get(), o, po);
     const std::string reference = bytes_of(single.mesh);
-    for (const int ranks : {1, 2, 3, 4}) {
+    for (const int ranks : {2, 3, 4}) {
       SCOPED_TRACE(std::to_string(ranks) + " processes");
       Pieces run = run_partitioned(ranks, d, metric.get(), o, po);
       for (const auto& e : run.errors) ASSERT_FALSE(e) << message_of(e);

@@ -35,14 +35,15 @@ partitioned() {  # name bitemesh-arguments...
   shift
   "$single" mesh "$@" --threads 1 -o "$work/$name.single.mesh" -q
   for n in 1 2 3 4; do
+    local t=$((n == 2 ? 2 : 1))  # the pieces do not depend on the threads of each process either
     rm -f "$work/$name".p*
-    "$mpiexec" -n "$n" "$multi" mesh "$@" --threads 1 --partitioned -o "$work/$name.p.mesh" -o "$work/$name.p.vtu" -q
+    "$mpiexec" -n "$n" "$multi" mesh "$@" --threads "$t" --partitioned -o "$work/$name.p.mesh" -o "$work/$name.p.vtu" -q
     [ -f "$work/$name.p.parts.json" ] && [ -f "$work/$name.p.pvtu" ] || { echo "$name: no manifest or .pvtu for $n processes"; exit 1; }
     for ((r = 0; r < n; r++)); do [ -f "$work/$name.p.$r.mesh" ] || { echo "$name: no piece $r of $n"; exit 1; }; done
     "$single" merge "$work/$name.p.parts.json" -o "$work/$name.merged.mesh" -q
     cmp "$work/$name.single.mesh" "$work/$name.merged.mesh"
     "$python" "$here/check_parts.py" "$work/$name.p.parts.json" > /dev/null
-    echo "$name: $n processes, partitioned: the merged pieces are the single-process mesh"
+    echo "$name: $n processes x $t threads, partitioned: the merged pieces are the single-process mesh"
   done
 }
 partitioned square-part square --size 0.003 --parts 5
