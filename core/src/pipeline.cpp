@@ -260,7 +260,9 @@ void tag_regions(Mesh& mesh, std::span<const std::array<std::uint32_t, 3>> t2t,
                  std::span<const std::array<std::uint8_t, 3>> t2c, std::span<const Domain::Region> regions) {
   constexpr std::uint32_t kNone = Triangulation::kNone;
   const std::size_t nt = mesh.t2v.size();
-  if (regions.empty() || nt == 0) return;
+  // Every tag 0 (a .mesh whose triangles carry no reference): the flood would write the zeros the
+  // references already hold.
+  if (nt == 0 || std::all_of(regions.begin(), regions.end(), [](const Domain::Region& r) { return r.tag == 0; })) return;
   if (t2t.size() != nt || t2c.size() != nt) throw InternalError("region tags need the triangles' neighbours");
   std::vector<std::uint32_t> by_x(regions.size());
   std::iota(by_x.begin(), by_x.end(), 0u);

@@ -41,7 +41,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
 /// keeps its share's mesh, each neighbouring pair of subregions is stitched by the process of the
 /// lower one, and every process returns its piece; rank 0 also every piece's summary. The
 /// result's report has the counts of this process's share; its mesh is empty and not measured.
-/// \throws InvalidInput for a domain with regions (not carried yet).
+/// \throws InvalidInput for a domain with a region of a non-zero tag (not carried yet).
 PartitionedResult generate_partitioned(const Domain& input, const MetricField* metric, const Options& options,
                                        const ParallelOptions& po, ParallelReport* report_out, const PartTransport& transport);
 

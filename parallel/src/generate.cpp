@@ -232,10 +232,13 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
 
 PartitionedResult generate_partitioned(const Domain& input, const MetricField* metric, const Options& options,
                                        const ParallelOptions& po, ParallelReport* report_out, const PartTransport& transport) {
-  if (!input.regions.empty())
-    throw InvalidInput("a partitioned run does not carry regions yet (their tags are flooded over the whole mesh): "
-                       "mesh without --partitioned",
-                       {input.source, 0, "regions"});
+  // A region's tag is flooded over the whole mesh from its seed, which no piece holds; all tags 0
+  // (a .mesh without triangle references) need no flood.
+  for (const Domain::Region& r : input.regions)
+    if (r.tag != 0)
+      throw InvalidInput("a partitioned run does not carry region tags yet (triangle references " + std::to_string(r.tag) +
+                             " and others are flooded over the whole mesh): mesh without --partitioned",
+                         {input.source, 0, "regions"});
   PartitionedResult out;
   out.result = run_distributed(input, metric, options, po, report_out, &transport, &out);
   return out;

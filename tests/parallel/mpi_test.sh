@@ -50,7 +50,33 @@ partitioned square-part square --size 0.003 --parts 5
 partitioned annulus-part annulus --metric wall --parts 4
 partitioned naca-part naca0012 --metric wall --parts 6
 
-# A partitioned run refuses what it cannot do yet, with the message once.
+# The mmg2d form (a background .mesh whose triangles carry no reference, its .sol, a transfer):
+# the merged pieces are the one-process mesh, and every piece's metric (.sol beside the .mesh) and
+# transferred field at its vertices are the one-process values at the same ids.
+good="$here/../data/good"
+"$single" mesh "$good/grid20.mesh" -sol "$good/grid20.sol" --transfer "$good/grid20_u.sol=$work/g1_u.sol" --parts 3 \
+  -out "$work/g1.mesh" -q
+for n in 2 3; do
+  rm -f "$work"/gp*
+  "$mpiexec" -n "$n" "$multi" mesh "$good/grid20.mesh" -sol "$good/grid20.sol" --transfer "$good/grid20_u.sol=$work/gp_u.sol" \
+    --parts 3 --partitioned -out "$work/gp.mesh" -q
+  "$single" merge "$work/gp.parts.json" -o "$work/gm.mesh" -q
+  cmp "$work/g1.mesh" "$work/gm.mesh"
+  "$python" "$here/check_piece_sols.py" "$work/gp.parts.json" "$work/g1.sol" "$work/gp" > /dev/null
+  "$python" "$here/check_piece_sols.py" "$work/gp.parts.json" "$work/g1_u.sol" "$work/gp_u" > /dev/null
+  echo "mmg2d form: $n processes, partitioned: the same mesh, metric and transferred field"
+done
+
+# A partitioned run refuses what it cannot do yet, with the message once: the quality report, and
+# region tags (triangle references flooded over the whole mesh).
+awk 'f && NF == 4 { $4 = 1 } /^Triangles/ { f = 1 } /^End/ { f = 0 } { print }' "$good/grid20.mesh" > "$work/ref1.mesh"
+set +e
+"$mpiexec" -n 2 "$multi" mesh "$work/ref1.mesh" -sol "$good/grid20.sol" --parts 3 --partitioned -out "$work/r1.mesh" -q \
+  2> "$work/ref.err"
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && [ "$(grep -c "does not carry region tags yet" "$work/ref.err")" -eq 1 ] ||
+  { echo "partitioned, region tags: exit code $rc"; cat "$work/ref.err"; exit 1; }
 set +e
 "$mpiexec" -n 2 "$multi" mesh square --size 0.01 --partitioned --report "$work/r.json" -o "$work/r.mesh" -q 2> "$work/part.err"
 rc=$?

@@ -105,8 +105,6 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
     if (!q.report.empty())
       throw InvalidInput("a partitioned run has no quality report yet: bitemesh merge the pieces, then bitemesh quality",
                          {{}, 0, "--report"});
-    if (!q.transfer_specs.empty())
-      throw InvalidInput("solutions are not carried over in a partitioned run yet", {{}, 0, "--transfer"});
   }
   if (vm.count("target-vertices")) {
     if (!(q.target_vertices >= 1.0 && std::isfinite(q.target_vertices)))
@@ -385,7 +383,8 @@ void write_pvtu(const std::string& path, const std::vector<std::string>& pieces)
 
 // bitemesh-mpi --partitioned: every process writes its piece; rank 0 the manifests, the .pvtu
 // indexes and the summary. A failure to write anywhere fails every process with the worst code.
-int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricField* metric, ProgressBar& bar) {
+int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricField* metric, ProgressBar& bar,
+                    const Mesh& transfer_mesh, std::vector<SolValues>& transfer_values) {
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
@@ -408,6 +407,12 @@ int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricFiel
         if (ends_with(sol, ".solb")) write_solb(at_vertices, piece_path(sol, rank), q.mesh_version);
         else write_medit_sol(at_vertices, piece_path(sol, rank), true, q.mesh_version);
       }
+    }
+    for (std::size_t k = 0; k < q.transfers.size(); ++k) {  // every process read the solutions
+      SolValues& sol = transfer_values[k];
+      sol.values = transfer_p1(transfer_mesh, sol.values, sol.width(), run.piece.mesh.vertices);
+      sol.vertices = run.piece.mesh.vertices.size();
+      write_medit_sol_values(sol, piece_path(q.transfers[k].second, rank), true, q.mesh_version);
     }
     if (rank == 0) {
       std::map<std::string, std::vector<std::string>> by_stem;  // one manifest per stem, its outputs in order
@@ -452,6 +457,10 @@ int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricFiel
               t.spacing, pr.timings.decompose, pr.timings.seams, pr.timings.parts, pr.timings.stitch, writing,
               t.total + writing);
   for (const std::string& out : q.outputs) std::printf("  wrote      %s (one per process)\n", piece_path(out, 0).c_str());
+  for (const std::string& sol : q.sol_outputs)
+    std::printf("  wrote      %s (one per process: the input metric at its vertices)\n", piece_path(sol, 0).c_str());
+  for (const auto& [in, out] : q.transfers)
+    std::printf("  wrote      %s (one per process: %s at its vertices)\n", piece_path(out, 0).c_str(), in.c_str());
   std::set<std::string> stems;
   for (const std::string& out : q.outputs) stems.insert(stem_of(out));
   for (const std::string& stem : stems) std::printf("  wrote      %s.parts.json\n", stem.c_str());
@@ -492,7 +501,7 @@ int run_mesh(const std::vector<std::string>& args) {
   ProgressBar bar(!q.quiet && root);
   q.options.progress = [&](std::string_view stage, double f) { bar.update(stage, f); };
 #ifdef BITEMESH_MPI_DRIVER
-  if (q.partitioned) return run_partitioned(q, domain, metric.get(), bar);
+  if (q.partitioned) return run_partitioned(q, domain, metric.get(), bar, transfer_mesh, transfer_values);
 #endif
   parallel::ParallelReport pr;
   auto mesh_for = [&](const MetricField* m) {

@@ -29,7 +29,8 @@ Result generate_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metr
 
 /// The partitioned run (bitemesh/parallel/partitioned.hpp): no process gathers the mesh; each
 /// returns its piece, rank 0 every piece's summary too. Errors as generate_mpi()'s; a domain with
-/// regions is refused (InvalidInput).
+/// a region of a non-zero tag is refused
+/// (InvalidInput).
 PartitionedResult generate_partitioned_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metric, const Options& options,
                                            const ParallelOptions& parallel = {}, ParallelReport* report = nullptr);
 
