@@ -225,8 +225,6 @@ std::vector<std::uint32_t> collect(const Arena& arena, const std::vector<std::ui
   return all;
 }
 
-// Each seam edge is on the boundary of the two subregions beside it: joins them across it and
-// lifts the constraint.
 // Open sides whose two ends are seam points, in triangle order: (t, i) pairs, flat.
 std::vector<std::uint32_t> open_seam_sides(const Merged& m, const std::vector<std::uint8_t>& is_seam_edge_point,
                                            const Arena& arena) {
@@ -241,6 +239,8 @@ std::vector<std::uint32_t> open_seam_sides(const Merged& m, const std::vector<st
       });
 }
 
+// Each seam edge is on the boundary of the two subregions beside it: joins them across it (its two
+// open sides, from open_seam_sides()) and lifts the constraint.
 void join_seams(Merged& m, SeamEdges& open, const std::vector<std::uint32_t>& open_sides) {
   ConstrainedTriangulation& ct = m.ct;
   for (std::size_t side = 0; side < open_sides.size(); side += 2) {
@@ -364,7 +364,7 @@ struct Outside {
 // Writes a stitched band back into the merged mesh: the triangles it holds (on one process, all),
 // their neighbours within the band, and the moved vertices it holds; a vertex of another process
 // that one of its triangles now uses becomes a ghost. Returns the band's sides that leave it, for
-// rejoin(). Not concurrently with another write_back that may make ghosts.
+// rejoin(), as Outside records of the band's own triangle and side (u, j). Not concurrently with another write_back that may make ghosts.
 std::vector<Outside> write_back(Merged& m, const PairBand& band) {
   Triangulation& tri = m.ct.tri;
   std::unordered_map<std::uint32_t, std::uint32_t> index;  // band vertex of an id
@@ -597,23 +597,27 @@ PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const Con
   const auto ranks = static_cast<std::size_t>(transport.size());
   std::vector<std::vector<std::byte>> to(ranks);
   for (std::uint32_t q = 0; q < np; ++q) {
-    if (!held(pairs[q].b) || held(pairs[q].a)) continue;
+    if (!held(pairs[q].b) || held(pairs[q].a)) continue;  // a's process stitches it
     wire::Writer w(to[static_cast<std::size_t>(rank_of_part[pairs[q].a])]);
     w.value(q);
     write_band(w, sides[q][1]);
     sides[q][1] = BandSide{};
   }
-  std::vector<std::vector<std::byte>> from = transport.all_to_all(std::move(to));
-  for (std::size_t r = 0; r < ranks; ++r) {
-    wire::Reader rd(from[r]);
-    while (!rd.done()) {
-      const auto q = rd.value<std::uint32_t>();
-      if (q >= np || !held(pairs[q].a) || rank_of_part[pairs[q].b] != static_cast<int>(r))
-        throw InternalError("parallel transport: a band side arrived for a pair not stitched here");
-      read_band(rd, sides[q][1]);
-    }
-  }
-  from.clear();
+  // Each band in a message follows its pair's index; `from_side` says which side the sender holds.
+  auto receive = [&](std::vector<std::vector<std::byte>> to_each, int from_side, auto&& take) {
+    const std::vector<std::vector<std::byte>> from = transport.all_to_all(std::move(to_each));
+    for (std::size_t r = 0; r < ranks; ++r)
+      for (wire::Reader rd(from[r]); !rd.done();) {
+        const auto q = rd.value<std::uint32_t>();
+        const bool known = q < np;
+        const std::uint32_t ours = !known ? 0 : from_side == 1 ? pairs[q].a : pairs[q].b;
+        const std::uint32_t theirs = !known ? 0 : from_side == 1 ? pairs[q].b : pairs[q].a;
+        if (!known || !held(ours) || rank_of_part[theirs] != static_cast<int>(r))
+          throw InternalError("parallel transport: a band arrived for a pair that is not held here");
+        take(q, rd);
+      }
+  };
+  receive(std::move(to), 1, [&](std::uint32_t q, wire::Reader& rd) { read_band(rd, sides[q][1]); });
   // The pairs stitched here, concurrently; written back in pair order (ghosts are made then).
   std::vector<PairBand> bands(np);
   std::vector<PairReport> reports(mine.size());
@@ -623,7 +627,7 @@ PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const Con
     sides[q] = {};
     reports[i] = stitch_pair(bands[q], pairs[q], spacing, options);
   });
-  to.assign(ranks, {});
+  to = std::vector<std::vector<std::byte>>(ranks);
   for (const std::uint32_t q : mine) {
     write_back(m, bands[q]);
     if (held(pairs[q].b)) continue;
@@ -632,19 +636,11 @@ PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const Con
     write_band(w, bands[q]);
     bands[q] = PairBand{};
   }
-  from = transport.all_to_all(std::move(to));
-  for (std::size_t r = 0; r < ranks; ++r) {
-    wire::Reader rd(from[r]);
-    while (!rd.done()) {
-      const auto q = rd.value<std::uint32_t>();
-      if (q >= np || !held(pairs[q].b) || rank_of_part[pairs[q].a] != static_cast<int>(r))
-        throw InternalError("parallel transport: a stitched band arrived for a pair not held here");
-      PairBand band;
-      read_band(rd, band);
-      write_back(m, band);
-    }
-  }
-  from.clear();
+  receive(std::move(to), 0, [&](std::uint32_t, wire::Reader& rd) {
+    PairBand band;
+    read_band(rd, band);
+    write_back(m, band);
+  });
   const PairReport stitched = total_of(reports);
   rep.stitch_flips = stitched.flips;
   rep.stitch_moves = stitched.moves;

@@ -8,6 +8,7 @@
 
 #include <barrier>
 #include <exception>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -142,16 +143,29 @@ struct Case {
   const char* metric;
   int parts;
 };
+// Three cases: an anisotropic square, the airfoil's wall layer, the annulus (a hole).
+constexpr Case kCases[] = {{"square", "aniso", 5}, {"naca0012", "wall", 6}, {"annulus", "wall", 4}};
 
-TEST(Distributed, RankZeroHasTheSingleProcessMesh) {
-  for (const Case& c : {Case{"square", "aniso", 5}, Case{"naca0012", "wall", 6}, Case{"annulus", "wall", 4}}) {
-    SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
-    const Domain d = builtin_domain(c.domain);
-    const auto metric = builtin_metric(c.metric, d);
-    Options o;
-    ParallelOptions po;
+// A case's domain, metric and options (1 thread, its part count).
+struct CaseProblem {
+  Domain d;
+  std::unique_ptr<MetricField> metric;
+  Options o;
+  ParallelOptions po;
+  explicit CaseProblem(const Case& c) : d(builtin_domain(c.domain)), metric(builtin_metric(c.metric, d)) {
     po.threads = 1;
     po.partition.parts = c.parts;
+  }
+};
+
+TEST(Distributed, RankZeroHasTheSingleProcessMesh) {
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
+    const CaseProblem setup(c);
+    const Domain& d = setup.d;
+    const auto& metric = setup.metric;
+    const Options& o = setup.o;
+    const ParallelOptions& po = setup.po;
     ParallelReport single_report;
     const Result single = generate(d, metric.get(), o, po, &single_report);
     ASSERT_EQ(single_report.parts, c.parts);
@@ -217,14 +231,13 @@ Pieces run_partitioned(int ranks, const Domain& d, const MetricField* metric, co
 // only its share; every vertex a piece uses beyond its own range is listed, by increasing id.
 // (2 to 4 processes; mpirun -n 1 is in mpi_test.sh.)
 TEST(Distributed, PartitionedPiecesMakeTheSingleProcessMesh) {
-  for (const Case& c : {Case{"square", "aniso", 5}, Case{"naca0012", "wall", 6}, Case{"annulus", "wall", 4}}) {
+  for (const Case& c : kCases) {
     SCOPED_TRACE(std::string(c.domain) + " / " + c.metric);
-    const Domain d = builtin_domain(c.domain);
-    const auto metric = builtin_metric(c.metric, d);
-    Options o;
-    ParallelOptions po;
-    po.threads = 1;
-    po.partition.parts = c.parts;
+    const CaseProblem setup(c);
+    const Domain& d = setup.d;
+    const auto& metric = setup.metric;
+    const Options& o = setup.o;
+    const ParallelOptions& po = setup.po;
     const Result single = generate(d, metric.get(), o, po);
     const std::string reference = bytes_of(single.mesh);
     for (const int ranks : {2, 3, 4}) {

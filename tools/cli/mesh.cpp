@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -352,23 +353,43 @@ bool parse(const std::vector<std::string>& args, MeshRequest& q) {
   return true;
 }
 
+// Every output of a run: the mesh in each -o format, the metric it was made for at its vertices
+// (mmg2d's out.sol), each --transfer's field at its vertices; named by `name` (the piece's names
+// in a partitioned run). The solutions' values are consumed.
+template <class Name>
+void write_outputs(const MeshRequest& q, const Mesh& mesh, const CellFields& fields, const MetricField* made_for,
+                   const Mesh& transfer_mesh, std::vector<SolValues>& transfer_values, Name&& name) {
+  WriteOptions wo;
+  wo.svg_window = q.window;
+  wo.medit_version = q.mesh_version;
+  wo.msh_binary = q.msh_binary;
+  for (const std::string& out : q.outputs) write_mesh(mesh, name(out), fields, wo);
+  if (!q.sol_outputs.empty()) {  // the metric the user gave, at the new vertices
+    std::vector<Metric> at_vertices(mesh.vertices.size());
+    if (made_for) made_for->at_many(mesh.vertices, at_vertices);
+    for (const std::string& sol : q.sol_outputs) {
+      if (ends_with(sol, ".solb")) write_solb(at_vertices, name(sol), q.mesh_version);
+      else write_medit_sol(at_vertices, name(sol), true, q.mesh_version);
+    }
+  }
+  for (std::size_t k = 0; k < q.transfers.size(); ++k) {
+    SolValues& sol = transfer_values[k];
+    sol.values = transfer_p1(transfer_mesh, sol.values, sol.width(), mesh.vertices);
+    sol.vertices = mesh.vertices.size();
+    write_medit_sol_values(sol, name(q.transfers[k].second), true, q.mesh_version);
+  }
+}
+
 #ifdef BITEMESH_MPI_DRIVER
 // STEM.EXT as STEM.RANK.EXT (a name without an extension gets .RANK).
-std::string piece_path(const std::string& out, int rank) {
-  const auto slash = out.find_last_of('/');
-  const auto dot = out.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return out + "." + std::to_string(rank);
-  return out.substr(0, dot) + "." + std::to_string(rank) + out.substr(dot);
-}
 std::string stem_of(const std::string& out) {
-  const auto slash = out.find_last_of('/');
-  const auto dot = out.find_last_of('.');
-  return dot == std::string::npos || (slash != std::string::npos && dot < slash) ? out : out.substr(0, dot);
+  const std::filesystem::path p(out);
+  return (p.parent_path() / p.stem()).string();
 }
-std::string base_name(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
+std::string piece_path(const std::string& out, int rank) {
+  return stem_of(out) + "." + std::to_string(rank) + std::filesystem::path(out).extension().string();
 }
+std::string base_name(const std::string& path) { return std::filesystem::path(path).filename().string(); }
 
 // ParaView's index of the pieces of one .vtu output (the arrays write_vtu writes without fields).
 void write_pvtu(const std::string& path, const std::vector<std::string>& pieces) {
@@ -395,25 +416,9 @@ int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricFiel
   const auto written_from = std::chrono::steady_clock::now();
   int code = 0;
   try {
-    WriteOptions wo;
-    wo.svg_window = q.window;
-    wo.medit_version = q.mesh_version;
-    wo.msh_binary = q.msh_binary;
-    for (const std::string& out : q.outputs) write_mesh(run.piece.mesh, piece_path(out, rank), {}, wo);
-    if (!q.sol_outputs.empty()) {  // the metric the user gave, at the piece's vertices
-      std::vector<Metric> at_vertices(run.piece.mesh.vertices.size());
-      if (metric) metric->at_many(run.piece.mesh.vertices, at_vertices);
-      for (const std::string& sol : q.sol_outputs) {
-        if (ends_with(sol, ".solb")) write_solb(at_vertices, piece_path(sol, rank), q.mesh_version);
-        else write_medit_sol(at_vertices, piece_path(sol, rank), true, q.mesh_version);
-      }
-    }
-    for (std::size_t k = 0; k < q.transfers.size(); ++k) {  // every process read the solutions
-      SolValues& sol = transfer_values[k];
-      sol.values = transfer_p1(transfer_mesh, sol.values, sol.width(), run.piece.mesh.vertices);
-      sol.vertices = run.piece.mesh.vertices.size();
-      write_medit_sol_values(sol, piece_path(q.transfers[k].second, rank), true, q.mesh_version);
-    }
+    // Every process read the solutions to transfer.
+    write_outputs(q, run.piece.mesh, {}, metric, transfer_mesh, transfer_values,
+                  [&](const std::string& out) { return piece_path(out, rank); });
     if (rank == 0) {
       std::map<std::string, std::vector<std::string>> by_stem;  // one manifest per stem, its outputs in order
       for (const std::string& out : q.outputs) by_stem[stem_of(out)].push_back(out);
@@ -546,25 +551,7 @@ int run_mesh(const std::vector<std::string>& args) {
   CellFields fields;
   fields["quality"] = r.quality.quality;
   fields["nonconformity"] = r.quality.nonconformity;
-  WriteOptions wo;
-  wo.svg_window = q.window;
-  wo.medit_version = q.mesh_version;
-  wo.msh_binary = q.msh_binary;
-  for (const std::string& out : q.outputs) write_mesh(r.mesh, out, fields, wo);
-  if (!q.sol_outputs.empty()) {  // the metric the user gave, at the new vertices
-    std::vector<Metric> at_vertices(r.mesh.vertices.size());
-    made_for->at_many(r.mesh.vertices, at_vertices);
-    for (const std::string& sol : q.sol_outputs) {
-      if (ends_with(sol, ".solb")) write_solb(at_vertices, sol, q.mesh_version);
-      else write_medit_sol(at_vertices, sol, true, q.mesh_version);
-    }
-  }
-  for (std::size_t k = 0; k < q.transfers.size(); ++k) {
-    SolValues& sol = transfer_values[k];
-    sol.values = transfer_p1(transfer_mesh, sol.values, sol.width(), r.mesh.vertices);
-    sol.vertices = r.mesh.vertices.size();
-    write_medit_sol_values(sol, q.transfers[k].second, true, q.mesh_version);
-  }
+  write_outputs(q, r.mesh, fields, made_for, transfer_mesh, transfer_values, [](const std::string& out) { return out; });
   const std::string metric_name = made_for ? made_for->describe() : "geometry only (lfs)";
   if (!q.report.empty())
     write_file_atomically(q.report, [&](std::ostream& f) {
