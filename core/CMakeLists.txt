@@ -4,7 +4,7 @@ bitemesh_library(bitemesh_core core
   # the vocabulary and the pipeline: errors, stages, the two entry points
   src/error.cpp src/generate.cpp src/inputs.cpp src/pipeline.cpp src/vertex_target.cpp
   # the metric algebra of Section 4, exact predicates, ellipse geometry
-  src/algebra/ellipse.cpp src/algebra/metric.cpp src/algebra/metric_distance.cpp src/algebra/predicates.cpp
+  src/algebra/ellipse.cpp src/algebra/exact_sum.cpp src/algebra/metric.cpp src/algebra/metric_distance.cpp src/algebra/predicates.cpp
   # domains, their validation, curves and local feature size
   src/domain/boundary_curves.cpp src/domain/domain.cpp src/domain/lfs.cpp
   # metric fields and the control spacing (step 1)

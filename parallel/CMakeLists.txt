@@ -12,7 +12,8 @@ bitemesh_library(bitemesh_parallel parallel
   src/stitch.cpp
   src/generate.cpp
   src/report.cpp
-  src/pieces.cpp)
+  src/pieces.cpp
+  src/piece_report.cpp)
 # nlohmann's JSON is header-only and used inside report.cpp alone: a build-time need, not one that
 # consumers of the installed library inherit.
 find_package(nlohmann_json 3 REQUIRED)

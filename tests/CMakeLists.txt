@@ -17,7 +17,7 @@ endfunction()
 # core/: tests/core/<folder>/<name>_test.cpp, mirroring core/src, is the executable core_<name>_test.
 set(core_tests
   error generate curves_pipeline flat_map vertex_target
-  algebra/metric algebra/metric_distance algebra/predicates algebra/ellipse
+  algebra/metric algebra/metric_distance algebra/predicates algebra/ellipse algebra/exact_sum
   domain/domain domain/lfs domain/boundary_curves
   fields/metric_field fields/metric_presets fields/background_field fields/control_spacing fields/control_spacing_steps
   fields/hessian_field fields/transfer

@@ -17,6 +17,7 @@
 #include "bitemesh/core/pipeline.hpp"
 #include "distributed.hpp"
 #include "exchange.hpp"
+#include "piece_report.hpp"
 #include "stitch.hpp"
 #include "subregions.hpp"
 #include "wire.hpp"
@@ -129,7 +130,7 @@ namespace {
 
 // The partitioned run's ending (generate_partitioned()): this process's piece, numbered within
 // the whole mesh, and on rank 0 every piece's summary.
-void finish_piece(PieceStitch&& ps, const Partition& part, const std::vector<std::size_t>& mine, std::uint32_t first_vertex,
+void finish_piece(PieceStitch& ps, const Partition& part, const std::vector<std::size_t>& mine, std::uint32_t first_vertex,
                   std::uint32_t first_triangle, std::size_t input_vertices, std::uint64_t protection, std::uint64_t vertices,
                   const PartTransport& transport, PartitionedResult& out) {
   MeshPiece& piece = out.piece;
@@ -363,10 +364,19 @@ Result run_distributed(const Domain& input, const MetricField* metric, const Opt
       r.gap_passes = ps.totals.gap_passes;
       r.merged_vertices = prepared.merged_vertices;
       r.curves = prepared.curves;
-      finish_piece(std::move(ps), part, mine, vertex_base, triangle_base, prepared.domain.vertices.size(), ng, vertices, *transport,
+      finish_piece(ps, part, mine, vertex_base, triangle_base, prepared.domain.vertices.size(), ng, vertices, *transport,
                    *partitioned);
       r.domain = std::move(prepared.domain);
+      reduce_counts(r, rep, *transport);
+      if (options.triangulation.flips.count_edges)
+        count_pieces_rho_delaunay(partitioned->piece, ps.mesh.metrics, options.triangulation.flips.rho, *transport, r.flips);
       rep.timings.stitch = seconds_since(t0);
+      if (options.measure) {  // by reductions: on rank 0, the one-process report's bits
+        progress("quality", 0.0);
+        t0 = clock::now();
+        measure_pieces(partitioned->piece, ps.mesh.metrics, spacing, metric, vertices, executor, *transport, r);
+        r.timings.quality = seconds_since(t0);
+      }
       return finish(std::move(r));
     }
     if (!gather_meshes(arena, *transport, sub, mesh_one)) {  // not rank 0: its share is sent

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <climits>
 #include <cstdint>
+#include <cstdio>
+#include <new>
 #include <string>
 
 #include "bitemesh/core/error.hpp"
@@ -117,18 +119,43 @@ class MpiTransport final : public PartTransport {
   int rank_ = 0, size_ = 1;
 };
 
+// Runs `run`, and stops every process of comm where it fails in a way that only this process
+// may know: a bug (InternalError) or memory running out in its share. The others would wait for
+// it in their next collective forever (seen: an InternalError on one of 4 processes in the
+// partitioned stitch left three in MPI_Bcast). Errors of the input are raised alike on every
+// process, or carried to all of them (the shares' Failure), and are thrown as they are.
+template <class Run>
+auto or_abort(MPI_Comm comm, Run&& run) {
+  auto stop = [&](const char* kind, const char* what, ErrorKind k) {
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    std::fprintf(stderr, "bitemesh: process %d: %s: %s; stopping every process\n", rank, kind, what);
+    std::fflush(stderr);
+    MPI_Abort(comm, exit_code(k));
+  };
+  try {
+    return run();
+  } catch (const InternalError& e) {
+    stop("internal error (a bug: please report it)", e.what(), ErrorKind::kInternal);
+    throw;
+  } catch (const std::bad_alloc&) {
+    stop("out of memory", "std::bad_alloc", ErrorKind::kMemory);
+    throw;
+  }
+}
+
 }  // namespace
 
 Result generate_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metric, const Options& options,
                     const ParallelOptions& parallel, ParallelReport* report) {
   const MpiTransport transport(comm);
-  return generate_distributed(domain, metric, options, parallel, report, &transport);
+  return or_abort(comm, [&] { return generate_distributed(domain, metric, options, parallel, report, &transport); });
 }
 
 PartitionedResult generate_partitioned_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metric, const Options& options,
                                            const ParallelOptions& parallel, ParallelReport* report) {
   const MpiTransport transport(comm);
-  return generate_partitioned(domain, metric, options, parallel, report, transport);
+  return or_abort(comm, [&] { return generate_partitioned(domain, metric, options, parallel, report, transport); });
 }
 
 }  // namespace bitemesh::parallel

@@ -38,7 +38,8 @@ Json quality_object(const QualityReport& q) {
 std::string quality_report_json(const QualityReport& q, int indent) { return quality_object(q).dump(indent); }
 
 std::string mesh_report_json(const std::string& domain, const std::string& metric, const Result& r, const ParallelReport& pr,
-                             const TargetSummary* target, int indent) {
+                             const TargetSummary* target, int indent, const MeshSizes* sizes) {
+  const MeshSizes size = sizes ? *sizes : MeshSizes::of(r.mesh);
   const Timings& t = r.timings;
   const BiteStats& b = r.biting;
   const CurveReport& cr = r.curves;
@@ -56,9 +57,9 @@ std::string mesh_report_json(const std::string& domain, const std::string& metri
       {"metric", metric},
       {"threads", pr.threads},
       {"processes", pr.processes},
-      {"vertices", r.mesh.vertices.size()},
-      {"triangles", r.mesh.t2v.size()},
-      {"boundary_edges", r.mesh.e2v.size()},
+      {"vertices", size.vertices},
+      {"triangles", size.triangles},
+      {"boundary_edges", size.boundary_edges},
       {"gap_points", r.gap_points},
       {"collapsed_points", r.collapsed_points},
       {"estimated_vertices", r.spacing.estimated_vertices},

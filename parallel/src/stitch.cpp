@@ -196,8 +196,6 @@ PackingMesh part_totals(std::vector<Piece>& pieces) {
     total.gap_points += pm.gap_points;
     total.gap_passes = std::max(total.gap_passes, pm.gap_passes);
     total.flips.flips += pm.flips.flips;
-    total.flips.interior_edges += pm.flips.interior_edges;  // corrected for the band by the stitch
-    total.flips.rho_delaunay_edges += pm.flips.rho_delaunay_edges;
     total.flips.passes = std::max(total.flips.passes, pm.flips.passes);
     total.smoothing.moves += pm.smoothing.moves;
     total.smoothing.passes = std::max(total.smoothing.passes, pm.smoothing.passes);
@@ -474,19 +472,7 @@ PackingMesh stitch(Subregions& sub, const Partition& part, const ControlSpacing&
   PackingMesh out = part_totals(sub.pieces);
   const std::vector<SeamPair> pairs = seam_pairs(part, sub.guard);
   Labels labels = label_sides(m, pairs, arena);
-  // The parts counted their rho-Delaunay edges; only those of the bands' triangles can change (the
-  // pairs flip and move nothing else), and the seam edges become interior: take the count of the
-  // edges of those triangles out now and put it back after the stitch.
   const std::vector<std::uint32_t> open_sides = open_seam_sides(m, is_seam_edge_point, arena);
-  std::vector<std::uint8_t> counted(m.ct.tri.t2v.size(), 0);
-  std::vector<std::uint32_t> counted_list;
-  for (std::size_t side = 0; side < open_sides.size(); side += 2) counted[open_sides[side]] = 1;
-  for (std::uint32_t t = 0; t < counted.size(); ++t) {
-    counted[t] = counted[t] || labels.triangle[t] != kNoPair;
-    if (counted[t]) counted_list.push_back(t);
-  }
-  const double rho = options.flips.rho;
-  const FlipReport band_before = count_rho_delaunay_edges(m.ct, m.metrics, rho, &arena, counted_list, counted);
 
   // Each pair's sides as the processes holding them would send them (before the join), then the
   // join, and what lies outside each band; then the pairs, each on its own.
@@ -514,9 +500,11 @@ PackingMesh stitch(Subregions& sub, const Partition& part, const ControlSpacing&
   out.flips.flips += stitched.flips;
   out.flips.converged = stitched.converged;
   if (options.flips.count_edges) {
-    const FlipReport band_after = count_rho_delaunay_edges(m.ct, m.metrics, rho, &arena, counted_list, counted);
-    out.flips.interior_edges += band_after.interior_edges - band_before.interior_edges;
-    out.flips.rho_delaunay_edges += band_after.rho_delaunay_edges - band_before.rho_delaunay_edges;
+    // The census of the stitched mesh, every edge once (the parts took none: a part's count would
+    // be wrong on its band, and a partitioned run counts the same way, piece by piece).
+    const FlipReport census = count_rho_delaunay_edges(m.ct, m.metrics, options.flips.rho, &arena);
+    out.flips.interior_edges = census.interior_edges;
+    out.flips.rho_delaunay_edges = census.rho_delaunay_edges;
   }
   out.smoothing.moves += stitched.moves;
 
@@ -648,17 +636,24 @@ PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const Con
   out.totals.flips.converged = stitched.converged;
   out.totals.smoothing.moves += stitched.moves;
 
-  // The piece: its own vertices first, then the others its triangles use, by id. Its adjacency
-  // and metrics are not needed past the stitch: freed before the piece's arrays are made.
+  // The piece: its own vertices first, then the others its triangles use, by id, with their
+  // spacing metrics (the quality pass measures the piece with them, as stitch()'s caller does the
+  // whole mesh). Its adjacency is not needed past the stitch: freed before the piece's arrays are
+  // made.
   release_storage(m.ct.tri.t2t);
   release_storage(m.ct.t2c);
-  release_storage(m.metrics);
   bands = {};
   release_free_memory();
   const std::uint32_t nlocal = static_cast<std::uint32_t>(m.ct.tri.vertices.size());
+  // The vertices its triangles use, and those of its boundary edges: the edges stay with the
+  // subregion that made them (so the pieces' edges, in rank order, are the whole mesh's), though a
+  // stitch's flip near where a seam meets the boundary can give the triangle on one to the
+  // neighbour's piece (lshape, metric rotated, 6 subregions on 4 processes).
   std::vector<std::uint8_t> used(nlocal, 0);
   for (const auto& tv : m.ct.tri.t2v)
     for (const std::uint32_t v : tv) used[v] = 1;
+  for (const auto& ev : m.e2v)
+    for (const std::uint32_t v : ev) used[v] = 1;
   std::vector<std::uint32_t> others;  // local ids of the used vertices outside the own range
   for (std::uint32_t v = 0; v < nlocal; ++v)
     if (used[v] && (v < m.ng || v >= m.ng + m.own)) others.push_back(v);
@@ -672,13 +667,16 @@ PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const Con
   pm.mesh.vertices.resize(n);
   pm.kind.resize(n);
   pm.entity.resize(n);
+  pm.metrics.resize(n);
   for (std::uint32_t v = 0; v < nlocal; ++v) {
     const std::uint32_t w = renumber[v];
     if (w == kNone) continue;
     pm.mesh.vertices[w] = m.ct.tri.vertices[v];
     pm.kind[w] = m.kind[v];
     pm.entity[w] = m.entity[v];
+    pm.metrics[w] = m.metrics[v];
   }
+  release_storage(m.metrics);
   release_storage(m.ct.tri.vertices);
   release_storage(m.kind);
   release_storage(m.entity);
@@ -688,7 +686,6 @@ PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const Con
   pm.mesh.e2v = std::move(m.e2v);
   for (auto& e : pm.mesh.e2v)
     for (auto& v : e) {
-      if (renumber[v] == kNone) throw InternalError("parallel stitch: a boundary edge's vertex is on no triangle of its piece");
       v = renumber[v];
     }
   pm.mesh.edge_refs = std::move(m.edge_refs);

@@ -176,7 +176,10 @@ void Subregions::compact(Piece& pc) {
 
 void Subregions::mesh_piece(std::size_t p, const TriangulateOptions& options) {
   Piece& pc = pieces[p];
-  pc.mesh = triangulate(pc.domain, std::move(pc.packing), spacing_, options, {.frozen_segments = pc.frozen});
+  // The rho-Delaunay census is the stitched mesh's, taken once after the stitch (stitch.hpp).
+  TriangulateOptions uncounted = options;
+  uncounted.flips.count_edges = false;
+  pc.mesh = triangulate(pc.domain, std::move(pc.packing), spacing_, uncounted, {.frozen_segments = pc.frozen});
 }
 
 void Subregions::check_total(std::size_t own_points) const {

@@ -6,7 +6,9 @@
 // exception, so that none is left waiting. (tests/parallel/mpi_test.sh runs the real driver.)
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <barrier>
+#include <bit>
 #include <exception>
 #include <memory>
 #include <string>
@@ -248,6 +250,31 @@ TEST(Distributed, PartitionedPiecesMakeTheSingleProcessMesh) {
       ASSERT_EQ(root.pieces.size(), static_cast<std::size_t>(ranks));
       EXPECT_EQ(root.vertices, single.mesh.vertices.size());
       EXPECT_EQ(root.triangles, single.mesh.t2v.size());
+      // The report by reductions: rank 0's is the one-process report, to the bit, and each
+      // piece's per-triangle measures are the one-process values of its triangles.
+      for (const auto& [mine, theirs] : {std::pair{&root.result.quality, &single.quality},
+                                         std::pair{&root.result.spacing_quality, &single.spacing_quality}}) {
+        EXPECT_EQ(mine->text(), theirs->text());
+        for (const auto member : {&QualityReport::q_mean, &QualityReport::q_min, &QualityReport::length_mean,
+                                  &QualityReport::nonconformity_mean, &QualityReport::efficiency_index,
+                                  &QualityReport::ideal_triangles, &QualityReport::min_angle_deg})
+          EXPECT_EQ(std::bit_cast<std::uint64_t>(mine->*member), std::bit_cast<std::uint64_t>(theirs->*member));
+        EXPECT_EQ(mine->edges, theirs->edges);
+        EXPECT_EQ(mine->length_histogram, theirs->length_histogram);
+      }
+      EXPECT_EQ(root.result.flips.flips, single.flips.flips);
+      EXPECT_EQ(root.result.flips.interior_edges, single.flips.interior_edges);
+      EXPECT_EQ(root.result.flips.rho_delaunay_edges, single.flips.rho_delaunay_edges);
+      EXPECT_EQ(root.result.smoothing.moves, single.smoothing.moves);
+      EXPECT_EQ(root.result.gap_points, single.gap_points);
+      EXPECT_EQ(root.result.collapsed_points, single.collapsed_points);
+      for (const PartitionedResult& r : run.results) {
+        const auto first = static_cast<std::ptrdiff_t>(r.piece.first_triangle);
+        const auto n = static_cast<std::ptrdiff_t>(r.piece.mesh.t2v.size());
+        EXPECT_TRUE(std::equal(r.result.quality.quality.begin(), r.result.quality.quality.end(),
+                               single.quality.quality.begin() + first, single.quality.quality.begin() + first + n));
+        EXPECT_EQ(r.result.quality.quality.size(), r.piece.mesh.t2v.size());
+      }
       std::vector<MeshPiece> pieces;
       std::size_t triangles = 0;
       for (PartitionedResult& r : run.results) {

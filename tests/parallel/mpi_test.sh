@@ -2,8 +2,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # The MPI driver end to end: bitemesh-mpi under mpirun writes the same file, byte for byte, as
 # bitemesh on one process, for 2 and 3 processes and 1 or 2 threads each; with --partitioned the
-# merged pieces are that file too, for 1 to 4 processes; a bad input fails with the
-# single-process exit code and its message printed once.
+# merged pieces are that file too, for 1 to 4 processes, and the report the one-process report; a
+# bad input fails with the single-process exit code and its message printed once.
 # usage: mpi_test.sh MPIEXEC BITEMESH BITEMESH_MPI WORKDIR
 set -euo pipefail
 mpiexec=$1 single=$2 multi=$3 work=$4
@@ -27,28 +27,39 @@ same_mesh annulus 2 2 annulus --metric aniso --parts 4
 
 # Partitioned output: no process gathers the mesh; each writes its piece, rank 0 the manifest.
 # Merged, the pieces are bitemesh's file byte for byte, for 1 to 4 processes; the manifest's
-# interface tables agree with the pieces (check_parts.py).
+# interface tables agree with the pieces (check_parts.py); the report, made by reductions, is the
+# one-process report to the bit (same_report.py), and so are the summary lines printed, but for
+# the times and the run's spread.
 python=$(command -v /usr/bin/python3 || command -v python3)
 here=$(dirname "$0")
+summary() { grep -vE '^  (time|parallel|total|pieces|wrote) |^             smoothing' "$1"; }
 partitioned() {  # name bitemesh-arguments...
   local name=$1
   shift
-  "$single" mesh "$@" --threads 1 -o "$work/$name.single.mesh" -q
+  "$single" mesh "$@" --threads 1 -o "$work/$name.single.mesh" --report "$work/$name.single.json" > "$work/$name.single.txt"
   for n in 1 2 3 4; do
     local t=$((n == 2 ? 2 : 1))  # the pieces do not depend on the threads of each process either
     rm -f "$work/$name".p*
-    "$mpiexec" -n "$n" "$multi" mesh "$@" --threads "$t" --partitioned -o "$work/$name.p.mesh" -o "$work/$name.p.vtu" -q
+    "$mpiexec" -n "$n" "$multi" mesh "$@" --threads "$t" --partitioned -o "$work/$name.p.mesh" -o "$work/$name.p.vtu" \
+      --report "$work/$name.p.json" > "$work/$name.p.txt"
     [ -f "$work/$name.p.parts.json" ] && [ -f "$work/$name.p.pvtu" ] || { echo "$name: no manifest or .pvtu for $n processes"; exit 1; }
     for ((r = 0; r < n; r++)); do [ -f "$work/$name.p.$r.mesh" ] || { echo "$name: no piece $r of $n"; exit 1; }; done
     "$single" merge "$work/$name.p.parts.json" -o "$work/$name.merged.mesh" -q
     cmp "$work/$name.single.mesh" "$work/$name.merged.mesh"
     "$python" "$here/check_parts.py" "$work/$name.p.parts.json" > /dev/null
-    echo "$name: $n processes x $t threads, partitioned: the merged pieces are the single-process mesh"
+    "$python" "$here/same_report.py" "$work/$name.single.json" "$work/$name.p.json" > /dev/null
+    diff <(summary "$work/$name.single.txt") <(summary "$work/$name.p.txt") ||
+      { echo "$name: $n processes: the summary printed differs"; exit 1; }
+    echo "$name: $n processes x $t threads, partitioned: the merged pieces are the single-process mesh, the report its report"
   done
 }
 partitioned square-part square --size 0.003 --parts 5
 partitioned annulus-part annulus --metric wall --parts 4
 partitioned naca-part naca0012 --metric wall --parts 6
+# 6 subregions on 4 processes: a stitch's flip near where a seam meets the boundary gives the
+# triangle on a boundary edge to the neighbour's piece (the edge stays with its subregion; this
+# stopped one process with an InternalError, and left the other three waiting in a collective).
+partitioned lshape-part lshape --metric rotated --parts 8
 
 # The mmg2d form (a background .mesh whose triangles carry no reference, its .sol, a transfer):
 # the merged pieces are the one-process mesh, and every piece's metric (.sol beside the .mesh) and
@@ -67,8 +78,8 @@ for n in 2 3; do
   echo "mmg2d form: $n processes, partitioned: the same mesh, metric and transferred field"
 done
 
-# A partitioned run refuses what it cannot do yet, with the message once: the quality report, and
-# region tags (triangle references flooded over the whole mesh).
+# A partitioned run refuses what it cannot do yet, with the message once: region tags (triangle
+# references flooded over the whole mesh).
 awk 'f && NF == 4 { $4 = 1 } /^Triangles/ { f = 1 } /^End/ { f = 0 } { print }' "$good/grid20.mesh" > "$work/ref1.mesh"
 set +e
 "$mpiexec" -n 2 "$multi" mesh "$work/ref1.mesh" -sol "$good/grid20.sol" --parts 3 --partitioned -out "$work/r1.mesh" -q \
@@ -77,12 +88,6 @@ rc=$?
 set -e
 [ "$rc" -eq 2 ] && [ "$(grep -c "does not carry region tags yet" "$work/ref.err")" -eq 1 ] ||
   { echo "partitioned, region tags: exit code $rc"; cat "$work/ref.err"; exit 1; }
-set +e
-"$mpiexec" -n 2 "$multi" mesh square --size 0.01 --partitioned --report "$work/r.json" -o "$work/r.mesh" -q 2> "$work/part.err"
-rc=$?
-set -e
-[ "$rc" -eq 2 ] || { echo "partitioned --report: exit code $rc, not 2"; cat "$work/part.err"; exit 1; }
-[ "$(grep -c "no quality report yet" "$work/part.err")" -eq 1 ] || { echo "partitioned --report: message not once"; cat "$work/part.err"; exit 1; }
 set +e
 "$single" mesh square --partitioned -o "$work/r.mesh" -q 2> "$work/part1.err"
 rc=$?

@@ -102,10 +102,6 @@ void translate(const po::variables_map& vm, MeshRequest& q) {
 #ifndef BITEMESH_MPI_DRIVER
     throw InvalidInput("a partitioned run is the MPI driver's: run bitemesh-mpi under mpirun", {{}, 0, "--partitioned"});
 #endif
-    // Not measured yet: the report by reductions is to come (docs/parallel.md, "Partitioned output").
-    if (!q.report.empty())
-      throw InvalidInput("a partitioned run has no quality report yet: bitemesh merge the pieces, then bitemesh quality",
-                         {{}, 0, "--report"});
   }
   if (vm.count("target-vertices")) {
     if (!(q.target_vertices >= 1.0 && std::isfinite(q.target_vertices)))
@@ -380,6 +376,31 @@ void write_outputs(const MeshRequest& q, const Mesh& mesh, const CellFields& fie
   }
 }
 
+// The warnings of a run whose mesh is valid but not all that was asked (to stderr).
+void warn_of(const MeshRequest& q, const Result& r, std::uint64_t triangles) {
+  if (!r.spacing.smoothing_converged)  // the mesh is valid, but the gradation asked for does not hold everywhere
+    std::fprintf(stderr,
+                 "bitemesh mesh: warning: the spacing's gradation smoothing stopped at its bound (%d passes) before "
+                 "it converged; the metric varies faster than --hgrad allows in places\n",
+                 r.spacing.smoothing_passes);
+  // Biting's packing holds for an alpha-Lipschitz spacing with alpha c_b <= 0.5 (Theorem 5.1). With
+  // the gradation off, a metric that varies faster lets one ellipse cover what finer ones needed
+  // (the Hessian of a layer: 7 vertices where the spacing asked for 1328 triangles), and the mesh
+  // comes out far coarser than its own spacing: say so rather than leave it silent.
+  if (q.options.spacing.alpha <= 0.0 && r.spacing_quality.ideal_triangles > 20.0 &&
+      static_cast<double>(triangles) < 0.5 * r.spacing_quality.ideal_triangles)
+    std::fprintf(stderr,
+                 "bitemesh mesh: warning: %llu triangles where the control spacing asks for about %.0f: with the gradation "
+                 "off, the metric varies faster than biting can follow (Theorem 5.1 needs alpha c_b <= 0.5); give -hgrad, "
+                 "e.g. 1.3\n",
+                 static_cast<unsigned long long>(triangles), r.spacing_quality.ideal_triangles);
+  if (!r.curves.refused.empty())
+    std::fprintf(stderr,
+                 "bitemesh mesh: warning: the boundary is meshed as given, every input vertex kept: its resampled "
+                 "curves made an invalid domain (%s)\n",
+                 r.curves.refused.c_str());
+}
+
 #ifdef BITEMESH_MPI_DRIVER
 // STEM.EXT as STEM.RANK.EXT (a name without an extension gets .RANK).
 std::string stem_of(const std::string& out) {
@@ -391,12 +412,14 @@ std::string piece_path(const std::string& out, int rank) {
 }
 std::string base_name(const std::string& path) { return std::filesystem::path(path).filename().string(); }
 
-// ParaView's index of the pieces of one .vtu output (the arrays write_vtu writes without fields).
-void write_pvtu(const std::string& path, const std::vector<std::string>& pieces) {
+// ParaView's index of the pieces of one .vtu output (the arrays write_vtu writes, with `fields`).
+void write_pvtu(const std::string& path, const std::vector<std::string>& pieces, const CellFields& fields) {
   write_file_atomically(path, [&](std::ostream& f) {
     f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       << "<PUnstructuredGrid GhostLevel=\"0\">\n<PPoints>\n<PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n"
-      << "</PPoints>\n<PCellData>\n<PDataArray type=\"Int32\" Name=\"ref\"/>\n</PCellData>\n";
+      << "</PPoints>\n<PCellData>\n<PDataArray type=\"Int32\" Name=\"ref\"/>\n";
+    for (const auto& [name, values] : fields) f << "<PDataArray type=\"Float64\" Name=\"" << name << "\"/>\n";
+    f << "</PCellData>\n";
     for (const std::string& piece : pieces) f << "<Piece Source=\"" << piece << "\"/>\n";
     f << "</PUnstructuredGrid>\n</VTKFile>\n";
   });
@@ -414,14 +437,26 @@ int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricFiel
       parallel::generate_partitioned_mpi(MPI_COMM_WORLD, domain, metric, q.options, q.parallel, &pr);
   bar.finish();
   const auto written_from = std::chrono::steady_clock::now();
+  const parallel::MeshSizes sizes{run.vertices, run.triangles, run.edges};
   int code = 0;
   try {
     // Every process read the solutions to transfer.
-    write_outputs(q, run.piece.mesh, {}, metric, transfer_mesh, transfer_values,
+    CellFields fields;
+    if (q.options.measure) {
+      fields["quality"] = run.result.quality.quality;
+      fields["nonconformity"] = run.result.quality.nonconformity;
+    }
+    write_outputs(q, run.piece.mesh, fields, metric, transfer_mesh, transfer_values,
                   [&](const std::string& out) { return piece_path(out, rank); });
     if (rank == 0) {
       std::map<std::string, std::vector<std::string>> by_stem;  // one manifest per stem, its outputs in order
       for (const std::string& out : q.outputs) by_stem[stem_of(out)].push_back(out);
+      if (!q.report.empty())
+        write_file_atomically(q.report, [&](std::ostream& f) {
+          f << parallel::mesh_report_json(domain.source, metric ? metric->describe() : "geometry only (lfs)", run.result, pr,
+                                          nullptr, 2, &sizes)
+            << "\n";
+        });
       for (const auto& [stem, outs] : by_stem) {
         std::vector<std::vector<std::string>> files(static_cast<std::size_t>(size));
         for (int r = 0; r < size; ++r)
@@ -431,7 +466,7 @@ int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricFiel
           if (!ends_with(out, ".vtu")) continue;
           std::vector<std::string> pieces;
           for (int r = 0; r < size; ++r) pieces.push_back(base_name(piece_path(out, r)));
-          write_pvtu(stem + ".pvtu", pieces);
+          write_pvtu(stem + ".pvtu", pieces, fields);
         }
       }
     }
@@ -449,18 +484,13 @@ int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricFiel
     smallest = std::min(smallest, p.triangles);
     largest = std::max(largest, p.triangles);
   }
-  std::printf("bitemesh mesh: %s, %s\n", domain.source.c_str(), metric ? metric->describe().c_str() : "geometry only (lfs)");
-  std::printf("  mesh       %llu vertices, %llu triangles, %llu boundary edges, in %d pieces (%llu to %llu triangles)\n",
-              static_cast<unsigned long long>(run.vertices), static_cast<unsigned long long>(run.triangles),
-              static_cast<unsigned long long>(run.edges), size, static_cast<unsigned long long>(smallest),
-              static_cast<unsigned long long>(largest));
-  std::printf("  parts      %d subregions over %d processes, each pair stitched by the process of its lower one\n", pr.parts, size);
-  std::printf("  quality    not measured in a partitioned run: bitemesh merge STEM.parts.json -o whole.mesh, then bitemesh quality\n");
-  const Timings& t = run.result.timings;
-  std::printf("  time       on rank 0: spacing %.3f s, decompose %.3f s, seams %.3f s, parts %.3f s, stitch %.3f s, "
-              "writing %.3f s; total %.3f s\n",
-              t.spacing, pr.timings.decompose, pr.timings.seams, pr.timings.parts, pr.timings.stitch, writing,
-              t.total + writing);
+  const Result& r = run.result;
+  warn_of(q, r, run.triangles);
+  const std::string metric_name = metric ? metric->describe() : "geometry only (lfs)";
+  print_mesh_summary(domain, metric_name, r, pr, q.options.spacing.alpha, sizes);
+  std::printf("  pieces     %d (%llu to %llu triangles), each pair of subregions stitched by the process of its lower one; "
+              "times are rank 0's, writing %.3f s\n",
+              size, static_cast<unsigned long long>(smallest), static_cast<unsigned long long>(largest), writing);
   for (const std::string& out : q.outputs) std::printf("  wrote      %s (one per process)\n", piece_path(out, 0).c_str());
   for (const std::string& sol : q.sol_outputs)
     std::printf("  wrote      %s (one per process: the input metric at its vertices)\n", piece_path(sol, 0).c_str());
@@ -469,6 +499,7 @@ int run_partitioned(const MeshRequest& q, const Domain& domain, const MetricFiel
   std::set<std::string> stems;
   for (const std::string& out : q.outputs) stems.insert(stem_of(out));
   for (const std::string& stem : stems) std::printf("  wrote      %s.parts.json\n", stem.c_str());
+  if (!q.report.empty()) std::printf("  wrote      %s\n", q.report.c_str());
   return kExitOk;
 }
 #endif
@@ -527,27 +558,7 @@ int run_mesh(const std::vector<std::string>& args) {
   bar.finish();
   if (!root) return kExitOk;
 
-  if (!r.spacing.smoothing_converged)  // the mesh is valid, but the gradation asked for does not hold everywhere
-    std::fprintf(stderr,
-                 "bitemesh mesh: warning: the spacing's gradation smoothing stopped at its bound (%d passes) before "
-                 "it converged; the metric varies faster than --hgrad allows in places\n",
-                 r.spacing.smoothing_passes);
-  // Biting's packing holds for an alpha-Lipschitz spacing with alpha c_b <= 0.5 (Theorem 5.1). With
-  // the gradation off, a metric that varies faster lets one ellipse cover what finer ones needed
-  // (the Hessian of a layer: 7 vertices where the spacing asked for 1328 triangles), and the mesh
-  // comes out far coarser than its own spacing: say so rather than leave it silent.
-  if (q.options.spacing.alpha <= 0.0 && r.spacing_quality.ideal_triangles > 20.0 &&
-      static_cast<double>(r.mesh.t2v.size()) < 0.5 * r.spacing_quality.ideal_triangles)
-    std::fprintf(stderr,
-                 "bitemesh mesh: warning: %zu triangles where the control spacing asks for about %.0f: with the gradation "
-                 "off, the metric varies faster than biting can follow (Theorem 5.1 needs alpha c_b <= 0.5); give -hgrad, "
-                 "e.g. 1.3\n",
-                 r.mesh.t2v.size(), r.spacing_quality.ideal_triangles);
-  if (!r.curves.refused.empty())
-    std::fprintf(stderr,
-                 "bitemesh mesh: warning: the boundary is meshed as given, every input vertex kept: its resampled "
-                 "curves made an invalid domain (%s)\n",
-                 r.curves.refused.c_str());
+  warn_of(q, r, r.mesh.t2v.size());
   CellFields fields;
   fields["quality"] = r.quality.quality;
   fields["nonconformity"] = r.quality.nonconformity;
@@ -564,7 +575,7 @@ int run_mesh(const std::vector<std::string>& args) {
                  "domain's features bound the count)\n",
                  q.target_vertices, target.meshes, target.vertices);
   if (q.quiet) return kExitOk;
-  print_mesh_summary(domain, metric_name, r, pr, q.options.spacing.alpha);
+  print_mesh_summary(domain, metric_name, r, pr, q.options.spacing.alpha, parallel::MeshSizes::of(r.mesh));
   if (q.target_vertices > 0.0)
     std::printf("  target     %.0f vertices: %zu (%+.1f %%) after %d mesh%s, the metric scaled by %.4g\n", q.target_vertices,
                 target.vertices, 100.0 * (static_cast<double>(target.vertices) / q.target_vertices - 1.0), target.meshes,

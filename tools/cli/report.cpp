@@ -10,7 +10,7 @@
 namespace bitemesh::cli {
 
 void print_mesh_summary(const Domain& domain, const std::string& metric, const Result& r,
-                        const parallel::ParallelReport& pr, double alpha) {
+                        const parallel::ParallelReport& pr, double alpha, const parallel::MeshSizes& sizes) {
   const QualityReport& q = r.quality;
   const Timings& t = r.timings;
   std::printf("bitemesh mesh: %s (%zu vertices, %zu segments, %zu holes), metric %s\n", domain.source.c_str(),
@@ -45,9 +45,10 @@ void print_mesh_summary(const Domain& domain, const std::string& metric, const R
                 cr.curves - cr.kept_curves, cr.curves, cr.max_distance, cr.hausdorff, cr.area_change);
   else if (r.merged_vertices > 0)
     std::printf("  boundary   %zu collinear vertices merged away; the rest kept as given\n", r.merged_vertices);
-  std::printf("  mesh       %zu vertices, %zu triangles (ideal %.0f%s: ratio %.3f), %zu boundary edges\n",
-              r.mesh.vertices.size(), r.mesh.t2v.size(), q.ideal_triangles, input ? " for the input metric" : "",
-              static_cast<double>(r.mesh.t2v.size()) / q.ideal_triangles, r.mesh.e2v.size());
+  std::printf("  mesh       %llu vertices, %llu triangles (ideal %.0f%s: ratio %.3f), %llu boundary edges\n",
+              static_cast<unsigned long long>(sizes.vertices), static_cast<unsigned long long>(sizes.triangles),
+              q.ideal_triangles, input ? " for the input metric" : "",
+              static_cast<double>(sizes.triangles) / q.ideal_triangles, static_cast<unsigned long long>(sizes.boundary_edges));
   std::printf("  repair     %zu short edges collapsed, %zu gap points, %zu smoothing moves in %d passes, %zu flips\n",
               r.collapsed_points, r.gap_points,
               r.smoothing.moves, r.smoothing.passes, r.flips.flips);
@@ -73,7 +74,7 @@ void print_mesh_summary(const Domain& domain, const std::string& metric, const R
     std::printf("  parallel   %d parts on %d threads, %zu seam points; decompose %.3f s, seams %.3f s, parts %.3f s, "
                 "stitch %.3f s\n",
                 pr.parts, pr.threads, pr.seam_points, p.decompose, p.seams, p.parts, p.stitch);
-  std::printf("  total      %.3f s, %.0f triangles/s\n", t.total, static_cast<double>(r.mesh.t2v.size()) / t.total);
+  std::printf("  total      %.3f s, %.0f triangles/s\n", t.total, static_cast<double>(sizes.triangles) / t.total);
 }
 
 }  // namespace bitemesh::cli

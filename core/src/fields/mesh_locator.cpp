@@ -6,6 +6,8 @@
 #include <limits>
 #include <span>
 
+#include "bitemesh/core/triangulation/triangulation.hpp"
+
 namespace bitemesh {
 namespace {
 
@@ -44,31 +46,9 @@ MeshLocator::MeshLocator(const Mesh& mesh, bool conforming) : conforming_(confor
   }
   tree_ = index::BoxTree(boxes);
   if (!conforming) return;
-  // Neighbours across each edge (opposite vertex i), for locate_near()'s walk: the sides bucketed
-  // by their smaller end (a counting sort), and the two sides with the same larger end in a bucket
-  // joined.
-  const std::size_t nv = mesh.vertices.size(), nt = mesh.t2v.size();
-  auto side_ends = [&](std::size_t side) {
-    const auto& tri = mesh.t2v[side / 3];
-    const std::uint32_t a = tri[(side % 3 + 1) % 3], b = tri[(side % 3 + 2) % 3];
-    return std::array<std::uint32_t, 2>{std::min(a, b), std::max(a, b)};
-  };
-  std::vector<std::uint32_t> first(nv + 1, 0), bucket(3 * nt);
-  for (std::size_t side = 0; side < 3 * nt; ++side) ++first[side_ends(side)[0] + 1];
-  for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
-  {
-    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-    for (std::size_t side = 0; side < 3 * nt; ++side) bucket[fill[side_ends(side)[0]]++] = static_cast<std::uint32_t>(side);
-  }
-  t2t_.assign(nt, {kNoHint, kNoHint, kNoHint});
-  for (std::size_t v = 0; v < nv; ++v)
-    for (std::uint32_t i = first[v]; i < first[v + 1]; ++i)
-      for (std::uint32_t j = i + 1; j < first[v + 1]; ++j) {
-        const std::uint32_t x = bucket[i], y = bucket[j];
-        if (side_ends(x)[1] != side_ends(y)[1]) continue;
-        t2t_[x / 3][x % 3] = y / 3;
-        t2t_[y / 3][y % 3] = x / 3;
-      }
+  // Neighbours across each edge (opposite vertex i), for locate_near()'s walk (kNone is kNoHint).
+  static_assert(Triangulation::kNone == kNoHint);
+  t2t_ = triangle_neighbours(mesh.vertices.size(), mesh.t2v);
 }
 
 MeshLocator::Location MeshLocator::locate(const Mesh& mesh, const Vec2& p) const {

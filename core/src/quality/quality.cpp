@@ -53,8 +53,9 @@ Metric unit_metric_of_triangle(const Vec2& a, const Vec2& b, const Vec2& c) noex
 }
 
 EdgeStars::EdgeStars(std::size_t vertex_count, std::span<const std::array<std::uint32_t, 3>> t2v,
-                     const Executor* executor)
+                     const Executor* executor, bool count_uses)
     : offset_(vertex_count + 1, 0), count_(vertex_count, 0), larger_(3 * t2v.size()) {
+  if (count_uses) uses_.resize(larger_.size());
   // A counting sort of the 3 T directed sides by their smaller end, then each vertex's few larger
   // ends sorted and deduplicated in place (chunks of vertices). The counting runs over the two
   // halves of the triangles, each with counts of its own that then become its write cursors (the
@@ -94,7 +95,19 @@ EdgeStars::EdgeStars(std::size_t vertex_count, std::span<const std::array<std::u
     for (std::size_t x = b; x < e; ++x) {
       const auto first = larger_.begin() + offset_[x], last = larger_.begin() + offset_[x + 1];
       std::sort(first, last);
-      count_[x] = static_cast<std::uint32_t>(std::unique(first, last) - first);
+      if (uses_.empty()) {
+        count_[x] = static_cast<std::uint32_t>(std::unique(first, last) - first);
+        continue;
+      }
+      std::uint32_t kept = 0;  // std::unique, counting each run
+      for (auto i = first; i != last;) {
+        auto j = i + 1;
+        while (j != last && *j == *i) ++j;
+        first[kept] = *i;
+        uses_[offset_[x] + kept++] = static_cast<std::uint8_t>(std::min<std::ptrdiff_t>(j - i, 255));
+        i = j;
+      }
+      count_[x] = kept;
     }
   });
 }
@@ -130,90 +143,128 @@ double nonconformity(const Vec2& a, const Vec2& b, const Vec2& c, const Metric& 
   return f_distance(unit_metric_of_triangle(a, b, c), m_centre) / f_norm(m_centre);
 }
 
-QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::array<std::uint32_t, 3>> t2v,
-                              const MetricField& field, const Executor* executor, std::span<const Metric> given) {
-  constexpr std::size_t kChunk = 16384;  // fixed: the sums do not depend on the executor
-  QualityReport r;
-  r.vertices = v.size();
-  r.triangles = t2v.size();
-  if (!given.empty() && given.size() != v.size())
-    throw InvalidInput("quality: " + std::to_string(given.size()) + " vertex metrics for " + std::to_string(v.size()) +
-                           " vertices",
-                       {{}, 0, "measure_quality"});
-  // The metric at each vertex: the caller's, or evaluated here (0.15 s of the 1e6-triangle square's
-  // 0.65 s of quality on 1 thread, before Def 4.12's closed form for isotropic metrics).
-  std::vector<Metric> evaluated;
-  if (given.empty()) {
-    evaluated.resize(v.size());
-    for_chunks(executor, v.size(), kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
-      field.at_many(v.subspan(b, e - b), std::span<Metric>(evaluated).subspan(b, e - b));
-    });
-  }
-  const std::span<const Metric> vm = given.empty() ? std::span<const Metric>(evaluated) : given;
-  // The edges are visited from their smaller end (EdgeStars), never stored: at 1e6 triangles a
-  // stored edge list with its lengths was 24 bytes per triangle of the peak (docs/memory.md). The
-  // stars (12 bytes per triangle) are freed before the per-triangle arrays below are allocated.
-  struct EdgeSums {
-    double lsum = 0, esum = 0, lmin = std::numeric_limits<double>::infinity(), lmax = 0;
-    std::size_t in_range = 0, count = 0;
-    std::array<std::size_t, 9> hist{};
-  };
-  constexpr std::size_t kVertexChunk = 8192;  // fixed, as kChunk: about 24k edges per chunk
-  std::vector<EdgeSums> es(chunk_count(v.size(), kVertexChunk));
-  {
-    const EdgeStars stars(v.size(), t2v, executor);
-    for_chunks(executor, v.size(), kVertexChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
-      EdgeSums& p = es[c];
-      for (std::size_t x = b; x < e; ++x)
-        for (const std::uint32_t y : stars.larger(x)) {
-          const double l = edge_length(v[x], vm[x], v[y], vm[y]);
-          ++p.count;
-          p.lsum += l;
-          p.esum += l < 1.0 ? l - 1.0 : 1.0 / l - 1.0;
-          p.in_range += (l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0));
-          p.lmin = std::min(p.lmin, l);
-          p.lmax = std::max(p.lmax, l);
-          for (std::size_t k = 0; k + 1 < QualityReport::kLengthBins.size(); ++k)
-            if (l < QualityReport::kLengthBins[k + 1]) {
-              ++p.hist[k];
-              break;
-            }
-        }
-    });
-  }
-  double lsum = 0, esum = 0;
-  std::size_t in_range = 0;
-  r.length_min = std::numeric_limits<double>::infinity();
-  r.length_max = 0;
-  for (const EdgeSums& p : es) {
-    r.edges += p.count;
-    lsum += p.lsum;
-    esum += p.esum;
-    in_range += p.in_range;
-    r.length_min = std::min(r.length_min, p.lmin);
-    r.length_max = std::max(r.length_max, p.lmax);
-    for (std::size_t k = 0; k < p.hist.size(); ++k) r.length_histogram[k] += p.hist[k];
-  }
-  if (r.edges > 0) {
-    const double n = static_cast<double>(r.edges);
-    r.length_mean = lsum / n;
-    r.edges_in_range = static_cast<double>(in_range) / n;
-    r.efficiency_index = std::exp(esum / n);
-  } else {
-    r.length_min = 0;
-  }
-  r.quality.resize(t2v.size());
-  r.nonconformity.resize(t2v.size());
+void QualityTally::add_edge(double l) noexcept {
+  ++edges;
+  length_sum.add(l);
+  efficiency_sum.add(l < 1.0 ? l - 1.0 : 1.0 / l - 1.0);
+  edges_in_range += (l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0));
+  length_min = std::min(length_min, l);
+  length_max = std::max(length_max, l);
+  for (std::size_t k = 0; k + 1 < QualityReport::kLengthBins.size(); ++k)
+    if (l < QualityReport::kLengthBins[k + 1]) {
+      ++length_histogram[k];
+      break;
+    }
+}
 
-  struct TriangleSums {
-    double qsum = 0, nsum = 0, qmin = std::numeric_limits<double>::infinity(), qmax = -std::numeric_limits<double>::infinity();
-    double min_angle = 180.0, nc_max = 0, ideal = 0;
-    std::size_t bad = 0;
-    std::array<std::size_t, 10> hist{};
-  };
-  std::vector<TriangleSums> ts(chunk_count(t2v.size(), kChunk));
+void QualityTally::remove_duplicate_edge(double l) noexcept {
+  --edges;
+  length_sum.add(-l);
+  efficiency_sum.add(-(l < 1.0 ? l - 1.0 : 1.0 / l - 1.0));
+  edges_in_range -= (l >= 1.0 / std::sqrt(2.0) && l <= std::sqrt(2.0));
+  for (std::size_t k = 0; k + 1 < QualityReport::kLengthBins.size(); ++k)
+    if (l < QualityReport::kLengthBins[k + 1]) {
+      --length_histogram[k];
+      break;
+    }
+}
+
+void QualityTally::add(const QualityTally& o) noexcept {
+  vertices += o.vertices;
+  triangles += o.triangles;
+  edges += o.edges;
+  edges_in_range += o.edges_in_range;
+  bad_triangles += o.bad_triangles;
+  length_sum.add(o.length_sum);
+  efficiency_sum.add(o.efficiency_sum);
+  q_sum.add(o.q_sum);
+  nonconformity_sum.add(o.nonconformity_sum);
+  ideal_sum.add(o.ideal_sum);
+  length_min = std::min(length_min, o.length_min);
+  length_max = std::max(length_max, o.length_max);
+  q_min = std::min(q_min, o.q_min);
+  q_max = std::max(q_max, o.q_max);
+  min_angle_deg = std::min(min_angle_deg, o.min_angle_deg);
+  nonconformity_max = std::max(nonconformity_max, o.nonconformity_max);
+  for (std::size_t k = 0; k < q_histogram.size(); ++k) q_histogram[k] += o.q_histogram[k];
+  for (std::size_t k = 0; k < length_histogram.size(); ++k) length_histogram[k] += o.length_histogram[k];
+}
+
+void QualityTally::summarise(QualityReport& r) const {
+  r.vertices = vertices;
+  r.triangles = triangles;
+  r.edges = edges;
+  r.length_min = edges > 0 ? length_min : 0.0;
+  r.length_max = length_max;
+  r.ideal_triangles = ideal_sum.value();
+  r.min_angle_deg = min_angle_deg;
+  r.nonconformity_max = nonconformity_max;
+  for (std::size_t k = 0; k < q_histogram.size(); ++k) r.q_histogram[k] = q_histogram[k];
+  for (std::size_t k = 0; k < length_histogram.size(); ++k) r.length_histogram[k] = length_histogram[k];
+  if (edges > 0) {
+    const double n = static_cast<double>(edges);
+    r.length_mean = length_sum.value() / n;
+    r.edges_in_range = static_cast<double>(edges_in_range) / n;
+    r.efficiency_index = std::exp(efficiency_sum.value() / n);
+  }
+  r.q_min = triangles > 0 ? q_min : 0.0;
+  r.q_max = triangles > 0 ? q_max : 0.0;
+  if (triangles > 0) {
+    const double n = static_cast<double>(triangles);
+    r.q_mean = q_sum.value() / n;
+    r.bad_triangles = static_cast<double>(bad_triangles) / n;
+    r.nonconformity_mean = nonconformity_sum.value() / n;
+  }
+}
+
+namespace {
+constexpr std::size_t kChunk = 16384;       // triangles or vertices per task
+constexpr std::size_t kVertexChunk = 8192;  // vertices per task of the edge pass: about 24k edges
+}  // namespace
+
+std::vector<Metric> metrics_at(const MetricField& field, std::span<const Vec2> v, const Executor* executor) {
+  std::vector<Metric> out(v.size());
+  for_chunks(executor, v.size(), kChunk, [&](std::size_t, std::size_t b, std::size_t e) {
+    field.at_many(v.subspan(b, e - b), std::span<Metric>(out).subspan(b, e - b));
+  });
+  return out;
+}
+
+QualityTally tally_edges(std::span<const Vec2> v, std::span<const std::array<std::uint32_t, 3>> t2v,
+                         std::span<const Metric> vm, const Executor* executor, std::span<const std::uint64_t> ids,
+                         std::vector<OpenEdge>* open) {
+  // The edges are visited from their smaller end (EdgeStars), never stored: at 1e6 triangles a
+  // stored edge list with its lengths was 24 bytes per triangle of the peak (docs/memory.md).
+  const EdgeStars stars(v.size(), t2v, executor, open != nullptr);
+  std::vector<QualityTally> part(chunk_count(v.size(), kVertexChunk));
+  std::vector<std::vector<OpenEdge>> opened(open ? part.size() : 0);
+  for_chunks(executor, v.size(), kVertexChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+    QualityTally& p = part[c];
+    for (std::size_t x = b; x < e; ++x) {
+      const std::span<const std::uint32_t> larger = stars.larger(x);
+      for (std::size_t k = 0; k < larger.size(); ++k) {
+        const std::uint32_t y = larger[k];
+        const std::uint64_t ix = ids.empty() ? x : ids[x], iy = ids.empty() ? y : ids[y];
+        const double l = ix < iy ? edge_length(v[x], vm[x], v[y], vm[y]) : edge_length(v[y], vm[y], v[x], vm[x]);
+        p.add_edge(l);
+        if (open && stars.uses(x)[k] == 1) opened[c].push_back({std::min(ix, iy), std::max(ix, iy), l});
+      }
+    }
+  });
+  QualityTally t;
+  for (const QualityTally& p : part) t.add(p);
+  if (open)
+    for (const std::vector<OpenEdge>& o : opened) open->insert(open->end(), o.begin(), o.end());
+  return t;
+}
+
+QualityTally tally_triangles(std::span<const Vec2> v, std::span<const std::array<std::uint32_t, 3>> t2v,
+                             const MetricField& field, std::span<const Metric> vm, std::span<double> q_out,
+                             std::span<double> nc_out, const Executor* executor) {
+  std::vector<QualityTally> part(chunk_count(t2v.size(), kChunk));
   for_chunks(executor, t2v.size(), kChunk, [&](std::size_t ci, std::size_t b, std::size_t e) {
-    TriangleSums& p = ts[ci];
+    QualityTally& p = part[ci];
+    p.triangles = e - b;
     SmallestAngle smallest;
     // The metric at the centroids, a batch at a time: a background field then starts each point's
     // location from the last one's triangle (the spacing's at_many()).
@@ -234,48 +285,49 @@ QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::arra
       const Vec2 &a = v[t[0]], &bb = v[t[1]], &c = v[t[2]];
       const Metric avg = (vm[t[0]] + vm[t[1]] + vm[t[2]]) / 3.0;
       const double q = triangle_quality(a, bb, c, avg);
-      r.quality[k] = q;
-      p.qsum += q;
-      p.bad += q < 0.5;
-      p.qmin = std::min(p.qmin, q);
-      p.qmax = std::max(p.qmax, q);
-      ++p.hist[static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor(q * 10.0)), 0, 9))];
+      q_out[k] = q;
+      p.q_sum.add(q);
+      p.bad_triangles += q < 0.5;
+      p.q_min = std::min(p.q_min, q);
+      p.q_max = std::max(p.q_max, q);
+      ++p.q_histogram[static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor(q * 10.0)), 0, 9))];
       for (const auto& yx : {metric_angle_coordinates(a, bb, c, vm[t[0]]), metric_angle_coordinates(bb, c, a, vm[t[1]]),
                              metric_angle_coordinates(c, a, bb, vm[t[2]])})
         smallest.offer(yx);
       const Metric& mc = at_centre[slot];
       const double nc = std::abs(cross(bb - a, c - a)) > 0 ? nonconformity(a, bb, c, mc) : std::numeric_limits<double>::infinity();
-      r.nonconformity[k] = nc;
-      p.nsum += nc;
-      p.nc_max = std::max(p.nc_max, nc);
-      p.ideal += 0.5 * std::abs(cross(bb - a, c - a)) * std::sqrt(metric_det(mc)) / (std::sqrt(3.0) / 4.0);
+      nc_out[k] = nc;
+      p.nonconformity_sum.add(nc);
+      p.nonconformity_max = std::max(p.nonconformity_max, nc);
+      p.ideal_sum.add(0.5 * std::abs(cross(bb - a, c - a)) * std::sqrt(metric_det(mc)) / (std::sqrt(3.0) / 4.0));
     }
-    p.min_angle = std::min(p.min_angle, smallest.angle * 180.0 / M_PI);
+    p.min_angle_deg = std::min(p.min_angle_deg, smallest.angle * 180.0 / M_PI);
   });
-  double qsum = 0, nsum = 0;
-  std::size_t bad = 0;
-  r.q_min = std::numeric_limits<double>::infinity();
-  r.q_max = -std::numeric_limits<double>::infinity();
-  r.min_angle_deg = 180.0;
-  for (const TriangleSums& p : ts) {
-    qsum += p.qsum;
-    nsum += p.nsum;
-    bad += p.bad;
-    r.q_min = std::min(r.q_min, p.qmin);
-    r.q_max = std::max(r.q_max, p.qmax);
-    r.min_angle_deg = std::min(r.min_angle_deg, p.min_angle);
-    r.nonconformity_max = std::max(r.nonconformity_max, p.nc_max);
-    r.ideal_triangles += p.ideal;
-    for (std::size_t k = 0; k < p.hist.size(); ++k) r.q_histogram[k] += p.hist[k];
-  }
-  if (!t2v.empty()) {
-    const double n = static_cast<double>(t2v.size());
-    r.q_mean = qsum / n;
-    r.bad_triangles = static_cast<double>(bad) / n;
-    r.nonconformity_mean = nsum / n;
-  } else {
-    r.q_min = r.q_max = 0;
-  }
+  QualityTally t;
+  t.vertices = v.size();
+  for (const QualityTally& p : part) t.add(p);
+  return t;
+}
+
+QualityReport measure_quality(std::span<const Vec2> v, std::span<const std::array<std::uint32_t, 3>> t2v,
+                              const MetricField& field, const Executor* executor, std::span<const Metric> given) {
+  if (!given.empty() && given.size() != v.size())
+    throw InvalidInput("quality: " + std::to_string(given.size()) + " vertex metrics for " + std::to_string(v.size()) +
+                           " vertices",
+                       {{}, 0, "measure_quality"});
+  // The metric at each vertex: the caller's, or evaluated here (0.15 s of the 1e6-triangle square's
+  // 0.65 s of quality on 1 thread, before Def 4.12's closed form for isotropic metrics).
+  std::vector<Metric> evaluated;
+  if (given.empty()) evaluated = metrics_at(field, v, executor);
+  const std::span<const Metric> vm = given.empty() ? std::span<const Metric>(evaluated) : given;
+  // The edge pass's stars (12 bytes per triangle) are freed before the per-triangle arrays are
+  // allocated.
+  QualityTally tally = tally_edges(v, t2v, vm, executor);
+  QualityReport r;
+  r.quality.resize(t2v.size());
+  r.nonconformity.resize(t2v.size());
+  tally.add(tally_triangles(v, t2v, field, vm, r.quality, r.nonconformity, executor));
+  tally.summarise(r);
   return r;
 }
 

@@ -183,9 +183,9 @@ FlipReport count_rho_delaunay_edges(const ConstrainedTriangulation& ct, std::spa
         int j = 0;
         while (tri.t2t[u][j] != t) ++j;
         const std::uint32_t r = tri.t2v[t][i], p = tri.t2v[t][(i + 1) % 3], q = tri.t2v[t][(i + 2) % 3], s = tri.t2v[u][j];
-        const Metric avg = 0.25 * (metrics[p] + metrics[q] + metrics[r] + metrics[s]);
         ++counts[c][0];
-        counts[c][1] += rho_locally_delaunay(tri.vertices[p], tri.vertices[q], tri.vertices[r], tri.vertices[s], avg, rho);
+        counts[c][1] += rho_delaunay_edge(tri.vertices[p], tri.vertices[q], tri.vertices[r], tri.vertices[s], metrics[p],
+                                          metrics[q], metrics[r], metrics[s], rho);
       }
     }
   });

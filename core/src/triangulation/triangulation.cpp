@@ -358,4 +358,31 @@ Triangulation delaunay(std::span<const Vec2> points, DelaunayStats* stats) {
   return t;
 }
 
+std::vector<std::array<std::uint32_t, 3>> triangle_neighbours(std::size_t vertex_count,
+                                                              std::span<const std::array<std::uint32_t, 3>> t2v) {
+  const std::size_t nt = t2v.size();
+  auto side_ends = [&](std::size_t side) {
+    const auto& tri = t2v[side / 3];
+    const std::uint32_t a = tri[(side % 3 + 1) % 3], b = tri[(side % 3 + 2) % 3];
+    return std::array<std::uint32_t, 2>{std::min(a, b), std::max(a, b)};
+  };
+  std::vector<std::uint32_t> first(vertex_count + 1, 0), bucket(3 * nt);
+  for (std::size_t side = 0; side < 3 * nt; ++side) ++first[side_ends(side)[0] + 1];
+  for (std::size_t v = 0; v < vertex_count; ++v) first[v + 1] += first[v];
+  {
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t side = 0; side < 3 * nt; ++side) bucket[fill[side_ends(side)[0]]++] = static_cast<std::uint32_t>(side);
+  }
+  std::vector<std::array<std::uint32_t, 3>> t2t(nt, {kNone, kNone, kNone});
+  for (std::size_t v = 0; v < vertex_count; ++v)
+    for (std::uint32_t i = first[v]; i < first[v + 1]; ++i)
+      for (std::uint32_t j = i + 1; j < first[v + 1]; ++j) {
+        const std::uint32_t x = bucket[i], y = bucket[j];
+        if (side_ends(x)[1] != side_ends(y)[1]) continue;
+        t2t[x / 3][x % 3] = y / 3;
+        t2t[y / 3][y % 3] = x / 3;
+      }
+  return t2t;
+}
+
 }  // namespace bitemesh

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 
@@ -144,6 +147,93 @@ TEST(Quality, UniqueEdgesMatchABruteForceSet) {
     EXPECT_EQ(q.q_mean, r.q_mean);
     EXPECT_EQ(q.quality, r.quality);
     EXPECT_EQ(q.nonconformity, r.nonconformity);
+  }
+}
+
+// Every summary field of two reports, to the bit.
+void expect_same_summary(const QualityReport& q, const QualityReport& r) {
+  EXPECT_EQ(q.text(), r.text());
+  EXPECT_EQ(q.vertices, r.vertices);
+  EXPECT_EQ(q.triangles, r.triangles);
+  EXPECT_EQ(q.edges, r.edges);
+  for (const auto member : {&QualityReport::q_min, &QualityReport::q_mean, &QualityReport::q_max, &QualityReport::length_min,
+                            &QualityReport::length_mean, &QualityReport::length_max, &QualityReport::edges_in_range,
+                            &QualityReport::bad_triangles, &QualityReport::min_angle_deg, &QualityReport::nonconformity_mean,
+                            &QualityReport::nonconformity_max, &QualityReport::efficiency_index, &QualityReport::ideal_triangles})
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(q.*member), std::bit_cast<std::uint64_t>(r.*member));
+  EXPECT_EQ(q.q_histogram, r.q_histogram);
+  EXPECT_EQ(q.length_histogram, r.length_histogram);
+}
+
+// A mesh cut into pieces of contiguous triangles, each numbered on its own (its vertices shuffled,
+// ids the whole mesh's), measured piece by piece: the tallies, with the edges two pieces both
+// hold taken once, summarise into the whole mesh's report to the bit. A piece's edges of one
+// triangle are the whole mesh's boundary edges and the edges it shares with another piece.
+TEST(Quality, PiecesTallyToTheWholeMeshsReport) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec2> pts;
+  for (int i = 0; i < 4000; ++i) pts.emplace_back(u(rng), u(rng));
+  const Triangulation t = delaunay(pts);
+  const FunctionField aniso([](const Vec2& p) { return metric_from_radii(0.02 + 0.05 * p.x(), 0.01 + 0.02 * p.y(), 0.3 + p.x()); });
+  const QualityReport whole = measure_quality(t.vertices, t.t2v, aniso);
+  std::set<std::array<std::uint64_t, 2>> boundary;  // the whole mesh's edges of one triangle
+  {
+    std::map<std::array<std::uint64_t, 2>, int> uses;
+    for (const auto& k : t.t2v)
+      for (int i = 0; i < 3; ++i) ++uses[{std::min(k[i], k[(i + 1) % 3]), std::max(k[i], k[(i + 1) % 3])}];
+    for (const auto& [e, n] : uses)
+      if (n == 1) boundary.insert(e);
+  }
+  for (const std::size_t pieces : {1, 2, 5}) {
+    QualityTally sum;
+    std::map<std::array<std::uint64_t, 2>, std::vector<double>> open;
+    for (std::size_t p = 0; p < pieces; ++p) {
+      const std::size_t first = t.t2v.size() * p / pieces, last = t.t2v.size() * (p + 1) / pieces;
+      std::vector<std::uint64_t> ids;  // the piece's vertices, whole-mesh ids, in a shuffled order
+      for (std::size_t k = first; k < last; ++k) ids.insert(ids.end(), t.t2v[k].begin(), t.t2v[k].end());
+      std::sort(ids.begin(), ids.end());
+      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+      std::shuffle(ids.begin(), ids.end(), rng);
+      std::map<std::uint64_t, std::uint32_t> local;
+      std::vector<Vec2> v;
+      for (const std::uint64_t id : ids) {
+        local[id] = static_cast<std::uint32_t>(v.size());
+        v.push_back(t.vertices[id]);
+      }
+      std::vector<std::array<std::uint32_t, 3>> t2v;
+      for (std::size_t k = first; k < last; ++k) t2v.push_back({local[t.t2v[k][0]], local[t.t2v[k][1]], local[t.t2v[k][2]]});
+      const std::vector<Metric> vm = metrics_at(aniso, v);
+      std::vector<OpenEdge> edges;
+      sum.add(tally_edges(v, t2v, vm, nullptr, ids, &edges));
+      std::vector<double> q(t2v.size()), nc(t2v.size());
+      QualityTally tri = tally_triangles(v, t2v, aniso, vm, q, nc);
+      tri.vertices = 0;  // the whole mesh's count is known apart
+      sum.add(tri);
+      for (std::size_t k = 0; k < t2v.size(); ++k) {
+        EXPECT_EQ(q[k], whole.quality[first + k]);
+        EXPECT_EQ(nc[k], whole.nonconformity[first + k]);
+      }
+      for (const OpenEdge& e : edges) {
+        ASSERT_LT(e.a, e.b);
+        open[{e.a, e.b}].push_back(e.length);
+      }
+    }
+    std::size_t shared = 0;
+    for (const auto& [e, lengths] : open) {
+      ASSERT_LE(lengths.size(), 2U);
+      EXPECT_EQ(lengths.size() == 1, boundary.count(e) == 1);  // open in one piece: the whole mesh's boundary
+      if (lengths.size() == 2) {
+        EXPECT_EQ(lengths[0], lengths[1]);  // measured alike from both sides
+        sum.remove_duplicate_edge(lengths[1]);
+        ++shared;
+      }
+    }
+    EXPECT_EQ(shared > 0, pieces > 1);
+    sum.vertices = t.vertices.size();
+    QualityReport r;
+    sum.summarise(r);
+    expect_same_summary(r, whole);
   }
 }
 

@@ -16,10 +16,12 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "bitemesh/core/algebra/exact_sum.hpp"
 #include "bitemesh/core/executor.hpp"
 #include "bitemesh/core/fields/metric_field.hpp"
 
@@ -61,18 +63,46 @@ struct QualityReport {
   std::string text() const;
 };
 
+/// The summary of a measure before its means are taken: counts, exact sums, extremes and
+/// histograms of a set of edges and triangles. The tallies of disjoint sets add up to the tally of
+/// their union to the bit, in any order (the sums are ExactSum): a mesh measured in pieces, by
+/// threads or by processes, reports what it does whole.
+struct QualityTally {
+  std::uint64_t vertices = 0, triangles = 0, edges = 0, edges_in_range = 0, bad_triangles = 0;
+  ExactSum length_sum, efficiency_sum, q_sum, nonconformity_sum, ideal_sum;
+  double length_min = std::numeric_limits<double>::infinity(), length_max = 0;
+  double q_min = std::numeric_limits<double>::infinity(), q_max = -std::numeric_limits<double>::infinity();
+  double min_angle_deg = 180.0, nonconformity_max = 0;
+  std::array<std::uint64_t, 10> q_histogram{};
+  std::array<std::uint64_t, 9> length_histogram{};
+
+  /// An edge of metric length l.
+  void add_edge(double l) noexcept;
+  /// Takes back one of two add_edge(l) of the same edge (a piece's edge that a neighbouring piece
+  /// holds too). Its extremes stay: the edge is still there once.
+  void remove_duplicate_edge(double l) noexcept;
+  void add(const QualityTally& other) noexcept;
+  /// The summary fields of a QualityReport (not its per-triangle arrays).
+  void summarise(QualityReport& r) const;
+};
+
 /// The unique edges of a triangle mesh by their smaller end: for vertex x, larger(x) lists the
-/// larger ends y > x of its edges, sorted. 12 bytes per triangle (one slot per directed side).
+/// larger ends y > x of its edges, sorted. 12 bytes per triangle (one slot per directed side), and
+/// with `count_uses` 3 more: uses(x) gives, in the same order, how many triangles have each edge
+/// (1 on a boundary, 2 inside a conforming mesh; at most 255 is told).
 class EdgeStars {
  public:
   EdgeStars(std::size_t vertex_count, std::span<const std::array<std::uint32_t, 3>> t2v,
-            const Executor* executor = nullptr);
+            const Executor* executor = nullptr, bool count_uses = false);
   std::span<const std::uint32_t> larger(std::size_t x) const {
     return {larger_.data() + offset_[x], count_[x]};
   }
+  /// \pre constructed with count_uses
+  std::span<const std::uint8_t> uses(std::size_t x) const { return {uses_.data() + offset_[x], count_[x]}; }
 
  private:
   std::vector<std::uint32_t> offset_, count_, larger_;
+  std::vector<std::uint8_t> uses_;
 };
 
 /// The unique edges (x, y), x < y, in increasing order of x then y.
@@ -85,12 +115,38 @@ std::vector<std::array<std::uint32_t, 2>> unique_edges(std::size_t vertex_count,
 /// \param t2v       #T triangles, counter-clockwise
 /// \param executor  runs the per-vertex, per-edge and per-triangle loops (null: this thread); the
 ///                  metric must then be safe to evaluate concurrently. The report is the same with
-///                  any executor (fixed chunks, sums combined in chunk order).
+///                  any executor (exact sums: QualityTally).
 /// \param vertex_metrics  metric.at(vertices[i]) for every i, if the caller has them (the pipeline
 ///                  keeps them with its vertices); empty: evaluated here. The report is the same
 ///                  either way. \throws InvalidInput if it is neither empty nor of #V metrics.
 QualityReport measure_quality(std::span<const Vec2> vertices, std::span<const std::array<std::uint32_t, 3>> t2v,
                               const MetricField& metric, const Executor* executor = nullptr,
                               std::span<const Metric> vertex_metrics = {});
+
+/// The pieces of measure_quality(), for a mesh held in pieces (parallel/partitioned.hpp).
+///
+/// metric.at(vertices[i]) for every i, by chunks on the executor (at_many: the bits of at()).
+std::vector<Metric> metrics_at(const MetricField& metric, std::span<const Vec2> vertices, const Executor* executor = nullptr);
+
+/// An edge used by one triangle only of the mesh measured (a boundary edge, or one that another
+/// piece's triangle has too): its ends' ids, a < b, and its metric length.
+struct OpenEdge {
+  std::uint64_t a = 0, b = 0;
+  double length = 0;
+};
+
+/// The tally of the unique edges of t2v. Each edge's length is taken from its end with the smaller
+/// id (ids[i] is vertex i's; empty: i), so that a piece numbered apart from its whole mesh
+/// measures its edges as the whole mesh does. With `open`, the edges of one triangle are listed
+/// there too.
+QualityTally tally_edges(std::span<const Vec2> vertices, std::span<const std::array<std::uint32_t, 3>> t2v,
+                         std::span<const Metric> vertex_metrics, const Executor* executor = nullptr,
+                         std::span<const std::uint64_t> ids = {}, std::vector<OpenEdge>* open = nullptr);
+
+/// The tally of the triangles (with `vertices` and `triangles` counts), and each triangle's Q and
+/// nonconformity in quality[k] and nonconformity[k] (spans of #T).
+QualityTally tally_triangles(std::span<const Vec2> vertices, std::span<const std::array<std::uint32_t, 3>> t2v,
+                             const MetricField& metric, std::span<const Metric> vertex_metrics, std::span<double> quality,
+                             std::span<double> nonconformity, const Executor* executor = nullptr);
 
 }  // namespace bitemesh

@@ -57,6 +57,15 @@ struct FlipReport {
 /// quadrilateral? (A free function for tests and reports.)
 bool rho_locally_delaunay(const Vec2& p, const Vec2& q, const Vec2& r, const Vec2& s, const Metric& m_avg, double rho);
 
+/// What count_rho_delaunay_edges() asks of an edge pq: triangle (r, p, q) and its neighbour's
+/// apex s, in the mean of their four metrics (summed in this order, so that whoever asks, a
+/// process holding one side of a partitioned mesh too, gets the same bit).
+inline bool rho_delaunay_edge(const Vec2& p, const Vec2& q, const Vec2& r, const Vec2& s, const Metric& mp, const Metric& mq,
+                              const Metric& mr, const Metric& ms, double rho) {
+  const Metric avg = 0.25 * (mp + mq + mr + ms);
+  return rho_locally_delaunay(p, q, r, s, avg, rho);
+}
+
 /// Flips ct in place. \param metrics  #V metrics at ct.tri.vertices
 /// \throws InvalidInput if the sizes differ or rho is not in (0, 1].
 /// \param start  the triangles whose edges the first pass checks; empty: all of them. Later passes

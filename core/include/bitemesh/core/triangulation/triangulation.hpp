@@ -52,4 +52,11 @@ Triangulation delaunay(std::span<const Vec2> points, DelaunayStats* stats = null
 /// box (16 bits per axis), ties by index. Deterministic.
 std::vector<std::uint32_t> hilbert_order(std::span<const Vec2> points);
 
+/// The triangle across each side of each triangle of t2v (side i opposite vertex i), found from the
+/// vertices alone: the sides bucketed by their smaller end (a counting sort), and two sides of a
+/// bucket with the same larger end joined. Triangulation::kNone where no other triangle has the
+/// side. 16 bytes per triangle beside the result.
+std::vector<std::array<std::uint32_t, 3>> triangle_neighbours(std::size_t vertex_count,
+                                                              std::span<const std::array<std::uint32_t, 3>> t2v);
+
 }  // namespace bitemesh

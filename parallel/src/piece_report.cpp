@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The partitioned run's report by reductions (piece_report.hpp).
+#include "piece_report.hpp"
+
+#include <algorithm>
+#include <array>
+#include <string>
+
+#include "bitemesh/core/error.hpp"
+#include "bitemesh/core/quality/quality.hpp"
+#include "bitemesh/core/triangulation/metric_flips.hpp"
+#include "bitemesh/core/triangulation/triangulation.hpp"
+#include "wire.hpp"
+
+namespace bitemesh::parallel {
+namespace {
+
+// The counts reduce_counts() combines, in one flat record.
+struct Counts {
+  std::uint64_t collapsed = 0, gap_points = 0, flips = 0, moves = 0;
+  std::uint64_t stitch_flips = 0, stitch_moves = 0, seam_edges = 0;
+  std::int32_t gap_passes = 0, flip_passes = 0, smoothing_passes = 0, converged = 1;
+};
+
+// One measure of the piece: its tally and its edges of one triangle.
+struct Measured {
+  QualityTally tally;
+  std::vector<OpenEdge> open;
+};
+
+Measured measure_one(const MeshPiece& piece, const MetricField& field, std::span<const Metric> vm,
+                     std::span<const std::uint64_t> ids, const Executor* executor, QualityReport& out) {
+  const Mesh& mesh = piece.mesh;
+  Measured m;
+  m.tally = tally_edges(mesh.vertices, mesh.t2v, vm, executor, ids, &m.open);
+  out.quality.resize(mesh.t2v.size());
+  out.nonconformity.resize(mesh.t2v.size());
+  m.tally.add(tally_triangles(mesh.vertices, mesh.t2v, field, vm, out.quality, out.nonconformity, executor));
+  return m;
+}
+
+// Rank 0's sum of every process's measure: each edge that two pieces hold is taken once.
+QualityTally combine(std::vector<Measured>& all, std::uint64_t vertices) {
+  QualityTally total;
+  std::vector<OpenEdge> open;
+  for (Measured& m : all) {
+    total.add(m.tally);
+    open.insert(open.end(), m.open.begin(), m.open.end());
+    m.open = {};
+  }
+  std::sort(open.begin(), open.end(), [](const OpenEdge& x, const OpenEdge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  for (std::size_t i = 0; i < open.size();) {
+    std::size_t e = i + 1;
+    while (e < open.size() && open[e].a == open[i].a && open[e].b == open[i].b) ++e;
+    if (e - i > 2)
+      throw InternalError("partitioned report: the edge (" + std::to_string(open[i].a) + ", " + std::to_string(open[i].b) +
+                          ") is open in more than two pieces");
+    if (e - i == 2) {
+      if (open[i].length != open[i + 1].length)
+        throw InternalError("partitioned report: two pieces measure the edge (" + std::to_string(open[i].a) + ", " +
+                            std::to_string(open[i].b) + ") differently");
+      total.remove_duplicate_edge(open[i].length);
+    }
+    i = e;
+  }
+  total.vertices = vertices;
+  return total;
+}
+
+}  // namespace
+
+void reduce_counts(Result& r, ParallelReport& rep, const PartTransport& transport) {
+  Counts c;
+  c.collapsed = r.collapsed_points;
+  c.gap_points = r.gap_points;
+  c.flips = r.flips.flips;
+  c.moves = r.smoothing.moves;
+  c.stitch_flips = rep.stitch_flips;
+  c.stitch_moves = rep.stitch_moves;
+  c.seam_edges = rep.seam_edges;
+  c.gap_passes = r.gap_passes;
+  c.flip_passes = r.flips.passes;
+  c.smoothing_passes = r.smoothing.passes;
+  c.converged = r.flips.converged ? 1 : 0;
+  std::vector<std::byte> mine;
+  wire::Writer(mine).value(c);
+  const std::vector<std::vector<std::byte>> all = transport.gather(std::move(mine));
+  if (all.empty()) return;  // not rank 0
+  Counts t;
+  for (const std::vector<std::byte>& m : all) {
+    wire::Reader rd(m);
+    const auto x = rd.value<Counts>();
+    t.collapsed += x.collapsed;
+    t.gap_points += x.gap_points;
+    t.flips += x.flips;
+    t.moves += x.moves;
+    t.stitch_flips += x.stitch_flips;
+    t.stitch_moves += x.stitch_moves;
+    t.seam_edges += x.seam_edges;
+    t.gap_passes = std::max(t.gap_passes, x.gap_passes);
+    t.flip_passes = std::max(t.flip_passes, x.flip_passes);
+    t.smoothing_passes = std::max(t.smoothing_passes, x.smoothing_passes);
+    t.converged = t.converged && x.converged;
+  }
+  r.collapsed_points = t.collapsed;
+  r.gap_points = t.gap_points;
+  r.flips.flips = t.flips;
+  r.smoothing.moves = t.moves;
+  rep.stitch_flips = t.stitch_flips;
+  rep.stitch_moves = t.stitch_moves;
+  rep.seam_edges = t.seam_edges;
+  r.gap_passes = t.gap_passes;
+  r.flips.passes = t.flip_passes;
+  r.smoothing.passes = t.smoothing_passes;
+  r.flips.converged = t.converged != 0;
+}
+
+namespace {
+
+// A side of a piece's triangle that no other triangle of the piece has, nor its boundary: the
+// whole mesh's edge between this piece and another. The triangle (its id in the whole mesh) is
+// (r, p, q), the side pq; a < b are the ids of p and q.
+struct InterfaceSide {
+  std::uint64_t a = 0, b = 0, triangle = 0;
+  std::array<std::array<double, 2>, 3> x;  // p, q, r (plain arrays: the record is sent as bytes)
+  std::array<std::array<double, 4>, 3> m;  // their metrics, row by row
+  InterfaceSide() = default;
+  InterfaceSide(std::uint64_t a_, std::uint64_t b_, std::uint64_t t, const std::array<Vec2, 3>& at,
+                const std::array<Metric, 3>& metric)
+      : a(a_), b(b_), triangle(t) {
+    for (int k = 0; k < 3; ++k) {
+      x[k] = {at[k].x(), at[k].y()};
+      m[k] = {metric[k](0, 0), metric[k](0, 1), metric[k](1, 0), metric[k](1, 1)};
+    }
+  }
+  Vec2 point(int k) const { return {x[k][0], x[k][1]}; }
+  Metric metric(int k) const {
+    Metric out;
+    out << m[k][0], m[k][1], m[k][2], m[k][3];
+    return out;
+  }
+};
+
+}  // namespace
+
+void count_pieces_rho_delaunay(const MeshPiece& piece, std::span<const Metric> metrics, double rho, const PartTransport& transport,
+                               FlipReport& flips) {
+  const Mesh& mesh = piece.mesh;
+  const std::size_t n = mesh.vertices.size();
+  auto id = [&](std::uint32_t v) -> std::uint64_t {
+    return v < piece.own_vertices ? piece.first_vertex + v : piece.other_vertices[v - piece.own_vertices];
+  };
+  auto key = [](std::uint32_t x, std::uint32_t y) { return std::uint64_t{std::min(x, y)} << 32 | std::max(x, y); };
+  std::vector<std::uint64_t> constrained;  // the piece's boundary edges (the whole mesh's e2v that it holds)
+  for (const auto& [x, y] : mesh.e2v) constrained.push_back(key(x, y));
+  std::sort(constrained.begin(), constrained.end());
+  auto is_constrained = [&](std::uint32_t x, std::uint32_t y) { return std::binary_search(constrained.begin(), constrained.end(), key(x, y)); };
+  const std::vector<std::array<std::uint32_t, 3>> t2t = triangle_neighbours(n, mesh.t2v);
+  // As count_rho_delaunay_edges(): each edge from its lower triangle (the piece's triangles are a
+  // run of the whole mesh's, in order, so local order is the whole mesh's).
+  std::uint64_t interior = 0, delaunay = 0;
+  std::vector<InterfaceSide> sides;
+  for (std::uint32_t t = 0; t < mesh.t2v.size(); ++t)
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t r = mesh.t2v[t][i], p = mesh.t2v[t][(i + 1) % 3], q = mesh.t2v[t][(i + 2) % 3];
+      const std::uint32_t u = t2t[t][i];
+      if (u != Triangulation::kNone && u < t) continue;
+      if (is_constrained(p, q)) continue;
+      if (u == Triangulation::kNone) {
+        sides.emplace_back(std::min(id(p), id(q)), std::max(id(p), id(q)), piece.first_triangle + t,
+                           std::array<Vec2, 3>{mesh.vertices[p], mesh.vertices[q], mesh.vertices[r]},
+                           std::array<Metric, 3>{metrics[p], metrics[q], metrics[r]});
+        continue;
+      }
+      int j = 0;
+      while (j < 3 && t2t[u][j] != t) ++j;
+      if (j == 3) throw InternalError("partitioned census: a triangle's neighbour does not have it as a neighbour");
+      const std::uint32_t s = mesh.t2v[u][j];
+      ++interior;
+      delaunay += rho_delaunay_edge(mesh.vertices[p], mesh.vertices[q], mesh.vertices[r], mesh.vertices[s], metrics[p], metrics[q],
+                                    metrics[r], metrics[s], rho);
+    }
+  std::vector<std::byte> mine;
+  wire::Writer w(mine);
+  w.value(interior);
+  w.value(delaunay);
+  w.array(sides);
+  const std::vector<std::vector<std::byte>> all = transport.gather(std::move(mine));
+  flips.interior_edges = interior;
+  flips.rho_delaunay_edges = delaunay;
+  if (all.empty()) return;  // not rank 0: the piece's own edges only
+  interior = delaunay = 0;
+  sides.clear();
+  for (const std::vector<std::byte>& message : all) {
+    wire::Reader rd(message);
+    interior += rd.value<std::uint64_t>();
+    delaunay += rd.value<std::uint64_t>();
+    std::vector<InterfaceSide> more;
+    rd.array(more);
+    sides.insert(sides.end(), more.begin(), more.end());
+  }
+  // A side that two pieces hold is an edge of the whole mesh between them, counted from its lower
+  // triangle; one that only one piece holds is on the boundary (another piece's constrained edge).
+  std::sort(sides.begin(), sides.end(), [](const InterfaceSide& x, const InterfaceSide& y) {
+    return x.a != y.a ? x.a < y.a : x.b != y.b ? x.b < y.b : x.triangle < y.triangle;
+  });
+  for (std::size_t i = 0; i < sides.size();) {
+    std::size_t e = i + 1;
+    while (e < sides.size() && sides[e].a == sides[i].a && sides[e].b == sides[i].b) ++e;
+    if (e - i > 2) throw InternalError("partitioned census: an edge on more than two pieces' triangles");
+    if (e - i == 2) {
+      const InterfaceSide &lo = sides[i], &hi = sides[i + 1];
+      ++interior;
+      delaunay += rho_delaunay_edge(lo.point(0), lo.point(1), lo.point(2), hi.point(2), lo.metric(0), lo.metric(1),
+                                    lo.metric(2), hi.metric(2), rho);
+    }
+    i = e;
+  }
+  flips.interior_edges = interior;
+  flips.rho_delaunay_edges = delaunay;
+}
+
+void measure_pieces(const MeshPiece& piece, std::span<const Metric> spacing_metrics, const ControlSpacing& spacing,
+                    const MetricField* input, std::uint64_t vertices, const Executor* executor,
+                    const PartTransport& transport, Result& r) {
+  const std::size_t n = piece.mesh.vertices.size();
+  if (spacing_metrics.size() != n)
+    throw InternalError("partitioned report: " + std::to_string(spacing_metrics.size()) + " spacing metrics for " +
+                        std::to_string(n) + " vertices");
+  std::vector<std::uint64_t> ids(n);  // the whole mesh's
+  for (std::size_t i = 0; i < n; ++i) ids[i] = i < piece.own_vertices ? piece.first_vertex + i : piece.other_vertices[i - piece.own_vertices];
+  std::vector<Measured> measures;
+  measures.push_back(measure_one(piece, spacing, spacing_metrics, ids, executor, r.spacing_quality));
+  if (input) {
+    const std::vector<Metric> at_vertices = metrics_at(*input, piece.mesh.vertices, executor);
+    measures.push_back(measure_one(piece, *input, at_vertices, ids, executor, r.quality));
+  }
+  std::vector<std::byte> mine;
+  wire::Writer w(mine);
+  for (const Measured& m : measures) {
+    w.value(m.tally);
+    w.array(m.open);
+  }
+  std::vector<std::vector<std::byte>> all = transport.gather(std::move(mine));
+  std::vector<std::vector<Measured>> by_kind(measures.size());
+  for (std::vector<std::byte>& message : all) {
+    wire::Reader rd(message);
+    for (std::vector<Measured>& kind : by_kind) {
+      Measured m;
+      m.tally = rd.value<QualityTally>();
+      rd.array(m.open);
+      kind.push_back(std::move(m));
+    }
+    if (!rd.done()) throw InternalError("partitioned report: a measure message is longer than its measures");
+    message = {};
+  }
+  QualityReport* out[2] = {&r.spacing_quality, &r.quality};
+  for (std::size_t k = 0; k < measures.size(); ++k) {
+    // Rank 0: the whole mesh's; elsewhere the piece's own.
+    const QualityTally t = all.empty() ? measures[k].tally : combine(by_kind[k], vertices);
+    t.summarise(*out[k]);
+  }
+  if (!input) r.quality = r.spacing_quality;
+}
+
+}  // namespace bitemesh::parallel
