@@ -40,7 +40,10 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
 /// generate_distributed() without the gather (bitemesh/parallel/partitioned.hpp): each process
 /// keeps its share's mesh, each neighbouring pair of subregions is stitched by the process of the
 /// lower one, and every process returns its piece; rank 0 also every piece's summary. The
-/// result's report has the counts of this process's share; its mesh is empty and not measured.
+/// result's mesh is empty; on rank 0 its reports are the whole mesh's, by reductions (the counts,
+/// the rho-Delaunay census and both quality summaries of generate(), to the bit:
+/// piece_report.hpp), elsewhere of this process's share; each process's quality arrays are its
+/// piece's triangles'.
 /// \throws InvalidInput for a domain with a region of a non-zero tag (not carried yet).
 PartitionedResult generate_partitioned(const Domain& input, const MetricField* metric, const Options& options,
                                        const ParallelOptions& po, ParallelReport* report_out, const PartTransport& transport);

@@ -48,7 +48,11 @@ struct PieceSummary {
 
 struct PartitionedResult {
   MeshPiece piece;                    ///< this process's
-  Result result;                      ///< the run's reports; its mesh is empty and it is not measured
+  /// The run's reports; its mesh is empty. On rank 0 the counts, the rho-Delaunay census and the
+  /// quality summaries (quality, spacing_quality) are the whole mesh's, made by reductions: what a
+  /// single process reports, to the bit. Elsewhere they are this piece's. Everywhere the quality
+  /// reports' per-triangle arrays are the piece's triangles'.
+  Result result;
   std::vector<PieceSummary> pieces;   ///< on rank 0, every process's, by rank; empty elsewhere
   std::uint64_t vertices = 0, triangles = 0, edges = 0, protection = 0;  ///< of the whole mesh
 };
