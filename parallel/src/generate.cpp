@@ -374,7 +374,7 @@ Result run_distributed(const Domain& input, const MetricField* metric, const Opt
       if (options.measure) {  // by reductions: on rank 0, the one-process report's bits
         progress("quality", 0.0);
         t0 = clock::now();
-        measure_pieces(partitioned->piece, ps.mesh.metrics, spacing, metric, vertices, executor, *transport, r);
+        measure_pieces(partitioned->piece, std::move(ps.mesh.metrics), spacing, metric, vertices, executor, *transport, r);
         r.timings.quality = seconds_since(t0);
       }
       return finish(std::move(r));

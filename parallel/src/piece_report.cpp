@@ -8,6 +8,7 @@
 
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/quality/quality.hpp"
+#include "bitemesh/core/storage.hpp"
 #include "bitemesh/core/triangulation/metric_flips.hpp"
 #include "bitemesh/core/triangulation/triangulation.hpp"
 #include "wire.hpp"
@@ -28,13 +29,16 @@ struct Measured {
   std::vector<OpenEdge> open;
 };
 
+// With `keep`, out gets the per-triangle arrays (only the input metric's are written out).
 Measured measure_one(const MeshPiece& piece, const MetricField& field, std::span<const Metric> vm,
-                     std::span<const std::uint64_t> ids, const Executor* executor, QualityReport& out) {
+                     std::span<const std::uint64_t> ids, const Executor* executor, bool keep, QualityReport& out) {
   const Mesh& mesh = piece.mesh;
   Measured m;
   m.tally = tally_edges(mesh.vertices, mesh.t2v, vm, executor, ids, &m.open);
-  out.quality.resize(mesh.t2v.size());
-  out.nonconformity.resize(mesh.t2v.size());
+  if (keep) {
+    out.quality.resize(mesh.t2v.size());
+    out.nonconformity.resize(mesh.t2v.size());
+  }
   m.tally.add(tally_triangles(mesh.vertices, mesh.t2v, field, vm, out.quality, out.nonconformity, executor));
   return m;
 }
@@ -220,7 +224,7 @@ void count_pieces_rho_delaunay(const MeshPiece& piece, std::span<const Metric> m
   flips.rho_delaunay_edges = delaunay;
 }
 
-void measure_pieces(const MeshPiece& piece, std::span<const Metric> spacing_metrics, const ControlSpacing& spacing,
+void measure_pieces(const MeshPiece& piece, std::vector<Metric>&& spacing_metrics, const ControlSpacing& spacing,
                     const MetricField* input, std::uint64_t vertices, const Executor* executor,
                     const PartTransport& transport, Result& r) {
   const std::size_t n = piece.mesh.vertices.size();
@@ -229,11 +233,15 @@ void measure_pieces(const MeshPiece& piece, std::span<const Metric> spacing_metr
                         std::to_string(n) + " vertices");
   std::vector<std::uint64_t> ids(n);  // the whole mesh's
   for (std::size_t i = 0; i < n; ++i) ids[i] = i < piece.own_vertices ? piece.first_vertex + i : piece.other_vertices[i - piece.own_vertices];
+  // One measure at a time, each with its vertex metrics alone (32 bytes a vertex): at 1.28M
+  // triangles a piece, the spacing's per-triangle arrays and both measures' metrics held together
+  // were 36 % of a process's peak.
   std::vector<Measured> measures;
-  measures.push_back(measure_one(piece, spacing, spacing_metrics, ids, executor, r.spacing_quality));
+  measures.push_back(measure_one(piece, spacing, spacing_metrics, ids, executor, !input, r.spacing_quality));
+  release_storage(spacing_metrics);
   if (input) {
     const std::vector<Metric> at_vertices = metrics_at(*input, piece.mesh.vertices, executor);
-    measures.push_back(measure_one(piece, *input, at_vertices, ids, executor, r.quality));
+    measures.push_back(measure_one(piece, *input, at_vertices, ids, executor, true, r.quality));
   }
   std::vector<std::byte> mine;
   wire::Writer w(mine);
@@ -254,13 +262,17 @@ void measure_pieces(const MeshPiece& piece, std::span<const Metric> spacing_metr
     if (!rd.done()) throw InternalError("partitioned report: a measure message is longer than its measures");
     message = {};
   }
-  QualityReport* out[2] = {&r.spacing_quality, &r.quality};
-  for (std::size_t k = 0; k < measures.size(); ++k) {
-    // Rank 0: the whole mesh's; elsewhere the piece's own.
-    const QualityTally t = all.empty() ? measures[k].tally : combine(by_kind[k], vertices);
-    t.summarise(*out[k]);
+  std::vector<QualityTally> totals;
+  for (std::size_t k = 0; k < measures.size(); ++k)  // rank 0: the whole mesh's; elsewhere the piece's own
+    totals.push_back(all.empty() ? measures[k].tally : combine(by_kind[k], vertices));
+  totals[0].summarise(r.spacing_quality);
+  if (input) {
+    totals[1].summarise(r.quality);
+  } else {  // the spacing is the metric: its per-triangle arrays are the headline's
+    r.quality = std::move(r.spacing_quality);
+    r.spacing_quality = QualityReport{};
+    totals[0].summarise(r.spacing_quality);
   }
-  if (!input) r.quality = r.spacing_quality;
 }
 
 }  // namespace bitemesh::parallel

@@ -26,12 +26,13 @@ void count_pieces_rho_delaunay(const MeshPiece& piece, std::span<const Metric> m
                                const PartTransport& transport, FlipReport& flips);
 
 // Measures this process's piece (QualityTally) against the control spacing, with the metrics at
-// its vertices that the stitch left (`spacing_metrics`), and against the input metric if there is
-// one. r.spacing_quality and r.quality get the piece's per-triangle arrays; their summaries are,
+// its vertices that the stitch left (`spacing_metrics`, freed once used), and against the input
+// metric if there is one. r.quality gets the piece's per-triangle arrays (r.spacing_quality none:
+// nothing writes them); their summaries are,
 // on rank 0, the whole mesh's (the pieces' tallies summed, each edge two pieces hold taken once:
 // the bits one process measures), and elsewhere of the piece alone. `vertices`: the whole mesh's.
 // \throws InternalError if two pieces measure a shared edge differently.
-void measure_pieces(const MeshPiece& piece, std::span<const Metric> spacing_metrics, const ControlSpacing& spacing,
+void measure_pieces(const MeshPiece& piece, std::vector<Metric>&& spacing_metrics, const ControlSpacing& spacing,
                     const MetricField* input, std::uint64_t vertices, const Executor* executor,
                     const PartTransport& transport, Result& r);
 

@@ -261,6 +261,11 @@ QualityTally tally_edges(std::span<const Vec2> v, std::span<const std::array<std
 QualityTally tally_triangles(std::span<const Vec2> v, std::span<const std::array<std::uint32_t, 3>> t2v,
                              const MetricField& field, std::span<const Metric> vm, std::span<double> q_out,
                              std::span<double> nc_out, const Executor* executor) {
+  const bool keep = !q_out.empty();
+  if ((keep && q_out.size() != t2v.size()) || nc_out.size() != q_out.size())
+    throw InvalidInput("quality: per-triangle arrays of " + std::to_string(q_out.size()) + " and " +
+                           std::to_string(nc_out.size()) + " for " + std::to_string(t2v.size()) + " triangles",
+                       {{}, 0, "tally_triangles"});
   std::vector<QualityTally> part(chunk_count(t2v.size(), kChunk));
   for_chunks(executor, t2v.size(), kChunk, [&](std::size_t ci, std::size_t b, std::size_t e) {
     QualityTally& p = part[ci];
@@ -285,7 +290,7 @@ QualityTally tally_triangles(std::span<const Vec2> v, std::span<const std::array
       const Vec2 &a = v[t[0]], &bb = v[t[1]], &c = v[t[2]];
       const Metric avg = (vm[t[0]] + vm[t[1]] + vm[t[2]]) / 3.0;
       const double q = triangle_quality(a, bb, c, avg);
-      q_out[k] = q;
+      if (keep) q_out[k] = q;
       p.q_sum.add(q);
       p.bad_triangles += q < 0.5;
       p.q_min = std::min(p.q_min, q);
@@ -296,7 +301,7 @@ QualityTally tally_triangles(std::span<const Vec2> v, std::span<const std::array
         smallest.offer(yx);
       const Metric& mc = at_centre[slot];
       const double nc = std::abs(cross(bb - a, c - a)) > 0 ? nonconformity(a, bb, c, mc) : std::numeric_limits<double>::infinity();
-      nc_out[k] = nc;
+      if (keep) nc_out[k] = nc;
       p.nonconformity_sum.add(nc);
       p.nonconformity_max = std::max(p.nonconformity_max, nc);
       p.ideal_sum.add(0.5 * std::abs(cross(bb - a, c - a)) * std::sqrt(metric_det(mc)) / (std::sqrt(3.0) / 4.0));

@@ -144,7 +144,8 @@ QualityTally tally_edges(std::span<const Vec2> vertices, std::span<const std::ar
                          std::span<const std::uint64_t> ids = {}, std::vector<OpenEdge>* open = nullptr);
 
 /// The tally of the triangles (with `vertices` and `triangles` counts), and each triangle's Q and
-/// nonconformity in quality[k] and nonconformity[k] (spans of #T).
+/// nonconformity in quality[k] and nonconformity[k] (spans of #T, or both empty: not kept).
+/// \throws InvalidInput if the spans are of other sizes.
 QualityTally tally_triangles(std::span<const Vec2> vertices, std::span<const std::array<std::uint32_t, 3>> t2v,
                              const MetricField& metric, std::span<const Metric> vertex_metrics, std::span<double> quality,
                              std::span<double> nonconformity, const Executor* executor = nullptr);
