@@ -249,6 +249,27 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const Metric
   return out;
 }
 
+std::vector<std::uint32_t> region_seeds(const Mesh& mesh, std::span<const Domain::Region> regions) {
+  constexpr std::uint32_t kNone = Triangulation::kNone;
+  std::vector<std::uint32_t> by_x(regions.size());
+  std::iota(by_x.begin(), by_x.end(), 0u);
+  std::sort(by_x.begin(), by_x.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return regions[a].point.x() != regions[b].point.x() ? regions[a].point.x() < regions[b].point.x() : a < b;
+  });
+  std::vector<std::uint32_t> seed(regions.size(), kNone);
+  for (std::uint32_t t = 0; t < mesh.t2v.size(); ++t) {
+    const auto& v = mesh.t2v[t];
+    const Vec2 &a = mesh.vertices[v[0]], &b = mesh.vertices[v[1]], &c = mesh.vertices[v[2]];
+    const double x0 = std::min({a.x(), b.x(), c.x()}), x1 = std::max({a.x(), b.x(), c.x()});
+    auto it = std::lower_bound(by_x.begin(), by_x.end(), x0, [&](std::uint32_t r, double x) { return regions[r].point.x() < x; });
+    for (; it != by_x.end() && regions[*it].point.x() <= x1; ++it) {
+      const Vec2& p = regions[*it].point;
+      if (seed[*it] == kNone && orient2d(a, b, p) >= 0 && orient2d(b, c, p) >= 0 && orient2d(c, a, p) >= 0) seed[*it] = t;
+    }
+  }
+  return seed;
+}
+
 namespace {
 
 // Domain::regions as triangle references: each region point's tag on every triangle that can be
@@ -264,22 +285,7 @@ void tag_regions(Mesh& mesh, std::span<const std::array<std::uint32_t, 3>> t2t,
   // references already hold.
   if (nt == 0 || std::all_of(regions.begin(), regions.end(), [](const Domain::Region& r) { return r.tag == 0; })) return;
   if (t2t.size() != nt || t2c.size() != nt) throw InternalError("region tags need the triangles' neighbours");
-  std::vector<std::uint32_t> by_x(regions.size());
-  std::iota(by_x.begin(), by_x.end(), 0u);
-  std::sort(by_x.begin(), by_x.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return regions[a].point.x() != regions[b].point.x() ? regions[a].point.x() < regions[b].point.x() : a < b;
-  });
-  std::vector<std::uint32_t> seed(regions.size(), kNone);  // the triangle holding each region point
-  for (std::uint32_t t = 0; t < nt; ++t) {
-    const auto& v = mesh.t2v[t];
-    const Vec2 &a = mesh.vertices[v[0]], &b = mesh.vertices[v[1]], &c = mesh.vertices[v[2]];
-    const double x0 = std::min({a.x(), b.x(), c.x()}), x1 = std::max({a.x(), b.x(), c.x()});
-    auto it = std::lower_bound(by_x.begin(), by_x.end(), x0, [&](std::uint32_t r, double x) { return regions[r].point.x() < x; });
-    for (; it != by_x.end() && regions[*it].point.x() <= x1; ++it) {
-      const Vec2& p = regions[*it].point;
-      if (seed[*it] == kNone && orient2d(a, b, p) >= 0 && orient2d(b, c, p) >= 0 && orient2d(c, a, p) >= 0) seed[*it] = t;
-    }
-  }
+  const std::vector<std::uint32_t> seed = region_seeds(mesh, regions);
   std::vector<std::uint8_t> done(nt, 0);
   std::vector<std::uint32_t> stack;
   for (std::size_t r = 0; r < regions.size(); ++r) {
@@ -302,11 +308,11 @@ void tag_regions(Mesh& mesh, std::span<const std::array<std::uint32_t, 3>> t2t,
 
 }  // namespace
 
-Mesh finish(PackingMesh& pm, const Domain& domain, std::size_t input_vertices) {
+Mesh finish(PackingMesh& pm, const Domain& domain, std::size_t input_vertices, bool tag) {
   Mesh mesh = std::move(pm.mesh);
   pm.mesh = Mesh{};
   mesh.triangle_refs.assign(mesh.t2v.size(), 0);
-  tag_regions(mesh, pm.t2t, pm.t2c, domain.regions);
+  if (tag) tag_regions(mesh, pm.t2t, pm.t2c, domain.regions);
   mesh.vertex_refs.assign(mesh.vertices.size(), 0);
   constexpr std::uint32_t kNone = Triangulation::kNone;
   std::vector<std::uint32_t> point_of(domain.required_vertices.empty() ? 0 : input_vertices, kNone);

@@ -43,8 +43,7 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
 /// result's mesh is empty; on rank 0 its reports are the whole mesh's, by reductions (the counts,
 /// the rho-Delaunay census and both quality summaries of generate(), to the bit:
 /// piece_report.hpp), elsewhere of this process's share; each process's quality arrays are its
-/// piece's triangles'.
-/// \throws InvalidInput for a domain with a region of a non-zero tag (not carried yet).
+/// piece's triangles'. Region tags are flooded across the pieces (tag_piece_regions()).
 PartitionedResult generate_partitioned(const Domain& input, const MetricField* metric, const Options& options,
                                        const ParallelOptions& po, ParallelReport* report_out, const PartTransport& transport);
 

@@ -15,6 +15,8 @@
 #include "arena.hpp"
 #include "bitemesh/core/error.hpp"
 #include "bitemesh/core/pipeline.hpp"
+#include "bitemesh/core/storage.hpp"
+#include "bitemesh/core/triangulation/triangulation.hpp"
 #include "distributed.hpp"
 #include "exchange.hpp"
 #include "piece_report.hpp"
@@ -135,7 +137,7 @@ void finish_piece(PieceStitch& ps, const Partition& part, const std::vector<std:
                   const PartTransport& transport, PartitionedResult& out) {
   MeshPiece& piece = out.piece;
   piece.rank = transport.rank();
-  piece.mesh = finish(ps.mesh, part.domain, input_vertices);
+  piece.mesh = finish(ps.mesh, part.domain, input_vertices, false);  // the regions: tag_piece_regions()
   piece.first_vertex = first_vertex;
   piece.own_vertices = ps.own_vertices;
   piece.other_vertices = std::move(ps.other_vertices);
@@ -233,13 +235,6 @@ Result generate_distributed(const Domain& input, const MetricField* metric, cons
 
 PartitionedResult generate_partitioned(const Domain& input, const MetricField* metric, const Options& options,
                                        const ParallelOptions& po, ParallelReport* report_out, const PartTransport& transport) {
-  // A region's tag is flooded over the whole mesh from its seed, which no piece holds; all tags 0
-  // (a .mesh without triangle references) need no flood.
-  for (const Domain::Region& r : input.regions)
-    if (r.tag != 0)
-      throw InvalidInput("a partitioned run does not carry region tags yet (triangle references " + std::to_string(r.tag) +
-                             " and others are flooded over the whole mesh): mesh without --partitioned",
-                         {input.source, 0, "regions"});
   PartitionedResult out;
   out.result = run_distributed(input, metric, options, po, report_out, &transport, &out);
   return out;
@@ -368,8 +363,14 @@ Result run_distributed(const Domain& input, const MetricField* metric, const Opt
                    *partitioned);
       r.domain = std::move(prepared.domain);
       reduce_counts(r, rep, *transport);
-      if (options.triangulation.flips.count_edges)
-        count_pieces_rho_delaunay(partitioned->piece, ps.mesh.metrics, options.triangulation.flips.rho, *transport, r.flips);
+      {
+        MeshPiece& piece = partitioned->piece;
+        const std::vector<std::array<std::uint32_t, 3>> t2t = triangle_neighbours(piece.mesh.vertices.size(), piece.mesh.t2v);
+        tag_piece_regions(piece, t2t, ps.mesh.t2c, part.domain.regions, *transport);
+        if (options.triangulation.flips.count_edges)
+          count_pieces_rho_delaunay(piece, t2t, ps.mesh.t2c, ps.mesh.metrics, options.triangulation.flips.rho, *transport, r.flips);
+        release_storage(ps.mesh.t2c);
+      }
       rep.timings.stitch = seconds_since(t0);
       if (options.measure) {  // by reductions: on rank 0, the one-process report's bits
         progress("quality", 0.0);

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The partitioned run's report by reductions (piece_report.hpp).
+// What a partitioned run computes across its pieces (piece_report.hpp).
 #include "piece_report.hpp"
 
 #include <algorithm>
+#include <numeric>
 #include <array>
 #include <string>
 
 #include "bitemesh/core/error.hpp"
+#include "bitemesh/core/pipeline.hpp"
 #include "bitemesh/core/quality/quality.hpp"
 #include "bitemesh/core/storage.hpp"
 #include "bitemesh/core/triangulation/metric_flips.hpp"
@@ -121,7 +123,7 @@ void reduce_counts(Result& r, ParallelReport& rep, const PartTransport& transpor
 
 namespace {
 
-// A side of a piece's triangle that no other triangle of the piece has, nor its boundary: the
+// A side of a piece's triangle that no other triangle of the piece has, and no constraint: the
 // whole mesh's edge between this piece and another. The triangle (its id in the whole mesh) is
 // (r, p, q), the side pq; a < b are the ids of p and q.
 struct InterfaceSide {
@@ -147,19 +149,11 @@ struct InterfaceSide {
 
 }  // namespace
 
-void count_pieces_rho_delaunay(const MeshPiece& piece, std::span<const Metric> metrics, double rho, const PartTransport& transport,
-                               FlipReport& flips) {
+void count_pieces_rho_delaunay(const MeshPiece& piece, std::span<const std::array<std::uint32_t, 3>> t2t,
+                               std::span<const std::array<std::uint8_t, 3>> t2c, std::span<const Metric> metrics, double rho,
+                               const PartTransport& transport, FlipReport& flips) {
   const Mesh& mesh = piece.mesh;
-  const std::size_t n = mesh.vertices.size();
-  auto id = [&](std::uint32_t v) -> std::uint64_t {
-    return v < piece.own_vertices ? piece.first_vertex + v : piece.other_vertices[v - piece.own_vertices];
-  };
-  auto key = [](std::uint32_t x, std::uint32_t y) { return std::uint64_t{std::min(x, y)} << 32 | std::max(x, y); };
-  std::vector<std::uint64_t> constrained;  // the piece's boundary edges (the whole mesh's e2v that it holds)
-  for (const auto& [x, y] : mesh.e2v) constrained.push_back(key(x, y));
-  std::sort(constrained.begin(), constrained.end());
-  auto is_constrained = [&](std::uint32_t x, std::uint32_t y) { return std::binary_search(constrained.begin(), constrained.end(), key(x, y)); };
-  const std::vector<std::array<std::uint32_t, 3>> t2t = triangle_neighbours(n, mesh.t2v);
+  auto id = [&](std::uint32_t v) { return piece_vertex_id(piece, v); };
   // As count_rho_delaunay_edges(): each edge from its lower triangle (the piece's triangles are a
   // run of the whole mesh's, in order, so local order is the whole mesh's).
   std::uint64_t interior = 0, delaunay = 0;
@@ -169,7 +163,7 @@ void count_pieces_rho_delaunay(const MeshPiece& piece, std::span<const Metric> m
       const std::uint32_t r = mesh.t2v[t][i], p = mesh.t2v[t][(i + 1) % 3], q = mesh.t2v[t][(i + 2) % 3];
       const std::uint32_t u = t2t[t][i];
       if (u != Triangulation::kNone && u < t) continue;
-      if (is_constrained(p, q)) continue;
+      if (t2c[t][i]) continue;
       if (u == Triangulation::kNone) {
         sides.emplace_back(std::min(id(p), id(q)), std::max(id(p), id(q)), piece.first_triangle + t,
                            std::array<Vec2, 3>{mesh.vertices[p], mesh.vertices[q], mesh.vertices[r]},
@@ -224,6 +218,123 @@ void count_pieces_rho_delaunay(const MeshPiece& piece, std::span<const Metric> m
   flips.rho_delaunay_edges = delaunay;
 }
 
+namespace {
+
+struct ComponentSide {  // a side between pieces: its ends' ids (a < b) and its triangle's component
+  std::uint64_t a = 0, b = 0;
+  std::uint32_t component = 0;
+};
+struct Seed {  // a region point's lowest triangle in a piece (kNoSeed: none holds it)
+  std::uint64_t triangle = 0;
+  std::uint32_t component = 0;
+};
+constexpr std::uint64_t kNoSeed = ~std::uint64_t{0};
+
+std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+}  // namespace
+
+void tag_piece_regions(MeshPiece& piece, std::span<const std::array<std::uint32_t, 3>> t2t,
+                       std::span<const std::array<std::uint8_t, 3>> t2c, std::span<const Domain::Region> regions,
+                       const PartTransport& transport) {
+  Mesh& mesh = piece.mesh;
+  const std::size_t nt = mesh.t2v.size();
+  mesh.triangle_refs.assign(nt, 0);
+  if (std::all_of(regions.begin(), regions.end(), [](const Domain::Region& r) { return r.tag == 0; })) return;
+  constexpr std::uint32_t kNone = Triangulation::kNone;
+  // The piece's components: finish()'s flood, from every triangle.
+  std::vector<std::uint32_t> component(nt, kNone), stack;
+  std::uint32_t components = 0;
+  for (std::uint32_t t0 = 0; t0 < nt; ++t0) {
+    if (component[t0] != kNone) continue;
+    component[t0] = components;
+    stack.assign(1, t0);
+    while (!stack.empty()) {
+      const std::uint32_t t = stack.back();
+      stack.pop_back();
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t u = t2t[t][i];
+        if (u == kNone || t2c[t][i] != 0 || component[u] != kNone) continue;
+        component[u] = components;
+        stack.push_back(u);
+      }
+    }
+    ++components;
+  }
+  std::vector<Seed> seeds;
+  for (const std::uint32_t t : region_seeds(mesh, regions))
+    seeds.push_back(t == kNone ? Seed{kNoSeed, 0} : Seed{piece.first_triangle + t, component[t]});
+  std::vector<ComponentSide> sides;
+  for (std::uint32_t t = 0; t < nt; ++t)
+    for (int i = 0; i < 3; ++i)
+      if (t2t[t][i] == kNone && t2c[t][i] == 0) {
+        const std::uint64_t p = piece_vertex_id(piece, mesh.t2v[t][(i + 1) % 3]), q = piece_vertex_id(piece, mesh.t2v[t][(i + 2) % 3]);
+        sides.push_back({std::min(p, q), std::max(p, q), component[t]});
+      }
+  std::vector<std::byte> mine;
+  wire::Writer w(mine);
+  w.value(components);
+  w.array(seeds);
+  w.array(sides);
+  const std::vector<std::vector<std::byte>> all = transport.gather(std::move(mine));
+  // Rank 0: the components of every piece as one list, joined across the sides two pieces hold;
+  // each joined set takes the tag of the first region whose seed is in it.
+  std::vector<std::vector<std::byte>> to(static_cast<std::size_t>(transport.size()));
+  if (!all.empty()) {
+    std::vector<std::uint32_t> first(all.size() + 1, 0);
+    std::vector<Seed> best(regions.size(), Seed{kNoSeed, 0});
+    struct Side {
+      ComponentSide side;
+      std::uint32_t node;
+    };
+    std::vector<Side> all_sides;
+    for (std::size_t r = 0; r < all.size(); ++r) {
+      wire::Reader rd(all[r]);
+      first[r + 1] = first[r] + rd.value<std::uint32_t>();
+      std::vector<Seed> their_seeds;
+      std::vector<ComponentSide> their_sides;
+      rd.array(their_seeds);
+      rd.array(their_sides);
+      if (their_seeds.size() != regions.size() || !rd.done())
+        throw InternalError("partitioned regions: a piece's message does not fit the regions");
+      for (std::size_t k = 0; k < regions.size(); ++k)
+        if (their_seeds[k].triangle < best[k].triangle) best[k] = {their_seeds[k].triangle, first[r] + their_seeds[k].component};
+      for (const ComponentSide& c : their_sides) all_sides.push_back({c, first[r] + c.component});
+    }
+    std::vector<std::uint32_t> parent(first.back());
+    std::iota(parent.begin(), parent.end(), 0u);
+    std::sort(all_sides.begin(), all_sides.end(), [](const Side& x, const Side& y) {
+      return x.side.a != y.side.a ? x.side.a < y.side.a : x.side.b < y.side.b;
+    });
+    for (std::size_t i = 0; i + 1 < all_sides.size(); ++i)
+      if (all_sides[i].side.a == all_sides[i + 1].side.a && all_sides[i].side.b == all_sides[i + 1].side.b)
+        parent[find_root(parent, all_sides[i].node)] = find_root(parent, all_sides[i + 1].node);
+    std::vector<int> tag(parent.size(), 0);
+    std::vector<std::uint8_t> done(parent.size(), 0);
+    for (std::size_t k = 0; k < regions.size(); ++k) {
+      if (best[k].triangle == kNoSeed) continue;
+      const std::uint32_t root = find_root(parent, best[k].component);
+      if (done[root]) continue;
+      done[root] = 1;
+      tag[root] = regions[k].tag;
+    }
+    for (std::size_t r = 0; r < all.size(); ++r) {
+      std::vector<int> tags;
+      for (std::uint32_t c = first[r]; c < first[r + 1]; ++c) tags.push_back(tag[find_root(parent, c)]);
+      wire::Writer(to[r]).array(tags);
+    }
+  }
+  const std::vector<std::vector<std::byte>> from = transport.all_to_all(std::move(to));
+  std::vector<int> tags;
+  wire::Reader rd(from[0]);
+  rd.array(tags);
+  if (tags.size() != components || !rd.done()) throw InternalError("partitioned regions: the tags do not fit the piece's components");
+  for (std::uint32_t t = 0; t < nt; ++t) mesh.triangle_refs[t] = tags[component[t]];
+}
+
 void measure_pieces(const MeshPiece& piece, std::vector<Metric>&& spacing_metrics, const ControlSpacing& spacing,
                     const MetricField* input, std::uint64_t vertices, const Executor* executor,
                     const PartTransport& transport, Result& r) {
@@ -232,7 +343,7 @@ void measure_pieces(const MeshPiece& piece, std::vector<Metric>&& spacing_metric
     throw InternalError("partitioned report: " + std::to_string(spacing_metrics.size()) + " spacing metrics for " +
                         std::to_string(n) + " vertices");
   std::vector<std::uint64_t> ids(n);  // the whole mesh's
-  for (std::size_t i = 0; i < n; ++i) ids[i] = i < piece.own_vertices ? piece.first_vertex + i : piece.other_vertices[i - piece.own_vertices];
+  for (std::size_t i = 0; i < n; ++i) ids[i] = piece_vertex_id(piece, static_cast<std::uint32_t>(i));
   // One measure at a time, each with its vertex metrics alone (32 bytes a vertex): at 1.28M
   // triangles a piece, the spacing's per-triangle arrays and both measures' metrics held together
   // were 36 % of a process's peak.

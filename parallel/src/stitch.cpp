@@ -638,11 +638,20 @@ PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const Con
 
   // The piece: its own vertices first, then the others its triangles use, by id, with their
   // spacing metrics (the quality pass measures the piece with them, as stitch()'s caller does the
-  // whole mesh). Its adjacency is not needed past the stitch: freed before the piece's arrays are
-  // made.
+  // whole mesh) and its sides' constraints (the regions' flood and the census must not cross
+  // them). Its adjacency, stale where bands were written back, is freed before the piece's arrays
+  // are made.
   release_storage(m.ct.tri.t2t);
-  release_storage(m.ct.t2c);
   bands = {};
+  // A seam edge is no constraint in the whole mesh (join_seams() clears it on one process): the
+  // bands' triangles came back so, the others' seam sides are cleared here. Seam edges join
+  // protection points, whose local ids are their ids.
+  for (std::size_t t = 0; t < m.ct.tri.t2v.size(); ++t)
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t a = m.ct.tri.t2v[t][(i + 1) % 3], b = m.ct.tri.t2v[t][(i + 2) % 3];
+      if (m.ct.t2c[t][i] && a < m.ng && b < m.ng && open.count(edge_key(a, b))) m.ct.t2c[t][i] = 0;
+    }
+  release_storage(open);
   release_free_memory();
   const std::uint32_t nlocal = static_cast<std::uint32_t>(m.ct.tri.vertices.size());
   // The vertices its triangles use, and those of its boundary edges: the edges stay with the
@@ -681,6 +690,7 @@ PieceStitch stitch_partitioned(Subregions& sub, const Partition& part, const Con
   release_storage(m.kind);
   release_storage(m.entity);
   pm.mesh.t2v = std::move(m.ct.tri.t2v);
+  pm.t2c = std::move(m.ct.t2c);
   for (auto& tv : pm.mesh.t2v)
     for (auto& v : tv) v = renumber[v];
   pm.mesh.e2v = std::move(m.e2v);

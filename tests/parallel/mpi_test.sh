@@ -78,16 +78,24 @@ for n in 2 3; do
   echo "mmg2d form: $n processes, partitioned: the same mesh, metric and transferred field"
 done
 
-# A partitioned run refuses what it cannot do yet, with the message once: region tags (triangle
-# references flooded over the whole mesh).
-awk 'f && NF == 4 { $4 = 1 } /^Triangles/ { f = 1 } /^End/ { f = 0 } { print }' "$good/grid20.mesh" > "$work/ref1.mesh"
-set +e
-"$mpiexec" -n 2 "$multi" mesh "$work/ref1.mesh" -sol "$good/grid20.sol" --parts 3 --partitioned -out "$work/r1.mesh" -q \
-  2> "$work/ref.err"
-rc=$?
-set -e
-[ "$rc" -eq 2 ] && [ "$(grep -c "does not carry region tags yet" "$work/ref.err")" -eq 1 ] ||
-  { echo "partitioned, region tags: exit code $rc"; cat "$work/ref.err"; exit 1; }
+# Region tags (triangle references, flooded from each region's seed across the whole mesh, which
+# no piece holds): grid20_regions.mesh is grid20.mesh with references 1 left of x = 0.5, 2 below
+# y = 0.5 and 3 above on the right. The merged pieces, references included, are the one-process
+# mesh for 2 to 4 processes, and some piece holds triangles of two regions.
+"$single" mesh "$good/grid20_regions.mesh" -sol "$good/grid20.sol" --parts 4 -out "$work/reg1.mesh" --report "$work/reg1.json" -q
+for n in 2 3 4; do
+  rm -f "$work"/regp*
+  "$mpiexec" -n "$n" "$multi" mesh "$good/grid20_regions.mesh" -sol "$good/grid20.sol" --parts 4 --partitioned \
+    -out "$work/regp.mesh" --report "$work/regp.json" -q
+  "$single" merge "$work/regp.parts.json" -o "$work/regm.mesh" -q
+  cmp "$work/reg1.mesh" "$work/regm.mesh"
+  "$python" "$here/same_report.py" "$work/reg1.json" "$work/regp.json" > /dev/null
+  mixed=$(for ((r = 0; r < n; r++)); do
+    awk '/^Triangles/ { f = 1; getline; next } /^[A-Z]/ { f = 0 } f && NF == 4 { print $4 }' "$work/regp.$r.mesh" | sort -u | wc -l
+  done | awk '$1 > 1' | wc -l)
+  [ "$mixed" -ge 1 ] || { echo "regions: no piece of $n holds two regions"; exit 1; }
+  echo "regions: $n processes, partitioned: the same mesh and references"
+done
 set +e
 "$single" mesh square --partitioned -o "$work/r.mesh" -q 2> "$work/part1.err"
 rc=$?

@@ -111,7 +111,13 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing, const MetricFie
 /// (flooded over `pm.t2t` without crossing a constraint, `pm.t2c`; the first point wins where a
 /// region has two), or 0. Moves the mesh out of `pm`.
 /// \throws InternalError if the domain has region points and `pm` lacks the adjacency.
-Mesh finish(PackingMesh& pm, const Domain& domain, std::size_t input_vertices);
+/// \param tag  false: every triangle's reference 0, the regions not flooded (a piece of a
+///             partitioned mesh, whose regions are flooded across the pieces: parallel/).
+Mesh finish(PackingMesh& pm, const Domain& domain, std::size_t input_vertices, bool tag = true);
+
+/// For each region point, the lowest-numbered triangle of `mesh` that holds it (its sides
+/// included), or Triangulation::kNone: where finish() starts each region's flood.
+std::vector<std::uint32_t> region_seeds(const Mesh& mesh, std::span<const Domain::Region> regions);
 
 /// Section 5.3's report on `mesh` against `spacing`; `vertex_metrics` (#V, or empty) is the spacing
 /// at the vertices, when the caller has it already. The same with any executor.

@@ -28,9 +28,8 @@ Result generate_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metr
                     const ParallelOptions& parallel = {}, ParallelReport* report = nullptr);
 
 /// The partitioned run (bitemesh/parallel/partitioned.hpp): no process gathers the mesh; each
-/// returns its piece, rank 0 every piece's summary too. Errors as generate_mpi()'s; a domain with
-/// a region of a non-zero tag is refused
-/// (InvalidInput).
+/// returns its piece, rank 0 every piece's summary too, and the report of the whole mesh by
+/// reductions. Errors as generate_mpi()'s.
 PartitionedResult generate_partitioned_mpi(MPI_Comm comm, const Domain& domain, const MetricField* metric, const Options& options,
                                            const ParallelOptions& parallel = {}, ParallelReport* report = nullptr);
 
