@@ -281,7 +281,14 @@ Result run_distributed(const Domain& input, const MetricField* metric, const Opt
     const Timings& t = r.timings;
     rep.part.push_back({spacing.report().estimated_vertices, 1.0, r.mesh.e2v.size(), r.mesh.vertices.size(),
                         r.mesh.t2v.size(), t.biting + t.triangulation + t.flips + t.gaps + t.smoothing});
-    if (partitioned) whole_piece(std::move(r.mesh), *transport, *partitioned);
+    if (partitioned) {
+      whole_piece(std::move(r.mesh), *transport, *partitioned);
+      if (transport->rank() != 0)  // its piece is empty: so are its per-triangle measures
+        for (QualityReport* q : {&r.quality, &r.spacing_quality}) {
+          release_storage(q->quality);
+          release_storage(q->nonconformity);
+        }
+    }
     return finish(std::move(r));
   }
   rep.parts = static_cast<int>(part.parts.size());

@@ -60,6 +60,9 @@ partitioned naca-part naca0012 --metric wall --parts 6
 # triangle on a boundary edge to the neighbour's piece (the edge stays with its subregion; this
 # stopped one process with an InternalError, and left the other three waiting in a collective).
 partitioned lshape-part lshape --metric rotated --parts 8
+# Below the parallel threshold: rank 0's piece is the whole mesh, the others' are empty (and so
+# are their .vtu, whose quality fields once had the whole mesh's values: a refused write).
+partitioned small-part square --size 0.05
 
 # The mmg2d form (a background .mesh whose triangles carry no reference, its .sol, a transfer):
 # the merged pieces are the one-process mesh, and every piece's metric (.sol beside the .mesh) and
