@@ -166,9 +166,13 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const Metric
   Packing packing = std::move(packing_in);
   PackingMesh out;
   double flip_seconds = 0.0, gap_seconds = 0.0;
+  auto check_stop = [&] {
+    if (options.stop && options.stop->load()) throw Cancelled("stopped between meshing passes at the caller's request");
+  };
   // Gap filling needs a triangulation to find the long edges: triangulate, fill, and again, until
   // nothing is added; the last triangulation also smooths.
   for (int pass = 0; pass < options.gaps.max_passes; ++pass) {
+    check_stop();
     const Triangulated trial = triangulate_once(domain, packing, options.flips);
     flip_seconds += trial.flip_seconds;
     const auto tg = std::chrono::steady_clock::now();
@@ -178,6 +182,7 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const Metric
     out.gap_points += added;
     ++out.gap_passes;
   }
+  check_stop();
   Triangulated last = triangulate_once(domain, packing, options.flips, &spacing, options.smooth);
   flip_seconds += last.flip_seconds;
   // Smoothing trades lengths for shapes, and biting measures an edge in its ends' metrics (Def
@@ -185,6 +190,7 @@ PackingMesh triangulate(const Domain& domain, Packing&& packing_in, const Metric
   // edges, and a few long ones. Each round collapses the short ones and fills the long ones on the
   // smoothed positions, then triangulates and smooths again (docs/conformity.md, "Collapse").
   for (int round = 0; round < options.collapse.rounds && options.collapse.min_length != 0.0; ++round) {
+    check_stop();
     packing.points = last.ct.tri.vertices;  // vertex i is packing point i
     if (!last.metrics.empty()) packing.metrics = last.metrics;
     const auto tc = std::chrono::steady_clock::now();

@@ -448,6 +448,7 @@ std::unique_ptr<Run> generate(const py::object& spec, const py::object& arrays, 
   PendingError pending;
   const bool has_progress = !progress.is_none();
   opt.bite.stop = &stop;
+  opt.triangulation.stop = &stop;
   opt.progress = [&](std::string_view stage, double fraction) {
     if (stop.load()) throw bitemesh::Cancelled("stopped between stages at the caller's request");
     if (!has_progress) return;

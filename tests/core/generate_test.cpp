@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <string>
 #include <thread>
@@ -104,6 +105,24 @@ TEST(Generate, ProgressIsReportedInOrder) {
   generate(d, m.get(), o);
   const std::vector<std::string> expected{"spacing", "biting", "triangulation", "quality", "done"};
   EXPECT_EQ(stages, expected);
+}
+
+// TriangulateOptions::stop: set once biting is over (from the progress callback at the
+// triangulation stage), the run ends with Cancelled from inside the meshing, not with a mesh; unset,
+// the same run meshes.
+TEST(Generate, TheTriangulationStopsWhenAsked) {
+  const Domain d = unit_square();
+  const auto m = builtin_metric("iso", d);
+  std::atomic<bool> stop{false};
+  Options o;
+  o.triangulation.stop = &stop;
+  o.progress = [&](std::string_view stage, double) {
+    if (stage == "triangulation") stop = true;
+  };
+  EXPECT_THROW(generate(d, m.get(), o), Cancelled);
+  stop = false;
+  o.progress = nullptr;
+  EXPECT_GT(generate(d, m.get(), o).mesh.t2v.size(), 0u);
 }
 
 TEST(Generate, RefusalsAreTyped) {

@@ -11,6 +11,7 @@
 /// No global state: two calls on two threads with different inputs do not interfere. The progress
 /// callback, if any, is called from the calling thread.
 
+#include <atomic>
 #include <cstddef>
 #include <functional>
 #include <string_view>
@@ -53,6 +54,10 @@ struct TriangulateOptions {
   CollapseOptions collapse;  ///< collapse of short edges after the first triangulation (min_length 0: off)
   GapOptions gaps;      ///< filling of long edges after triangulation (max_passes 0: off)
   SmoothOptions smooth; ///< vertex smoothing on the final triangulation (passes 0: off)
+  /// If not null, read between the triangulation's passes (gap filling, the last triangulation,
+  /// each collapse round): once true, triangulate() throws Cancelled. BiteOptions::stop's twin:
+  /// a subregion's meshing takes seconds at 10^6 points, too long to wait for on Ctrl-C.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// Everything generate() can be told. Every field has a documented default. The thread count is
