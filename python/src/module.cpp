@@ -8,7 +8,8 @@
 // Threads and signals: a run releases the GIL and meshes on a thread of its own while the calling
 // thread waits, taking the GIL back every 50 ms only to ask Python for pending signals; on Ctrl-C
 // (or an exception from the progress callback) the run stops at its next check (between stages,
-// every 4096 points of every biter, BiteOptions::stop) and the exception reaches the caller. A Python
+// every 4096 points of every biter, BiteOptions::stop, and between a triangulation's passes,
+// TriangulateOptions::stop) and the exception reaches the caller. A Python
 // metric callable is called with the GIL taken, a batch of points at a time.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
